@@ -1,0 +1,434 @@
+"""Exact point input: parse numbers and files, normalise to integer coordinates.
+
+Every value is converted to a :class:`fractions.Fraction` without rounding
+(``"0.1"`` is 1/10, a Python float is its exact binary value).  The distinct
+points are then translated and scaled onto a common integer grid, which keeps
+every orientation question intact and lets the predicates work on integers.
+
+Examples
+--------
+>>> from exactquads.points import as_point_set
+>>> ps = as_point_set([("0.1", 0), (0.5, "1/3"), (0, 0), ("0.1", 0)])
+>>> ps.ints.tolist()
+[[3, 0], [15, 10], [0, 0]]
+>>> ps.merged
+((0, 3),)
+>>> ps.to_exact(1)
+(Fraction(1, 2), Fraction(1, 3))
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+import re
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+from decimal import Decimal
+from fractions import Fraction
+from numbers import Rational
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from exactquads.errors import InputError
+
+__all__ = [
+    "PointSet",
+    "as_point_set",
+    "load_points",
+    "read_table",
+    "to_fraction",
+]
+
+#: Coordinates below this bound let int64 orientation tests run without overflow.
+INT64_SAFE = 2**30
+#: Integers below this bound are represented exactly by float64.
+FLOAT_EXACT = 2**53
+
+_NUMBER = re.compile(
+    r"""[+-]?(
+        \d+(\.\d*)?([eE][+-]?\d+)?   # 12, 1.5, 1e-3
+      | \.\d+([eE][+-]?\d+)?         # .5
+      | \d+\s*/\s*\d+                # 1/3
+    )""",
+    re.VERBOSE,
+)
+_SPECIAL = re.compile(r"[+-]?(nan|inf|infinity)", re.IGNORECASE)
+
+
+def to_fraction(value: Any, *, where: str = "value") -> Fraction:
+    """Convert one number exactly to a Fraction, or raise InputError naming `where`.
+
+    Accepts int, float (its exact binary value), Fraction, Decimal, numpy
+    scalars, sympy rationals/integers/floats and numeric strings ("0.1",
+    "1/3", "-2.5e-3").  NaN, infinities, booleans and text that is not a
+    number are rejected.
+    """
+    if isinstance(value, (bool, np.bool_)):
+        raise InputError(f"{where}: a boolean is not a coordinate")
+    if isinstance(value, (int, np.integer)):
+        return Fraction(int(value))
+    if isinstance(value, (float, np.floating)):
+        if not math.isfinite(value):
+            raise InputError(f"{where}: {value!r} is not a finite number")
+        return Fraction(float(value))
+    if isinstance(value, Fraction):
+        return value
+    if isinstance(value, Decimal):
+        if not value.is_finite():
+            raise InputError(f"{where}: {value!r} is not a finite number")
+        return Fraction(value)
+    if getattr(value, "is_Rational", False):  # sympy Integer / Rational
+        return Fraction(int(value.p), int(value.q))
+    if getattr(value, "is_Float", False):  # sympy Float: exact binary value
+        if not value.is_finite:
+            raise InputError(f"{where}: {value} is not a finite number")
+        import sympy
+
+        rational = sympy.Rational(value)
+        return Fraction(int(rational.p), int(rational.q))
+    if isinstance(value, Rational):
+        return Fraction(value.numerator, value.denominator)
+    if isinstance(value, (str, bytes, np.str_)):
+        text = value.decode("ascii", "replace") if isinstance(value, bytes) else str(value)
+        return _parse_number(text.strip(), where)
+    raise InputError(f"{where}: cannot read {type(value).__name__} {value!r} as a number")
+
+
+def _parse_number(text: str, where: str) -> Fraction:
+    if _NUMBER.fullmatch(text):
+        if "/" in text:
+            numerator, denominator = text.split("/")
+            if int(denominator) == 0:
+                raise InputError(f"{where}: zero denominator in {text!r}")
+            return Fraction(int(numerator), int(denominator))
+        return Fraction(text)
+    if _SPECIAL.fullmatch(text):
+        raise InputError(f"{where}: {text!r} is not a finite number")
+    shown = text if len(text) <= 40 else text[:37] + "..."
+    raise InputError(f"{where}: {shown!r} is not a number")
+
+
+@dataclass(frozen=True, eq=False)
+class PointSet:
+    """Distinct points on a common integer grid, with the way back to the input.
+
+    Attributes
+    ----------
+    ints
+        (n, 2) integer coordinates of the distinct points, all >= 0: int64 when
+        every value is below 2**62, else an object array of Python ints.
+        Input point ``original[k]`` equals ``offset + ints[k] * unit``.
+    floats
+        float64 copy of `ints` (exact iff `float_exact`).
+    float_exact
+        True iff every integer coordinate is below 2**53.
+    int64_safe
+        True iff every integer coordinate is below 2**30, so int64 orientation
+        determinants cannot overflow.
+    unit, offset
+        Exact scale and translation back to the caller's coordinates.
+    original
+        (n,) caller's index of each distinct point (its first occurrence).
+    inverse
+        (N,) distinct point of each of the caller's N points.
+    merged
+        Groups of caller indices that were equal and merged (each sorted).
+    """
+
+    ints: np.ndarray
+    floats: np.ndarray
+    float_exact: bool
+    int64_safe: bool
+    unit: Fraction
+    offset: tuple[Fraction, Fraction]
+    original: np.ndarray
+    inverse: np.ndarray
+    merged: tuple[tuple[int, ...], ...]
+
+    @property
+    def n(self) -> int:
+        """Number of distinct points."""
+        return len(self.ints)
+
+    @property
+    def n_input(self) -> int:
+        """Number of points the caller gave (duplicates included)."""
+        return len(self.inverse)
+
+    def to_exact(self, k: int) -> tuple[Fraction, Fraction]:
+        """Exact caller coordinates of distinct point `k`."""
+        x, y = self.ints[k]
+        return (self.offset[0] + int(x) * self.unit, self.offset[1] + int(y) * self.unit)
+
+    def exact_ints(self) -> list[tuple[int, int]]:
+        """The integer coordinates as Python ints (for exact scalar code)."""
+        return [(int(x), int(y)) for x, y in self.ints.tolist()]
+
+    def require(self, minimum: int, *, what: str = "quadrangulation") -> PointSet:
+        """Raise InputError unless there are at least `minimum` distinct points."""
+        if self.n < minimum:
+            raise InputError(
+                f"a {what} needs at least {minimum} distinct points, got {self.n}"
+                + (f" ({self.n_input} before merging duplicates)" if self.merged else "")
+            )
+        return self
+
+
+def as_point_set(points: Any, *, duplicates: str = "merge") -> PointSet:
+    """Normalise any accepted point input to a :class:`PointSet`.
+
+    Parameters
+    ----------
+    points
+        A PointSet (returned as is), a path (str or Path) to a points file, an
+        (N, 2) numpy array, or a sequence of (x, y) pairs of exact numbers.
+    duplicates
+        "merge" (default: equal points become one, reported in ``merged``) or
+        "error" (raise InputError naming the first equal pair).
+    """
+    if duplicates not in ("merge", "error"):
+        raise InputError(f"duplicates must be 'merge' or 'error', not {duplicates!r}")
+    if isinstance(points, PointSet):
+        return points
+    if isinstance(points, (str, Path)):
+        return as_point_set(load_points(points), duplicates=duplicates)
+    numerators, unit, offset = _to_grid(points)
+    return _deduplicate(numerators, unit, offset, duplicates)
+
+
+def _to_grid(points: Any) -> tuple[np.ndarray, Fraction, tuple[Fraction, Fraction]]:
+    """Exact (N, 2) integers X >= 0 with points == offset + X * unit."""
+    if isinstance(points, np.ndarray) and points.dtype.kind in "iu" and points.ndim == 2:
+        _check_shape(points.shape)
+        ints = points.astype(object) if points.dtype.kind == "u" else points
+        return _integer_grid(ints, Fraction(1))
+    if isinstance(points, np.ndarray) and points.dtype.kind == "f" and points.ndim == 2:
+        _check_shape(points.shape)
+        return _float_grid(points.astype(np.float64))
+    rows = _as_rows(points)
+    fractions = [
+        (to_fraction(x, where=f"point {i}, x"), to_fraction(y, where=f"point {i}, y"))
+        for i, (x, y) in enumerate(rows)
+    ]
+    denominator = math.lcm(*(v.denominator for row in fractions for v in row))
+    ints = np.array(
+        [[int(x * denominator), int(y * denominator)] for x, y in fractions], dtype=object
+    )
+    return _integer_grid(ints, Fraction(1, denominator))
+
+
+def _check_shape(shape: tuple[int, ...]) -> None:
+    if shape[0] == 0:
+        raise InputError("no points given (empty input)")
+    if shape[1] != 2:
+        raise InputError(f"points must have 2 coordinates each, got an array of shape {shape}")
+
+
+def _as_rows(points: Any) -> list[Sequence[Any]]:
+    if isinstance(points, np.ndarray):
+        if points.ndim != 2:
+            raise InputError(f"points must be an (N, 2) array, got shape {points.shape}")
+        points = points.tolist()
+    if not isinstance(points, Iterable):
+        raise InputError(f"points must be a sequence of (x, y) pairs, not {type(points).__name__}")
+    rows = list(points)
+    if not rows:
+        raise InputError("no points given (empty input)")
+    for i, row in enumerate(rows):
+        if isinstance(row, (str, bytes)) or not isinstance(row, Iterable):
+            raise InputError(f"point {i}: expected an (x, y) pair, got {row!r}")
+        row = tuple(row)
+        if len(row) != 2:
+            raise InputError(f"point {i}: expected 2 coordinates, got {len(row)}")
+        rows[i] = row
+    return rows
+
+
+def _float_grid(values: np.ndarray) -> tuple[np.ndarray, Fraction, tuple[Fraction, Fraction]]:
+    """Exact binary expansion of float64 values, vectorised with frexp."""
+    bad = ~np.isfinite(values)
+    if bad.any():
+        i, j = map(int, np.argwhere(bad)[0])
+        raise InputError(f"point {i}, {'xy'[j]}: {values[i, j]!r} is not a finite number")
+    mantissa, exponent = np.frexp(values)
+    significand = (mantissa * 2.0**53).astype(np.int64)  # exact: 53-bit integers
+    exponent = exponent.astype(np.int64) - 53
+    nonzero = significand != 0
+    low = int(exponent[nonzero].min()) if nonzero.any() else 0
+    shift = np.where(nonzero, exponent - low, 0)
+    if int(shift.max()) + 54 < 63:
+        ints = significand << shift
+    else:
+        ints = np.array(
+            [[int(s) << int(k) for s, k in zip(r, t, strict=True)] for r, t in zip(
+                significand.tolist(), shift.tolist(), strict=True)],
+            dtype=object,
+        )
+    return _integer_grid(ints, Fraction(2) ** low)
+
+
+def _integer_grid(
+    ints: np.ndarray, unit: Fraction
+) -> tuple[np.ndarray, Fraction, tuple[Fraction, Fraction]]:
+    """Translate to a zero minimum and divide out the common factor."""
+    low = ints.min(axis=0)
+    shifted = ints - low
+    g = math.gcd(*(int(v) for v in np.unique(shifted.ravel())[:1000].tolist()))
+    if g > 1:
+        g = math.gcd(g, *(int(v) for v in shifted.ravel().tolist()))
+    if g > 1:
+        shifted = shifted // g
+    offset = (int(low[0]) * unit, int(low[1]) * unit)
+    return shifted, unit * max(g, 1), offset
+
+
+def _deduplicate(
+    ints: np.ndarray, unit: Fraction, offset: tuple[Fraction, Fraction], duplicates: str
+) -> PointSet:
+    top = int(ints.max()) if len(ints) else 0
+    if ints.dtype == object and top < 2**62:
+        ints = ints.astype(np.int64)
+    if ints.dtype == object:
+        first: dict[tuple[int, int], int] = {}
+        inverse_list = [first.setdefault((int(x), int(y)), len(first)) for x, y in ints.tolist()]
+        inverse = np.array(inverse_list, dtype=np.int64)
+    else:
+        _, first_index, inverse = np.unique(ints, axis=0, return_index=True, return_inverse=True)
+        # renumber distinct points by first occurrence, so order follows the input
+        order = np.argsort(first_index, kind="stable")
+        rank = np.empty_like(order)
+        rank[order] = np.arange(len(order))
+        inverse = rank[inverse.ravel()]
+    n = int(inverse.max()) + 1
+    original = np.full(n, len(inverse), dtype=np.int64)
+    np.minimum.at(original, inverse, np.arange(len(inverse), dtype=np.int64))
+    distinct = ints[original]
+    merged: tuple[tuple[int, ...], ...] = ()
+    if n < len(inverse):
+        order = np.argsort(inverse, kind="stable")
+        groups = np.split(order, np.cumsum(np.bincount(inverse))[:-1])
+        merged = tuple(tuple(int(i) for i in g) for g in groups if len(g) > 1)
+        if duplicates == "error":
+            a, b = merged[0][:2]
+            raise InputError(f"points {a} and {b} are equal (duplicates='error')")
+    floats = np.asarray(distinct, dtype=np.float64)
+    return PointSet(
+        ints=distinct,
+        floats=floats,
+        float_exact=top < FLOAT_EXACT,
+        int64_safe=top < INT64_SAFE,
+        unit=unit,
+        offset=offset,
+        original=original,
+        inverse=inverse.astype(np.int64),
+        merged=merged,
+    )
+
+
+# --------------------------------------------------------------------------- files
+
+
+def read_table(source: str | Path, *, columns: int) -> list[tuple[Fraction, ...]]:
+    """Read a text or CSV file of `columns` exact numbers a row.
+
+    Text: one row a line, values split by whitespace or commas, ``#`` starts a
+    comment, blank lines are skipped.  Errors name the file and line.
+    """
+    path = Path(source)
+    text = _read_text(path)
+    rows: list[tuple[Fraction, ...]] = []
+    lines = _csv_lines(text, path) if path.suffix.lower() == ".csv" else _text_lines(text)
+    for number, fields in lines:
+        if len(fields) != columns:
+            raise InputError(
+                f"{path}:{number}: expected {columns} values, got {len(fields)}"
+            )
+        rows.append(
+            tuple(to_fraction(v, where=f"{path}:{number}, column {k + 1}") for k, v in
+                  enumerate(fields))
+        )
+    if not rows:
+        raise InputError(f"{path}: no data rows (empty input)")
+    return rows
+
+
+def _read_text(path: Path) -> str:
+    try:
+        data = path.read_bytes()
+    except FileNotFoundError:
+        raise InputError(f"{path}: no such file") from None
+    except IsADirectoryError:
+        raise InputError(f"{path}: is a directory, not a file") from None
+    except OSError as error:
+        raise InputError(f"{path}: cannot read ({error.strerror})") from None
+    if b"\0" in data:
+        raise InputError(f"{path}: binary data, not a text file")
+    try:
+        return data.decode("utf-8-sig")
+    except UnicodeDecodeError as error:
+        line = data[: error.start].count(b"\n") + 1
+        raise InputError(f"{path}:{line}: not UTF-8 text (binary data?)") from None
+
+
+def _text_lines(text: str) -> Iterable[tuple[int, list[str]]]:
+    for number, line in enumerate(text.splitlines(), start=1):
+        content = line.split("#", 1)[0].replace(",", " ").split()
+        if content:
+            yield number, content
+
+
+def _csv_lines(text: str, path: Path) -> Iterable[tuple[int, list[str]]]:
+    for number, row in enumerate(csv.reader(io.StringIO(text)), start=1):
+        fields = [f.strip() for f in row if f.strip()]
+        if not fields or fields[0].startswith("#"):
+            continue
+        if number == 1 and not any(_NUMBER.fullmatch(f) for f in fields):
+            continue  # a header line such as "x,y"
+        yield number, fields
+
+
+def load_points(source: str | Path) -> list[tuple[Fraction, ...]] | np.ndarray:
+    """Read a points file by extension: text (default), .csv, .json or .npy."""
+    path = Path(source)
+    suffix = path.suffix.lower()
+    if suffix == ".npy":
+        try:
+            array = np.load(path, allow_pickle=False)
+        except FileNotFoundError:
+            raise InputError(f"{path}: no such file") from None
+        except (ValueError, OSError) as error:
+            raise InputError(f"{path}: not a readable .npy array ({error})") from None
+        if array.ndim != 2 or array.shape[1] != 2 or array.dtype.kind not in "iuf":
+            raise InputError(
+                f"{path}: expected a numeric (N, 2) array, got {array.dtype} {array.shape}"
+            )
+        return array
+    if suffix == ".json":
+        return _json_points(path)
+    return read_table(path, columns=2)
+
+
+def _json_points(path: Path) -> list[tuple[Fraction, ...]]:
+    try:
+        data = json.loads(_read_text(path), parse_float=Decimal)
+    except json.JSONDecodeError as error:
+        raise InputError(f"{path}:{error.lineno}: invalid JSON ({error.msg})") from None
+    if isinstance(data, dict):
+        if "points" not in data:
+            raise InputError(f"{path}: JSON object has no 'points' key")
+        data = data["points"]
+    if not isinstance(data, list):
+        raise InputError(f"{path}: expected a list of [x, y] pairs")
+    rows = []
+    for i, row in enumerate(data):
+        if not isinstance(row, list) or len(row) != 2:
+            raise InputError(f"{path}: point {i}: expected [x, y], got {row!r}")
+        rows.append(tuple(to_fraction(v, where=f"{path}: point {i}") for v in row))
+    if not rows:
+        raise InputError(f"{path}: no points (empty input)")
+    return rows

@@ -1,0 +1,245 @@
+"""Exact geometric predicates, vectorised over index arrays, with scalar twins.
+
+Three arithmetic routes decide every sign exactly:
+
+1. coordinates below 2**30 (``PointSet.int64_safe``): int64 determinants,
+   which cannot overflow (|products| < 2**61);
+2. coordinates below 2**53 (``PointSet.float_exact``): float64 determinants
+   certified by Shewchuk's static error bound; undecided entries go to 3;
+3. anything else: Python-int determinants on object arrays.
+
+Floating point never decides a sign it cannot prove.  The scalar functions
+(``*_exact``) take coordinate pairs of ints or Fractions and are the readable
+definitions the vectorised forms are tested against.
+
+Examples
+--------
+>>> import numpy as np
+>>> from exactquads.points import as_point_set
+>>> ps = as_point_set([(0, 0), (2, 0), (1, 1), (3, 0)])
+>>> orient2d(ps, np.array([0, 0]), np.array([1, 1]), np.array([2, 3])).tolist()
+[1, 0]
+>>> convex_quads(ps, np.array([[0, 2, 1, 3]]))[0].tolist()
+[False]
+"""
+
+from __future__ import annotations
+
+from enum import IntEnum
+from fractions import Fraction
+
+import numpy as np
+
+from exactquads.points import PointSet
+
+__all__ = [
+    "Location",
+    "Relation",
+    "canonical_rotation",
+    "convex_quads",
+    "locate_in_convex",
+    "locate_in_convex_exact",
+    "orient2d",
+    "orient2d_exact",
+    "segment_relation",
+    "segment_relation_exact",
+    "strict_convex_order_exact",
+]
+
+#: Shewchuk's ccwerrboundA = (3 + 16 eps) eps, eps = 2**-53.
+CCW_ERRBOUND_A = (3.0 + 16.0 * 2.0**-53) * 2.0**-53
+
+Number = int | Fraction
+Point = tuple[Number, Number]
+
+
+class Relation(IntEnum):
+    """How two closed segments meet."""
+
+    DISJOINT = 0
+    CROSS = 1  # one common point, interior to both
+    TOUCH = 2  # one common point, an endpoint of at least one
+    OVERLAP = 3  # collinear with a common part of positive length
+
+
+class Location(IntEnum):
+    """Where a point lies with respect to a convex polygon."""
+
+    OUTSIDE = -1
+    BOUNDARY = 0
+    INSIDE = 1
+
+
+# --------------------------------------------------------------------- scalar forms
+
+
+def orient2d_exact(a: Point, b: Point, c: Point) -> int:
+    """Sign of the cross product (b - a) x (c - a): +1 left turn, -1 right, 0 collinear."""
+    det = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
+    return (det > 0) - (det < 0)
+
+
+def strict_convex_order_exact(quad: tuple[Point, Point, Point, Point]) -> tuple[int, ...] | None:
+    """Counter-clockwise order (positions 0..3) of 4 points in strictly convex
+    position, or None when they are not (a point in the triangle of the others,
+    three collinear, or equal points)."""
+    for order in ((0, 1, 2, 3), (0, 1, 3, 2), (0, 2, 1, 3)):
+        for orientation in (order, order[::-1]):
+            p = [quad[i] for i in orientation]
+            if all(orient2d_exact(p[i], p[(i + 1) % 4], p[(i + 2) % 4]) > 0 for i in range(4)):
+                return orientation
+    return None
+
+
+def locate_in_convex_exact(polygon: list[Point], point: Point) -> Location:
+    """Location of `point` against a strictly convex counter-clockwise polygon."""
+    signs = [orient2d_exact(polygon[i], polygon[(i + 1) % len(polygon)], point)
+             for i in range(len(polygon))]
+    if min(signs) < 0:
+        return Location.OUTSIDE
+    return Location.INSIDE if min(signs) > 0 else Location.BOUNDARY
+
+
+def segment_relation_exact(a: Point, b: Point, c: Point, d: Point) -> Relation:
+    """Relation of closed segments ab and cd (zero-length segments allowed)."""
+    o1, o2 = orient2d_exact(a, b, c), orient2d_exact(a, b, d)
+    o3, o4 = orient2d_exact(c, d, a), orient2d_exact(c, d, b)
+    if o1 == o2 == o3 == o4 == 0:
+        ab, cd = sorted((a, b)), sorted((c, d))
+        low, high = max(ab[0], cd[0]), min(ab[1], cd[1])
+        if low > high:
+            return Relation.DISJOINT
+        return Relation.TOUCH if low == high else Relation.OVERLAP
+    if o1 * o2 <= 0 and o3 * o4 <= 0:
+        return Relation.CROSS if o1 and o2 and o3 and o4 else Relation.TOUCH
+    return Relation.DISJOINT
+
+
+# ----------------------------------------------------------------- vectorised forms
+
+
+def _sign(values: np.ndarray) -> np.ndarray:
+    return (values > 0).astype(np.int8) - (values < 0).astype(np.int8)
+
+
+def orient2d(points: PointSet, a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
+    """Exact orientation signs (int8 array) of the index triples (a[k], b[k], c[k])."""
+    a, b, c = (np.asarray(v, dtype=np.int64) for v in (a, b, c))
+    if points.int64_safe:
+        P = points.ints
+        return _sign(_det(P[a], P[b], P[c]))
+    result = np.zeros(a.shape, dtype=np.int8)
+    undecided = np.ones(a.shape, dtype=bool)
+    if points.float_exact:
+        F = points.floats
+        A, B, C = F[a], F[b], F[c]
+        left = (B[..., 0] - A[..., 0]) * (C[..., 1] - A[..., 1])
+        right = (B[..., 1] - A[..., 1]) * (C[..., 0] - A[..., 0])
+        det = left - right
+        certain = np.abs(det) > CCW_ERRBOUND_A * (np.abs(left) + np.abs(right))
+        result[certain] = _sign(det[certain])
+        undecided = ~certain
+    if undecided.any():
+        P = points.ints if points.ints.dtype == object else points.ints.astype(object)
+        result[undecided] = _sign(_det(P[a[undecided]], P[b[undecided]], P[c[undecided]]))
+    return result
+
+
+def _det(A: np.ndarray, B: np.ndarray, C: np.ndarray) -> np.ndarray:
+    return (B[..., 0] - A[..., 0]) * (C[..., 1] - A[..., 1]) - (B[..., 1] - A[..., 1]) * (
+        C[..., 0] - A[..., 0]
+    )
+
+
+def canonical_rotation(quads: np.ndarray) -> np.ndarray:
+    """Rotate each cyclic row so its smallest index comes first (order kept)."""
+    quads = np.asarray(quads, dtype=np.int64)
+    k = quads.shape[1]
+    start = np.argmin(quads, axis=1)
+    columns = (start[:, None] + np.arange(k)[None, :]) % k
+    return np.take_along_axis(quads, columns, axis=1)
+
+
+def convex_quads(points: PointSet, quads: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Which 4-tuples are in strictly convex position, and their CCW order.
+
+    Returns ``(is_convex, ordered)``: a bool array, and the rows reordered
+    counter-clockwise with the smallest index first (rows that are not
+    strictly convex are returned as given).  Exactly one pair of the three
+    ways to split 4 points into two segments crosses properly iff the points
+    are in strictly convex position; that pair is the two diagonals.
+    """
+    quads = np.asarray(quads, dtype=np.int64).reshape(-1, 4)
+    p0, p1, p2, p3 = quads.T
+    s012 = orient2d(points, p0, p1, p2).astype(np.int16)
+    s013 = orient2d(points, p0, p1, p3).astype(np.int16)
+    s023 = orient2d(points, p0, p2, p3).astype(np.int16)
+    s123 = orient2d(points, p1, p2, p3).astype(np.int16)
+    general = (s012 != 0) & (s013 != 0) & (s023 != 0) & (s123 != 0)
+    diagonals_02_13 = (s012 * s023 > 0) & (s013 * s123 > 0)  # order 0 1 2 3
+    diagonals_01_23 = (s012 * s013 < 0) & (s023 * s123 < 0)  # order 0 2 1 3
+    diagonals_03_12 = (s013 * s023 < 0) & (s012 * s123 < 0)  # order 0 1 3 2
+    is_convex = general & (diagonals_02_13 | diagonals_01_23 | diagonals_03_12)
+    ordered = quads.copy()
+    ordered[diagonals_01_23] = quads[diagonals_01_23][:, [0, 2, 1, 3]]
+    ordered[diagonals_03_12] = quads[diagonals_03_12][:, [0, 1, 3, 2]]
+    if is_convex.any():
+        o0, o1, o2 = ordered[is_convex, 0], ordered[is_convex, 1], ordered[is_convex, 2]
+        clockwise = np.zeros(len(quads), dtype=bool)
+        clockwise[is_convex] = orient2d(points, o0, o1, o2) < 0
+        ordered[clockwise] = ordered[clockwise][:, ::-1]
+        ordered[is_convex] = canonical_rotation(ordered[is_convex])
+    return is_convex, ordered
+
+
+def locate_in_convex(
+    points: PointSet, polygons: np.ndarray, which: np.ndarray, query: np.ndarray
+) -> np.ndarray:
+    """Location (int8, see :class:`Location`) of point ``query[k]`` against the
+    strictly convex CCW polygon ``polygons[which[k]]`` (rows of point indices)."""
+    polygons = np.asarray(polygons, dtype=np.int64)
+    which = np.asarray(which, dtype=np.int64)
+    query = np.asarray(query, dtype=np.int64)
+    k = polygons.shape[1]
+    rows = polygons[which]
+    lowest = np.full(len(query), 1, dtype=np.int8)
+    for i in range(k):
+        lowest = np.minimum(lowest, orient2d(points, rows[:, i], rows[:, (i + 1) % k], query))
+    return lowest
+
+
+def segment_relation(
+    points: PointSet, a: np.ndarray, b: np.ndarray, c: np.ndarray, d: np.ndarray
+) -> np.ndarray:
+    """Relation codes (int8, see :class:`Relation`) of segments a[k]b[k] and c[k]d[k]."""
+    a, b, c, d = (np.asarray(v, dtype=np.int64) for v in (a, b, c, d))
+    o1 = orient2d(points, a, b, c).astype(np.int16)
+    o2 = orient2d(points, a, b, d).astype(np.int16)
+    o3 = orient2d(points, c, d, a).astype(np.int16)
+    o4 = orient2d(points, c, d, b).astype(np.int16)
+    result = np.full(a.shape, Relation.DISJOINT, dtype=np.int8)
+    meet = (o1 * o2 <= 0) & (o3 * o4 <= 0)
+    proper = (o1 != 0) & (o2 != 0) & (o3 != 0) & (o4 != 0)
+    result[meet & proper] = Relation.CROSS
+    result[meet & ~proper] = Relation.TOUCH
+    collinear = (o1 == 0) & (o2 == 0) & (o3 == 0) & (o4 == 0)
+    if collinear.any():
+        result[collinear] = _collinear_relation(
+            points.ints, a[collinear], b[collinear], c[collinear], d[collinear]
+        )
+    return result
+
+
+def _collinear_relation(P: np.ndarray, a, b, c, d) -> np.ndarray:
+    """Relation of collinear segments: compare their intervals along x, or along
+    y when all four points share one x (coordinates compare exactly)."""
+    x = np.stack([P[a, 0], P[b, 0], P[c, 0], P[d, 0]])
+    y = np.stack([P[a, 1], P[b, 1], P[c, 1], P[d, 1]])
+    vertical = (x == x[0]).all(axis=0)
+    t = np.where(vertical, y, x)
+    low = np.maximum(np.minimum(t[0], t[1]), np.minimum(t[2], t[3]))
+    high = np.minimum(np.maximum(t[0], t[1]), np.maximum(t[2], t[3]))
+    result = np.full(len(a), Relation.DISJOINT, dtype=np.int8)
+    result[low == high] = Relation.TOUCH
+    result[low < high] = Relation.OVERLAP
+    return result
