@@ -1,0 +1,467 @@
+"""Lifting and CGAL Delaunay triangulations, returned as numpy index arrays.
+
+This is the package's only door to CGAL's triangulations: everything else gets
+plain ``(m, k)`` integer arrays of row indices and never imports CGAL.
+
+Sections:
+
+1. exact closest pair (the scale ``c`` of the heights) and random heights;
+2. reading a triangulation back from CGAL (``write_to_file`` into a RAM-backed
+   temporary file, a vectorized parser, an exact coordinate match to rows);
+3. ``delaunay_tetrahedra`` (``Delaunay_triangulation_3``);
+4. ``delaunay_triangles_2d`` (``Delaunay_triangulation_2``).  Further 2D
+   triangulations (e.g. the constrained one for meshes) belong next to it and
+   reuse section 2: ``_write_and_read`` + ``_parse_tds2_file`` +
+   ``_rows_of_vertices``.
+
+Why the file route: the bindings carry no vertex info and Python iteration over
+``finite_cells()`` costs about 12x the insertion.  ``write_to_file(path, 17)``
+prints the vertices with 17 significant digits, which round-trips every double,
+so each vertex is matched to an input row by *exact* float64 equality (a sort,
+no nearest-neighbour guessing), and the mapping is verified before it is used.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import tempfile
+from collections.abc import Callable
+from numbers import Integral, Real
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from exactquads.errors import InputError
+
+__all__ = [
+    "closest_pair_squared",
+    "closest_pair_distance",
+    "random_heights",
+    "delaunay_tetrahedra",
+    "delaunay_triangles_2d",
+]
+
+# ---------------------------------------------------------------------------
+# 1. Closest pair and heights
+# ---------------------------------------------------------------------------
+
+_U = 2.0**-53  # unit roundoff of float64
+
+
+def _exact_int_columns(xy: np.ndarray) -> tuple[list[int], list[int]]:
+    """Return the two coordinate columns of ``xy`` as lists of Python ints."""
+    a = np.asarray(xy)
+    if a.ndim != 2 or a.shape[1] != 2:
+        raise InputError(f"expected an (n, 2) array of integer coordinates, got shape {a.shape}")
+    if a.dtype == object:
+        cols = ([], [])
+        for j in (0, 1):
+            for v in a[:, j].tolist():
+                if isinstance(v, bool) or not isinstance(v, Integral):
+                    raise InputError(f"coordinate {v!r} in column {j} is not an integer")
+                cols[j].append(int(v))
+        return cols
+    if not np.issubdtype(a.dtype, np.integer):
+        raise InputError(f"expected integer coordinates, got dtype {a.dtype}")
+    return a[:, 0].tolist(), a[:, 1].tolist()
+
+
+def closest_pair_squared(xy: np.ndarray) -> int:
+    """Exact squared distance of the closest pair of points of ``xy``.
+
+    ``xy`` is an ``(n, 2)`` array of exact integer coordinates (int64, or object
+    dtype holding Python ints).  Returns a Python int; 0 when two rows are
+    equal.  Expected O(n log n): a float kd-tree proposes pairs, exact integer
+    arithmetic decides, and a proven error bound says which pairs must be
+    checked (see the comments); when that bound is too loose (coordinates far
+    beyond 2**53 times the closest distance) an exact sweep takes over.
+
+    Raises
+    ------
+    InputError
+        If there are fewer than two points or a coordinate is not an integer.
+    """
+    xs, ys = _exact_int_columns(xy)
+    n = len(xs)
+    if n < 2:
+        raise InputError(f"a closest pair needs at least 2 points, got {n}")
+    # Translate exactly so the floats carry the spread, not the offset.
+    ox, oy = min(xs), min(ys)
+    tx = [x - ox for x in xs]
+    ty = [y - oy for y in ys]
+    big = max(max(tx), max(ty))
+    if big == 0:
+        return 0  # all points equal
+    if big >= 2**500:  # squared float distances would overflow: stay exact
+        return _closest_pair_squared_sweep(tx, ty)
+    if big < 2**31:
+        # |dx|, |dy| < 2**31: dx*dx + dy*dy < 2**63 fits int64 exactly.
+        ex = np.array(tx, dtype=np.int64)
+        ey = np.array(ty, dtype=np.int64)
+    else:
+        ex = np.array(tx, dtype=object)
+        ey = np.array(ty, dtype=object)
+
+    def exact_sq(i: np.ndarray, j: np.ndarray) -> int:
+        dx = ex[i] - ex[j]
+        dy = ey[i] - ey[j]
+        return int((dx * dx + dy * dy).min())
+
+    # float(int) rounds correctly: each float coordinate is within u*big of the
+    # exact one, so for every pair the float distance d_f and the true one d
+    # satisfy |d_f - d| <= delta := 2*sqrt(2)*u*big (two endpoints, two axes).
+    f = np.column_stack([np.array(tx, dtype=np.float64), np.array(ty, dtype=np.float64)])
+    delta = 2.0 * math.sqrt(2.0) * _U * float(big)
+    tree = cKDTree(f)
+    _, nn = tree.query(f, k=2)
+    # Column 0 is usually the point itself, but with equal floats it may be the
+    # other one; take whichever neighbour is not the point.
+    idx = np.arange(n)
+    other = np.where(nn[:, 0] == idx, nn[:, 1], nn[:, 0])
+    best = exact_sq(idx, other)  # exact, and an upper bound of the minimum
+    if best == 0:
+        return 0
+    root = math.sqrt(best)  # correctly rounded, within u*root of sqrt(best)
+    # Proof that checking the pairs within r suffices: a pair with true squared
+    # distance < best has d < sqrt(best), hence d_f < sqrt(best) + delta.  The
+    # kd-tree decides "distance <= r" in floating point with relative error far
+    # below 1e-9, so r = (root + delta) * (1 + 1e-9) misses no such pair.
+    # Bounded work: let (p, q) be a true closest pair, d* its distance.  p's
+    # float nearest neighbour q' has d_f(p, q') <= d_f(p, q) <= d* + delta, so
+    # sqrt(best) <= d(p, q') <= d* + 2*delta.  If delta <= sqrt(best)/4 then
+    # d* >= sqrt(best)/2 and r < 3*d*, so by packing (points pairwise >= d*)
+    # each point has O(1) partners within r.  Otherwise go exact.
+    if delta > root / 4.0:
+        return _closest_pair_squared_sweep(tx, ty, upper=best)
+    r = (root + delta) * (1.0 + 1e-9)
+    pairs = tree.query_pairs(r, output_type="ndarray")
+    if len(pairs):
+        best = min(best, exact_sq(pairs[:, 0], pairs[:, 1]))
+    return best
+
+
+def _closest_pair_squared_sweep(xs: list[int], ys: list[int], upper: int | None = None) -> int:
+    """Exact closest pair by a sweep line over Python ints, O(n log n).
+
+    Points are processed by increasing x; the active set holds the points whose
+    x is within sqrt(best) of the sweep, ordered by (y, x).  Each new point is
+    compared with the active points whose y is within sqrt(best); a packing
+    argument bounds them by a constant.  ``upper`` is a known exact upper bound
+    (a squared distance that some pair attains).
+    """
+    from sortedcontainers import SortedList
+
+    order = sorted(range(len(xs)), key=lambda i: (xs[i], ys[i]))
+    px = [xs[i] for i in order]
+    py = [ys[i] for i in order]
+    if upper is None:
+        upper = (px[1] - px[0]) ** 2 + (py[1] - py[0]) ** 2
+    best = upper
+    active: SortedList = SortedList()
+    left = 0
+    for k in range(len(px)):
+        x, y = px[k], py[k]
+        if best == 0:
+            return 0
+        # Points with dx*dx >= best cannot improve on best.
+        while left < k and (x - px[left]) ** 2 >= best:
+            active.remove((py[left], px[left]))
+            left += 1
+        r = math.isqrt(best)  # |dy| > r implies dy*dy > best
+        for qy, qx in active.irange((y - r,), (y + r + 1,), inclusive=(True, False)):
+            d = (x - qx) ** 2 + (y - qy) ** 2
+            if d < best:
+                best = d
+                r = math.isqrt(best)
+        active.add((y, x))
+    return best
+
+
+def closest_pair_distance(xy: np.ndarray) -> float:
+    """Distance of the closest pair as a float (rounded sqrt of the exact square)."""
+    return math.sqrt(closest_pair_squared(xy))
+
+
+def random_heights(n: int, c: float, rng: np.random.Generator, *, scale: float = 1.0) -> np.ndarray:
+    """Heights drawn uniformly from the open interval (0, scale*c), float64.
+
+    The paper lifts point i to height h_i in (0, c), c the closest-pair
+    distance; ``scale`` widens or narrows the interval (its Fig. 9 uses
+    0.25c ... 4c).  Draws that round onto an end point are redrawn, so every
+    value is strictly inside.
+    """
+    hi = float(c) * float(scale)
+    if not (math.isfinite(hi) and hi > np.nextafter(0.0, 1.0)):
+        raise InputError(f"the height interval (0, {hi!r}) is empty or not finite")
+    if n < 0:
+        raise InputError(f"number of heights must be >= 0, got {n}")
+    h = hi * rng.random(n)
+    bad = np.flatnonzero((h <= 0.0) | (h >= hi))
+    while len(bad):
+        h[bad] = hi * rng.random(len(bad))
+        bad = bad[(h[bad] <= 0.0) | (h[bad] >= hi)]
+    return h
+
+
+# ---------------------------------------------------------------------------
+# 2. Reading triangulations back from CGAL
+# ---------------------------------------------------------------------------
+
+_PREC = 17  # significant digits: round-trips every float64
+
+
+def _ram_dir() -> str | None:
+    """A RAM-backed directory for the temporary file when there is one."""
+    d = "/dev/shm"
+    return d if os.path.isdir(d) and os.access(d, os.W_OK) else None
+
+
+def _write_and_read(tri: object) -> bytes:
+    """Return the bytes of ``tri.write_to_file`` (17 digits), via a temporary file."""
+    fd, path = tempfile.mkstemp(prefix="exactquads-", suffix=".tri", dir=_ram_dir())
+    os.close(fd)
+    try:
+        tri.write_to_file(path, _PREC)
+        with open(path, "rb") as fh:
+            return fh.read()
+    finally:
+        os.unlink(path)
+
+
+def _line_end(buf: np.ndarray, start: int, count: int, max_line: int) -> int:
+    """Offset just past the ``count``-th newline at or after ``start``."""
+    if count == 0:
+        return start
+    stop = min(len(buf), start + count * max_line)
+    nl = np.flatnonzero(buf[start:stop] == 10)
+    if len(nl) < count:
+        nl = np.flatnonzero(buf[start:] == 10)
+        if len(nl) < count:
+            raise ValueError("truncated triangulation file")
+    return start + int(nl[count - 1]) + 1
+
+
+def _parse_numbers(data: bytes, start: int, count: int, dtype: type) -> np.ndarray:
+    """Parse exactly ``count`` whitespace-separated numbers from ``data[start:]``."""
+    if count == 0:
+        return np.empty(0, dtype=dtype)
+    out = np.fromstring(data[start:], dtype=dtype, count=count, sep=" ")
+    if out.size != count:
+        raise ValueError("truncated triangulation file")
+    return out
+
+
+def _parse_tds3_file(data: bytes, dim: int) -> tuple[np.ndarray, np.ndarray]:
+    """Vertices ``(n, dim)`` and cells ``(m, dim + 1)`` of a Triangulation_3 file.
+
+    Layout: dimension, n, the n points (``finite_vertices()`` order), the
+    number m of cells including infinite ones, m lines of dim+1 vertex indices
+    (0 is the infinite vertex, the points are 1..n), then neighbours (unread).
+    """
+    buf = np.frombuffer(data, dtype=np.uint8)
+    p = _line_end(buf, 0, 2, 64)
+    head = data[:p].split()
+    if int(head[0]) != dim:
+        raise ValueError("unexpected dimension in triangulation file")
+    n = int(head[1])
+    end = _line_end(buf, p, n, 32 * dim + 8)
+    pts = _parse_numbers(data, p, n * dim, np.float64).reshape(n, dim)
+    p2 = _line_end(buf, end, 1, 64)
+    m = int(data[end:p2])
+    cells = _parse_numbers(data, p2, m * (dim + 1), np.int64).reshape(m, dim + 1)
+    return pts, cells
+
+
+def _parse_tds2_file(data: bytes) -> tuple[np.ndarray, np.ndarray, int]:
+    """Vertices ``(n, 2)``, faces ``(m, dim + 1)`` and dimension of a Triangulation_2 file.
+
+    Layout: "n+1 m dim" (n+1 counts the infinite vertex, index 0, not
+    printed), the n points, m lines of dim+1 vertex indices (all faces,
+    infinite ones included), then neighbours (and, for constrained
+    triangulations, constraint flags), unread.
+    """
+    buf = np.frombuffer(data, dtype=np.uint8)
+    p = _line_end(buf, 0, 1, 64)
+    nv, m, dim = (int(t) for t in data[:p].split())
+    n = nv - 1 if nv > 0 else 0
+    end = _line_end(buf, p, n, 72)
+    pts = _parse_numbers(data, p, 2 * n, np.float64).reshape(n, 2)
+    k = dim + 1 if dim >= 0 else 1
+    faces = _parse_numbers(data, end, m * k, np.int64).reshape(m, k)
+    return pts, faces, dim
+
+
+def _rows_of_vertices(vertices: np.ndarray, coords: np.ndarray) -> np.ndarray:
+    """For each CGAL vertex, the smallest input row with exactly equal coordinates.
+
+    CGAL merges equal points, so its vertices are the distinct input rows.
+    Sorting both sides lexicographically must pair them one to one; this is
+    checked exactly (float64 equality) and a ``ValueError`` is raised on any
+    mismatch, so a wrong index can never come out.
+    """
+    d = coords.shape[1]
+    order = np.lexsort(coords.T[::-1])  # stable: equal rows keep index order
+    sc = coords[order]
+    first = np.ones(len(sc), dtype=bool)
+    first[1:] = np.any(sc[1:] != sc[:-1], axis=1)
+    rows = order[first]
+    uniq = sc[first]
+    vorder = np.lexsort(vertices.T[::-1]) if len(vertices) else np.empty(0, np.int64)
+    if vertices.shape != (len(uniq), d) or not np.array_equal(vertices[vorder], uniq):
+        raise ValueError("CGAL vertices do not match the input rows exactly")
+    out = np.empty(len(vertices), dtype=np.int64)
+    out[vorder] = rows
+    return out
+
+
+def _finite_simplices(cells: np.ndarray, vertex_rows: np.ndarray) -> np.ndarray:
+    """Drop simplices with the infinite vertex 0 and map 1..n to input rows."""
+    finite = cells[np.all(cells != 0, axis=1)]
+    if len(finite) and (finite.min() < 1 or finite.max() > len(vertex_rows)):
+        raise ValueError("vertex index out of range in triangulation file")
+    return vertex_rows[finite - 1]
+
+
+def _as_float_points(a: np.ndarray, d: int, what: str) -> np.ndarray:
+    """Validate an ``(n, d)`` array of finite floats and return it as float64."""
+    arr = np.asarray(a)
+    if arr.ndim != 2 or arr.shape[1] != d:
+        raise InputError(f"{what}: expected an (n, {d}) array, got shape {arr.shape}")
+    arr = np.ascontiguousarray(arr, dtype=np.float64)
+    if not np.isfinite(arr).all():
+        bad = int(np.flatnonzero(~np.isfinite(arr).all(axis=1))[0])
+        raise InputError(f"{what}: row {bad} is not finite")
+    return arr
+
+
+def _extract(
+    tri: object, parse: Callable[[bytes], tuple[np.ndarray, np.ndarray]], coords: np.ndarray
+) -> np.ndarray:
+    """Finite simplices of ``tri`` as input rows, through the file route."""
+    verts, cells = parse(_write_and_read(tri))
+    return _finite_simplices(cells, _rows_of_vertices(verts, coords))
+
+
+def _extract_by_iteration(tri: object, cells: object, k: int, coords: np.ndarray) -> np.ndarray:
+    """Slow exact fallback: iterate CGAL's finite cells/faces, match handles by coordinates.
+
+    Only used if the file route's own checks fail (they never have); it keeps
+    the promise "never a wrong index" without trusting the file.
+    """
+    row_of: dict[tuple[float, ...], int] = {}
+    for i, r in enumerate(coords.tolist()):
+        row_of.setdefault(tuple(r), i)
+    d = coords.shape[1]
+    vrow: dict[object, int] = {}
+    for v in tri.finite_vertices():
+        p = v.point()
+        key = (p.x(), p.y(), p.z()) if d == 3 else (p.x(), p.y())
+        vrow[v] = row_of[key]
+    out = [[vrow[c.vertex(j)] for j in range(k)] for c in cells]
+    return np.array(out, dtype=np.int64).reshape(-1, k)
+
+
+# ---------------------------------------------------------------------------
+# 3. 3D Delaunay of the lifted points
+# ---------------------------------------------------------------------------
+
+
+def _delaunay_3(xyz: np.ndarray) -> object:
+    """CGAL ``Delaunay_triangulation_3`` of the rows of a float64 array (bulk insert)."""
+    from CGAL.CGAL_Kernel import Point_3
+    from CGAL.CGAL_Triangulation_3 import Delaunay_triangulation_3
+
+    t = Delaunay_triangulation_3()
+    pts = list(map(Point_3, xyz[:, 0].tolist(), xyz[:, 1].tolist(), xyz[:, 2].tolist()))
+    t.insert(pts)
+    return t
+
+
+def _tetrahedra_of(tri: object, xyz: np.ndarray) -> np.ndarray:
+    """Finite cells of a CGAL ``Delaunay_triangulation_3`` built from ``xyz`` as rows.
+
+    ``tri`` must contain exactly the points of ``xyz`` (float64 rows).  Returns
+    an ``(m, 4)`` int64 array; ``(0, 4)`` when ``tri.dimension() < 3``.
+    """
+    if tri.dimension() < 3:
+        return np.empty((0, 4), dtype=np.int64)
+    tets = _extract(tri, lambda b: _parse_tds3_file(b, 3), xyz)
+    if len(tets) != tri.number_of_finite_cells():
+        raise ValueError("finite cell count differs from CGAL's")
+    return tets
+
+
+def delaunay_tetrahedra(xyz: np.ndarray) -> np.ndarray:
+    """Finite tetrahedra of CGAL's 3D Delaunay triangulation of the rows of ``xyz``.
+
+    ``xyz`` is an ``(n, 3)`` float64 array (the lifted points).  Returns an
+    ``(m, 4)`` int64 array of row indices, each row one finite cell in CGAL's
+    vertex order.  Rows that are equal as doubles are one CGAL vertex; it is
+    reported as the smallest such row.  Degenerate lifts (fewer than 4 distinct
+    points, all coplanar or collinear) give shape ``(0, 4)``.  The result is
+    only a candidate set: CGAL computes on the rounded doubles.
+    """
+    arr = _as_float_points(xyz, 3, "delaunay_tetrahedra")
+    if len(arr) < 4:
+        return np.empty((0, 4), dtype=np.int64)
+    tri = _delaunay_3(arr)
+    try:
+        return _tetrahedra_of(tri, arr)
+    except ValueError:  # pragma: no cover - defensive, see _extract_by_iteration
+        return _extract_by_iteration(tri, tri.finite_cells(), 4, arr)
+
+
+# ---------------------------------------------------------------------------
+# 4. 2D triangulations
+# ---------------------------------------------------------------------------
+
+
+def _delaunay_2(xy: np.ndarray) -> object:
+    """CGAL ``Delaunay_triangulation_2`` of the rows of a float64 array (bulk insert)."""
+    from CGAL.CGAL_Kernel import Point_2
+    from CGAL.CGAL_Triangulation_2 import Delaunay_triangulation_2
+
+    t = Delaunay_triangulation_2()
+    t.insert(list(map(Point_2, xy[:, 0].tolist(), xy[:, 1].tolist())))
+    return t
+
+
+def _triangles_of(tri: object, xy: np.ndarray) -> np.ndarray:
+    """Finite faces of a CGAL 2D triangulation built from ``xy``, as rows ``(t, 3)``.
+
+    Works for any triangulation whose ``write_to_file`` starts with the
+    Triangulation_2 layout (``Delaunay_triangulation_2``, constrained ones).
+    ``(0, 3)`` when ``tri.dimension() < 2``.
+    """
+    if tri.dimension() < 2:
+        return np.empty((0, 3), dtype=np.int64)
+
+    def parse(data: bytes) -> tuple[np.ndarray, np.ndarray]:
+        pts, faces, dim = _parse_tds2_file(data)
+        if dim != 2:
+            raise ValueError("unexpected dimension in triangulation file")
+        return pts, faces
+
+    tris = _extract(tri, parse, xy)
+    if len(tris) != tri.number_of_faces():
+        raise ValueError("finite face count differs from CGAL's")
+    return tris
+
+
+def delaunay_triangles_2d(xy: np.ndarray) -> np.ndarray:
+    """Finite triangles of CGAL's 2D Delaunay triangulation of the rows of ``xy``.
+
+    ``xy`` is an ``(n, 2)`` float64 array.  Returns a ``(t, 3)`` int64 array of
+    row indices (counter-clockwise, CGAL's order); rows equal as doubles are one
+    vertex, reported as the smallest row.  Collinear or fewer than 3 distinct
+    points give shape ``(0, 3)``.  Used by the triangle-pairing baseline.
+    """
+    arr = _as_float_points(xy, 2, "delaunay_triangles_2d")
+    if len(arr) < 3:
+        return np.empty((0, 3), dtype=np.int64)
+    tri = _delaunay_2(arr)
+    try:
+        return _triangles_of(tri, arr)
+    except ValueError:  # pragma: no cover - defensive, see _extract_by_iteration
+        return _extract_by_iteration(tri, tri.finite_faces(), 3, arr)
