@@ -1,0 +1,110 @@
+"""The result type shared by QUADs and the pairing baseline."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from fractions import Fraction
+from typing import Any
+
+import numpy as np
+
+from exactquads.points import PointSet
+
+__all__ = ["Quadrangulation", "full_quad_count"]
+
+
+def full_quad_count(n: int, h: int, *, collinear: bool = False) -> Fraction | None:
+    """q(n, h) = n - h/2 - 1, the number of quads of any full quadrangulation.
+
+    A half-integer when h is odd (no full quadrangulation exists, but q is
+    still the denominator of the rate); None for collinear sets, whose rate is
+    undefined.
+    """
+    if collinear or n < 3:
+        return None
+    return Fraction(2 * n - h - 2, 2)
+
+
+@dataclass(frozen=True, eq=False)
+class Quadrangulation:
+    """A certified partial convex quadrangulation.
+
+    Attributes
+    ----------
+    points
+        The normalised input (distinct points and the way back to the input).
+    quads
+        (m, 4) int64 rows of the caller's original point indices, counter-
+        clockwise, smallest index first, rows sorted.
+    method
+        "quads" (projected tetrahedra + independent set) or "pairing".
+    h
+        Points of S on the convex hull boundary (vertices and edge points).
+    collinear
+        True when all points lie on one line (rate undefined).
+    stats
+        Counts, solver status and per-stage timings (seconds).
+    """
+
+    points: PointSet
+    quads: np.ndarray
+    method: str
+    h: int
+    collinear: bool
+    stats: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def n(self) -> int:
+        """Number of distinct points."""
+        return self.points.n
+
+    @property
+    def q(self) -> Fraction | None:
+        """q(n, h), see :func:`full_quad_count`."""
+        return full_quad_count(self.n, self.h, collinear=self.collinear)
+
+    @property
+    def rate(self) -> float | None:
+        """Quads found as a percentage of q(n, h); None when undefined."""
+        q = self.q
+        if q is None or q <= 0:
+            return None
+        return float(100 * Fraction(len(self.quads)) / q)
+
+    def certificate(self):
+        """Independent exact check of this result (see :func:`exactquads.certify`)."""
+        from exactquads.certify import certify
+
+        return certify(self.points, self.quads)
+
+    def to_json(self) -> dict[str, Any]:
+        """JSON-able summary: counts, rate, solver and timings (not the quads)."""
+        q = self.q
+        return {
+            "method": self.method,
+            "n": self.n,
+            "n_input": self.points.n_input,
+            "duplicates_merged": [list(g) for g in self.points.merged],
+            "h": self.h,
+            "q": None if q is None else float(q),
+            "quads": len(self.quads),
+            "rate": self.rate,
+            **self.stats,
+        }
+
+    def summary(self) -> str:
+        """A short human-readable summary."""
+        q = "undefined (collinear)" if self.q is None else f"{float(self.q):g}"
+        rate = "undefined" if self.rate is None else f"{self.rate:.2f}%"
+        lines = [
+            f"{self.method}: {len(self.quads)} quads on n={self.n} points "
+            f"(h={self.h}, q(n,h)={q}), rate {rate}",
+        ]
+        if self.points.merged:
+            lines.append(f"merged {len(self.points.merged)} groups of duplicate points")
+        timings = self.stats.get("timings")
+        if timings:
+            lines.append(
+                "timings: " + ", ".join(f"{k} {v:.3f}s" for k, v in timings.items())
+            )
+        return "\n".join(lines)
