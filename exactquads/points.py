@@ -205,8 +205,7 @@ def _to_grid(points: Any) -> tuple[np.ndarray, Fraction, tuple[Fraction, Fractio
     """Exact (N, 2) integers X >= 0 with points == offset + X * unit."""
     if isinstance(points, np.ndarray) and points.dtype.kind in "iu" and points.ndim == 2:
         _check_shape(points.shape)
-        ints = points.astype(object) if points.dtype.kind == "u" else points
-        return _integer_grid(ints, Fraction(1))
+        return _integer_grid(_wide_ints(points), Fraction(1))
     if isinstance(points, np.ndarray) and points.dtype.kind == "f" and points.ndim == 2:
         _check_shape(points.shape)
         return _float_grid(points.astype(np.float64))
@@ -220,6 +219,18 @@ def _to_grid(points: Any) -> tuple[np.ndarray, Fraction, tuple[Fraction, Fractio
         [[int(x * denominator), int(y * denominator)] for x, y in fractions], dtype=object
     )
     return _integer_grid(ints, Fraction(1, denominator))
+
+
+def _wide_ints(array: np.ndarray) -> np.ndarray:
+    """int64 copy of an integer array when translating it cannot overflow, else Python ints.
+
+    Narrow dtypes (int8..int32) must be widened: the predicates multiply
+    coordinates and rely on int64 products.
+    """
+    low, high = int(array.min()), int(array.max())
+    if -(2**62) <= low and high < 2**62:
+        return array.astype(np.int64)
+    return array.astype(object)
 
 
 def _check_shape(shape: tuple[int, ...]) -> None:
