@@ -124,7 +124,8 @@ class PointSet:
         every value is below 2**62, else an object array of Python ints.
         Input point ``original[k]`` equals ``offset + ints[k] * unit``.
     floats
-        float64 copy of `ints` (exact iff `float_exact`).
+        float64 copy of `ints` (exact iff `float_exact`; inf where a value is
+        beyond the float64 range, about 1.8e308).
     float_exact
         True iff every integer coordinate is below 2**53.
     int64_safe
@@ -327,7 +328,7 @@ def _deduplicate(
         if duplicates == "error":
             a, b = merged[0][:2]
             raise InputError(f"points {a} and {b} are equal (duplicates='error')")
-    floats = np.asarray(distinct, dtype=np.float64)
+    floats = _float_copy(distinct)
     return PointSet(
         ints=distinct,
         floats=floats,
@@ -339,6 +340,17 @@ def _deduplicate(
         inverse=inverse.astype(np.int64),
         merged=merged,
     )
+
+
+def _float_copy(ints: np.ndarray) -> np.ndarray:
+    """Nearest float64 of each integer; beyond the float64 range, inf."""
+    if ints.dtype != object:
+        return ints.astype(np.float64)
+    huge = 2**1024
+    return np.array(
+        [[float(v) if v < huge else math.inf for v in row] for row in ints.tolist()],
+        dtype=np.float64,
+    ).reshape(ints.shape)
 
 
 # --------------------------------------------------------------------------- files
