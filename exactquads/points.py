@@ -75,7 +75,7 @@ def to_fraction(value: Any, *, where: str = "value") -> Fraction:
     if isinstance(value, (float, np.floating)):
         if not math.isfinite(value):
             raise InputError(f"{where}: {value!r} is not a finite number")
-        return Fraction(float(value))
+        return Fraction(*value.as_integer_ratio())  # exact, also for np.longdouble
     if isinstance(value, Fraction):
         return value
     if isinstance(value, Decimal):
@@ -207,7 +207,12 @@ def _to_grid(points: Any) -> tuple[np.ndarray, Fraction, tuple[Fraction, Fractio
     if isinstance(points, np.ndarray) and points.dtype.kind in "iu" and points.ndim == 2:
         _check_shape(points.shape)
         return _integer_grid(_wide_ints(points), Fraction(1))
-    if isinstance(points, np.ndarray) and points.dtype.kind == "f" and points.ndim == 2:
+    if (
+        isinstance(points, np.ndarray)
+        and points.dtype.kind == "f"
+        and points.dtype.itemsize <= 8  # longdouble would round in float64
+        and points.ndim == 2
+    ):
         _check_shape(points.shape)
         return _float_grid(points.astype(np.float64))
     rows = _as_rows(points)
