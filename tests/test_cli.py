@@ -1,0 +1,118 @@
+"""The command line: exit codes, one-line errors, outputs written atomically."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from exactquads import __version__
+from exactquads.cli import main
+
+GRID = "".join(f"{x} {y}\n" for x in range(4) for y in range(4))
+
+
+def run(args, capsys):
+    status = main([str(a) for a in args])
+    captured = capsys.readouterr()
+    return status, captured.out, captured.err
+
+
+def test_version_and_help(capsys):
+    with pytest.raises(SystemExit) as exit_info:
+        main(["--version"])
+    assert exit_info.value.code == 0
+    assert __version__ in capsys.readouterr().out
+    with pytest.raises(SystemExit) as exit_info:
+        main(["--help"])
+    assert exit_info.value.code == 0
+    out = capsys.readouterr().out
+    for command in ("quadrangulate", "pair", "certify", "intersections", "table1", "demo"):
+        assert command in out
+
+
+@pytest.mark.parametrize(
+    ("content", "fragment"),
+    [
+        ("0 0\n1 nan\n", ":2"),
+        ("0 0\n1 2 3\n", "expected 2 values"),
+        ("0 0\nabc 1\n", "'abc' is not a number"),
+        ("", "empty"),
+        ("0 0\n1 1\n2 0\n", "at least 4 distinct points"),
+        ("0 0\n1 inf\n2 0\n3 3\n", "not a finite number"),
+    ],
+)
+def test_bad_points_exit_2_with_one_line(tmp_path, capsys, content, fragment):
+    points = tmp_path / "points.txt"
+    points.write_text(content)
+    output = tmp_path / "quads.txt"
+    status, out, err = run(["quadrangulate", points, "-o", output, "-k", "2"], capsys)
+    assert status == 2
+    assert err.count("\n") == 1 and fragment in err, err
+    assert not output.exists()
+
+
+def test_binary_garbage_and_missing_file(tmp_path, capsys):
+    garbage = tmp_path / "garbage.txt"
+    garbage.write_bytes(bytes(range(256)))
+    status, _, err = run(["pair", garbage], capsys)
+    assert status == 2 and "binary" in err and err.count("\n") == 1
+    status, _, err = run(["certify", tmp_path / "nope.txt", garbage], capsys)
+    assert status == 2 and "no such file" in err
+
+
+def test_usage_error_is_one_line(capsys):
+    status, _, err = run(["quadrangulate"], capsys)
+    assert status == 2 and err.count("\n") == 1
+    status, _, err = run(["quadrangulate", "x.txt", "--mis", "magic"], capsys)
+    assert status == 2 and err.count("\n") == 1 and "magic" in err
+
+
+def test_quadrangulate_writes_quads_that_certify(tmp_path, capsys):
+    points = tmp_path / "grid.txt"
+    points.write_text("# a 4x4 grid\n" + GRID)
+    quads = tmp_path / "quads.txt"
+    status, out, _ = run(
+        ["quadrangulate", points, "-o", quads, "-k", "3", "--seed", "5", "--json"], capsys
+    )
+    assert status == 0
+    report = json.loads(out)
+    for key in ("n", "h", "q", "quads", "rate", "mis", "mis_status", "iterations", "seed",
+                "timings"):
+        assert key in report
+    assert report["n"] == 16 and report["h"] == 12 and report["q"] == 9
+    rows = [line.split() for line in quads.read_text().splitlines()]
+    assert len(rows) == report["quads"] and all(len(r) == 4 for r in rows)
+    status, out, _ = run(["certify", points, quads, "--json"], capsys)
+    assert status == 0 and json.loads(out)["valid"] is True
+
+
+def test_certify_rejects_a_wrong_answer(tmp_path, capsys):
+    points = tmp_path / "grid.txt"
+    points.write_text(GRID)
+    quads = tmp_path / "quads.txt"
+    quads.write_text("0 2 10 8\n")  # the 3x3 square with points inside
+    status, out, _ = run(["certify", points, quads], capsys)
+    assert status == 1
+    bad = tmp_path / "bad.txt"
+    bad.write_text("0 1 2\n")
+    status, _, err = run(["certify", points, bad], capsys)
+    assert status == 2 and ":1" in err
+
+
+def test_intersections_command(tmp_path, capsys):
+    segments = tmp_path / "segments.txt"
+    segments.write_text("0 0 2 2\n0 2 2 0\n0 0 1 0\n5 5 6 6\n")
+    status, out, _ = run(["intersections", segments], capsys)
+    assert status == 0
+    assert out.splitlines() == ["0 1 cross", "0 2 touch"]
+
+
+def test_entry_point_runs_as_a_module():
+    completed = subprocess.run(
+        [sys.executable, "-m", "exactquads", "certify", "missing.txt", "missing.txt"],
+        capture_output=True, text=True, cwd=Path(__file__).parent,
+    )
+    assert completed.returncode == 2
+    assert completed.stderr.count("\n") == 1 and "Traceback" not in completed.stderr
