@@ -411,12 +411,15 @@ def _text_lines(text: str) -> Iterable[tuple[int, list[str]]]:
 
 
 def _csv_lines(text: str, path: Path) -> Iterable[tuple[int, list[str]]]:
+    first = True
     for number, row in enumerate(csv.reader(io.StringIO(text)), start=1):
         fields = [f.strip() for f in row if f.strip()]
         if not fields or fields[0].startswith("#"):
             continue
-        if number == 1 and not any(_NUMBER.fullmatch(f) for f in fields):
-            continue  # a header line such as "x,y"
+        if first:
+            first = False
+            if not any(_NUMBER.fullmatch(f) or _SPECIAL.fullmatch(f) for f in fields):
+                continue  # a header line such as "x,y" (possibly after comments)
         yield number, fields
 
 
