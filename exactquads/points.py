@@ -404,7 +404,9 @@ def _read_text(path: Path) -> str:
 
 
 def _text_lines(text: str) -> Iterable[tuple[int, list[str]]]:
-    for number, line in enumerate(text.splitlines(), start=1):
+    # split on line ends only (\n, \r\n, \r): str.splitlines also splits on form
+    # feeds and other separators, which would shift every later line number
+    for number, line in enumerate(io.StringIO(text, newline=None), start=1):
         content = line.split("#", 1)[0].replace(",", " ").split()
         if content:
             yield number, content
