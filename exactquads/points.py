@@ -195,6 +195,9 @@ def as_point_set(points: Any, *, duplicates: str = "merge") -> PointSet:
     if duplicates not in ("merge", "error"):
         raise InputError(f"duplicates must be 'merge' or 'error', not {duplicates!r}")
     if isinstance(points, PointSet):
+        if duplicates == "error" and points.merged:
+            a, b = points.merged[0][:2]
+            raise InputError(f"points {a} and {b} are equal (duplicates='error')")
         return points
     if isinstance(points, (str, Path)):
         return as_point_set(load_points(points), duplicates=duplicates)
