@@ -1,0 +1,367 @@
+"""Exact maximum independent set by integer programming with HiGHS (``scipy.optimize.milp``).
+
+Why HiGHS: measured on quad graphs of 700 random points (about 5,000 nodes and
+60,000 edges), HiGHS through ``scipy.optimize.milp`` proved the optimum in 11-19 s
+while OR-Tools CP-SAT had not closed its gap after 120 s; at 3,000 points (23,000
+nodes) HiGHS with clique constraints proved it in 57 s (see FACTS.md). It also ships
+with scipy, so no extra dependency.
+
+Formulation: one binary ``x_v`` per vertex, maximise ``sum x_v`` subject to
+``sum_{v in K} x_v <= 1`` for every clique ``K`` of a clique cover of the edges.
+Clique rows are far tighter than the edge rows ``x_u + x_v <= 1`` (the edge LP allows
+``x = 1/2`` everywhere). Cliques come from the caller (for quad graphs: the quads that
+contain a common point or arrangement cell), are checked to be cliques, and any edge
+they leave uncovered is covered by a greedy clique grown from it.
+
+The graph is split into connected components (small ones batched into one program);
+each gets a share of the time budget proportional to its size, and unused time flows
+to the next. A component that is not proven optimal in its time keeps the better of
+the solver's incumbent and the greedy set, with HiGHS' dual bound (or a clique
+partition bound) as its upper bound; ``bound`` is the sum over components, so the
+result degrades to a bounded best-found answer instead of running forever.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from typing import Any
+
+import numpy as np
+import scipy.sparse as sp
+from scipy.optimize import Bounds, LinearConstraint, milp
+from scipy.sparse.csgraph import connected_components
+
+from exactquads.errors import InputError
+from exactquads.mis._graph import CSRGraph, to_csr_graph
+from exactquads.mis.greedy import greedy_vertices
+from exactquads.mis.result import MISResult, make_result
+
+__all__ = ["exact", "clique_cover"]
+
+_BATCH_COMPONENT = 64  # components with fewer vertices are batched together
+_BATCH_SIZE = 4096  # up to this many vertices per batch
+
+
+def _cliques_to_csr(cliques: Any, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Read the ``cliques`` argument as CSR ``(indptr, members)``."""
+    if sp.issparse(cliques):
+        matrix = sp.csr_array(cliques)
+        if matrix.shape[1] != n:
+            raise InputError(f"clique incidence matrix needs {n} columns, got {matrix.shape[1]}")
+        matrix.sum_duplicates()
+        matrix.eliminate_zeros()
+        return matrix.indptr.astype(np.int64), matrix.indices.astype(np.int64)
+    if isinstance(cliques, tuple) and len(cliques) == 2:
+        indptr, members = (np.asarray(a) for a in cliques)
+        if (
+            indptr.ndim == 1
+            and members.ndim == 1
+            and indptr.size >= 1
+            and np.issubdtype(indptr.dtype, np.integer)
+            and (members.size == 0 or np.issubdtype(members.dtype, np.integer))
+            and indptr[0] == 0
+            and indptr[-1] == members.size
+            and (np.diff(indptr) >= 0).all()
+        ):
+            return indptr.astype(np.int64), members.astype(np.int64)
+    rows = []
+    for k, clique in enumerate(cliques):
+        array = np.asarray(clique).reshape(-1)
+        if array.size and not np.issubdtype(array.dtype, np.integer):
+            raise InputError(f"clique {k} must hold integer vertex indices, got {array.dtype}")
+        rows.append(array.astype(np.int64))
+    lengths = np.array([r.size for r in rows], dtype=np.int64)
+    indptr = np.zeros(len(rows) + 1, dtype=np.int64)
+    np.cumsum(lengths, out=indptr[1:])
+    members = np.concatenate(rows) if rows else np.zeros(0, dtype=np.int64)
+    return indptr, members
+
+
+def _checked_cliques(graph: CSRGraph, cliques: Any) -> sp.csr_array:
+    """Clique incidence matrix (cliques x n, 0/1), each row verified to be a clique."""
+    n = graph.n
+    indptr, members = _cliques_to_csr(cliques, n)
+    if members.size and (members.min() < 0 or members.max() >= n):
+        bad = int(members[(members < 0) | (members >= n)][0])
+        raise InputError(f"clique member {bad} is not a vertex (expected 0..{n - 1})")
+    data = np.ones(members.size, dtype=np.int64)
+    incidence = sp.csr_array((data, members, indptr), shape=(len(indptr) - 1, n))
+    incidence.sum_duplicates()
+    incidence.data[:] = 1
+    sizes = np.diff(incidence.indptr)
+    incidence = incidence[sizes >= 2]
+    # Every pair of co-members must be an edge: pattern(B^T B) minus diagonal <= A.
+    together = (incidence.T @ incidence).tocsr()
+    together.setdiag(0)
+    together.eliminate_zeros()
+    together.data[:] = 1
+    adjacency = graph.to_scipy().astype(np.int64)
+    outside = together - together.multiply(adjacency)
+    outside.eliminate_zeros()
+    if outside.nnz:
+        coo = sp.coo_array(outside)
+        u, v = int(coo.row[0]), int(coo.col[0])
+        raise InputError(f"a given clique is not a clique: vertices {u} and {v} are not adjacent")
+    return incidence
+
+
+def clique_cover(
+    graph: CSRGraph, given: sp.csr_array | None = None, *, deadline: float | None = None
+) -> tuple[list[np.ndarray], np.ndarray]:
+    """Cliques covering every edge: the given ones plus greedy cliques for the rest.
+
+    Returns the list of greedy cliques and the (u, v) edges left uncovered when the
+    deadline stopped the greedy cover (covered by edge rows instead).
+    """
+    adjacency = graph.to_scipy().astype(np.int64)
+    if given is not None and given.shape[0]:
+        together = (given.T @ given).tocsr()
+        together.data[:] = 1
+        uncovered = adjacency - together.multiply(adjacency)
+        uncovered.eliminate_zeros()
+    else:
+        uncovered = adjacency
+    coo = sp.triu(uncovered, k=1, format="coo")
+    order = np.lexsort((coo.col, coo.row))
+    rows, cols = coo.row[order].tolist(), coo.col[order].tolist()
+    remaining: dict[int, set[int]] = {}
+    for u, v in zip(rows, cols, strict=True):
+        remaining.setdefault(u, set()).add(v)
+        remaining.setdefault(v, set()).add(u)
+    indptr, indices = graph.indptr, graph.indices
+    neighbour_sets: dict[int, set[int]] = {}
+
+    def neighbours(v: int) -> set[int]:
+        found = neighbour_sets.get(v)
+        if found is None:
+            found = set(indices[indptr[v] : indptr[v + 1]].tolist())
+            neighbour_sets[v] = found
+        return found
+
+    cliques: list[np.ndarray] = []
+    for step, (u, v) in enumerate(zip(rows, cols, strict=True)):
+        if v not in remaining[u]:
+            continue
+        if deadline is not None and step % 256 == 0 and time.perf_counter() > deadline:
+            break
+        clique = [u, v]
+        candidates = neighbours(u) & neighbours(v)
+        while candidates:
+            # Prefer a candidate that covers uncovered edges to the clique so far.
+            preferred = candidates & remaining[u]
+            w = min(preferred) if preferred else min(candidates)
+            clique.append(w)
+            candidates &= neighbours(w)
+        for i, a in enumerate(clique):
+            row = remaining.get(a)
+            if row is None:
+                continue
+            for b in clique[i + 1 :]:
+                if b in row:
+                    row.discard(b)
+                    remaining[b].discard(a)
+        cliques.append(np.array(clique, dtype=np.int64))
+    left = [(u, v) for u, row in remaining.items() for v in row if u < v]
+    return cliques, np.array(left, dtype=np.int64).reshape(-1, 2)
+
+
+def _partition_bound(size: int, cliques: list[np.ndarray]) -> int:
+    """Upper bound: number of parts of a greedy partition of the vertices into cliques."""
+    seen: set[int] = set()
+    parts = 0
+    for clique in sorted(cliques, key=len, reverse=True):
+        fresh = [v for v in clique.tolist() if v not in seen]
+        if fresh:
+            parts += 1
+            seen.update(fresh)
+    return parts + (size - len(seen))
+
+
+def _solve_part(
+    adjacency: sp.csr_array,
+    vertices: np.ndarray,
+    position: np.ndarray,
+    cliques: list[np.ndarray],
+    edges: np.ndarray,
+    seconds: float,
+    seed: int | None,
+) -> tuple[np.ndarray, int, bool]:
+    """Solve one group of components; returns (chosen vertices, upper bound, proven).
+
+    ``vertices`` is sorted and ``position[vertices] == arange(len(vertices))``.
+    """
+    size = vertices.size
+    induced = sp.csr_array(adjacency[vertices][:, vertices])
+    induced.sort_indices()
+    sub = CSRGraph(indptr=induced.indptr.astype(np.int64), indices=induced.indices.astype(np.int64))
+    fallback = greedy_vertices(sub, seed=seed)
+    rows = [position[c] for c in cliques] + list(position[edges])
+    partition_bound = _partition_bound(size, rows)
+    if seconds <= 0 or not rows:
+        proven = not rows
+        chosen = np.arange(size) if proven else fallback
+        return vertices[chosen], size if proven else partition_bound, proven
+    lengths = np.array([r.size for r in rows], dtype=np.int64)
+    row_ptr = np.zeros(len(rows) + 1, dtype=np.int64)
+    np.cumsum(lengths, out=row_ptr[1:])
+    matrix = sp.csr_array(
+        (np.ones(int(lengths.sum())), np.concatenate(rows), row_ptr), shape=(len(rows), size)
+    )
+    result = milp(
+        c=-np.ones(size),
+        integrality=np.ones(size),
+        bounds=Bounds(0, 1),
+        constraints=LinearConstraint(matrix, -np.inf, 1),
+        options={"time_limit": max(seconds, 0.01), "mip_rel_gap": 0.5 / (size + 1)},
+    )
+    chosen = fallback
+    if result.x is not None:
+        incumbent = np.flatnonzero(result.x > 0.5)
+        if incumbent.size > chosen.size:
+            chosen = incumbent
+    bound = partition_bound
+    dual = getattr(result, "mip_dual_bound", None)
+    if result.status == 0 and dual is None:
+        dual = result.fun
+    if dual is not None and math.isfinite(dual):
+        bound = min(bound, math.floor(-dual + 1e-6))
+    bound = max(bound, int(chosen.size)) if result.status == 0 else bound
+    return vertices[chosen], bound, int(chosen.size) >= bound
+
+
+def exact(
+    graph: Any,
+    *,
+    time_limit: float | None = 60.0,
+    cliques: Any = None,
+    seed: int | None = None,
+) -> MISResult:
+    """Maximum independent set by MILP (HiGHS), per connected component.
+
+    Parameters
+    ----------
+    graph : CSR arrays ``(indptr, indices)``, scipy.sparse matrix or networkx graph
+        Undirected graph on vertices ``0..n-1``.
+    time_limit : float or None
+        Total seconds (cover building included); ``None`` for no limit.
+    cliques : list of vertex arrays, ``(indptr, members)`` CSR tuple, or sparse matrix
+        Vertex sets known to be cliques (each is checked); edges they miss get greedy
+        cliques. A ``tuple`` of two integer arrays in CSR layout is read as CSR.
+    seed : int, optional
+        Tie-breaking seed of the greedy fallback used where time runs out.
+
+    Returns
+    -------
+    MISResult
+        ``solver="exact"``; ``status="optimal"`` when every component was proven,
+        else ``"feasible"`` with ``bound`` the sum of the components' upper bounds.
+
+    Examples
+    --------
+    >>> import networkx as nx
+    >>> r = exact(nx.cycle_graph(7))
+    >>> r.size, r.status, r.bound
+    (3, 'optimal', 3)
+    """
+    clock = time.perf_counter()
+    if time_limit is not None and not time_limit >= 0:
+        raise InputError(f"time_limit must be >= 0 seconds, got {time_limit}")
+    deadline = math.inf if time_limit is None else clock + time_limit
+    csr = to_csr_graph(graph)
+    n = csr.n
+    given = None if cliques is None else _checked_cliques(csr, cliques)
+    greedy_cliques, left_edges = clique_cover(
+        csr, given, deadline=None if time_limit is None else deadline
+    )
+    all_cliques: list[np.ndarray] = list(greedy_cliques)
+    if given is not None:
+        all_cliques.extend(np.split(given.indices.astype(np.int64), given.indptr[1:-1]))
+    cover_seconds = time.perf_counter() - clock
+
+    adjacency = csr.to_scipy()
+    count, labels = connected_components(adjacency, directed=False)
+    sizes = np.bincount(labels, minlength=count)
+    degrees = csr.degrees()
+    edge_counts = np.bincount(labels, weights=degrees, minlength=count) // 2
+    complete = edge_counts == sizes * (sizes - 1) // 2  # includes isolated vertices
+    chosen: list[np.ndarray] = []
+    bound = 0
+    # Complete components (isolated vertices too): one vertex, the smallest.
+    first_vertex = np.full(count, n, dtype=np.int64)
+    np.minimum.at(first_vertex, labels, np.arange(n, dtype=np.int64))
+    chosen.append(first_vertex[complete])
+    bound += int(complete.sum())
+
+    # Group the others: small components batched, processed smallest first.
+    clique_owner: dict[int, list[np.ndarray]] = {}
+    for clique in all_cliques:
+        clique_owner.setdefault(int(labels[clique[0]]), []).append(clique)
+    edge_owner: dict[int, list[np.ndarray]] = {}
+    for edge in left_edges:
+        edge_owner.setdefault(int(labels[edge[0]]), []).append(edge)
+    hard = np.flatnonzero(~complete)
+    hard = hard[np.argsort(sizes[hard], kind="stable")]
+    groups: list[list[int]] = []
+    batch: list[int] = []
+    batch_size = 0
+    for label in hard.tolist():
+        if sizes[label] >= _BATCH_COMPONENT:
+            groups.append([label])
+            continue
+        batch.append(label)
+        batch_size += int(sizes[label])
+        if batch_size >= _BATCH_SIZE:
+            groups.append(batch)
+            batch, batch_size = [], 0
+    if batch:
+        groups.append(batch)
+    groups.sort(key=lambda g: int(sizes[g].sum()))
+
+    vertices_by_label = np.split(np.argsort(labels, kind="stable"), np.cumsum(sizes)[:-1])
+    pending = int(sizes[hard].sum())
+    proven_groups = 0
+    position = np.zeros(n, dtype=np.int64)
+    for group in groups:
+        group_vertices = np.sort(np.concatenate([vertices_by_label[g] for g in group]))
+        position[group_vertices] = np.arange(group_vertices.size)
+        share = group_vertices.size / max(pending, 1)
+        budget = (deadline - time.perf_counter()) * share
+        group_cliques = [c for g in group for c in clique_owner.get(g, [])]
+        group_edges = [e for g in group for e in edge_owner.get(g, [])]
+        found, upper, proven = _solve_part(
+            adjacency,
+            group_vertices,
+            position,
+            group_cliques,
+            np.array(group_edges, dtype=np.int64).reshape(-1, 2),
+            budget,
+            seed,
+        )
+        chosen.append(found)
+        bound += upper
+        proven_groups += proven
+        pending -= group_vertices.size
+    vertices = np.concatenate(chosen) if chosen else np.zeros(0, dtype=np.int64)
+    seconds = time.perf_counter() - clock
+    optimal = proven_groups == len(groups)
+    return make_result(
+        csr,
+        vertices,
+        solver="exact",
+        status="optimal" if optimal else "feasible",
+        bound=int(bound),
+        seconds=seconds,
+        progress=[(seconds, int(vertices.size))],
+        stats={
+            "n": n,
+            "m": csr.m,
+            "components": int(count),
+            "programs": len(groups),
+            "programs_proven": int(proven_groups),
+            "greedy_cliques": len(greedy_cliques),
+            "given_cliques": 0 if given is None else int(given.shape[0]),
+            "edge_rows": int(left_edges.shape[0]),
+            "cover_seconds": cover_seconds,
+        },
+    )

@@ -1,0 +1,303 @@
+"""Iterated local search for large independent sets, after Andrade, Resende & Werneck.
+
+The moves are those of ARW ("Fast local search for the maximum independent set
+problem", J. Heuristics 18, 2012; the approach behind KaMIS):
+
+- insert any *free* vertex (outside the solution with no solution neighbour);
+- a **(1,2)-swap**: remove a solution vertex ``x`` and insert two non-adjacent
+  neighbours of ``x`` whose only solution neighbour is ``x`` (1-tight vertices).
+
+Local search applies (1,2)-swaps until none exists. The iterated search then repeats:
+*perturb* (force ``k`` non-solution vertices in, usually ``k = 1``, rarely more, the
+extra ones within distance two of the first; their solution neighbours leave), run
+the local search around the change, and accept the new solution if it is not smaller,
+or else with probability ``1 / (1 + delta * delta_best)`` as in ARW (``delta``: loss
+against the current solution, ``delta_best``: against the best); a rejected iteration
+is undone move by move. Forced vertices cannot leave during their iteration's local
+search, so it cannot simply undo the perturbation.
+
+Pure Python over flat lists, with per-move cost proportional to the degrees of the
+vertices involved. Deterministic for a fixed seed and iteration budget (pass
+``time_limit=None``); with a time limit, the number of iterations depends on speed.
+"""
+
+from __future__ import annotations
+
+import random
+import time
+from typing import Any
+
+import numpy as np
+
+from exactquads.errors import InputError
+from exactquads.mis._graph import CSRGraph, gather_rows, to_csr_graph
+from exactquads.mis.greedy import greedy_vertices
+from exactquads.mis.result import MISResult, make_result
+
+__all__ = ["local_search"]
+
+
+class _State:
+    """Solution, tightness and free set of an independent set, updated per move."""
+
+    def __init__(self, graph: CSRGraph, start: np.ndarray) -> None:
+        self.n = graph.n
+        self.indptr = graph.indptr.tolist()
+        self.indices = memoryview(graph.indices)
+        member = np.zeros(self.n, dtype=np.uint8)
+        member[start] = 1
+        tight = np.bincount(
+            gather_rows(graph.indptr, graph.indices, start), minlength=self.n
+        ).astype(np.int64)
+        self.in_solution = bytearray(member.tobytes())
+        self.tight: list[int] = tight.tolist()
+        self.size = int(start.size)
+        self.free: set[int] = set(np.flatnonzero((tight == 0) & (member == 0)).tolist())
+        self.log: list[tuple[bool, int]] = []  # (inserted?, vertex), for undo
+        self.queue: list[int] = []  # solution vertices to examine for (1,2)-swaps
+
+    def neighbours(self, v: int) -> memoryview:
+        return self.indices[self.indptr[v] : self.indptr[v + 1]]
+
+    def insert(self, v: int) -> None:
+        self.in_solution[v] = 1
+        self.size += 1
+        self.free.discard(v)
+        tight, free = self.tight, self.free
+        for w in self.neighbours(v):
+            tight[w] += 1
+            if tight[w] == 1:
+                free.discard(w)
+        self.log.append((True, v))
+
+    def remove(self, v: int, *, track: bool = True) -> None:
+        self.in_solution[v] = 0
+        self.size -= 1
+        tight, free, in_solution = self.tight, self.free, self.in_solution
+        for w in self.neighbours(v):
+            tight[w] -= 1
+            t = tight[w]
+            if t == 0:
+                free.add(w)
+            elif t == 1 and track:
+                # w became 1-tight: its one solution neighbour may now allow a swap.
+                for s in self.neighbours(w):
+                    if in_solution[s]:
+                        self.queue.append(s)
+                        break
+        if tight[v] == 0:
+            free.add(v)
+        self.log.append((False, v))
+
+    def insert_free(self) -> None:
+        free = self.free
+        while free:
+            v = free.pop()  # int hashing is not randomised: deterministic order
+            self.insert(v)
+            self.queue.append(v)
+
+    def find_swap(self, x: int) -> tuple[int, int] | None:
+        """Two non-adjacent 1-tight neighbours of solution vertex ``x``, if any."""
+        tight = self.tight
+        ones = [u for u in self.neighbours(x) if tight[u] == 1]
+        if len(ones) < 2:
+            return None
+        candidates = set(ones)
+        for u in ones:
+            adjacent = candidates.intersection(self.neighbours(u))
+            if len(adjacent) < len(ones) - 1:
+                for w in ones:
+                    if w != u and w not in adjacent:
+                        return u, w
+        return None
+
+    def local_search(self, fixed: frozenset[int] = frozenset()) -> None:
+        """Apply free insertions and (1,2)-swaps until none applies."""
+        self.insert_free()
+        queue, in_solution = self.queue, self.in_solution
+        while queue:
+            x = queue.pop()
+            if not in_solution[x] or x in fixed:
+                continue
+            pair = self.find_swap(x)
+            if pair is None:
+                continue
+            u, w = pair
+            self.remove(x)
+            self.insert(u)
+            self.insert(w)
+            queue.append(u)
+            queue.append(w)
+            self.insert_free()
+
+    def undo(self, mark: int) -> None:
+        """Revert every move logged after position ``mark``."""
+        log = self.log
+        while len(log) > mark:
+            inserted, v = log.pop()
+            if inserted:
+                self.remove(v, track=False)
+            else:
+                self.insert(v)
+            log.pop()  # the inverse move just logged itself
+        self.queue.clear()
+
+
+def _start_set(graph: CSRGraph, start: Any) -> np.ndarray:
+    if start is None:
+        return np.unique(greedy_vertices(graph))
+    vertices = np.asarray(start)
+    if vertices.size and not np.issubdtype(vertices.dtype, np.integer):
+        raise InputError(f"start must hold integer vertex indices, got dtype {vertices.dtype}")
+    vertices = vertices.astype(np.int64).reshape(-1)
+    if vertices.size and (vertices.min() < 0 or vertices.max() >= graph.n):
+        bad = vertices[(vertices < 0) | (vertices >= graph.n)][0]
+        raise InputError(f"start vertex {int(bad)} is not a vertex (expected 0..{graph.n - 1})")
+    vertices = np.unique(vertices)
+    member = np.zeros(graph.n, dtype=bool)
+    member[vertices] = True
+    lengths = graph.indptr[vertices + 1] - graph.indptr[vertices]
+    owners = np.repeat(vertices, lengths)
+    others = gather_rows(graph.indptr, graph.indices, vertices)
+    clash = member[others]
+    if clash.any():
+        k = int(np.argmax(clash))
+        raise InputError(
+            f"start is not independent: vertices {int(owners[k])} and {int(others[k])} are adjacent"
+        )
+    return vertices
+
+
+def local_search(
+    graph: Any,
+    *,
+    start: Any = None,
+    time_limit: float | None = 10.0,
+    max_iterations: int | None = None,
+    seed: int | None = None,
+) -> MISResult:
+    """Improve an independent set by ARW-style iterated (1,2)-swap local search.
+
+    Parameters
+    ----------
+    graph : CSR arrays ``(indptr, indices)``, scipy.sparse matrix or networkx graph
+        Undirected graph on vertices ``0..n-1``.
+    start : array of int, optional
+        Vertices of an independent set to start from; default the greedy set.
+    time_limit : float or None
+        Seconds of search (``None``: no time limit).
+    max_iterations : int or None
+        Number of perturbation iterations (``None``: no limit). At least one budget
+        must be finite.
+    seed : int, optional
+        Seed of the perturbations; ``None`` means seed 0, so runs are reproducible.
+
+    Returns
+    -------
+    MISResult
+        ``solver="local"``, the best set found (never smaller than ``start``);
+        ``progress`` lists ``(seconds, size)`` at every improvement.
+
+    Examples
+    --------
+    >>> import networkx as nx
+    >>> star = nx.star_graph(4)  # greedy may take the centre only if ties say so
+    >>> local_search(star, start=[0], max_iterations=10, time_limit=None).size
+    4
+    """
+    clock = time.perf_counter()
+    if time_limit is None and max_iterations is None:
+        raise InputError("local_search needs a finite time_limit or max_iterations")
+    if time_limit is not None and not time_limit >= 0:
+        raise InputError(f"time_limit must be >= 0 seconds, got {time_limit}")
+    if max_iterations is not None and max_iterations < 0:
+        raise InputError(f"max_iterations must be >= 0, got {max_iterations}")
+    csr = to_csr_graph(graph)
+    initial = _start_set(csr, start)
+    rng = random.Random(0 if seed is None else seed)
+    state = _State(csr, initial)
+    n = csr.n
+
+    state.queue.extend(initial.tolist())
+    state.local_search()
+    state.log.clear()
+    best_size = state.size
+    best = bytes(state.in_solution)
+    progress = [(0.0, int(initial.size))]
+    if best_size > initial.size:
+        progress.append((time.perf_counter() - clock, best_size))
+
+    deadline = None if time_limit is None else clock + time_limit
+    iterations = accepted = 0
+    in_solution = state.in_solution
+    while n > state.size and (max_iterations is None or iterations < max_iterations):
+        if deadline is not None and time.perf_counter() >= deadline:
+            break
+        iterations += 1
+        current = state.size
+        mark = len(state.log)
+        # Perturbation: k = 1 usually; k = i + 1 with probability 1 / 2**i when a
+        # 1 / (2 |S|) coin says "go big" (ARW).
+        k = 1
+        if rng.random() < 1.0 / (2 * max(current, 1)):
+            k = 2
+            while rng.random() < 0.5:
+                k += 1
+        first = rng.randrange(n)
+        while in_solution[first]:
+            first = rng.randrange(n)
+        forced = [first]
+        if k > 1:
+            near = {w2 for w in state.neighbours(first) for w2 in state.neighbours(w)}
+            near = sorted(v for v in near if not in_solution[v] and v != first)
+            rng.shuffle(near)
+            forced.extend(near[: k - 1])
+        for v in forced:
+            if in_solution[v]:
+                continue
+            for s in state.neighbours(v):
+                if in_solution[s]:
+                    state.remove(s)
+            state.insert(v)
+        fixed = frozenset(forced)
+        for v in forced:
+            for w in state.neighbours(v):
+                for s in state.neighbours(w):
+                    if in_solution[s]:
+                        state.queue.append(s)
+        state.local_search(fixed)
+        new = state.size
+        if new > best_size:
+            best_size = new
+            best = bytes(in_solution)
+            progress.append((time.perf_counter() - clock, best_size))
+        if new >= current:
+            accepted += 1
+            state.log.clear()
+        else:
+            delta, delta_best = current - new, best_size - new
+            if rng.random() < 1.0 / (1.0 + delta * delta_best):
+                accepted += 1
+                state.log.clear()
+            else:
+                state.undo(mark)
+    vertices = np.flatnonzero(np.frombuffer(best, dtype=np.uint8))
+    seconds = time.perf_counter() - clock
+    optimal = best_size == n or csr.m == 0
+    return make_result(
+        csr,
+        vertices,
+        solver="local",
+        status="optimal" if optimal else "feasible",
+        bound=n if optimal else None,
+        seconds=seconds,
+        progress=progress,
+        stats={
+            "n": n,
+            "m": csr.m,
+            "start_size": int(initial.size),
+            "iterations": iterations,
+            "accepted": accepted,
+            "seed": seed,
+        },
+    )
