@@ -1,0 +1,279 @@
+"""Rate and shape quality of a partial quadrangulation (paper, section 4).
+
+For each quad: its maximum and minimum interior angle (degrees), the ratio of
+its longest to its shortest edge, the radius ``r`` of the largest circle inside
+it, the radius ``R`` of the smallest circle enclosing it, and
+``f = sqrt(2) * r / R`` (1 exactly for squares).  Aggregated as in Table 1:
+α = mean maximum angle, β = mean minimum angle, e = median edge ratio,
+f = mean of the per-quad f.
+
+Metrics are measurements, so they are computed in float64, but every edge
+vector is first formed *exactly* from the integer coordinates and each quad is
+scaled by its own longest edge: huge, tiny or far-from-origin inputs lose no
+precision to cancellation.
+
+Largest inscribed circle (Chebyshev centre).  For a convex polygon with edge
+lines ``n_i . c <= b_i`` (unit outward normals ``n_i``) the largest inscribed
+circle solves the linear programme: maximise ``r`` subject to
+``n_i . c + r <= b_i``.  Its feasible set in ``(c, r)`` (with ``r >= 0``) is a
+nonempty bounded polytope, so the optimum is attained at a vertex, where three
+linearly independent constraints are tight; at the optimum ``r > 0``, so those
+are three edge constraints.  For a quad there are four triples of edges.  Each
+triple's system ``n_i . c + r = b_i`` is nonsingular: its matrix rows
+``(n_i, 1)`` are dependent only if two of the unit normals coincide (three
+distinct points on the unit circle are never collinear), and two edges of a
+strictly convex quad never share an outward normal.  So we solve the four 3x3
+systems (Cramer's rule, vectorised) and, for each solution ``(c_t, r_t)``, take
+``min(r_t, distance from c_t to the fourth line)`` (clipped at 0): a circle of
+that radius about ``c_t`` always lies inside the quad, and for the optimal
+triple it is the optimum.  The largest of the four is ``r``, with no tolerance
+needed.
+
+Smallest enclosing circle of 4 points: it passes through 2 points as a diameter
+or through 3 points, so it is the smallest among the 6 diametral circles and 4
+circumcircles that contain all 4 points.
+
+Examples
+--------
+>>> m = quad_metrics([(0, 0), (2, 0), (2, 2), (0, 2)], [[0, 1, 2, 3]])
+>>> round(m.f[0], 12), m.max_angle[0], m.edge_ratio[0]
+(1.0, 90.0, 1.0)
+>>> m.summary()["alpha"]
+90.0
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from exactquads.errors import InputError
+from exactquads.points import PointSet, as_point_set
+
+__all__ = [
+    "QuadMetrics",
+    "enclosing_radius",
+    "full_quad_count",
+    "inscribed_radius",
+    "quad_metrics",
+    "rate",
+]
+
+_SQRT2 = math.sqrt(2.0)
+
+
+def full_quad_count(n: int, h: int, *, collinear: bool = False) -> float | None:
+    """q(n, h) = n - h/2 - 1, the number of quads of any full quadrangulation.
+
+    A half-integer when `h` is odd (no full quadrangulation exists; q is still
+    the denominator of the rate).  None for collinear sets, where it is undefined.
+
+    Examples
+    --------
+    >>> full_quad_count(700, 20), full_quad_count(9, 7), full_quad_count(5, 5, collinear=True)
+    (689.0, 4.5, None)
+    """
+    if collinear or n < 3:
+        return None
+    return n - h / 2 - 1
+
+
+def rate(count: int, n: int, h: int, *, collinear: bool = False) -> float | None:
+    """Quads found as a percentage of q(n, h); None when q is undefined or not positive.
+
+    Examples
+    --------
+    >>> rate(3, 9, 8)
+    75.0
+    """
+    q = full_quad_count(n, h, collinear=collinear)
+    if q is None or q <= 0:
+        return None
+    return 100.0 * count / q
+
+
+@dataclass(frozen=True)
+class QuadMetrics:
+    """Per-quad shape measurements (float64 arrays of length m).
+
+    Attributes
+    ----------
+    max_angle, min_angle
+        Largest and smallest interior angle, in degrees.
+    edge_ratio
+        Longest edge over shortest edge.
+    inradius, circumradius
+        Radius of the largest inscribed and the smallest enclosing circle, in the
+        caller's units (exact integer grid times ``PointSet.unit``).
+    f
+        ``sqrt(2) * inradius / circumradius``, in (0, 1], 1 iff the quad is a square.
+    """
+
+    max_angle: np.ndarray
+    min_angle: np.ndarray
+    edge_ratio: np.ndarray
+    inradius: np.ndarray
+    circumradius: np.ndarray
+    f: np.ndarray
+
+    @property
+    def count(self) -> int:
+        """Number of quads measured."""
+        return len(self.f)
+
+    def summary(self) -> dict[str, Any]:
+        """Table 1's aggregates: ``alpha``, ``beta``, ``e``, ``f`` (None when empty)."""
+        if self.count == 0:
+            return {"count": 0, "alpha": None, "beta": None, "e": None, "f": None}
+        return {
+            "count": self.count,
+            "alpha": float(np.mean(self.max_angle)),
+            "beta": float(np.mean(self.min_angle)),
+            "e": float(np.median(self.edge_ratio)),
+            "f": float(np.mean(self.f)),
+        }
+
+
+def _edge_vectors(ps: PointSet, quads: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Exact edge vectors, as floats scaled per quad by the longest edge.
+
+    Returns ``(vertices, scale)``: (m, 4, 2) vertex coordinates relative to the
+    quad's first vertex divided by `scale`, and the (m,) scale in grid units.
+    """
+    P = ps.ints
+    relative = P[quads] - P[quads[:, :1]]  # exact: int64 (|coords| < 2**62) or Python ints
+    if relative.dtype == object:
+        # Convert exactly-formed differences; huge ones go through Python floats.
+        relative = np.array(
+            [[[float(v) for v in pt] for pt in row] for row in relative.tolist()],
+            dtype=np.float64,
+        ).reshape(len(quads), 4, 2)
+    else:
+        relative = relative.astype(np.float64)
+    edges = np.roll(relative, -1, axis=1) - relative
+    scale = np.sqrt((edges**2).sum(axis=2)).max(axis=1)
+    if (scale == 0).any():
+        raise InputError("a quad has four equal points")
+    return relative / scale[:, None, None], scale
+
+
+def _check_quads(ps: PointSet, quads: Any) -> np.ndarray:
+    quads = np.asarray(quads, dtype=np.int64)
+    if quads.size == 0:
+        return quads.reshape(0, 4)
+    if quads.ndim != 2 or quads.shape[1] != 4:
+        raise InputError(f"quads must be an (m, 4) array, got shape {quads.shape}")
+    if quads.min() < 0 or quads.max() >= ps.n:
+        raise InputError(f"quad indices must be in 0..{ps.n - 1}")
+    return quads
+
+
+def _inscribed(V: np.ndarray) -> np.ndarray:
+    """Largest inscribed circle radius of CCW convex quads V (m, 4, 2)."""
+    edge = np.roll(V, -1, axis=1) - V
+    length = np.sqrt((edge**2).sum(axis=2))
+    normal = np.stack([edge[..., 1], -edge[..., 0]], axis=2) / length[..., None]  # outward
+    offset = (normal * V).sum(axis=2)  # n_i . c <= b_i inside
+    best = np.zeros(len(V))
+    for omitted in range(4):
+        rows = [i for i in range(4) if i != omitted]
+        A = np.concatenate([normal[:, rows], np.ones((len(V), 3, 1))], axis=2)  # (m, 3, 3)
+        b = offset[:, rows]
+        solution = np.linalg.solve(A, b[..., None])[..., 0]  # (m, 3): cx, cy, r
+        centre, radius = solution[:, :2], solution[:, 2]
+        slack = offset[:, omitted] - (normal[:, omitted] * centre).sum(axis=1)
+        best = np.maximum(best, np.clip(np.minimum(radius, slack), 0.0, None))
+    return best
+
+
+_PAIRS = [(i, j) for i in range(4) for j in range(i + 1, 4)]
+_TRIPLES = [(0, 1, 2), (0, 1, 3), (0, 2, 3), (1, 2, 3)]
+
+
+def _enclosing(V: np.ndarray) -> np.ndarray:
+    """Smallest enclosing circle radius of 4-point sets V (m, 4, 2)."""
+    candidates_centre = []
+    candidates_radius = []
+    for i, j in _PAIRS:
+        centre = (V[:, i] + V[:, j]) / 2
+        candidates_centre.append(centre)
+        candidates_radius.append(np.sqrt(((V[:, i] - centre) ** 2).sum(axis=1)))
+    for i, j, k in _TRIPLES:
+        a, b, c = V[:, i], V[:, j], V[:, k]
+        ba, ca = b - a, c - a
+        d = 2 * (ba[:, 0] * ca[:, 1] - ba[:, 1] * ca[:, 0])
+        with np.errstate(divide="ignore", invalid="ignore"):
+            bb, cc = (ba**2).sum(axis=1), (ca**2).sum(axis=1)
+            ux = (ca[:, 1] * bb - ba[:, 1] * cc) / d
+            uy = (ba[:, 0] * cc - ca[:, 0] * bb) / d
+        centre = a + np.stack([ux, uy], axis=1)
+        radius = np.sqrt(ux**2 + uy**2)
+        radius[~np.isfinite(radius)] = np.inf  # collinear triple: no circumcircle
+        candidates_centre.append(centre)
+        candidates_radius.append(radius)
+    centres = np.stack(candidates_centre, axis=1)  # (m, 10, 2)
+    radii = np.stack(candidates_radius, axis=1)  # (m, 10)
+    distance = np.sqrt(((V[:, None, :, :] - centres[:, :, None, :]) ** 2).sum(axis=3))
+    # Coordinates are scaled to a longest edge of 1: an absolute tolerance suffices.
+    contains = (distance <= radii[:, :, None] * (1 + 1e-9) + 1e-12).all(axis=2)
+    radii = np.where(contains, radii, np.inf)
+    # The true smallest enclosing circle is one of the 10 candidates, so the
+    # minimum is finite.
+    return radii.min(axis=1)
+
+
+def inscribed_radius(points: Any, quads: Any) -> np.ndarray:
+    """Radius of the largest circle inside each strictly convex CCW quad (caller's units)."""
+    ps = as_point_set(points)
+    quads = _check_quads(ps, quads)
+    V, scale = _edge_vectors(ps, quads)
+    return _inscribed(V) * scale * float(ps.unit)
+
+
+def enclosing_radius(points: Any, quads: Any) -> np.ndarray:
+    """Radius of the smallest circle enclosing each quad's 4 points (caller's units)."""
+    ps = as_point_set(points)
+    quads = _check_quads(ps, quads)
+    V, scale = _edge_vectors(ps, quads)
+    return _enclosing(V) * scale * float(ps.unit)
+
+
+def quad_metrics(points: Any, quads: Any) -> QuadMetrics:
+    """Shape measurements of each quad of a partial quadrangulation.
+
+    Parameters
+    ----------
+    points
+        A PointSet or anything :func:`exactquads.points.as_point_set` accepts.
+    quads
+        (m, 4) rows of distinct-point indices, counter-clockwise, strictly convex.
+
+    Returns
+    -------
+    QuadMetrics
+        Per-quad arrays; ``.summary()`` gives α, β, e, f of Table 1.
+    """
+    ps = as_point_set(points)
+    quads = _check_quads(ps, quads)
+    V, scale = _edge_vectors(ps, quads)
+    edge = np.roll(V, -1, axis=1) - V  # edge i runs from vertex i to i + 1
+    length = np.sqrt((edge**2).sum(axis=2))
+    incoming = np.roll(edge, 1, axis=1)  # edge ending at vertex i
+    # interior angle at vertex i: between -incoming and edge
+    cross = incoming[..., 0] * edge[..., 1] - incoming[..., 1] * edge[..., 0]
+    dot = -(incoming * edge).sum(axis=2)
+    angle = np.degrees(np.arctan2(np.abs(cross), dot))
+    inradius = _inscribed(V)
+    circumradius = _enclosing(V)
+    unit = float(ps.unit)
+    return QuadMetrics(
+        max_angle=angle.max(axis=1),
+        min_angle=angle.min(axis=1),
+        edge_ratio=length.max(axis=1) / length.min(axis=1),
+        inradius=inradius * scale * unit,
+        circumradius=circumradius * scale * unit,
+        f=_SQRT2 * inradius / circumradius,
+    )
