@@ -181,9 +181,13 @@ def _inscribed(V: np.ndarray) -> np.ndarray:
     for omitted in range(4):
         rows = [i for i in range(4) if i != omitted]
         A = np.concatenate([normal[:, rows], np.ones((len(V), 3, 1))], axis=2)  # (m, 3, 3)
-        b = offset[:, rows]
-        solution = np.linalg.solve(A, b[..., None])[..., 0]  # (m, 3): cx, cy, r
-        centre, radius = solution[:, :2], solution[:, 2]
+        det = np.linalg.det(A)
+        # Nonsingular for strictly convex quads (see the module notes); rows that
+        # are not (bad input) get radius 0 from this triple instead of an error.
+        regular = np.abs(det) > 1e-12
+        A[~regular] = np.eye(3)
+        solution = np.linalg.solve(A, offset[:, rows, None])[..., 0]  # (m, 3): cx, cy, r
+        centre, radius = solution[:, :2], np.where(regular, solution[:, 2], 0.0)
         slack = offset[:, omitted] - (normal[:, omitted] * centre).sum(axis=1)
         best = np.maximum(best, np.clip(np.minimum(radius, slack), 0.0, None))
     return best
