@@ -57,6 +57,10 @@ _NUMBER = re.compile(
     )""",
     re.VERBOSE,
 )
+#: Largest decimal exponent accepted ("1e10000"): 10**exponent is built exactly,
+#: and an exponent of a billion would take hours and gigabytes.
+MAX_EXPONENT = 10_000
+_EXPONENT = re.compile(r"[eE]([+-]?\d+)$")
 _SPECIAL = re.compile(r"[+-]?(nan|inf|infinity)", re.IGNORECASE)
 
 
@@ -81,6 +85,9 @@ def to_fraction(value: Any, *, where: str = "value") -> Fraction:
     if isinstance(value, Decimal):
         if not value.is_finite():
             raise InputError(f"{where}: {value!r} is not a finite number")
+        exponent = value.as_tuple().exponent
+        assert isinstance(exponent, int)
+        _check_exponent(max(abs(exponent), abs(value.adjusted())), str(value), where)
         return Fraction(value)
     if getattr(value, "is_Rational", False):  # sympy Integer / Rational
         return Fraction(int(value.p), int(value.q))
@@ -100,17 +107,39 @@ def to_fraction(value: Any, *, where: str = "value") -> Fraction:
 
 
 def _parse_number(text: str, where: str) -> Fraction:
+    try:
+        return _parse_finite(text, where)
+    except ValueError as error:  # int() refuses over sys.get_int_max_str_digits() digits
+        if isinstance(error, InputError):
+            raise
+        shown = text if len(text) <= 40 else text[:37] + "..."
+        raise InputError(f"{where}: {shown!r} has too many digits ({error})") from None
+
+
+def _parse_finite(text: str, where: str) -> Fraction:
     if _NUMBER.fullmatch(text):
         if "/" in text:
             numerator, denominator = text.split("/")
             if int(denominator) == 0:
                 raise InputError(f"{where}: zero denominator in {text!r}")
             return Fraction(int(numerator), int(denominator))
+        exponent = _EXPONENT.search(text)
+        if exponent:
+            _check_exponent(abs(int(exponent.group(1))), text, where)
         return Fraction(text)
     if _SPECIAL.fullmatch(text):
         raise InputError(f"{where}: {text!r} is not a finite number")
     shown = text if len(text) <= 40 else text[:37] + "..."
     raise InputError(f"{where}: {shown!r} is not a number")
+
+
+def _check_exponent(exponent: int, text: str, where: str) -> None:
+    if exponent > MAX_EXPONENT:
+        shown = text if len(text) <= 40 else text[:37] + "..."
+        raise InputError(
+            f"{where}: {shown!r} has a decimal exponent beyond {MAX_EXPONENT}, too large to"
+            " convert exactly"
+        )
 
 
 @dataclass(frozen=True, eq=False)
@@ -454,6 +483,8 @@ def _json_points(path: Path) -> list[tuple[Fraction, ...]]:
         data = json.loads(_read_text(path), parse_float=Decimal)
     except json.JSONDecodeError as error:
         raise InputError(f"{path}:{error.lineno}: invalid JSON ({error.msg})") from None
+    except ValueError as error:  # an integer literal over the int-conversion digit limit
+        raise InputError(f"{path}: unreadable JSON number ({error})") from None
     if isinstance(data, dict):
         if "points" not in data:
             raise InputError(f"{path}: JSON object has no 'points' key")
