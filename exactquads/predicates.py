@@ -124,7 +124,7 @@ def _sign(values: np.ndarray) -> np.ndarray:
 
 def orient2d(points: PointSet, a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
     """Exact orientation signs (int8 array) of the index triples (a[k], b[k], c[k])."""
-    a, b, c = (np.asarray(v, dtype=np.int64) for v in (a, b, c))
+    a, b, c = np.broadcast_arrays(*(np.asarray(v, dtype=np.int64) for v in (a, b, c)))
     if points.int64_safe:
         P = points.ints
         return _sign(_det(P[a], P[b], P[c]))
@@ -140,8 +140,9 @@ def orient2d(points: PointSet, a: np.ndarray, b: np.ndarray, c: np.ndarray) -> n
         result[certain] = _sign(det[certain])
         undecided = ~certain
     if undecided.any():
-        P = points.ints if points.ints.dtype == object else points.ints.astype(object)
-        result[undecided] = _sign(_det(P[a[undecided]], P[b[undecided]], P[c[undecided]]))
+        # convert only the undecided rows: converting all of ints per call is O(n)
+        A, B, C = (points.ints[v[undecided]].astype(object) for v in (a, b, c))
+        result[undecided] = _sign(_det(A, B, C))
     return result
 
 
