@@ -11,7 +11,6 @@ from __future__ import annotations
 import statistics
 import sys
 import time
-
 from pathlib import Path
 
 import numpy as np
@@ -104,9 +103,7 @@ def main(argv: list[str]) -> None:
     print(f"{'n':>8} {'insert':>8} {'extract':>8} {'ext/ins':>8}")
     for n in sizes:
         r = bench_2d(n)
-        print(
-            f"{n:>8} {r['insert']:>8.3f} {r['extract']:>8.3f} {r['extract'] / r['insert']:>8.2f}"
-        )
+        print(f"{n:>8} {r['insert']:>8.3f} {r['extract']:>8.3f} {r['extract'] / r['insert']:>8.2f}")
     print(
         "columns: Point_3 = building the CGAL point list; extract = write_to_file + parse "
         "+ exact row match; call = the whole delaunay_tetrahedra(xyz); c.pair = exact "

@@ -27,7 +27,7 @@ import math
 import os
 import tempfile
 from collections.abc import Callable
-from numbers import Integral, Real
+from numbers import Integral
 
 import numpy as np
 from scipy.spatial import cKDTree
@@ -301,13 +301,22 @@ def _rows_of_vertices(vertices: np.ndarray, coords: np.ndarray) -> np.ndarray:
     mismatch, so a wrong index can never come out.
     """
     d = coords.shape[1]
-    order = np.lexsort(coords.T[::-1])  # stable: equal rows keep index order
+    # Fast path: a plain sort on x when no two input x are equal; otherwise a
+    # stable lexicographic sort, so equal rows keep index order (smallest first).
+    order = np.argsort(coords[:, 0])
+    sx = coords[order, 0]
+    ties = len(sx) > 1 and not (sx[1:] > sx[:-1]).all()
+    if ties:
+        order = np.lexsort(coords.T[::-1])
     sc = coords[order]
     first = np.ones(len(sc), dtype=bool)
     first[1:] = np.any(sc[1:] != sc[:-1], axis=1)
     rows = order[first]
     uniq = sc[first]
-    vorder = np.lexsort(vertices.T[::-1]) if len(vertices) else np.empty(0, np.int64)
+    if not ties:  # the check below then also proves the vertex x are distinct
+        vorder = np.argsort(vertices[:, 0])
+    else:
+        vorder = np.lexsort(vertices.T[::-1]) if len(vertices) else np.empty(0, np.int64)
     if vertices.shape != (len(uniq), d) or not np.array_equal(vertices[vorder], uniq):
         raise ValueError("CGAL vertices do not match the input rows exactly")
     out = np.empty(len(vertices), dtype=np.int64)
@@ -317,7 +326,10 @@ def _rows_of_vertices(vertices: np.ndarray, coords: np.ndarray) -> np.ndarray:
 
 def _finite_simplices(cells: np.ndarray, vertex_rows: np.ndarray) -> np.ndarray:
     """Drop simplices with the infinite vertex 0 and map 1..n to input rows."""
-    finite = cells[np.all(cells != 0, axis=1)]
+    mask = cells[:, 0] != 0
+    for j in range(1, cells.shape[1]):
+        mask &= cells[:, j] != 0
+    finite = cells[mask]
     if len(finite) and (finite.min() < 1 or finite.max() > len(vertex_rows)):
         raise ValueError("vertex index out of range in triangulation file")
     return vertex_rows[finite - 1]

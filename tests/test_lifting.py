@@ -1,0 +1,343 @@
+"""Tests of exactquads.lifting: exact closest pair, heights, CGAL index mapping."""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from exactquads import lifting
+from exactquads.errors import InputError
+
+# ---------------------------------------------------------------------------
+# Helpers written independently of the module under test
+# ---------------------------------------------------------------------------
+
+
+def first_rows(coords: np.ndarray) -> dict[tuple[float, ...], int]:
+    """Map each distinct coordinate tuple to its smallest row."""
+    out: dict[tuple[float, ...], int] = {}
+    for i, r in enumerate(coords.tolist()):
+        out.setdefault(tuple(r), i)
+    return out
+
+
+def slow_cells(tri, coords: np.ndarray, k: int) -> list[tuple[int, ...]]:
+    """The slow route: iterate CGAL's finite cells/faces, look rows up by coordinates."""
+    rows = first_rows(coords)
+    it = tri.finite_cells() if k == 4 else tri.finite_faces()
+    out = []
+    for c in it:
+        key = []
+        for j in range(k):
+            p = c.vertex(j).point()
+            key.append(rows[(p.x(), p.y(), p.z()) if k == 4 else (p.x(), p.y())])
+        out.append(tuple(key))
+    return sorted(out)
+
+
+def as_sorted(a: np.ndarray) -> list[tuple[int, ...]]:
+    return sorted(map(tuple, a.tolist()))
+
+
+def check_tetrahedra(xyz: np.ndarray) -> np.ndarray:
+    """Fast route equals slow route on one CGAL triangulation; structural checks."""
+    xyz = np.asarray(xyz, dtype=np.float64)
+    tri = lifting._delaunay_3(xyz)
+    fast = lifting._tetrahedra_of(tri, xyz)
+    assert fast.dtype == np.int64 and fast.ndim == 2 and fast.shape[1] == 4
+    if tri.dimension() < 3:
+        assert fast.shape == (0, 4)
+        return fast
+    assert as_sorted(fast) == slow_cells(tri, xyz, 4)
+    # Four distinct rows, with four distinct points, in every tetrahedron.
+    assert all(len(set(map(tuple, xyz[t].tolist()))) == 4 for t in fast)
+    # Every distinct point is a vertex (dimension 3), reported as its first row.
+    assert set(fast.ravel().tolist()) == set(first_rows(xyz).values())
+    # Counts: our own faces and edges against CGAL's, and Euler for a 3-ball.
+    faces = {tuple(sorted(f)) for t in fast.tolist() for f in itertools.combinations(t, 3)}
+    edges = {tuple(sorted(e)) for t in fast.tolist() for e in itertools.combinations(t, 2)}
+    v = len(first_rows(xyz))
+    assert len(fast) == tri.number_of_finite_cells()
+    assert len(faces) == tri.number_of_finite_facets()
+    assert len(edges) == tri.number_of_finite_edges()
+    assert v - len(edges) + len(faces) - len(fast) == 1
+    return fast
+
+
+def check_triangles(xy: np.ndarray) -> np.ndarray:
+    """Same checks for the 2D Delaunay triangulation."""
+    xy = np.asarray(xy, dtype=np.float64)
+    tri = lifting._delaunay_2(xy)
+    fast = lifting._triangles_of(tri, xy)
+    assert fast.dtype == np.int64 and fast.ndim == 2 and fast.shape[1] == 3
+    if tri.dimension() < 2:
+        assert fast.shape == (0, 3)
+        return fast
+    assert as_sorted(fast) == slow_cells(tri, xy, 3)
+    assert all(len(set(map(tuple, xy[t].tolist()))) == 3 for t in fast)
+    assert set(fast.ravel().tolist()) == set(first_rows(xy).values())
+    edges = {tuple(sorted(e)) for t in fast.tolist() for e in itertools.combinations(t, 2)}
+    assert len(first_rows(xy)) - len(edges) + len(fast) == 1  # Euler for a disk
+    # Counter-clockwise (exact here: small integer-valued or well-spread floats).
+    a, b, c = xy[fast[:, 0]], xy[fast[:, 1]], xy[fast[:, 2]]
+    det = (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0])
+    assert (det > 0).all()
+    return fast
+
+
+# ---------------------------------------------------------------------------
+# 3D Delaunay mapping
+# ---------------------------------------------------------------------------
+
+
+@settings(max_examples=40)
+@given(st.integers(0, 60), st.integers(0, 2**32 - 1))
+def test_tetrahedra_random_match_slow_route(n, seed):
+    rng = np.random.default_rng(seed)
+    check_tetrahedra(rng.random((n, 3)) * rng.choice([1e-6, 1.0, 1e9]))
+
+
+@settings(max_examples=25)
+@given(st.integers(2, 9), st.integers(2, 9), st.integers(0, 2**32 - 1))
+def test_tetrahedra_grid_tiny_heights(a, b, seed):
+    rng = np.random.default_rng(seed)
+    g = np.array([(i, j) for i in range(a) for j in range(b)], dtype=np.float64)
+    z = 1e-12 * rng.random(len(g))
+    tets = check_tetrahedra(np.column_stack([g, z]))
+    assert len(tets) > 0
+
+
+@settings(max_examples=25)
+@given(st.integers(4, 30), st.integers(0, 2**32 - 1))
+def test_tetrahedra_duplicate_rows(n, seed):
+    """Rows equal as doubles: CGAL merges them; indices point at the first such row."""
+    rng = np.random.default_rng(seed)
+    base = rng.integers(0, 5, size=(n, 3)).astype(np.float64)
+    xyz = base[rng.integers(0, n, size=2 * n)]
+    tets = check_tetrahedra(xyz)
+    firsts = set(first_rows(xyz).values())
+    assert set(tets.ravel().tolist()) <= firsts
+
+
+def test_tetrahedra_negative_zero_merged():
+    xyz = np.array([[0.0, 0, 0], [-0.0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1], [1, 1, 1]])
+    tets = check_tetrahedra(xyz)
+    assert 1 not in tets
+
+
+@pytest.mark.parametrize(
+    "xyz",
+    [
+        np.zeros((0, 3)),
+        np.array([[0.0, 0, 0]]),
+        np.array([[0.0, 0, 0], [1, 0, 0], [0, 1, 0]]),
+        np.array([[0.0, 0, 0]] * 7),
+        np.array([[i, 2 * i, -i] for i in range(10)], dtype=float),  # collinear
+        np.array([[i, j, 0] for i in range(5) for j in range(5)], dtype=float),  # z = 0
+        np.array([[i, j, i + 2 * j] for i in range(5) for j in range(5)], dtype=float),  # tilted
+        np.array([[0.0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 1, 0], [0.0, 0, 0]]),  # coplanar + dup
+    ],
+)
+def test_tetrahedra_degenerate_give_none(xyz):
+    assert check_tetrahedra(xyz).shape == (0, 4)
+    assert lifting.delaunay_tetrahedra(xyz).shape == (0, 4)
+
+
+def test_tetrahedra_cospherical():
+    pts = {(5, 0, 0)}
+    for p in itertools.permutations((0, 3, 4)):
+        pts.add(p)
+    pts = {
+        tuple(s * c for s, c in zip(signs, p, strict=True))
+        for p in pts | set(itertools.permutations((5, 0, 0)))
+        for signs in itertools.product((1, -1), repeat=3)
+    }
+    xyz = np.array(sorted(pts), dtype=float)
+    assert len(xyz) == 30
+    assert len(check_tetrahedra(xyz)) > 0
+    assert len(check_tetrahedra(np.vstack([xyz, [[0.0, 0, 0]]]))) > 0
+
+
+def test_tetrahedra_public_api_and_volume():
+    from scipy.spatial import ConvexHull
+
+    rng = np.random.default_rng(7)
+    xyz = rng.random((300, 3))
+    tets = lifting.delaunay_tetrahedra(xyz)
+    p = xyz[tets]
+    vol = np.einsum("ij,ij->i", p[:, 1] - p[:, 0], np.cross(p[:, 2] - p[:, 0], p[:, 3] - p[:, 0]))
+    assert (vol > 0).all()  # CGAL cells are positively oriented
+    assert np.isclose(vol.sum() / 6, ConvexHull(xyz).volume)
+
+
+@pytest.mark.parametrize("bad", [np.zeros((3, 2)), np.array([[0.0, 0, np.nan]] * 5)])
+def test_tetrahedra_bad_input(bad):
+    with pytest.raises(InputError):
+        lifting.delaunay_tetrahedra(bad)
+
+
+def test_mapping_detects_mismatch():
+    coords = np.array([[0.0, 0], [1, 0], [0, 1]])
+    with pytest.raises(ValueError):
+        lifting._rows_of_vertices(np.array([[0.0, 0], [1, 0], [0, 2]]), coords)
+
+
+# ---------------------------------------------------------------------------
+# 2D Delaunay mapping
+# ---------------------------------------------------------------------------
+
+
+@settings(max_examples=40)
+@given(st.integers(0, 80), st.integers(0, 2**32 - 1))
+def test_triangles_random_match_slow_route(n, seed):
+    rng = np.random.default_rng(seed)
+    check_triangles(rng.random((n, 2)))
+
+
+@settings(max_examples=25)
+@given(st.integers(1, 10), st.integers(1, 10), st.integers(0, 2**32 - 1))
+def test_triangles_grid_with_duplicates(a, b, seed):
+    rng = np.random.default_rng(seed)
+    g = np.array([(i, j) for i in range(a) for j in range(b)], dtype=np.float64)
+    xy = g[rng.permutation(np.r_[np.arange(len(g)), rng.integers(0, len(g), 5)])]
+    tris = check_triangles(xy)
+    assert len(tris) == (0 if min(a, b) == 1 else 2 * (a - 1) * (b - 1))
+    assert len(lifting.delaunay_triangles_2d(xy)) == len(tris)
+
+
+@pytest.mark.parametrize(
+    "xy",
+    [np.zeros((0, 2)), np.array([[1.0, 2]]), np.array([[0.0, 0]] * 4), np.c_[range(6), range(6)]],
+)
+def test_triangles_degenerate(xy):
+    assert lifting.delaunay_triangles_2d(np.asarray(xy, dtype=float)).shape == (0, 3)
+
+
+# ---------------------------------------------------------------------------
+# Closest pair
+# ---------------------------------------------------------------------------
+
+
+def brute_closest(pts: list[tuple[int, int]]) -> int:
+    return min((a[0] - b[0]) ** 2 + (a[1] - b[1]) ** 2 for a, b in itertools.combinations(pts, 2))
+
+
+def to_array(pts: list[tuple[int, int]]) -> np.ndarray:
+    if all(-(2**63) <= v < 2**63 for p in pts for v in p):
+        return np.array(pts, dtype=np.int64).reshape(-1, 2)
+    a = np.empty((len(pts), 2), dtype=object)
+    for i, (x, y) in enumerate(pts):
+        a[i, 0], a[i, 1] = x, y
+    return a
+
+
+coord = st.one_of(
+    st.integers(-20, 20),
+    st.integers(-(2**40), 2**40),
+    st.integers(-(2**70), 2**70),
+    st.integers(-(2**600), 2**600),
+)
+
+
+@settings(max_examples=150)
+@given(st.lists(st.tuples(coord, coord), min_size=2, max_size=60, unique=True))
+def test_closest_pair_random(pts):
+    assert lifting.closest_pair_squared(to_array(pts)) == brute_closest(pts)
+
+
+@settings(max_examples=100)
+@given(
+    st.lists(st.tuples(st.integers(-50, 50), st.integers(-50, 50)), min_size=2, max_size=60),
+    st.sampled_from([0, 2**62, 2**63 + 12345, -(2**80), 3**200]),
+    st.sampled_from([1, 7, 2**40, 2**70]),
+)
+def test_closest_pair_offset_and_scale(pts, offset, scale):
+    """Huge offsets with small spread (sweep fallback), huge scales (float path)."""
+    pts = [(offset + scale * x, offset - scale * y) for x, y in pts]
+    assert lifting.closest_pair_squared(to_array(pts)) == brute_closest(pts)
+
+
+@settings(max_examples=60)
+@given(st.lists(st.tuples(coord, coord), min_size=2, max_size=60, unique=True))
+def test_closest_pair_sweep_directly(pts):
+    xs, ys = [p[0] for p in pts], [p[1] for p in pts]
+    assert lifting._closest_pair_squared_sweep(xs, ys) == brute_closest(pts)
+
+
+@pytest.mark.parametrize("k", [2, 3, 10, 40])
+def test_closest_pair_grids(k):
+    for s in (1, 3, 2**35, 2**66 + 1):
+        pts = [(s * i, s * j) for i in range(k) for j in range(k)]
+        assert lifting.closest_pair_squared(to_array(pts)) == s * s
+    pts = [(i, 0) for i in range(k)] + [(0, 10**30)]
+    assert lifting.closest_pair_squared(to_array(pts)) == 1
+
+
+def test_closest_pair_duplicates_and_errors():
+    assert lifting.closest_pair_squared(np.array([[1, 2], [5, 5], [1, 2]])) == 0
+    assert lifting.closest_pair_squared(to_array([(2**70, 1), (2**70, 1), (0, 0)])) == 0
+    assert lifting.closest_pair_distance(np.array([[0, 0], [3, 4]])) == 5.0
+    with pytest.raises(InputError):
+        lifting.closest_pair_squared(np.array([[1, 2]]))
+    with pytest.raises(InputError):
+        lifting.closest_pair_squared(np.array([[0.5, 1.0], [2.0, 3.0]]))
+    with pytest.raises(InputError):
+        lifting.closest_pair_squared(np.array([[1, 2, 3], [4, 5, 6]]))
+
+
+def test_closest_pair_larger_uniform():
+    rng = np.random.default_rng(3)
+    xy = np.unique(rng.integers(0, 10**5, size=(3000, 2)), axis=0)
+    d = lifting.closest_pair_squared(xy)
+    from scipy.spatial.distance import pdist
+
+    assert d == int(pdist(xy, "sqeuclidean").min())  # exact here: values < 2**53
+    assert lifting._closest_pair_squared_sweep(xy[:, 0].tolist(), xy[:, 1].tolist()) == d
+
+
+# ---------------------------------------------------------------------------
+# Heights
+# ---------------------------------------------------------------------------
+
+
+@settings(max_examples=50)
+@given(
+    st.integers(0, 500),
+    st.floats(min_value=1e-300, max_value=1e300),
+    st.sampled_from([0.25, 1.0, 4.0]),
+    st.integers(0, 2**32 - 1),
+)
+def test_heights_open_interval(n, c, scale, seed):
+    h = lifting.random_heights(n, c, np.random.default_rng(seed), scale=scale)
+    assert h.dtype == np.float64 and h.shape == (n,)
+    assert ((h > 0) & (h < c * scale)).all()
+    again = lifting.random_heights(n, c, np.random.default_rng(seed), scale=scale)
+    assert np.array_equal(h, again)
+
+
+class _Stuck:
+    """A generator stand-in whose first draws hit the closed end 0."""
+
+    def __init__(self) -> None:
+        self.calls = 0
+
+    def random(self, n: int) -> np.ndarray:
+        self.calls += 1
+        return np.zeros(n) if self.calls == 1 else np.full(n, 0.5)
+
+
+def test_heights_redraw_end_points():
+    h = lifting.random_heights(5, 2.0, _Stuck())
+    assert (h == 1.0).all()
+    tiny = lifting.random_heights(1000, 2 * np.nextafter(0.0, 1.0), np.random.default_rng(0))
+    assert ((tiny > 0) & (tiny < 2 * np.nextafter(0.0, 1.0))).all()
+
+
+@pytest.mark.parametrize("c", [0.0, -1.0, float("inf"), float("nan"), 5e-324])
+def test_heights_empty_interval(c):
+    with pytest.raises(InputError):
+        lifting.random_heights(3, c, np.random.default_rng(0))
