@@ -275,7 +275,7 @@ def exact(
         csr, given, deadline=None if time_limit is None else deadline
     )
     all_cliques: list[np.ndarray] = list(greedy_cliques)
-    if given is not None:
+    if given is not None and given.shape[0]:
         all_cliques.extend(np.split(given.indices.astype(np.int64), given.indptr[1:-1]))
     cover_seconds = time.perf_counter() - clock
 
