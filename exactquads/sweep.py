@@ -1,0 +1,269 @@
+"""Exact Bentley–Ottmann sweep: every intersection of a set of segments.
+
+Coordinates are read exactly (ints, floats, :class:`~fractions.Fraction`,
+:class:`~decimal.Decimal`), scaled onto one integer grid, and every decision
+is an exact integer computation; crossing points are exact rationals.
+
+Examples
+--------
+>>> from exactquads.sweep import intersections, format_pairs
+>>> result = intersections([[0, 0, 2, 2], [0, 2, 2, 0], [2, 2, 3, 2], [1, 1, 3, 3]])
+>>> print(format_pairs(result), end="")
+0 1 cross
+0 2 touch
+0 3 overlap
+1 3 touch
+2 3 touch
+>>> overlap = result.pairs[2]
+>>> overlap.relation, overlap.start, overlap.end
+(<Relation.OVERLAP: 'overlap'>, (Fraction(1, 1), Fraction(1, 1)), (Fraction(2, 1), Fraction(2, 1)))
+"""
+
+from __future__ import annotations
+
+import json
+import re
+from dataclasses import dataclass, field
+from enum import StrEnum
+from fractions import Fraction
+from os import PathLike
+from typing import NamedTuple
+
+import numpy as np
+
+from exactquads._sweep.engine import sweep as _sweep
+from exactquads._sweep.grid import to_integer_grid
+from exactquads.errors import InputError
+
+__all__ = [
+    "Relation",
+    "IntersectionPoint",
+    "SegmentPair",
+    "SweepResult",
+    "intersections",
+    "pairs_array",
+    "format_pairs",
+    "read_segments",
+    "run_cli",
+]
+
+
+class Relation(StrEnum):
+    """How two segments meet."""
+
+    CROSS = "cross"
+    """One common point, interior to both."""
+    TOUCH = "touch"
+    """One common point, an endpoint of at least one of them."""
+    OVERLAP = "overlap"
+    """Collinear, sharing a part of positive length."""
+
+
+_RELATIONS = (Relation.CROSS, Relation.TOUCH, Relation.OVERLAP)
+
+Point = tuple[Fraction, Fraction]
+
+
+class IntersectionPoint(NamedTuple):
+    """A point lying on two or more segments, with the sorted rows through it."""
+
+    x: Fraction
+    y: Fraction
+    segments: tuple[int, ...]
+
+
+class SegmentPair(NamedTuple):
+    """Two intersecting segments ``first < second`` and their common part.
+
+    ``start == end`` is the common point for ``cross`` and ``touch``; for
+    ``overlap`` they are the ends of the shared segment, ``start`` the
+    lexicographically smaller.
+    """
+
+    first: int
+    second: int
+    relation: Relation
+    start: Point
+    end: Point
+
+
+@dataclass(frozen=True)
+class SweepResult:
+    """All intersections of a set of segments.
+
+    Attributes
+    ----------
+    points : tuple of IntersectionPoint
+        Every segment endpoint or isolated intersection point lying on two or
+        more segments, in lexicographic order, with the rows through it.
+    pairs : tuple of SegmentPair
+        Every intersecting pair, sorted by ``(first, second)``.
+    stats : dict
+        ``segments``, ``events``, ``crossings`` (crossing events queued),
+        ``points``, ``pairs`` and the count of each relation.
+    """
+
+    points: tuple[IntersectionPoint, ...]
+    pairs: tuple[SegmentPair, ...]
+    stats: dict[str, int] = field(default_factory=dict)
+
+    def to_json(self) -> dict:
+        """A JSON-ready dict; coordinates are exact strings such as ``"1/3"``."""
+        return {
+            "pairs": [
+                {
+                    "first": pair.first,
+                    "second": pair.second,
+                    "relation": str(pair.relation),
+                    "start": [str(pair.start[0]), str(pair.start[1])],
+                    "end": [str(pair.end[0]), str(pair.end[1])],
+                }
+                for pair in self.pairs
+            ],
+            "points": [
+                {"x": str(point.x), "y": str(point.y), "segments": list(point.segments)}
+                for point in self.points
+            ],
+            "stats": dict(self.stats),
+        }
+
+
+def intersections(segments: object, /) -> SweepResult:
+    """Every intersection of a set of segments, exactly.
+
+    Parameters
+    ----------
+    segments : array-like, shape (s, 4)
+        Rows ``x1 y1 x2 y2``: Python or numpy ints or floats, Fraction or
+        Decimal (each read exactly). Zero-length segments are points.
+
+    Returns
+    -------
+    SweepResult
+        The intersection points with the rows through them, and per
+        intersecting pair its :class:`Relation` and common part.
+
+    Raises
+    ------
+    InputError
+        On a wrong shape, a non-finite or non-numeric coordinate (naming its
+        row and column).
+
+    Notes
+    -----
+    A Bentley–Ottmann sweep in ``O((s + i) log s + k)`` time for ``i`` event
+    points and ``k`` reported pairs and incidences: an exact event queue and
+    a ``sortedcontainers`` status ordered by exact integer orientation tests.
+
+    Examples
+    --------
+    >>> from fractions import Fraction
+    >>> result = intersections([[0, 0, 1, 1], [0, 1, 1, 0]])
+    >>> result.points[0]
+    IntersectionPoint(x=Fraction(1, 2), y=Fraction(1, 2), segments=(0, 1))
+    >>> result.pairs[0].relation
+    <Relation.CROSS: 'cross'>
+    """
+    rows, scale = to_integer_grid(segments)
+    raw_points, raw_pairs, stats = _sweep(rows)
+    cache: dict[tuple, Point] = {}
+
+    def to_point(key: tuple) -> Point:
+        point = cache.get(key)
+        if point is None:
+            point = cache[key] = (Fraction(key[0]) / scale, Fraction(key[1]) / scale)
+        return point
+
+    points = tuple(IntersectionPoint(*to_point(key), tuple(through)) for key, through in raw_points)
+    relations = _RELATIONS
+    pairs = tuple(
+        SegmentPair(first, second, relations[relation], to_point(start), to_point(end))
+        for first, second, relation, start, end in raw_pairs
+    )
+    counts = [0, 0, 0]
+    for pair in raw_pairs:
+        counts[pair[2]] += 1
+    stats = {
+        "segments": len(rows),
+        **stats,
+        "points": len(points),
+        "pairs": len(pairs),
+        "cross": counts[0],
+        "touch": counts[1],
+        "overlap": counts[2],
+    }
+    return SweepResult(points, pairs, stats)
+
+
+def pairs_array(result: SweepResult, /) -> tuple[np.ndarray, np.ndarray]:
+    """The intersecting pairs as arrays.
+
+    Returns
+    -------
+    pairs : ndarray of int64, shape (k, 2)
+        Rows ``(first, second)``, sorted.
+    relations : ndarray of str, shape (k,)
+        ``"cross"``, ``"touch"`` or ``"overlap"``, parallel to ``pairs``.
+    """
+    pairs = np.array([(pair.first, pair.second) for pair in result.pairs], dtype=np.int64)
+    relations = np.array([str(pair.relation) for pair in result.pairs], dtype="<U7")
+    return pairs.reshape(-1, 2), relations
+
+
+def format_pairs(result: SweepResult, /) -> str:
+    """One line ``i j relation`` per intersecting pair, each ending in a newline."""
+    return "".join(f"{pair.first} {pair.second} {pair.relation}\n" for pair in result.pairs)
+
+
+_SEPARATORS = re.compile(r"[\s,]+")
+
+
+def read_segments(path: str | PathLike[str], /) -> list[list[Fraction]]:
+    """Read a segments file exactly.
+
+    One segment a line, ``x1 y1 x2 y2`` separated by whitespace or commas;
+    values are integers, decimals (``1.25``, ``-3e-2``) or fractions ``p/q``;
+    ``#`` starts a comment; blank lines are skipped.
+
+    Raises
+    ------
+    InputError
+        If the file cannot be read, or a line has not 4 values or a value is
+        not an exact finite number (naming the line).
+    """
+    try:
+        with open(path, encoding="utf-8") as stream:
+            lines = stream.read().splitlines()
+    except (OSError, UnicodeDecodeError) as error:
+        raise InputError(f"{path}: cannot read segments: {error}") from None
+    segments = []
+    for number, line in enumerate(lines, start=1):
+        text = line.split("#", 1)[0].strip().strip(",")
+        if not text:
+            continue
+        tokens = _SEPARATORS.split(text)
+        if len(tokens) != 4:
+            raise InputError(f"{path}, line {number}: expected 4 values x1 y1 x2 y2, got {line!r}")
+        row = []
+        for token in tokens:
+            try:
+                row.append(Fraction(token))
+            except (ValueError, ZeroDivisionError):
+                raise InputError(
+                    f"{path}, line {number}: {token!r} is not an integer, decimal or p/q"
+                ) from None
+        segments.append(row)
+    return segments
+
+
+def run_cli(path: str | PathLike[str], /, *, as_json: bool = False) -> str:
+    """The output of ``exactquads intersections SEGMENTS [--json]``.
+
+    Text: :func:`format_pairs` lines; JSON: :meth:`SweepResult.to_json` with
+    ``segments`` (the count) added, indented, newline-terminated.
+    """
+    result = intersections(read_segments(path))
+    if not as_json:
+        return format_pairs(result)
+    document = {"segments": result.stats["segments"], **result.to_json()}
+    return json.dumps(document, indent=1) + "\n"
