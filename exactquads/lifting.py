@@ -10,9 +10,10 @@ Sections:
    temporary file, a vectorized parser, an exact coordinate match to rows);
 3. ``delaunay_tetrahedra`` (``Delaunay_triangulation_3``);
 4. ``delaunay_triangles_2d`` (``Delaunay_triangulation_2``).  Further 2D
-   triangulations (e.g. the constrained one for meshes) belong next to it and
-   reuse section 2: ``_write_and_read`` + ``_parse_tds2_file`` +
-   ``_rows_of_vertices``.
+   triangulations (e.g. the constrained one for meshes) belong next to it:
+   ``_triangles_of(tri, xy)`` already reads a ``Constrained_Delaunay_triangulation_2``
+   back (checked by hand against the slow route); vertices CGAL adds itself
+   (crossing constraints) match no input row and make it raise ``ValueError``.
 
 Why the file route: the bindings carry no vertex info and Python iteration over
 ``finite_cells()`` costs about 12x the insertion.  ``write_to_file(path, 17)``
