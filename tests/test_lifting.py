@@ -341,3 +341,27 @@ def test_heights_redraw_end_points():
 def test_heights_empty_interval(c):
     with pytest.raises(InputError):
         lifting.random_heights(3, c, np.random.default_rng(0))
+
+
+def test_slow_fallback_matches_fast_route():
+    rng = np.random.default_rng(11)
+    xyz = rng.integers(0, 4, size=(40, 3)).astype(np.float64)  # with duplicate rows
+    tri = lifting._delaunay_3(xyz)
+    slow = lifting._extract_by_iteration(tri, tri.finite_cells(), 4, xyz)
+    assert as_sorted(slow) == as_sorted(lifting._tetrahedra_of(tri, xyz))
+    xy = rng.random((40, 2))
+    tri2 = lifting._delaunay_2(xy)
+    slow2 = lifting._extract_by_iteration(tri2, tri2.finite_faces(), 3, xy)
+    assert as_sorted(slow2) == as_sorted(lifting._triangles_of(tri2, xy))
+
+
+def test_triangles_of_reads_constrained_triangulation():
+    from CGAL.CGAL_Kernel import Point_2
+    from CGAL.CGAL_Triangulation_2 import Constrained_Delaunay_triangulation_2
+
+    xy = np.random.default_rng(5).random((60, 2))
+    pts = [Point_2(x, y) for x, y in xy.tolist()]
+    tri = Constrained_Delaunay_triangulation_2()
+    tri.insert(pts)
+    tri.insert_constraint(pts[0], pts[1])
+    assert as_sorted(lifting._triangles_of(tri, xy)) == slow_cells(tri, xy, 3)
