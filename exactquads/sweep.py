@@ -21,6 +21,7 @@ Examples
 
 from __future__ import annotations
 
+import gc
 import json
 import re
 from dataclasses import dataclass, field
@@ -165,19 +166,30 @@ def intersections(segments: object, /) -> SweepResult:
     <Relation.CROSS: 'cross'>
     """
     rows, scale = to_integer_grid(segments)
-    raw_points, raw_pairs, stats = _sweep(rows)
-    cache: dict[tuple, Point] = {}
+    collecting = gc.isenabled()
+    gc.disable()  # the sweep makes many small acyclic objects: collections only cost time
+    try:
+        return _to_result(rows, scale, *_sweep(rows))
+    finally:
+        if collecting:
+            gc.enable()
 
-    def to_point(key: tuple) -> Point:
-        point = cache.get(key)
-        if point is None:
-            point = cache[key] = (Fraction(key[0]) / scale, Fraction(key[1]) / scale)
-        return point
 
-    points = tuple(IntersectionPoint(*to_point(key), tuple(through)) for key, through in raw_points)
+def _to_result(
+    rows: list, scale: int, raw_points: list, raw_pairs: list, stats: dict
+) -> SweepResult:
+    # every pair's start and end is an event point on both segments, so the
+    # points convert every key once
+    exact: dict[tuple[int, int, int], Point] = {}
+    points = []
+    for key, through in raw_points:
+        xn, yn, d = key
+        d *= scale
+        point = exact[key] = (Fraction(xn, d), Fraction(yn, d))
+        points.append(IntersectionPoint(*point, tuple(through)))
     relations = _RELATIONS
     pairs = tuple(
-        SegmentPair(first, second, relations[relation], to_point(start), to_point(end))
+        SegmentPair(first, second, relations[relation], exact[start], exact[end])
         for first, second, relation, start, end in raw_pairs
     )
     counts = [0, 0, 0]
@@ -192,7 +204,7 @@ def intersections(segments: object, /) -> SweepResult:
         "touch": counts[1],
         "overlap": counts[2],
     }
-    return SweepResult(points, pairs, stats)
+    return SweepResult(tuple(points), pairs, stats)
 
 
 def pairs_array(result: SweepResult, /) -> tuple[np.ndarray, np.ndarray]:

@@ -42,7 +42,7 @@ def sweep(rows: list[tuple[int, int, int, int]]) -> tuple[list, list, dict[str, 
     -------
     points : list of (key, rows)
         Event points on two or more segments, in sweep order, with the sorted
-        rows through them; ``key`` is the ``(x, y)`` event key.
+        rows through them; ``key`` is ``(xn, yn, d)``, the point ``(xn / d, yn / d)``.
     pairs : list of (i, j, relation, start, end)
         ``i < j``, sorted; ``relation`` is ``CROSS``, ``TOUCH`` or ``OVERLAP``
         and ``start``, ``end`` are the keys of the common part's endpoints.
@@ -50,16 +50,16 @@ def sweep(rows: list[tuple[int, int, int, int]]) -> tuple[list, list, dict[str, 
         ``events`` processed and ``crossings`` queued.
     """
     position = SweepPosition()
-    lefts: list[tuple[int, int]] = []
-    rights: list[tuple[int, int]] = []
+    lefts: list[tuple[int, int, int]] = []
+    rights: list[tuple[int, int, int]] = []
     keys: list[StatusKey] = []
     directions: list[int] = []
     direction_ids: dict[tuple[int, int], int] = {}
     for index, (x1, y1, x2, y2) in enumerate(rows):
         if (x2, y2) < (x1, y1):
             x1, y1, x2, y2 = x2, y2, x1, y1
-        lefts.append((x1, y1))
-        rights.append((x2, y2))
+        lefts.append((x1, y1, 1))
+        rights.append((x2, y2, 1))
         dx, dy = x2 - x1, y2 - y1
         if dx == 0 and dy == 0:
             directions.append(-1 - index)  # a point: collinear with nothing
@@ -78,8 +78,9 @@ def sweep(rows: list[tuple[int, int, int, int]]) -> tuple[list, list, dict[str, 
     append_pair = pairs.append
     stamp = 0
     while heap:
-        key = heappop(heap)
-        xn, yn, d, starts, zeros = records[key]
+        event = heappop(heap)
+        xn, yn, d, starts, zeros = event.xn, event.yn, event.d, event.starts, event.zeros
+        key = (xn, yn, d)
         stamp += 1
         position.stamp = probe.stamp = stamp
         position.xn, position.yn, position.d = xn, yn, d

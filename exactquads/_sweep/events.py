@@ -1,62 +1,95 @@
 """The exact event queue: points ordered lexicographically, by x then y.
 
-An event is keyed by its exact point as a tuple ``(x, y)`` of Python ints
-(segment endpoints, and crossings that land on the grid) or
-:class:`~fractions.Fraction` (other crossings); the two kinds compare and hash
-exactly with each other, so a crossing found again, or found at an endpoint,
-falls on the same event.  A heap holds the keys; a dict maps each key to its
-record ``[xn, yn, d, starts, points]`` — the point as ``(xn / d, yn / d)``
-with ``d > 0`` and ``d == 1`` exactly when the point is on the grid, the rows
-of segments starting there and the rows of zero-length segments there.
-Records are never removed, so a crossing found after its event has been
-processed is recognised and not queued twice.
+An event is the point ``(xn / d, yn / d)`` with Python ints, ``d > 0`` and
+``gcd(xn, yn, d) == 1``, so the triple ``(xn, yn, d)`` is a unique key: a
+crossing found again, or found at a segment endpoint (``d == 1``), falls on
+the same event.  A dict maps each key to its :class:`Event`; a heap orders
+the events.  Records are never removed, so a crossing found after its event
+has been processed is recognised and not queued twice.
 """
 
 from __future__ import annotations
 
 import heapq
-from fractions import Fraction
-from math import gcd
+from math import gcd, inf
 
-__all__ = ["initial_events", "crossing_event"]
+__all__ = ["Event", "initial_events", "crossing_event"]
 
-Key = tuple  # (x, y) of int or Fraction
+Key = tuple[int, int, int]
 
 
-def initial_events(
-    lefts: list[tuple[int, int]], rights: list[tuple[int, int]]
-) -> tuple[dict[Key, list], list[Key]]:
-    """Records and heap of all endpoint events.
+def _approximate(numerator: int, denominator: int) -> float:
+    """The correctly rounded quotient (monotone in the exact value), or ±inf."""
+    try:
+        return numerator / denominator
+    except OverflowError:
+        return inf if numerator > 0 else -inf
 
-    A segment whose endpoints coincide is filed under ``points``, not ``starts``.
+
+class Event:
+    """An event point, its segments starting there and its zero-length segments.
+
+    Ordering is exact: the correctly rounded ``fx, fy`` decide whenever they
+    differ (rounding is monotone, so ``fx < other.fx`` implies ``x < other.x``);
+    equal floats fall back to integer cross-multiplication.
     """
-    records: dict[Key, list] = {}
+
+    __slots__ = ("fx", "fy", "xn", "yn", "d", "starts", "zeros")
+
+    def __init__(self, xn: int, yn: int, d: int) -> None:
+        self.xn, self.yn, self.d = xn, yn, d
+        self.fx = _approximate(xn, d)
+        self.fy = _approximate(yn, d)
+        self.starts: list[int] = []
+        self.zeros: list[int] = []
+
+    def __lt__(self, other: Event) -> bool:
+        if self.fx != other.fx:
+            return self.fx < other.fx
+        d, other_d = self.d, other.d
+        if d == other_d:
+            if self.xn != other.xn:
+                return self.xn < other.xn
+            if self.fy != other.fy:
+                return self.fy < other.fy
+            return self.yn < other.yn
+        left, right = self.xn * other_d, other.xn * d
+        if left != right:
+            return left < right
+        if self.fy != other.fy:
+            return self.fy < other.fy
+        return self.yn * other_d < other.yn * d
+
+
+def initial_events(lefts: list[Key], rights: list[Key]) -> tuple[dict[Key, Event], list[Event]]:
+    """Events at all endpoints, keyed ``(x, y, 1)``, and the heap of them.
+
+    A segment whose endpoints coincide is filed under ``zeros``, not ``starts``.
+    """
+    records: dict[Key, Event] = {}
     for index, (left, right) in enumerate(zip(lefts, rights, strict=True)):
-        record = records.get(left)
-        if record is None:
-            record = records[left] = [left[0], left[1], 1, [], []]
+        event = records.get(left)
+        if event is None:
+            event = records[left] = Event(*left)
         if left == right:
-            record[4].append(index)
+            event.zeros.append(index)
             continue
-        record[3].append(index)
+        event.starts.append(index)
         if right not in records:
-            records[right] = [right[0], right[1], 1, [], []]
-    heap = list(records)
+            records[right] = Event(*right)
+    heap = list(records.values())
     heapq.heapify(heap)
     return records, heap
 
 
-def crossing_event(records: dict[Key, list], heap: list[Key], xn: int, yn: int, d: int) -> None:
+def crossing_event(records: dict[Key, Event], heap: list[Event], xn: int, yn: int, d: int) -> None:
     """Queue the point ``(xn / d, yn / d)`` (``d > 0``) unless already known."""
-    common = gcd(gcd(xn, yn), d)
+    common = gcd(xn, yn, d)
     if common != 1:
         xn //= common
         yn //= common
         d //= common
-    if d == 1:
-        key = (xn, yn)
-    else:
-        key = (Fraction(xn, d), Fraction(yn, d))
+    key = (xn, yn, d)
     if key not in records:
-        records[key] = [xn, yn, d, (), ()]
-        heapq.heappush(heap, key)
+        event = records[key] = Event(xn, yn, d)
+        heapq.heappush(heap, event)

@@ -40,7 +40,7 @@ class StatusKey:
     grid (``dx > 0``, or ``dx == 0 < dy`` for a vertical segment).
     """
 
-    __slots__ = ("index", "ax", "ay", "dx", "dy", "stamp", "position")
+    __slots__ = ("index", "ax", "ay", "dx", "dy", "stamp", "position", "seen", "below")
 
     def __init__(
         self, index: int, ax: int, ay: int, dx: int, dy: int, position: SweepPosition
@@ -52,6 +52,8 @@ class StatusKey:
         self.dy = dy
         self.stamp = -1
         self.position = position
+        self.seen = -1  # the event at which ``below`` was computed
+        self.below = False  # whether this (older) segment passes below that point
 
     def __lt__(self, other: StatusKey) -> bool:
         position = self.position
@@ -61,15 +63,19 @@ class StatusKey:
                 # both through p: order just after p, by slope, then by row
                 turn = self.dx * other.dy - self.dy * other.dx
                 return turn > 0 if turn else self.index < other.index
-            # self through p, other not: self is lower iff p is below other
+            older = other
+        else:
+            older = self  # other is through p (or is the probe at p)
+        # the older segment is not through p: which side of it is p on?
+        # (cached: a bisection and the insertions after it meet the same keys)
+        if older.seen != stamp:
+            older.seen = stamp
             d = position.d
-            return (
-                other.dx * (position.yn - other.ay * d) - other.dy * (position.xn - other.ax * d)
-                < 0
+            older.below = (
+                older.dx * (position.yn - older.ay * d) - older.dy * (position.xn - older.ax * d)
+                > 0
             )
-        # other through p (or the probe at p), self not: lower iff p is above self
-        d = position.d
-        return self.dx * (position.yn - self.ay * d) - self.dy * (position.xn - self.ax * d) > 0
+        return older.below is (older is self)
 
     def __repr__(self) -> str:
         return f"StatusKey({self.index})"
