@@ -1,0 +1,606 @@
+"""Candidate quads: projected Delaunay tetrahedra of lifted points, and DT pairs.
+
+Step 1 of Algorithm QUADs.  Each iteration lifts the points to random heights
+in (0, c) (c the closest-pair distance), asks CGAL for the 3D Delaunay
+tetrahedra (:mod:`exactquads.lifting`) and projects them back to the plane.
+The projection of each tetrahedron is classified exactly; the strictly convex
+quads of all iterations are deduplicated and each distinct quad is checked
+for validity once, exactly (:mod:`exactquads.validity`).  CGAL works on
+rounded doubles, so it only *proposes*: rounding can cost quads, never
+correctness.
+
+The second source, used by the triangle-pairing baseline, is the set of
+unions of two adjacent triangles of the 2D Delaunay triangulation that are
+strictly convex and valid, both re-checked exactly.
+
+All indices are rows of the :class:`~exactquads.points.PointSet` (distinct
+points); the caller's indices are ``ps.original[...]``.
+
+Examples
+--------
+>>> from exactquads.points import as_point_set
+>>> grid = as_point_set([(x, y) for x in range(4) for y in range(4)])
+>>> found = tetra_candidates(grid, iterations=3, seed=1)
+>>> bool(found.quads.shape[0] > 0), found.quads.shape[1]
+(True, 4)
+>>> [sorted(s) for s in found.per_iteration[:1]] == [sorted(STAT_NAMES)]
+True
+>>> pairs = pairing_candidates(grid)  # 18 triangles, 27 shared edges
+>>> len(pairs.triangles), len(pairs.quads) >= 9
+(18, True)
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+import time
+from collections.abc import Callable, Sequence
+from concurrent.futures import Executor
+from dataclasses import dataclass, field
+from enum import IntEnum
+from fractions import Fraction
+from typing import Any
+
+import numpy as np
+
+from exactquads import lifting
+from exactquads.errors import InputError
+from exactquads.points import PointSet, as_point_set
+from exactquads.predicates import convex_quads, orient2d
+from exactquads.validity import empty_mask
+
+__all__ = [
+    "CANDIDATE_SOURCES",
+    "STAT_NAMES",
+    "CandidateResult",
+    "PairingCandidates",
+    "Projection",
+    "candidate_quads",
+    "pairing_candidates",
+    "project_tetrahedra",
+    "tetra_candidates",
+]
+
+#: Valid values of the ``candidates=`` option.
+CANDIDATE_SOURCES = ("tetra", "pairing", "both")
+
+#: Keys of each per-iteration statistics dict (counts, then seconds).
+STAT_NAMES = (
+    "tetrahedra",
+    "triangles",
+    "degenerate",
+    "quads",
+    "quads_with_points",
+    "valid",
+    "new_valid",
+    "seconds_heights",
+    "seconds_cgal",
+    "seconds_projection",
+)
+
+#: Distinct quads per validity task when an executor is given.
+_VALIDITY_CHUNK = 1 << 18
+
+
+class Projection(IntEnum):
+    """What a tetrahedron projects to in the plane (decided exactly)."""
+
+    DEGENERATE = 0  # three of its four points are collinear
+    TRIANGLE = 1  # one point strictly inside the triangle of the other three
+    QUAD = 2  # four points in strictly convex position
+
+
+# ------------------------------------------------------------------ projection
+
+
+def project_tetrahedra(points: Any, tetrahedra: Any) -> tuple[np.ndarray, np.ndarray]:
+    """Exact projection of tetrahedra (rows of 4 point indices) to the plane.
+
+    Returns
+    -------
+    kinds, quads
+        ``kinds`` (m,) int8 :class:`Projection` codes; ``quads`` (k, 4) the
+        rows with ``kinds == QUAD``, in their order, counter-clockwise with
+        the smallest index first.  DEGENERATE takes precedence: a projection
+        with three collinear points (including a point on an edge of the
+        triangle of the others) is DEGENERATE, not TRIANGLE.
+
+    Examples
+    --------
+    >>> from exactquads.points import as_point_set
+    >>> ps = as_point_set([(0, 0), (4, 0), (4, 4), (0, 4), (3, 1), (2, 0)])
+    >>> kinds, quads = project_tetrahedra(ps, [[2, 0, 3, 1], [0, 1, 2, 4], [0, 1, 5, 3]])
+    >>> [Projection(k).name for k in kinds], quads.tolist()
+    (['QUAD', 'TRIANGLE', 'DEGENERATE'], [[0, 1, 2, 3]])
+    """
+    ps = as_point_set(points)
+    tetra = _index_rows(ps, tetrahedra, 4, "tetrahedra")
+    convex, ordered = convex_quads(ps, tetra)
+    kinds = np.full(len(tetra), Projection.QUAD, dtype=np.int8)
+    other = np.flatnonzero(~convex)
+    if len(other):
+        t0, t1, t2, t3 = tetra[other].T
+        general = orient2d(ps, t0, t1, t2) != 0
+        general &= orient2d(ps, t0, t1, t3) != 0
+        general &= orient2d(ps, t0, t2, t3) != 0
+        general &= orient2d(ps, t1, t2, t3) != 0
+        kinds[other] = np.where(general, Projection.TRIANGLE, Projection.DEGENERATE)
+    return kinds, ordered[convex]
+
+
+def _index_rows(ps: PointSet, rows: Any, width: int, what: str) -> np.ndarray:
+    """(m, width) int64 point indices, or InputError naming the bad entry."""
+    array = np.asarray(rows)
+    if array.size == 0:
+        return np.zeros((0, width), dtype=np.int64)
+    if array.ndim != 2 or array.shape[1] != width or array.dtype.kind not in "iu":
+        raise InputError(
+            f"{what} must be an (m, {width}) integer array, got {array.dtype} {array.shape}"
+        )
+    array = array.astype(np.int64)
+    bad = (array < 0) | (array >= ps.n)
+    if bad.any():
+        row, column = map(int, np.argwhere(bad)[0])
+        raise InputError(
+            f"{what} row {row}, position {column}: {int(array[row, column])} is not a point "
+            f"index (there are {ps.n} distinct points)"
+        )
+    return array
+
+
+# ------------------------------------------------------------------ results
+
+
+@dataclass(frozen=True, eq=False)
+class PairingCandidates:
+    """Convex unions of adjacent triangles of the 2D Delaunay triangulation.
+
+    Attributes
+    ----------
+    triangles
+        (t, 3) the triangles CGAL returned for ``ps.floats`` (counter-clockwise).
+    pairs
+        (k, 2) rows of `triangles` (first < second) sharing an edge whose
+        union is a valid quad; sorted.
+    quads
+        (k, 4) those unions, counter-clockwise, smallest index first; row i
+        is the union of the triangles ``pairs[i]``.
+    stats
+        Counts: triangles, adjacent (pairs sharing an edge), convex, valid.
+    """
+
+    triangles: np.ndarray
+    pairs: np.ndarray
+    quads: np.ndarray
+    stats: dict[str, Any] = field(default_factory=dict)
+
+
+@dataclass(frozen=True, eq=False)
+class CandidateResult:
+    """Distinct valid candidate quads with where they came from.
+
+    Attributes
+    ----------
+    quads
+        (m, 4) distinct valid quads, counter-clockwise, smallest index first,
+        rows sorted lexicographically.
+    first_iteration
+        (m,) iteration (0-based) in which each quad first appeared as a
+        projected tetrahedron; -1 for quads found only by DT pairing.
+    stats
+        ``{"iterations": [per-iteration dict, keys STAT_NAMES], "totals":
+        {...}, "timings": {stage: seconds}, "seed": ..., ...}``.
+    pairing
+        The :class:`PairingCandidates` when pairing was a source, else None.
+    """
+
+    quads: np.ndarray
+    first_iteration: np.ndarray
+    stats: dict[str, Any]
+    pairing: PairingCandidates | None = None
+
+    @property
+    def per_iteration(self) -> list[dict[str, Any]]:
+        """Per-iteration statistics (the data of the paper's Figs. 5, 7 and 9)."""
+        return self.stats["iterations"]
+
+    @property
+    def timings(self) -> dict[str, float]:
+        """Seconds per stage, summed over iterations."""
+        return self.stats["timings"]
+
+    def to_json(self) -> dict[str, Any]:
+        """A JSON-ready dict: quads and first iterations as lists, and the stats."""
+        return {
+            "quads": self.quads.tolist(),
+            "first_iteration": self.first_iteration.tolist(),
+            "stats": self.stats,
+        }
+
+
+# ------------------------------------------------------------------ iterations
+
+
+def _closest_distance(ps: PointSet) -> float:
+    """c: distance of the closest pair, in the units of ``ps.floats``."""
+    squared = lifting.closest_pair_squared(ps.ints)
+    try:
+        return math.sqrt(squared)
+    except OverflowError:
+        return math.inf
+
+
+def _lift_and_project(task: tuple) -> dict[str, Any]:
+    """One iteration: heights, CGAL tetrahedra, exact projection (picklable)."""
+    ps, seed, heights, c, scale = task
+    clock = time.perf_counter()
+    if heights is None:
+        heights = lifting.random_heights(ps.n, c, np.random.default_rng(seed), scale=scale)
+    xyz = np.column_stack([ps.floats, heights])
+    lifted = time.perf_counter()
+    tetrahedra = lifting.delaunay_tetrahedra(xyz)
+    built = time.perf_counter()
+    kinds, quads = project_tetrahedra(ps, tetrahedra)
+    counts = np.bincount(kinds, minlength=3)
+    done = time.perf_counter()
+    return {
+        "quads_array": quads,
+        "tetrahedra": len(tetrahedra),
+        "triangles": int(counts[Projection.TRIANGLE]),
+        "degenerate": int(counts[Projection.DEGENERATE]),
+        "quads": int(counts[Projection.QUAD]),
+        "seconds_heights": lifted - clock,
+        "seconds_cgal": built - lifted,
+        "seconds_projection": done - built,
+    }
+
+
+def _empty_task(task: tuple) -> np.ndarray:
+    ps, quads = task
+    return empty_mask(ps, quads)
+
+
+def _heights_list(ps: PointSet, heights: Any, iterations: int | None) -> list[np.ndarray]:
+    """Caller heights (one array, or one per iteration) in the units of ps.floats."""
+    if isinstance(heights, np.ndarray) and heights.ndim == 1:
+        arrays = [heights]
+    elif isinstance(heights, np.ndarray) and heights.ndim == 2:
+        arrays = list(heights)
+    elif isinstance(heights, Sequence) and heights and not isinstance(heights[0], numbers.Number):
+        arrays = list(heights)
+    else:
+        arrays = [heights]
+    if iterations is not None and iterations != len(arrays):
+        raise InputError(
+            f"iterations={iterations} but heights were given for {len(arrays)} iteration(s)"
+        )
+    factor = float(Fraction(1) / ps.unit)  # caller units -> ps.floats units
+    result = []
+    for k, values in enumerate(arrays):
+        try:
+            values = np.asarray(values, dtype=np.float64)
+        except (TypeError, ValueError):
+            raise InputError(f"heights[{k}]: not an array of numbers") from None
+        if values.shape != (ps.n_input,):
+            raise InputError(
+                f"heights[{k}]: expected one height per input point ({ps.n_input}), "
+                f"got shape {values.shape}"
+            )
+        bad = np.flatnonzero(~np.isfinite(values))
+        if len(bad):
+            raise InputError(f"heights[{k}][{int(bad[0])}] = {values[bad[0]]!r} is not finite")
+        scaled = values[ps.original] * factor
+        if not np.isfinite(scaled).all():
+            raise InputError(f"heights[{k}]: too large for the scale of these points")
+        result.append(scaled)
+    return result
+
+
+def _check_iterations(iterations: Any) -> int:
+    if isinstance(iterations, bool) or not isinstance(iterations, numbers.Integral):
+        raise InputError(f"iterations must be an integer, got {iterations!r}")
+    if iterations < 1:
+        raise InputError(f"iterations must be at least 1, got {iterations}")
+    return int(iterations)
+
+
+def _check_scale(height_scale: Any) -> float:
+    try:
+        scale = float(height_scale)
+    except (TypeError, ValueError):
+        raise InputError(f"height_scale must be a number, got {height_scale!r}") from None
+    if not (math.isfinite(scale) and scale > 0):
+        raise InputError(f"height_scale must be finite and positive, got {height_scale!r}")
+    return scale
+
+
+def _seed_sequence(seed: Any) -> np.random.SeedSequence:
+    if isinstance(seed, np.random.SeedSequence):
+        return seed
+    if seed is None:
+        return np.random.SeedSequence()
+    if isinstance(seed, bool) or not isinstance(seed, numbers.Integral) or seed < 0:
+        raise InputError(f"seed must be None or a non-negative integer, got {seed!r}")
+    return np.random.SeedSequence(int(seed))
+
+
+def _row_keys(quads: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Two int64 keys whose lexicographic order is the rows' (needs n < 3e9)."""
+    return quads[:, 0] * n + quads[:, 1], quads[:, 2] * n + quads[:, 3]
+
+
+def tetra_candidates(
+    points: Any,
+    *,
+    iterations: int | None = None,
+    seed: Any = None,
+    height_scale: float = 1.0,
+    heights: Any = None,
+    executor: Executor | None = None,
+    progress: Callable[[int, int], None] | None = None,
+) -> CandidateResult:
+    """Valid quads from K liftings: projected 3D Delaunay tetrahedra.
+
+    Parameters
+    ----------
+    points
+        A PointSet or anything :func:`exactquads.points.as_point_set` accepts.
+    iterations
+        K, the number of liftings (default 100; with `heights`, the number of
+        height arrays, which `iterations` must then match if given).
+    seed
+        None, a non-negative int, or a :class:`numpy.random.SeedSequence`.
+        Iteration i draws its heights from ``default_rng(children[i])`` with
+        ``children = SeedSequence(seed).spawn(K)``, so results never depend on
+        the execution order.  The entropy is reported in ``stats["seed"]``.
+    height_scale
+        Heights are uniform in (0, height_scale * c), c the closest-pair
+        distance (the paper's Fig. 9 varies it from 0.25 to 4).
+    heights
+        Caller-supplied heights instead of random ones: an array with one
+        value per input point (one iteration), or a (K, N) array / list of
+        such arrays.  In the caller's units (scaled with the points).
+    executor
+        Any :class:`concurrent.futures.Executor`: iterations (and validity
+        chunks) run through ``executor.map``.  The output is identical to
+        the serial run.
+    progress
+        Called as ``progress(done, K)`` after each iteration.
+
+    Returns
+    -------
+    CandidateResult
+    """
+    clock = time.perf_counter()
+    ps = as_point_set(points)
+    scale = _check_scale(height_scale)
+    if heights is not None:
+        height_arrays: list[np.ndarray | None] = list(_heights_list(ps, heights, iterations))
+        count = len(height_arrays)
+        sequence = None
+        seeds: list[Any] = [None] * count
+    else:
+        count = 100 if iterations is None else _check_iterations(iterations)
+        sequence = _seed_sequence(seed)
+        seeds = sequence.spawn(count)
+        height_arrays = [None] * count
+    timings = {"input": time.perf_counter() - clock}
+
+    if ps.n < 4:
+        results = [_no_tetrahedra() for _ in range(count)]
+    else:
+        clock = time.perf_counter()
+        c = 0.0 if heights is not None else _closest_distance(ps)
+        timings["closest_pair"] = time.perf_counter() - clock
+        if not np.isfinite(ps.floats).all() or not math.isfinite(c):
+            raise InputError("coordinates beyond the float64 range cannot be lifted for CGAL")
+        tasks = [(ps, s, h, c, scale) for s, h in zip(seeds, height_arrays, strict=True)]
+        mapper = map if executor is None else executor.map
+        results = []
+        for result in mapper(_lift_and_project, tasks):
+            results.append(result)
+            if progress is not None:
+                progress(len(results), count)
+
+    clock = time.perf_counter()
+    arrays = [r.pop("quads_array") for r in results]
+    everything = np.concatenate(arrays) if arrays else np.zeros((0, 4), np.int64)
+    iteration = np.repeat(np.arange(count), [len(a) for a in arrays])
+    hi, lo = _row_keys(everything, ps.n)
+    order = np.lexsort((lo, hi))  # stable: equal rows stay in iteration order
+    hi, lo, iteration = hi[order], lo[order], iteration[order]
+    first = np.ones(len(order), dtype=bool)
+    first[1:] = (hi[1:] != hi[:-1]) | (lo[1:] != lo[:-1])
+    distinct = everything[order[first]]
+    first_iteration = iteration[first]
+    timings["dedup"] = time.perf_counter() - clock
+
+    clock = time.perf_counter()
+    valid = _empty_all(ps, distinct, executor)
+    timings["validity"] = time.perf_counter() - clock
+
+    valid_rows = valid[np.cumsum(first) - 1]  # validity of every (row, iteration)
+    tallies = {
+        "valid": np.bincount(iteration[valid_rows], minlength=count),
+        "quads_with_points": np.bincount(iteration[~valid_rows], minlength=count),
+        "new_valid": np.bincount(iteration[first & valid_rows], minlength=count),
+    }
+    per_iteration = []
+    for i, result in enumerate(results):
+        row = {name: result[name] for name in STAT_NAMES if name in result}
+        row.update({name: int(values[i]) for name, values in tallies.items()})
+        per_iteration.append({name: row[name] for name in STAT_NAMES})
+    for stage in ("heights", "cgal", "projection"):
+        timings[stage] = sum(r[f"seconds_{stage}"] for r in results)
+    stats = {
+        "iterations": per_iteration,
+        "totals": {
+            "iterations": count,
+            "points": ps.n,
+            "tetrahedra": sum(r["tetrahedra"] for r in results),
+            "candidates": len(distinct),
+            "valid": int(valid.sum()),
+            "valid_per_point": float(valid.sum()) / max(ps.n, 1),
+        },
+        "timings": timings,
+        "seed": None if sequence is None else sequence.entropy,
+        "height_scale": scale,
+        "heights": "caller" if heights is not None else "random",
+    }
+    return CandidateResult(
+        quads=distinct[valid], first_iteration=first_iteration[valid], stats=stats
+    )
+
+
+def _no_tetrahedra() -> dict[str, Any]:
+    zero = {name: 0 for name in STAT_NAMES}
+    zero.update(seconds_heights=0.0, seconds_cgal=0.0, seconds_projection=0.0)
+    zero["quads_array"] = np.zeros((0, 4), dtype=np.int64)
+    return zero
+
+
+def _empty_all(ps: PointSet, quads: np.ndarray, executor: Executor | None) -> np.ndarray:
+    """Exact emptiness of distinct quads, in chunks through `executor` if given."""
+    if executor is None or len(quads) <= _VALIDITY_CHUNK:
+        return empty_mask(ps, quads)
+    chunks = [(ps, quads[k : k + _VALIDITY_CHUNK]) for k in range(0, len(quads), _VALIDITY_CHUNK)]
+    return np.concatenate(list(executor.map(_empty_task, chunks)))
+
+
+# ------------------------------------------------------------------ pairing
+
+
+def pairing_candidates(points: Any) -> PairingCandidates:
+    """Valid quads formed by two adjacent triangles of the 2D Delaunay triangulation.
+
+    CGAL triangulates ``ps.floats``; every union is then re-checked exactly:
+    the two opposite vertices lie strictly on either side of the shared
+    edge, the four points are in strictly convex position, and no other
+    point lies in the closed quad.
+    """
+    ps = as_point_set(points)
+    clock = time.perf_counter()
+    if ps.n < 3 or not np.isfinite(ps.floats).all():
+        triangles = np.zeros((0, 3), dtype=np.int64)
+        if ps.n >= 3:
+            raise InputError("coordinates beyond the float64 range cannot be triangulated by CGAL")
+    else:
+        triangles = lifting.delaunay_triangles_2d(ps.floats)
+    cgal = time.perf_counter() - clock
+    clock = time.perf_counter()
+    t = len(triangles)
+    # every edge (u < v) of every triangle, with its triangle and opposite vertex
+    u = triangles[:, [0, 1, 2]].ravel()
+    v = triangles[:, [1, 2, 0]].ravel()
+    opposite = triangles[:, [2, 0, 1]].ravel()
+    owner = np.repeat(np.arange(t), 3)
+    low, high = np.minimum(u, v), np.maximum(u, v)
+    order = np.lexsort((owner, high, low))
+    low, high, opposite, owner = low[order], high[order], opposite[order], owner[order]
+    shared = np.flatnonzero((low[1:] == low[:-1]) & (high[1:] == high[:-1]))
+    a, b = low[shared], high[shared]
+    c, d = opposite[shared], opposite[shared + 1]
+    pairs = np.column_stack([owner[shared], owner[shared + 1]])
+    separated = (orient2d(ps, a, b, c).astype(np.int16) * orient2d(ps, a, b, d)) < 0
+    convex, ordered = convex_quads(ps, np.column_stack([a, c, b, d]))
+    keep = np.flatnonzero(separated & convex)
+    valid = empty_mask(ps, ordered[keep])
+    keep = keep[valid]
+    pairs, quads = pairs[keep], ordered[keep]
+    order = np.lexsort((pairs[:, 1], pairs[:, 0]))
+    stats = {
+        "triangles": t,
+        "adjacent": len(shared),
+        "convex": int((separated & convex).sum()),
+        "valid": len(keep),
+        "seconds_cgal": cgal,
+        "seconds_exact": time.perf_counter() - clock,
+    }
+    return PairingCandidates(
+        triangles=triangles, pairs=pairs[order], quads=quads[order], stats=stats
+    )
+
+
+# ------------------------------------------------------------------ dispatch
+
+
+def candidate_quads(
+    points: Any,
+    *,
+    candidates: str = "tetra",
+    iterations: int | None = None,
+    seed: Any = None,
+    height_scale: float = 1.0,
+    heights: Any = None,
+    executor: Executor | None = None,
+    progress: Callable[[int, int], None] | None = None,
+) -> CandidateResult:
+    """Valid candidate quads from the named source: "tetra", "pairing" or "both".
+
+    "tetra" is :func:`tetra_candidates`; "pairing" the DT pairs of
+    :func:`pairing_candidates` (first_iteration -1, no iterations); "both"
+    their union (a quad found by both keeps its first iteration).
+    """
+    if candidates not in CANDIDATE_SOURCES:
+        raise InputError(
+            f"candidates must be one of {', '.join(map(repr, CANDIDATE_SOURCES))}; "
+            f"got {candidates!r}"
+        )
+    ps = as_point_set(points)
+    if candidates == "pairing":
+        pairing = pairing_candidates(ps)
+        quads = _sorted_rows(pairing.quads, ps.n)
+        stats = {
+            "iterations": [],
+            "totals": {
+                "points": ps.n,
+                "candidates": len(quads),
+                "valid": len(quads),
+                "valid_per_point": len(quads) / max(ps.n, 1),
+            },
+            "timings": {
+                "cgal_2d": pairing.stats["seconds_cgal"],
+                "pairing": pairing.stats["seconds_exact"],
+            },
+            "pairing": pairing.stats,
+        }
+        first = np.full(len(quads), -1, dtype=np.int64)
+        return CandidateResult(quads=quads, first_iteration=first, stats=stats, pairing=pairing)
+    found = tetra_candidates(
+        ps,
+        iterations=iterations,
+        seed=seed,
+        height_scale=height_scale,
+        heights=heights,
+        executor=executor,
+        progress=progress,
+    )
+    if candidates == "tetra":
+        return found
+    pairing = pairing_candidates(ps)
+    union = np.concatenate([found.quads, pairing.quads])
+    first = np.concatenate([found.first_iteration, np.full(len(pairing.quads), -1)])
+    hi, lo = _row_keys(union, ps.n)
+    order = np.lexsort((lo, hi))  # stable: the tetra copy of a shared quad comes first
+    keep = np.ones(len(order), dtype=bool)
+    keep[1:] = (hi[order][1:] != hi[order][:-1]) | (lo[order][1:] != lo[order][:-1])
+    stats = dict(found.stats)
+    stats["timings"] = dict(
+        found.timings, cgal_2d=pairing.stats["seconds_cgal"], pairing=pairing.stats["seconds_exact"]
+    )
+    stats["totals"] = dict(
+        found.stats["totals"],
+        valid=int(keep.sum()),
+        valid_per_point=int(keep.sum()) / max(ps.n, 1),
+        pairing_only=int((first[order][keep] == -1).sum()),
+    )
+    stats["pairing"] = pairing.stats
+    return CandidateResult(
+        quads=union[order[keep]], first_iteration=first[order[keep]], stats=stats, pairing=pairing
+    )
+
+
+def _sorted_rows(quads: np.ndarray, n: int) -> np.ndarray:
+    hi, lo = _row_keys(quads, n)
+    return quads[np.lexsort((lo, hi))]
