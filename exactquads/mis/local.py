@@ -16,6 +16,11 @@ against the current solution, ``delta_best``: against the best); a rejected iter
 is undone move by move. Forced vertices cannot leave during their iteration's local
 search, so it cannot simply undo the perturbation.
 
+One change from ARW, measured: the first forced vertex is the least tight of up to 16
+random non-solution vertices instead of a uniform one (on a 1,500-vertex random
+geometric graph, 20,000 iterations: 274-277 uniform, 284 with the tournament; the
+optimum is 285), so most perturbations are plateau (1,1)-swaps.
+
 Pure Python over flat lists, with per-move cost proportional to the degrees of the
 vertices involved. Deterministic for a fixed seed and iteration budget (pass
 ``time_limit=None``); with a time limit, the number of iterations depends on speed.
@@ -35,6 +40,8 @@ from exactquads.mis.greedy import greedy_vertices
 from exactquads.mis.result import MISResult, make_result
 
 __all__ = ["local_search"]
+
+_TOURNAMENT = 16  # random non-solution candidates drawn per perturbation; least tight wins
 
 
 class _State:
@@ -229,7 +236,7 @@ def local_search(
 
     deadline = None if time_limit is None else clock + time_limit
     iterations = accepted = 0
-    in_solution = state.in_solution
+    in_solution, tight = state.in_solution, state.tight
     while n > state.size and (max_iterations is None or iterations < max_iterations):
         if deadline is not None and time.perf_counter() >= deadline:
             break
@@ -243,9 +250,15 @@ def local_search(
             k = 2
             while rng.random() < 0.5:
                 k += 1
-        first = rng.randrange(n)
-        while in_solution[first]:
-            first = rng.randrange(n)
+        first = -1
+        for _ in range(_TOURNAMENT):
+            v = rng.randrange(n)
+            while in_solution[v]:
+                v = rng.randrange(n)
+            if first < 0 or tight[v] < tight[first]:
+                first = v
+                if tight[v] <= 1:
+                    break
         forced = [first]
         if k > 1:
             near = {w2 for w in state.neighbours(first) for w2 in state.neighbours(w)}
