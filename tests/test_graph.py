@@ -1,0 +1,192 @@
+"""exactquads.graph against brute force: exact polygon clipping in Fractions."""
+
+from __future__ import annotations
+
+from fractions import Fraction
+from itertools import combinations, permutations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from exactquads.errors import InputError
+from exactquads.graph import diagonal_cliques, intersection_graph, overlap_pairs
+from exactquads.points import as_point_set
+
+# ------------------------------------------------------------------ oracles
+
+
+def cross(o, a, b):
+    return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+
+
+def ccw_order(points, quad):
+    """A CCW strictly convex order of the 4 indices, or None (brute force)."""
+    for order in permutations(quad):
+        if order[0] != min(quad):
+            continue
+        p = [points[k] for k in order]
+        if all(cross(p[k], p[(k + 1) % 4], p[(k + 2) % 4]) > 0 for k in range(4)):
+            return order
+    return None
+
+
+def inside_closed(polygon, point):
+    return all(
+        cross(polygon[k], polygon[(k + 1) % len(polygon)], point) >= 0 for k in range(len(polygon))
+    )
+
+
+def valid_quads(points):
+    """Every valid quad of a small point set, by enumeration."""
+    found = []
+    for quad in combinations(range(len(points)), 4):
+        order = ccw_order(points, quad)
+        if order is None:
+            continue
+        polygon = [points[k] for k in order]
+        if any(inside_closed(polygon, points[k]) for k in range(len(points)) if k not in quad):
+            continue
+        found.append(order)
+    return sorted(found)
+
+
+def clip_area(subject, clip):
+    """Doubled area of subject ∩ clip (both CCW convex), Sutherland–Hodgman in Fractions."""
+    output = [tuple(map(Fraction, p)) for p in subject]
+    for k in range(len(clip)):
+        a, b = clip[k], clip[(k + 1) % len(clip)]
+        given_points, output = output, []
+        for m in range(len(given_points)):
+            p, q = given_points[m], given_points[(m + 1) % len(given_points)]
+            sp, sq = cross(a, b, p), cross(a, b, q)
+            if sp >= 0:
+                output.append(p)
+            if sp * sq < 0:
+                t = sp / (sp - sq)
+                output.append((p[0] + t * (q[0] - p[0]), p[1] + t * (q[1] - p[1])))
+        if not output:
+            return 0
+    return sum(cross((0, 0), output[k], output[(k + 1) % len(output)]) for k in range(len(output)))
+
+
+def brute_pairs(points, quads):
+    polygons = [[points[k] for k in quad] for quad in quads]
+    return [
+        [a, b]
+        for a, b in combinations(range(len(quads)), 2)
+        if clip_area(polygons[a], polygons[b]) > 0
+    ]
+
+
+# --------------------------------------------------------------- strategies
+
+small_sets = st.lists(
+    st.tuples(st.integers(0, 4), st.integers(0, 4)), min_size=4, max_size=9, unique=True
+)
+
+
+def scaled(points, how):
+    if how == "huge":
+        return [(Fraction(x) * 10**30, Fraction(y) * 10**30 + 1) for x, y in points]
+    if how == "tiny":
+        return [(Fraction(x, 10**30), Fraction(y, 3 * 10**30)) for x, y in points]
+    if how == "rational":
+        return [(Fraction(x, 7), Fraction(y, 3)) for x, y in points]
+    return points
+
+
+def check(points, how="plain"):
+    quads = valid_quads(points)
+    ps = as_point_set(scaled(points, how))  # same order: PointSet indices = list indices
+    assert ps.n == len(points)
+    array = np.array(quads, dtype=np.int64).reshape(-1, 4)
+    expected = brute_pairs(points, quads)
+    for method in ("vectorized", "sweep"):
+        assert overlap_pairs(ps, array, method=method).tolist() == expected, method
+    return ps, array, expected
+
+
+@settings(max_examples=120)
+@given(small_sets, st.sampled_from(["plain", "plain", "huge", "tiny", "rational"]))
+def test_graph_equals_brute_force(points, how):
+    check(points, how)
+
+
+@settings(max_examples=40)
+@given(small_sets)
+def test_cliques_are_cliques_and_cover_every_quad(points):
+    ps, quads, expected = check(points)
+    graph = intersection_graph(ps, quads)
+    edges = {tuple(e) for e in expected}
+    cliques = diagonal_cliques(ps, quads, graph, min_size=1)
+    covered = set()
+    for clique in cliques:
+        members = clique.tolist()
+        assert members == sorted(set(members))
+        covered.update(members)
+        for a, b in combinations(members, 2):
+            assert (a, b) in edges
+    assert covered == set(range(len(quads)))
+
+
+def test_grid_and_collinear_and_cocircular_sets():
+    grid = [(x, y) for x in range(4) for y in range(3)]
+    _, quads, expected = check(grid)
+    assert len(quads) > 10 and expected
+    check([(k, 0) for k in range(6)] + [(0, 1), (5, 1), (2, 3)])
+    circle = [(5, 0), (-5, 0), (0, 5), (0, -5), (3, 4), (-3, 4), (3, -4), (-3, -4), (4, 3)]
+    check([(x + 5, y + 5) for x, y in circle])
+
+
+def test_diagonal_case_and_identical_quads_overlap():
+    # the unit square and (0,0), (1/2,-1), (1,0), (1,1): no proper edge crossing
+    ps = as_point_set([(0, 0), (1, 0), (1, 1), (0, 1), ("1/2", -1)])
+    square, kite = [0, 1, 2, 3], [0, 4, 1, 2]
+    for method in ("vectorized", "sweep"):
+        assert overlap_pairs(ps, [square, kite], method=method).tolist() == [[0, 1]]
+        assert overlap_pairs(ps, [square, square], method=method).tolist() == [[0, 1]]
+        assert overlap_pairs(ps, [square, [1, 2, 3, 0]], method=method).tolist() == [[0, 1]]
+    # sharing an edge from opposite sides: no overlap
+    ps = as_point_set([(0, 0), (1, 0), (1, 1), (0, 1), (2, 0), (2, 1)])
+    for method in ("vectorized", "sweep"):
+        assert overlap_pairs(ps, [[0, 1, 2, 3], [1, 4, 5, 2]], method=method).tolist() == []
+
+
+def test_graph_shape_and_csr():
+    points = [(x, y) for x in range(3) for y in range(3)]
+    ps, quads, expected = check(points)
+    graph = intersection_graph(ps, quads)
+    assert graph.n == len(quads)
+    assert graph.m == len(expected)
+    assert graph.pairs().tolist() == expected
+    dense = graph.to_scipy().toarray()
+    assert (dense == dense.T).all() and not dense.diagonal().any()
+    assert graph.degrees().sum() == 2 * len(expected)
+
+
+def test_bad_input_names_the_row():
+    ps = as_point_set([(0, 0), (1, 0), (1, 1), (0, 1)])
+    with pytest.raises(InputError, match="quad 1"):
+        intersection_graph(ps, [[0, 1, 2, 3], [0, 3, 2, 1]])  # clockwise
+    with pytest.raises(InputError, match="outside"):
+        intersection_graph(ps, [[0, 1, 2, 7]])
+    with pytest.raises(InputError, match="shape"):
+        intersection_graph(ps, [[0, 1, 2]])
+    with pytest.raises(InputError, match="method"):
+        intersection_graph(ps, [[0, 1, 2, 3]], method="magic")
+    assert intersection_graph(ps, np.zeros((0, 4), dtype=int)).n == 0
+
+
+def test_larger_random_set_both_paths_agree():
+    rng = np.random.default_rng(5)
+    points = [tuple(p) for p in np.unique(rng.integers(0, 12, size=(26, 2)), axis=0).tolist()]
+    quads = np.array(valid_quads(points), dtype=np.int64)
+    ps = as_point_set(points)
+    vectorized = overlap_pairs(ps, quads)
+    assert len(vectorized) > 100
+    assert np.array_equal(vectorized, overlap_pairs(ps, quads, method="sweep"))
+    sample = rng.choice(len(quads), size=40, replace=False)
+    sub = quads[np.sort(sample)]
+    assert overlap_pairs(ps, sub).tolist() == brute_pairs(points, sub.tolist())
