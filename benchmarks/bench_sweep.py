@@ -10,6 +10,10 @@ sweeps are exact on this input; the pairs they find must agree.
 Fraction coordinates (exact; its integer mode computes crossing points with
 float division) in a child process with a time limit, since it is slow.
 
+Times are CPU seconds (``time.process_time``, each sweep in its own process
+for bentley-ottmann): the machines are shared and wall times are noisy.  The
+time limit is wall-clock.
+
 Run: ``python benchmarks/bench_sweep.py [--sizes 1000 10000] [--timeout 600]``.
 """
 
@@ -49,9 +53,9 @@ def segment_set(n: int, seed: int = 0, side: int = 2**20) -> np.ndarray:
 def run_exactquads(segments: np.ndarray) -> tuple[float, set[tuple[int, int]], dict]:
     from exactquads.sweep import intersections
 
-    start = time.perf_counter()
+    start = time.process_time()
     result = intersections(segments)
-    elapsed = time.perf_counter() - start
+    elapsed = time.process_time() - start
     return elapsed, {(pair.first, pair.second) for pair in result.pairs}, result.stats
 
 
@@ -68,7 +72,7 @@ def _bentley_ottmann_pairs(rows: list, queue) -> None:
         segment(point(Fraction(x1), Fraction(y1)), point(Fraction(x2), Fraction(y2)))
         for x1, y1, x2, y2 in rows
     ]
-    start = time.perf_counter()
+    start = time.process_time()
     pairs = {
         (min(i.first_segment_id, i.second_segment_id), max(i.first_segment_id, i.second_segment_id))
         for i in sweep(
@@ -78,7 +82,7 @@ def _bentley_ottmann_pairs(rows: list, queue) -> None:
         )
         if i.relation is not Relation.DISJOINT
     }
-    queue.put((time.perf_counter() - start, pairs))
+    queue.put((time.process_time() - start, pairs))
 
 
 def run_bentley_ottmann(segments: np.ndarray, timeout: float):
@@ -104,7 +108,7 @@ def main() -> None:
     arguments = parser.parse_args()
     print(
         f"{'n':>7} {'segments':>9} {'pairs':>8} {'cross':>6} {'sweep s':>8} "
-        f"{'b-o s':>8} {'ratio':>7}  agree"
+        f"{'b-o s':>8} {'ratio':>7}  agree (CPU seconds; w: wall-clock limit hit)"
     )
     for n in arguments.sizes:
         segments = segment_set(n, arguments.seed)

@@ -58,24 +58,31 @@ class StatusKey:
     def __lt__(self, other: StatusKey) -> bool:
         position = self.position
         stamp = position.stamp
-        if self.stamp == stamp:
-            if other.stamp == stamp:
-                # both through p: order just after p, by slope, then by row
-                turn = self.dx * other.dy - self.dy * other.dx
-                return turn > 0 if turn else self.index < other.index
-            older = other
-        else:
-            older = self  # other is through p (or is the probe at p)
-        # the older segment is not through p: which side of it is p on?
-        # (cached: a bisection and the insertions after it meet the same keys)
-        if older.seen != stamp:
-            older.seen = stamp
+        if self.stamp != stamp:
+            # self is not through p, other is (or is the probe at p): self is
+            # lower iff it passes below p; cached, as a bisection and the
+            # insertions after it meet the same keys
+            if self.seen != stamp:
+                self.seen = stamp
+                d = position.d
+                self.below = (
+                    self.dx * (position.yn - self.ay * d) - self.dy * (position.xn - self.ax * d)
+                    > 0
+                )
+            return self.below
+        if other.stamp == stamp:
+            # both through p: order just after p, by slope, then by row
+            turn = self.dx * other.dy - self.dy * other.dx
+            return turn > 0 if turn else self.index < other.index
+        # self through p, other not: self is lower iff other passes above p
+        if other.seen != stamp:
+            other.seen = stamp
             d = position.d
-            older.below = (
-                older.dx * (position.yn - older.ay * d) - older.dy * (position.xn - older.ax * d)
+            other.below = (
+                other.dx * (position.yn - other.ay * d) - other.dy * (position.xn - other.ax * d)
                 > 0
             )
-        return older.below is (older is self)
+        return not other.below
 
     def __repr__(self) -> str:
         return f"StatusKey({self.index})"
