@@ -229,13 +229,14 @@ def hull(points: Any) -> tuple[np.ndarray, np.ndarray]:
     vertices in counter-clockwise order starting at the lexicographically
     smallest point, and of every point on the hull boundary (vertices and
     points inside hull edges), in the same cyclic order.  For collinear sets
-    both are the points sorted along the line (all of them on the "boundary").
+    (fewer than 3 vertices) the vertices are the two ends and the boundary is
+    every point, sorted along the line.
     """
     ps = as_point_set(points)
     n = ps.n
     if n <= 2:
         everything = np.arange(n, dtype=np.int64)
-        return everything, everything
+        return everything, everything  # fewer than 3 vertices: collinear
     candidates = _hull_candidates(ps)
     coordinates = ps.ints[candidates].tolist()
     order = sorted(
@@ -259,9 +260,8 @@ def hull(points: Any) -> tuple[np.ndarray, np.ndarray]:
 
     forward = list(range(len(xy)))
     strict = chain(forward, False)[:-1] + chain(forward[::-1], False)[:-1]
-    if len(strict) < 3:  # collinear
-        everything = np.array(ids, dtype=np.int64)
-        return everything, everything
+    if len(strict) < 3:  # collinear: the two ends, and every point along the line
+        return np.array([ids[0], ids[-1]], dtype=np.int64), np.array(ids, dtype=np.int64)
     loose = chain(forward, True)[:-1] + chain(forward[::-1], True)[:-1]
     return (
         np.array([ids[k] for k in strict], dtype=np.int64),
