@@ -1,0 +1,218 @@
+"""Exact validity of quads against an independent brute force in Fraction arithmetic."""
+
+from __future__ import annotations
+
+import itertools
+import math
+from decimal import Decimal
+from fractions import Fraction
+
+import numpy as np
+import pytest
+import sympy
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from exactquads import lifting, validity
+from exactquads.errors import InputError
+from exactquads.points import as_point_set
+from exactquads.validity import PointIndex, classify_quads, empty_mask, is_valid_quad, valid_mask
+from tests.strategies import (
+    cocircular_points,
+    in_route,
+    integer_grids,
+    lattice_circle,
+    point_lists,
+    points_on_few_lines,
+    with_duplicates,
+)
+
+# ---------------------------------------------------------------- brute force
+
+
+def exact(value) -> Fraction:
+    """The exact value of any coordinate the strategies produce."""
+    if isinstance(value, sympy.Basic):
+        return Fraction(int(value.p), int(value.q))
+    if isinstance(value, (float, Decimal)):
+        return Fraction(value)
+    if isinstance(value, str):
+        return Fraction(value.replace(" ", ""))
+    return Fraction(value)
+
+
+def distinct_coordinates(points, ps) -> list[tuple[int, int]]:
+    """Exact coordinates of the distinct points, read from the caller's input and
+    multiplied by the common denominator (orientation signs do not change)."""
+    P = [(exact(points[i][0]), exact(points[i][1])) for i in ps.original.tolist()]
+    scale = math.lcm(*(v.denominator for p in P for v in p))
+    return [(int(x * scale), int(y * scale)) for x, y in P]
+
+
+def turn(a, b, c) -> int:
+    det = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
+    return (det > 0) - (det < 0)
+
+
+def brute_convex_order(P, quad) -> tuple[int, ...] | None:
+    """A counter-clockwise order of 4 points in strictly convex position, or None."""
+    for order in itertools.permutations(quad):
+        if all(
+            turn(P[order[i]], P[order[(i + 1) % 4]], P[order[(i + 2) % 4]]) > 0 for i in range(4)
+        ):
+            return order
+    return None
+
+
+def brute_valid(P, quad, order=False) -> bool:
+    order = brute_convex_order(P, quad) if order is False else order
+    if order is None:
+        return False
+    for k in range(len(P)):
+        if k in quad:
+            continue
+        if all(turn(P[order[i]], P[order[(i + 1) % 4]], P[k]) >= 0 for i in range(4)):
+            return False  # k in the closed quad
+    return True
+
+
+def all_quads(n: int) -> np.ndarray:
+    return np.array(list(itertools.combinations(range(n), 4)), dtype=np.int64).reshape(-1, 4)
+
+
+small_sets = st.one_of(
+    point_lists(),
+    integer_grids(max_side=4),
+    points_on_few_lines(max_lines=3, max_per_line=4),
+    cocircular_points(),
+    with_duplicates(integer_grids(max_side=3)),
+).map(lambda points: points[:9])
+
+
+# ---------------------------------------------------------------- tests
+
+
+@settings(max_examples=150)
+@given(small_sets, st.sampled_from([1, 1, 2, 3]))
+def test_classify_all_4_subsets_matches_brute_force(points, route):
+    points = in_route(points, route)
+    ps = as_point_set(points)
+    P = distinct_coordinates(points, ps)
+    quads = all_quads(ps.n)
+    convex, ordered, valid = classify_quads(ps, quads)
+    for row, is_convex, is_valid, order in zip(quads, convex, valid, ordered, strict=True):
+        quad = tuple(int(v) for v in row)
+        expected_order = brute_convex_order(P, quad)
+        assert is_convex == (expected_order is not None), quad
+        assert is_valid == brute_valid(P, quad, expected_order), quad
+        if is_convex:
+            assert sorted(order.tolist()) == sorted(quad)
+            assert order[0] == min(quad)
+            assert all(
+                turn(P[order[i]], P[order[(i + 1) % 4]], P[order[(i + 2) % 4]]) > 0
+                for i in range(4)
+            )
+    # valid_mask on the ordered convex rows agrees, in every rotation
+    rows = ordered[convex]
+    assert valid_mask(ps, rows).tolist() == valid[convex].tolist()
+    assert valid_mask(ps, np.roll(rows, 1, axis=1)).tolist() == valid[convex].tolist()
+
+
+@pytest.mark.parametrize("shape", [(6, 6), (3, 11), (2, 9)])
+def test_grid_quads_vs_brute_force(shape):
+    """Grids: points on quad edges everywhere; sample many 4-subsets."""
+    points = [(3 * i - 7, 2 * j + 5) for i in range(shape[0]) for j in range(shape[1])]
+    ps = as_point_set(points)
+    P = distinct_coordinates(points, ps)
+    rng = np.random.default_rng(sum(shape))
+    near = rng.integers(0, ps.n, (3000, 1)) + rng.integers(-8, 9, (3000, 4))
+    quads = np.unique(np.sort(np.clip(near, 0, ps.n - 1), axis=1), axis=0)
+    quads = quads[(np.diff(quads, axis=1) > 0).all(axis=1)]
+    convex, _, valid = classify_quads(ps, quads)
+    assert convex.sum() > 50
+    expected = [brute_valid(P, tuple(int(v) for v in q)) for q in quads[convex]]
+    assert valid[convex].tolist() == expected
+    assert 0 < sum(expected) < len(expected)  # both outcomes occur
+
+
+def test_collinear_sets_have_no_valid_quads():
+    line = [(k, 2 * k + 1) for k in range(8)]
+    convex, _, valid = classify_quads(line, all_quads(8))
+    assert not convex.any() and not valid.any()
+    # one point off the line: every 4-subset has three collinear points
+    convex, _, valid = classify_quads([*line, (0, 5)], all_quads(9))
+    assert not convex.any()
+    # two parallel lines: the valid quads are exactly the 'adjacent' trapezoids
+    two = [(k, 0) for k in range(5)] + [(k, 1) for k in range(5)]
+    ps = as_point_set(two)
+    quads = all_quads(10)
+    _, ordered, valid = classify_quads(ps, quads)
+    P = distinct_coordinates(two, ps)
+    assert valid.tolist() == [brute_valid(P, tuple(q)) for q in quads.tolist()]
+    assert valid.sum() == 16  # one unit step on each line: 4 bottom x 4 top choices
+
+
+def test_cocircular_lattice_points():
+    """All lattice points on x^2 + y^2 = 25 * 13: convex position, each quad empty
+    unless the centre is added, which then lies inside or on many quads."""
+    circle = lattice_circle(325)
+    ps = as_point_set(circle)
+    quads = all_quads(ps.n)[:: max(1, len(all_quads(ps.n)) // 1500)]
+    convex, _, valid = classify_quads(ps, quads)
+    assert convex.all() and valid.all()
+    with_centre = [*circle, (0, 0)]
+    ps = as_point_set(with_centre)
+    convex, _, valid = classify_quads(ps, quads)
+    P = distinct_coordinates(with_centre, ps)
+    assert valid.tolist() == [brute_valid(P, tuple(q)) for q in quads.tolist()]
+    assert 0 < valid.sum() < len(quads)
+
+
+def test_chunking_does_not_change_the_answer(monkeypatch):
+    rng = np.random.default_rng(7)
+    points = rng.integers(0, 60, (400, 2))
+    ps = as_point_set(points)
+    lifted = np.column_stack([ps.floats, rng.random(ps.n)])
+    quads = lifting.delaunay_tetrahedra(lifted)  # local 4-tuples, many valid
+    convex, ordered, valid = classify_quads(ps, quads)
+    monkeypatch.setattr(validity, "PAIRS_PER_CHUNK", 7)
+    again = empty_mask(ps, ordered[convex])
+    assert again.tolist() == valid[convex].tolist()
+    assert 0 < valid.sum() < convex.sum()
+
+
+def test_point_index_buckets_cover_their_boxes():
+    """Every point inside a quad's bounding box is among its candidate pairs."""
+    rng = np.random.default_rng(3)
+    points = np.concatenate([rng.integers(0, 5, (200, 2)), rng.integers(0, 10**6, (200, 2))])
+    ps = as_point_set(points)
+    index = PointIndex(ps, per_bucket=1.0)
+    quads = rng.integers(0, ps.n, (300, 4))
+    which, point = index.pairs(*index.quad_buckets(quads))
+    found = set(zip(which.tolist(), point.tolist(), strict=True))
+    x, y = ps.ints[:, 0], ps.ints[:, 1]
+    for q, row in enumerate(quads):
+        inside = np.flatnonzero(
+            (x >= x[row].min()) & (x <= x[row].max()) & (y >= y[row].min()) & (y <= y[row].max())
+        )
+        assert {(q, int(k)) for k in inside} <= found
+
+
+def test_is_valid_quad_any_order():
+    square = [(0, 0), (2, 0), (2, 2), (0, 2), (1, 1), (4, 1)]
+    assert not is_valid_quad(square, [2, 0, 3, 1])  # (1, 1) inside
+    assert is_valid_quad(square, [1, 5, 2, 4])
+    assert not is_valid_quad(square, [0, 1, 2, 2])  # repeated index
+
+
+def test_bad_input_names_the_row():
+    ps = as_point_set([(0, 0), (2, 0), (2, 2), (0, 2), (1, 5)])
+    with pytest.raises(InputError, match="quad 1 .* counter-clockwise"):
+        valid_mask(ps, [[0, 1, 2, 3], [0, 3, 2, 1]])  # second row clockwise
+    with pytest.raises(InputError, match="quad 0, position 2: index 9"):
+        valid_mask(ps, [[0, 1, 9, 3]])
+    with pytest.raises(InputError, match="shape"):
+        valid_mask(ps, [[0, 1, 2]])
+    with pytest.raises(InputError, match="integer"):
+        valid_mask(ps, [[0.0, 1.0, 2.0, 3.0]])
+    assert valid_mask(ps, np.zeros((0, 4), dtype=np.int64)).shape == (0,)
