@@ -1,0 +1,459 @@
+"""Completion of a partial quadrangulation to a conforming tri/quad mesh, and export.
+
+:func:`complete_mesh` keeps the given quads and triangulates the rest of the
+convex hull with CGAL's constrained Delaunay triangulation (the quad edges are
+constraints), using only points of S.  Which CDT triangles lie inside a quad is
+decided combinatorially, hence exactly: a triangle is inside quad Q iff its 3
+vertices are 3 of Q's 4 (Q is convex and empty, so nothing else fits in it).
+Leftover adjacent triangles are then paired into further strictly convex quads
+by a maximum matching.  When the float copy of the coordinates is not exact
+the whole mesh is re-checked by :func:`exactquads.certify` in mesh mode; a
+mesh that fails raises :class:`~exactquads.errors.CertificationError` and is
+never returned.
+
+:func:`write_mesh` / :func:`read_mesh` go through meshio, format chosen by the
+file's suffix (see :data:`MESH_FORMATS`).
+
+Examples
+--------
+>>> grid = [(x, y) for y in range(3) for x in range(3)]
+>>> mesh = complete_mesh(grid, [[0, 1, 4, 3]])
+>>> len(mesh.quads), len(mesh.triangles), mesh.added_quads
+(4, 0, 3)
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from exactquads._files import atomic_path
+from exactquads.errors import CertificationError, InputError
+from exactquads.points import PointSet, as_point_set
+from exactquads.predicates import canonical_rotation, convex_quads, orient2d
+
+__all__ = [
+    "MESH_FORMATS",
+    "Mesh",
+    "caller_coordinates",
+    "complete_mesh",
+    "read_mesh",
+    "write_mesh",
+]
+
+#: Suffix -> meshio format name, for every format whose mixed triangle + quad
+#: cells were checked to round-trip (tests/test_mesh.py).  XDMF, MED, Exodus,
+#: CGNS and H5M need h5py / netCDF4 (not installed); OFF, STL, WKT and Dolfin
+#: XML keep triangles only; Tecplot turns triangles into quads; UGRID and
+#: FLAC3D fail on 2D cells; ``.vol.gz`` is left out because the temporary file
+#: of an atomic write ends in ``.gz`` only (gzip a ``.vol`` instead).
+_FORMATS: dict[str, str] = {
+    ".vtk": "vtk",
+    ".vtu": "vtu",
+    ".obj": "obj",
+    ".msh": "gmsh22",
+    ".mesh": "medit",
+    ".meshb": "medit",
+    ".ply": "ply",
+    ".su2": "su2",
+    ".avs": "avsucd",
+    ".inp": "abaqus",
+    ".nas": "nastran",
+    ".bdf": "nastran",
+    ".fem": "nastran",
+    ".vol": "netgen",
+    ".mdpa": "mdpa",
+    ".post": "permas",
+    ".dato": "permas",
+}
+MESH_FORMATS: tuple[str, ...] = tuple(_FORMATS)
+
+#: Gmsh: version 2.2 ASCII (meshio's 4.1 writer wants one entity per cell type).
+_GMSH = "gmsh22"
+#: Formats whose writer wants 2D points (SU2 fails on 3D points of a 2D mesh).
+_PLANAR_POINTS = {"su2"}
+#: Formats storing 32-bit indices (meshio warns when given int64).
+_INT32_CELLS = {"ply"}
+
+
+@dataclass(frozen=True, eq=False)
+class Mesh:
+    """A conforming mesh of the convex hull of S: quads plus triangles.
+
+    Attributes
+    ----------
+    points
+        The normalised input (distinct points and the way back to the input).
+    quads
+        (m, 4) int64 caller point indices, counter-clockwise, smallest index
+        first: the given quads (rows sorted), then the `added_quads` quads
+        made by pairing leftover triangles (rows sorted).
+    triangles
+        (t, 3) int64 caller point indices, counter-clockwise, smallest index
+        first, rows sorted.
+    added_quads
+        How many quads pairing leftover triangles added (the last rows).
+    stats
+        Counts and timings (seconds).
+    """
+
+    points: PointSet
+    quads: np.ndarray
+    triangles: np.ndarray
+    added_quads: int
+    stats: dict[str, Any] = field(default_factory=dict)
+
+    def to_meshio(self, *, dimension: int = 3):
+        """The mesh as a :class:`meshio.Mesh` (caller's points and indices).
+
+        Points are the caller's points (duplicates included, so every caller
+        index is a node) as float64, with a zero z column when `dimension` is
+        3.  Empty cell blocks are left out.
+        """
+        import meshio
+
+        xy = caller_coordinates(self.points)
+        if dimension == 3:
+            xy = np.column_stack([xy, np.zeros(len(xy))])
+        elif dimension != 2:
+            raise InputError(f"dimension must be 2 or 3, not {dimension!r}")
+        cells = [
+            (kind, rows)
+            for kind, rows in (("quad", self.quads), ("triangle", self.triangles))
+            if len(rows)
+        ]
+        return meshio.Mesh(xy, cells)
+
+    def certificate(self):
+        """Independent exact check of the whole mesh (``.mesh_valid``)."""
+        from exactquads.certify import certify
+
+        return certify(self.points, self.quads, triangles=self.triangles)
+
+
+def caller_coordinates(points: PointSet) -> np.ndarray:
+    """(N, 2) float64 caller coordinates of every input point, correctly rounded.
+
+    ``offset + ints * unit`` rounded once: in numpy when `unit` is a power of
+    two (the product is then exact), else exactly with Fractions.
+    """
+    ps = points
+    unit = ps.unit
+    power_of_two = unit.numerator & (unit.numerator - 1) == 0 and (
+        unit.denominator & (unit.denominator - 1) == 0
+    )
+    offset_exact = all(float(v) == v for v in ps.offset)
+    if ps.float_exact and power_of_two and offset_exact and float(unit) != 0.0:
+        # scaling by a power of two is exact (barring underflow, checked), one rounding
+        scaled = ps.floats * float(unit)
+        if np.all((scaled == 0) == (ps.floats == 0)):
+            distinct = scaled + np.array([float(v) for v in ps.offset])
+            return distinct[ps.inverse]
+    distinct = np.array(
+        [
+            [float(ps.offset[0] + int(x) * unit), float(ps.offset[1] + int(y) * unit)]
+            for x, y in ps.ints.tolist()
+        ],
+        dtype=np.float64,
+    ).reshape(-1, 2)
+    return distinct[ps.inverse]
+
+
+# ------------------------------------------------------------------- completion
+
+
+def complete_mesh(
+    points: Any,
+    quads: Any = None,
+    *,
+    pair: bool = True,
+    check: bool | None = None,
+) -> Mesh:
+    """Complete a partial convex quadrangulation to a conforming mesh of the hull.
+
+    Parameters
+    ----------
+    points
+        Anything :func:`exactquads.points.as_point_set` accepts, or a
+        :class:`~exactquads.result.Quadrangulation` (then `quads` is omitted).
+    quads
+        (m, 4) caller point indices of interior-disjoint valid quads (any
+        vertex order).
+    pair
+        Pair adjacent leftover triangles into further valid quads (maximum
+        matching on the leftover triangles whose unions are strictly convex).
+    check
+        Re-check the finished mesh exactly with ``certify`` in mesh mode.  By
+        default only when the float copy of the points is not exact (CGAL then
+        computed on rounded coordinates).
+
+    Returns
+    -------
+    Mesh
+
+    Raises
+    ------
+    InputError
+        Malformed quads, or quads that are not strictly convex.
+    CertificationError
+        The completed mesh is not a valid conforming mesh of the hull: the
+        quads overlap or are not empty, or rounding misled CGAL.
+    """
+    started = time.perf_counter()
+    if quads is None and hasattr(points, "quads") and hasattr(points, "points"):
+        points, quads = points.points, points.quads
+    ps = as_point_set(points)
+    given = _distinct_quads(ps, quads)
+    if check is None:
+        check = not ps.float_exact
+    collinear = _all_collinear(ps)
+    if collinear:  # the hull has no interior: the empty mesh is the exact answer
+        triangles = np.zeros((0, 3), dtype=np.int64)
+        check = False
+    else:
+        from exactquads.triangulation2d import constrained_triangles
+
+        edges = given[:, [0, 1, 1, 2, 2, 3, 3, 0]].reshape(-1, 2)
+        triangles = constrained_triangles(ps.floats, edges)
+    triangulated = time.perf_counter()
+    inside = _triangles_in_quads(triangles, given)
+    leftover = triangles[inside < 0]
+    added = np.zeros((0, 4), dtype=np.int64)
+    if pair and len(leftover) > 1:
+        added, leftover = _pair_leftover(ps, leftover)
+    paired = time.perf_counter()
+
+    original = ps.original
+    quads_out = np.vstack([_sorted_rows(original[given]), _sorted_rows(original[added])])
+    triangles_out = _sorted_rows(original[leftover])
+    mesh = Mesh(
+        points=ps,
+        quads=quads_out,
+        triangles=triangles_out,
+        added_quads=len(added),
+        stats={
+            "quads_given": len(given),
+            "cdt_triangles": len(triangles),
+            "checked": bool(check),
+            "collinear": collinear,
+            "timings": {"triangulate": triangulated - started, "pair": paired - triangulated},
+        },
+    )
+    if check:
+        report = mesh.certificate()
+        mesh.stats["timings"]["certify"] = time.perf_counter() - paired
+        if not report.mesh_valid:
+            shown = "; ".join(p.message for p in report.problems[:3])
+            raise CertificationError(f"the completed mesh failed its exact check: {shown}")
+    return mesh
+
+
+def _all_collinear(ps: PointSet) -> bool:
+    """Exactly: do all distinct points lie on one line (fewer than 3 included)?"""
+    if ps.n < 3:
+        return True
+    others = np.arange(2, ps.n)
+    return not orient2d(ps, np.zeros_like(others), np.ones_like(others), others).any()
+
+
+def _distinct_quads(ps: PointSet, quads: Any) -> np.ndarray:
+    """Quads as distinct-point rows, counter-clockwise; InputError if not convex."""
+    array = np.asarray([] if quads is None else quads)
+    if array.size == 0:
+        return np.zeros((0, 4), dtype=np.int64)
+    if array.ndim != 2 or array.shape[1] != 4 or array.dtype.kind not in "iu":
+        raise InputError(f"quads must be an (m, 4) integer array, got shape {array.shape}")
+    array = array.astype(np.int64)
+    if array.min() < 0 or array.max() >= ps.n_input:
+        raise InputError(f"quad index out of range (points 0..{ps.n_input - 1})")
+    is_convex, ordered = convex_quads(ps, ps.inverse[array])
+    if not is_convex.all():
+        bad = int(np.flatnonzero(~is_convex)[0])
+        raise InputError(f"quad row {bad} {array[bad].tolist()} is not strictly convex")
+    return ordered
+
+
+def _triangles_in_quads(triangles: np.ndarray, quads: np.ndarray) -> np.ndarray:
+    """For each triangle the quad containing it (-1: none), verifying that every
+    quad is split into exactly 2 triangles along one of its diagonals."""
+    inside = np.full(len(triangles), -1, dtype=np.int64)
+    if not len(quads):
+        return inside
+    # the 4 triples of a quad: leave out corner k (k = 0..3)
+    triples = np.stack([np.delete(quads, k, axis=1) for k in range(4)], axis=1).reshape(-1, 3)
+    keys = np.vstack([np.sort(triangles, axis=1), np.sort(triples, axis=1)])
+    _, label = np.unique(keys, axis=0, return_inverse=True)
+    label = label.ravel()
+    owner = np.full(len(keys), -1, dtype=np.int64)
+    owner[label[len(triangles) :]] = np.arange(len(triples))  # triple number = 4 * quad + k
+    hit = owner[label[: len(triangles)]]
+    found = hit >= 0
+    inside[found] = hit[found] // 4
+    left_out = np.zeros((len(quads), 4), dtype=np.int64)
+    np.add.at(left_out, (hit[found] // 4, hit[found] % 4), 1)
+    # a diagonal split leaves out corners {0, 2} or {1, 3}, one triangle each
+    split = (left_out.sum(axis=1) == 2) & (
+        ((left_out[:, 0] == 1) & (left_out[:, 2] == 1))
+        | ((left_out[:, 1] == 1) & (left_out[:, 3] == 1))
+    )
+    if not split.all():
+        bad = int(np.flatnonzero(~split)[0])
+        raise CertificationError(
+            f"quad {bad} is not split into 2 triangles by the constrained triangulation "
+            f"(the quads overlap or are not empty, or rounding misled CGAL)"
+        )
+    return inside
+
+
+def _pair_leftover(ps: PointSet, triangles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Maximum matching of adjacent leftover triangles with strictly convex unions.
+
+    Two triangles of a triangulation of S using every point contain no other
+    point, so the union of adjacent ones is a valid quad iff it is strictly
+    convex.  Returns (added quads, remaining triangles), distinct indices.
+    """
+    t = len(triangles)
+    # edges of each triangle, the opposite corner, and who shares them
+    u = triangles[:, [0, 1, 2]].ravel()
+    v = triangles[:, [1, 2, 0]].ravel()
+    apex = triangles[:, [2, 0, 1]].ravel()
+    owner = np.repeat(np.arange(t), 3)
+    low, high = np.minimum(u, v), np.maximum(u, v)
+    order = np.lexsort((high, low))
+    same = (low[order][1:] == low[order][:-1]) & (high[order][1:] == high[order][:-1])
+    first, second = order[:-1][same], order[1:][same]
+    if not len(first):
+        return np.zeros((0, 4), dtype=np.int64), triangles
+    # union apex(first), u, apex(second), v: convex iff strictly convex in this order
+    candidate = np.column_stack([apex[first], u[first], apex[second], v[first]])
+    is_convex, ordered = convex_quads(ps, candidate)
+    a, b, ordered = owner[first][is_convex], owner[second][is_convex], ordered[is_convex]
+    chosen = _maximum_matching(t, a, b)
+    used = np.zeros(t, dtype=bool)
+    used[a[chosen]] = used[b[chosen]] = True
+    return ordered[chosen], triangles[~used]
+
+
+def _maximum_matching(n: int, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Indices of a maximum matching among the edges (a[k], b[k]) of a graph on n
+    nodes: components of one edge directly, larger ones by networkx's blossom."""
+    if not len(a):
+        return np.zeros(0, dtype=np.int64)
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    graph = coo_matrix((np.ones(len(a)), (a, b)), shape=(n, n))
+    _, component = connected_components(graph, directed=False)
+    edge_component = component[a]
+    sizes = np.bincount(edge_component, minlength=component.max() + 1)
+    chosen = list(np.flatnonzero(sizes[edge_component] == 1))
+    big = np.flatnonzero(sizes[edge_component] > 1)
+    if len(big):
+        import networkx as nx
+
+        edge_of = {}
+        graph_nx = nx.Graph()
+        for k in big.tolist():
+            key = (int(a[k]), int(b[k]))
+            edge_of[key] = edge_of[key[::-1]] = k
+            graph_nx.add_edge(*key)
+        for component_nodes in nx.connected_components(graph_nx):
+            sub = graph_nx.subgraph(component_nodes)
+            matching = nx.max_weight_matching(sub, maxcardinality=True)
+            chosen.extend(edge_of[pair] for pair in matching)
+    return np.array(sorted(chosen), dtype=np.int64)
+
+
+def _sorted_rows(rows: np.ndarray) -> np.ndarray:
+    """Rows rotated to start at their smallest index, then sorted."""
+    rows = np.asarray(rows, dtype=np.int64)
+    if not len(rows):
+        return rows.reshape(0, rows.shape[1] if rows.ndim == 2 else 0)
+    rows = canonical_rotation(rows)
+    return rows[np.lexsort(rows.T[::-1])]
+
+
+# ---------------------------------------------------------------- export / import
+
+
+def _format_of(path: Path) -> str:
+    name = path.name.lower()
+    for suffix in sorted(_FORMATS, key=len, reverse=True):
+        if name.endswith(suffix):
+            return _FORMATS[suffix]
+    raise InputError(
+        f"{path}: unknown mesh format {path.suffix or '(no suffix)'!r}; "
+        f"supported: {', '.join(MESH_FORMATS)}"
+    )
+
+
+def write_mesh(path: str | Path, mesh: Mesh) -> None:
+    """Write `mesh` through meshio, atomically; the format comes from the suffix.
+
+    Raises InputError for a suffix not in :data:`MESH_FORMATS`.
+    """
+    import meshio
+
+    path = Path(path)
+    kind = _format_of(path)
+    data = mesh.to_meshio(dimension=2 if kind in _PLANAR_POINTS else 3)
+    if kind in _INT32_CELLS:
+        data = meshio.Mesh(
+            data.points, [(block.type, block.data.astype(np.int32)) for block in data.cells]
+        )
+    options: dict[str, Any] = {}
+    if kind == _GMSH:
+        ones = [np.ones(len(block.data), dtype=np.int64) for block in data.cells]
+        data.cell_data = {"gmsh:physical": ones, "gmsh:geometrical": ones}
+        options["binary"] = False
+    with atomic_path(path) as temporary:
+        meshio.write(temporary, data, file_format=kind, **options)
+
+
+def read_mesh(path: str | Path) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Read a mesh file written in one of :data:`MESH_FORMATS`.
+
+    Returns
+    -------
+    points, quads, triangles
+        (N, 2) float64 coordinates, (m, 4) and (t, 3) int64 point indices as
+        stored.  Cells other than quads and triangles (lines, vertices) are
+        ignored.
+
+    Raises
+    ------
+    InputError
+        Unknown suffix, unreadable file, or points that are not planar (z != 0).
+    """
+    import meshio
+
+    path = Path(path)
+    kind = _format_of(path)
+    if not path.is_file():
+        raise InputError(f"{path}: no such file")
+    try:
+        # the format's own reader: meshio.read prints and exits on a bad file
+        reader = getattr(meshio, "gmsh" if kind == _GMSH else kind).read
+        data = reader(str(path))
+    except Exception as error:  # meshio raises many types on a bad file
+        raise InputError(f"{path}: cannot read as {kind} ({error})") from None
+    points = np.asarray(data.points, dtype=np.float64)
+    if points.ndim != 2 or points.shape[1] not in (2, 3):
+        raise InputError(f"{path}: points of shape {points.shape} are not planar")
+    if points.shape[1] == 3:
+        if np.any(points[:, 2] != 0):
+            raise InputError(f"{path}: points with z != 0 are not a planar mesh")
+        points = points[:, :2]
+    blocks: dict[str, list[np.ndarray]] = {"quad": [], "triangle": []}
+    for block in data.cells:
+        if block.type in blocks:
+            blocks[block.type].append(np.asarray(block.data, dtype=np.int64))
+    quads = np.vstack(blocks["quad"]) if blocks["quad"] else np.zeros((0, 4), dtype=np.int64)
+    triangles = (
+        np.vstack(blocks["triangle"]) if blocks["triangle"] else np.zeros((0, 3), dtype=np.int64)
+    )
+    return points, quads, triangles
