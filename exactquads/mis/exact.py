@@ -41,6 +41,8 @@ __all__ = ["exact", "clique_cover"]
 
 _BATCH_COMPONENT = 64  # components with fewer vertices are batched together
 _BATCH_SIZE = 4096  # up to this many vertices per batch
+_REDUCE_SHARE = 0.25  # at most this share of the time limit on dominance reduction
+_REDUCE_ROUNDS = 4
 
 
 def _cliques_to_csr(cliques: Any, n: int) -> tuple[np.ndarray, np.ndarray]:
@@ -166,6 +168,70 @@ def clique_cover(
     return cliques, np.array(left, dtype=np.int64).reshape(-1, 2)
 
 
+def _undominated(graph: CSRGraph, deadline: float) -> np.ndarray:
+    """Mask of vertices kept by the dominance reduction.
+
+    If ``u`` and ``v`` are adjacent and ``N[u]`` is a subset of ``N[v]`` (closed
+    neighbourhoods), some maximum independent set avoids ``v``, so ``v`` is deleted.
+    The test on the input graph stays true after other deletions, so one pass over
+    the edges in order (skipping pairs with a deleted end) is sound; rounds repeat on
+    the reduced graph while they remove vertices and time is left (Python sets;
+    about 10 s for 1.8 M edges).
+    """
+    n = graph.n
+    keep = np.ones(n, dtype=bool)
+    indptr, indices = graph.indptr, graph.indices
+    for _ in range(_REDUCE_ROUNDS):
+        if time.perf_counter() > deadline:
+            break
+        live = np.flatnonzero(keep)
+        degree = np.zeros(n, dtype=np.int64)
+        rows = np.repeat(np.arange(n, dtype=np.int64), np.diff(indptr))
+        cols = indices.astype(np.int64)
+        inside = keep[rows] & keep[cols]
+        rows, cols = rows[inside], cols[inside]
+        np.add.at(degree, rows, 1)
+        pairs = degree[rows] <= degree[cols]
+        heads, tails = rows[pairs], cols[pairs]
+        if heads.size == 0:
+            break
+        cuts = np.searchsorted(rows, live)
+        ends = np.append(cuts[1:], rows.size)
+        col_list = cols.tolist()
+        closed: list[set[int] | None] = [None] * n
+        for v, a, b in zip(live.tolist(), cuts.tolist(), ends.tolist(), strict=True):
+            row = set(col_list[a:b])
+            row.add(v)
+            closed[v] = row
+        alive = keep.tolist()
+        removed = 0
+        heads_list, tails_list = heads.tolist(), tails.tolist()
+        for start in range(0, len(heads_list), 65_536):
+            if time.perf_counter() > deadline:
+                break
+            for u, v in zip(
+                heads_list[start : start + 65_536], tails_list[start : start + 65_536], strict=True
+            ):
+                if alive[u] and alive[v] and closed[u] <= closed[v]:
+                    alive[v] = False
+                    removed += 1
+        keep = np.array(alive, dtype=bool)
+        if removed == 0:
+            break
+    return keep
+
+
+def _induced_graph(graph: CSRGraph, kept: np.ndarray) -> CSRGraph:
+    """Subgraph on the sorted vertex array ``kept`` (renumbered 0..len-1)."""
+    if kept.size == graph.n:
+        return graph
+    induced = sp.csr_array(graph.to_scipy()[kept][:, kept])
+    induced.sort_indices()
+    return CSRGraph(
+        indptr=induced.indptr.astype(np.int64), indices=induced.indices.astype(graph.indices.dtype)
+    )
+
+
 def _partition_bound(size: int, cliques: list[np.ndarray]) -> int:
     """Upper bound: number of parts of a greedy partition of the vertices into cliques."""
     seen: set[int] = set()
@@ -268,16 +334,27 @@ def exact(
     if time_limit is not None and not time_limit >= 0:
         raise InputError(f"time_limit must be >= 0 seconds, got {time_limit}")
     deadline = math.inf if time_limit is None else clock + time_limit
-    csr = to_csr_graph(graph)
+    original = to_csr_graph(graph)
+    given = None if cliques is None else _checked_cliques(original, cliques)
+
+    # Dominance reduction (alpha is unchanged), then solve on what is left.
+    reduce_deadline = math.inf if time_limit is None else clock + _REDUCE_SHARE * time_limit
+    keep = _undominated(original, reduce_deadline)
+    kept = np.flatnonzero(keep)
+    reduced = _induced_graph(original, kept)
+    if given is not None:
+        given = sp.csr_array(given[:, kept])
+        given = given[np.diff(given.indptr) >= 2]
+    reduce_seconds = time.perf_counter() - clock
+    csr = reduced
     n = csr.n
-    given = None if cliques is None else _checked_cliques(csr, cliques)
     greedy_cliques, left_edges = clique_cover(
         csr, given, deadline=None if time_limit is None else deadline
     )
     all_cliques: list[np.ndarray] = list(greedy_cliques)
     if given is not None and given.shape[0]:
         all_cliques.extend(np.split(given.indices.astype(np.int64), given.indptr[1:-1]))
-    cover_seconds = time.perf_counter() - clock
+    cover_seconds = time.perf_counter() - clock - reduce_seconds
 
     adjacency = csr.to_scipy()
     count, labels = connected_components(adjacency, directed=False)
@@ -343,10 +420,11 @@ def exact(
         proven_groups += proven
         pending -= group_vertices.size
     vertices = np.concatenate(chosen) if chosen else np.zeros(0, dtype=np.int64)
+    vertices = kept[vertices]
     seconds = time.perf_counter() - clock
     optimal = proven_groups == len(groups)
     return make_result(
-        csr,
+        original,
         vertices,
         solver="exact",
         status="optimal" if optimal else "feasible",
@@ -354,8 +432,10 @@ def exact(
         seconds=seconds,
         progress=[(seconds, int(vertices.size))],
         stats={
-            "n": n,
-            "m": csr.m,
+            "n": original.n,
+            "m": original.m,
+            "dominated_removed": int(original.n - n),
+            "reduce_seconds": reduce_seconds,
             "components": int(count),
             "programs": len(groups),
             "programs_proven": int(proven_groups),
