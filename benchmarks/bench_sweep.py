@@ -10,9 +10,9 @@ sweeps are exact on this input; the pairs they find must agree.
 Fraction coordinates (exact; its integer mode computes crossing points with
 float division) in a child process with a time limit, since it is slow.
 
-Times are CPU seconds (``time.process_time``, each sweep in its own process
-for bentley-ottmann): the machines are shared and wall times are noisy.  The
-time limit is wall-clock.
+Times are CPU seconds (``time.process_time``; bentley-ottmann runs in a child
+process under a CPU-time limit, ``--timeout``): the machines are shared and
+wall times are noisy.
 
 Run: ``python benchmarks/bench_sweep.py [--sizes 1000 10000] [--timeout 600]``.
 """
@@ -59,13 +59,15 @@ def run_exactquads(segments: np.ndarray) -> tuple[float, set[tuple[int, int]], d
     return elapsed, {(pair.first, pair.second) for pair in result.pairs}, result.stats
 
 
-def _bentley_ottmann_pairs(rows: list, queue) -> None:
+def _bentley_ottmann_pairs(rows: list, queue, limit: float) -> None:
+    import resource
     from fractions import Fraction
 
     from bentley_ottmann._core.base import sweep
     from ground.context import Context
     from ground.enums import Relation
 
+    resource.setrlimit(resource.RLIMIT_CPU, (math.ceil(limit), resource.RLIM_INFINITY))
     context = Context(coordinate_factory=Fraction, sqrt=math.sqrt)
     point, segment = context.point_cls, context.segment_cls
     segments = [
@@ -85,16 +87,67 @@ def _bentley_ottmann_pairs(rows: list, queue) -> None:
     queue.put((time.process_time() - start, pairs))
 
 
-def run_bentley_ottmann(segments: np.ndarray, timeout: float):
-    """(seconds, pairs), or (None, None) after ``timeout`` seconds."""
+def degenerate_disagreements(sets: int = 300, seed: int = 0) -> tuple[int, int]:
+    """On random 7x7-grid sets with duplicates and overlaps: (b-o wrong, b-o raising).
+
+    Compares pairs only, with bentley-ottmann on Fraction coordinates, run in
+    this process (the sets are small).
+    """
+    from fractions import Fraction
+
+    from bentley_ottmann._core.base import sweep
+    from ground.context import Context
+    from ground.enums import Relation
+
+    from exactquads.sweep import intersections
+
+    context = Context(coordinate_factory=Fraction, sqrt=math.sqrt)
+    point, segment = context.point_cls, context.segment_cls
+    rng = np.random.default_rng(seed)
+    wrong = raised = 0
+    for _ in range(sets):
+        rows = rng.integers(0, 7, size=(int(rng.integers(3, 12)), 4))
+        rows = np.concatenate([rows, rows[rng.integers(0, len(rows), size=2)]]).tolist()
+        ours = {(pair.first, pair.second) for pair in intersections(rows).pairs}
+        segments = [
+            segment(point(Fraction(a), Fraction(b)), point(Fraction(c), Fraction(d)))
+            for a, b, c, d in rows
+        ]
+        try:
+            theirs = {
+                (
+                    min(i.first_segment_id, i.second_segment_id),
+                    max(i.first_segment_id, i.second_segment_id),
+                )
+                for i in sweep(
+                    segments,
+                    context.angle_orientation,
+                    lambda a, b, c, d: context.segments_intersection(segment(a, b), segment(c, d)),
+                )
+                if i.relation is not Relation.DISJOINT
+            }
+        except ValueError:  # zero-length segments
+            raised += 1
+            continue
+        wrong += theirs != ours
+    return wrong, raised
+
+
+def run_bentley_ottmann(segments: np.ndarray, limit: float):
+    """(CPU seconds, pairs), or (None, None) once the child used ``limit`` CPU seconds."""
+    import queue as queues
+
     context = multiprocessing.get_context("fork")
     queue = context.Queue()
-    process = context.Process(target=_bentley_ottmann_pairs, args=(segments.tolist(), queue))
+    process = context.Process(target=_bentley_ottmann_pairs, args=(segments.tolist(), queue, limit))
     process.start()
     try:
-        return queue.get(timeout=timeout)
-    except Exception:  # queue.Empty: over the time limit
-        return None, None
+        while True:
+            try:
+                return queue.get(timeout=5)
+            except queues.Empty:
+                if not process.is_alive():  # killed by its CPU limit
+                    return None, None
     finally:
         process.kill()
         process.join()
@@ -103,12 +156,13 @@ def run_bentley_ottmann(segments: np.ndarray, timeout: float):
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--sizes", type=int, nargs="+", default=[1000, 10000])
-    parser.add_argument("--timeout", type=float, default=600.0)
+    parser.add_argument("--timeout", type=float, default=600.0, help="CPU seconds for b-o")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--degenerate", type=int, default=300, help="random degenerate sets")
     arguments = parser.parse_args()
     print(
         f"{'n':>7} {'segments':>9} {'pairs':>8} {'cross':>6} {'sweep s':>8} "
-        f"{'b-o s':>8} {'ratio':>7}  agree (CPU seconds; w: wall-clock limit hit)"
+        f"{'b-o s':>8} {'ratio':>7}  agree (CPU seconds)"
     )
     for n in arguments.sizes:
         segments = segment_set(n, arguments.seed)
@@ -134,6 +188,12 @@ def main() -> None:
             f"{n:>7} {len(segments):>9} {len(our_pairs):>8} {stats['cross']:>6} {ours:>8.2f} "
             f"{their_text:>8} {ratio:>7}  {agree}",
             flush=True,
+        )
+    if arguments.degenerate:
+        wrong, raised = degenerate_disagreements(arguments.degenerate, arguments.seed)
+        print(
+            f"{arguments.degenerate} degenerate 7x7-grid sets: bentley-ottmann finds other pairs"
+            f" than this sweep on {wrong}, raises on {raised} (zero-length segments)"
         )
 
 
