@@ -36,7 +36,7 @@ circumcircles that contain all 4 points.
 Examples
 --------
 >>> m = quad_metrics([(0, 0), (2, 0), (2, 2), (0, 2)], [[0, 1, 2, 3]])
->>> round(m.f[0], 12), m.max_angle[0], m.edge_ratio[0]
+>>> round(float(m.f[0]), 12), float(m.max_angle[0]), float(m.edge_ratio[0])
 (1.0, 90.0, 1.0)
 >>> m.summary()["alpha"]
 90.0
