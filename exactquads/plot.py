@@ -168,9 +168,13 @@ def density_grid(
     stop = np.minimum(np.floor((high - x0) / dx - 0.5), columns - 1)
     keep = ~blocked & (start <= stop)
     # difference array along each row, then a running sum
-    difference = np.zeros((rows, columns + 1), dtype=np.int32)
-    np.add.at(difference, (row[keep], start[keep].astype(np.int64)), 1)
-    np.add.at(difference, (row[keep], stop[keep].astype(np.int64) + 1), -1)
+    width = columns + 1
+    r = row[keep] * width
+    size = rows * width
+    difference = np.bincount(r + start[keep].astype(np.int64), minlength=size) - np.bincount(
+        r + stop[keep].astype(np.int64) + 1, minlength=size
+    )
+    difference = difference.reshape(rows, width)
     return np.cumsum(difference[:, :-1], axis=1, dtype=np.int32)
 
 
