@@ -58,6 +58,14 @@ class _State:
         ).astype(np.int64)
         self.in_solution = bytearray(member.tobytes())
         self.tight: list[int] = tight.tolist()
+        # Sum of the solution neighbours' indices: for a 1-tight vertex, its one
+        # solution neighbour, found in O(1) instead of by a scan.
+        owners = np.zeros(self.n, dtype=np.int64)
+        lengths = graph.indptr[start + 1] - graph.indptr[start]
+        np.add.at(
+            owners, gather_rows(graph.indptr, graph.indices, start), np.repeat(start, lengths)
+        )
+        self.owner_sum: list[int] = owners.tolist()
         self.size = int(start.size)
         self.free: set[int] = set(np.flatnonzero((tight == 0) & (member == 0)).tolist())
         self.log: list[tuple[bool, int]] = []  # (inserted?, vertex), for undo
@@ -70,9 +78,10 @@ class _State:
         self.in_solution[v] = 1
         self.size += 1
         self.free.discard(v)
-        tight, free = self.tight, self.free
+        tight, free, owner_sum = self.tight, self.free, self.owner_sum
         for w in self.neighbours(v):
             tight[w] += 1
+            owner_sum[w] += v
             if tight[w] == 1:
                 free.discard(w)
         self.log.append((True, v))
@@ -80,18 +89,16 @@ class _State:
     def remove(self, v: int, *, track: bool = True) -> None:
         self.in_solution[v] = 0
         self.size -= 1
-        tight, free, in_solution = self.tight, self.free, self.in_solution
+        tight, free, owner_sum, queue = self.tight, self.free, self.owner_sum, self.queue
         for w in self.neighbours(v):
             tight[w] -= 1
+            owner_sum[w] -= v
             t = tight[w]
             if t == 0:
                 free.add(w)
             elif t == 1 and track:
                 # w became 1-tight: its one solution neighbour may now allow a swap.
-                for s in self.neighbours(w):
-                    if in_solution[s]:
-                        self.queue.append(s)
-                        break
+                queue.append(owner_sum[w])
         if tight[v] == 0:
             free.add(v)
         self.log.append((False, v))
@@ -118,17 +125,27 @@ class _State:
                         return u, w
         return None
 
-    def local_search(self, fixed: frozenset[int] = frozenset()) -> None:
-        """Apply free insertions and (1,2)-swaps until none applies."""
+    def local_search(
+        self, fixed: frozenset[int] = frozenset(), deadline: float | None = None
+    ) -> None:
+        """Apply free insertions and (1,2)-swaps until none applies (or the deadline)."""
         self.insert_free()
         queue, in_solution = self.queue, self.in_solution
+        steps = swaps = 0
+        failed: dict[int, int] = {}  # vertex -> swap count when it last had no swap
         while queue:
+            steps += 1
+            if deadline is not None and steps % 1024 == 0 and time.perf_counter() > deadline:
+                queue.clear()
+                break
             x = queue.pop()
-            if not in_solution[x] or x in fixed:
+            if not in_solution[x] or x in fixed or failed.get(x) == swaps:
                 continue
             pair = self.find_swap(x)
             if pair is None:
+                failed[x] = swaps  # nothing changed since: no need to look again
                 continue
+            swaps += 1
             u, w = pair
             self.remove(x)
             self.insert(u)
@@ -225,8 +242,9 @@ def local_search(
     state = _State(csr, initial)
     n = csr.n
 
+    deadline = None if time_limit is None else clock + time_limit
     state.queue.extend(initial.tolist())
-    state.local_search()
+    state.local_search(deadline=deadline)
     state.log.clear()
     best_size = state.size
     best = bytes(state.in_solution)
@@ -234,7 +252,6 @@ def local_search(
     if best_size > initial.size:
         progress.append((time.perf_counter() - clock, best_size))
 
-    deadline = None if time_limit is None else clock + time_limit
     iterations = accepted = 0
     in_solution, tight = state.in_solution, state.tight
     while n > state.size and (max_iterations is None or iterations < max_iterations):
@@ -273,11 +290,7 @@ def local_search(
                     state.remove(s)
             state.insert(v)
         fixed = frozenset(forced)
-        for v in forced:
-            for w in state.neighbours(v):
-                for s in state.neighbours(w):
-                    if in_solution[s]:
-                        state.queue.append(s)
+        state.queue.extend(forced)
         state.local_search(fixed)
         new = state.size
         if new > best_size:
