@@ -47,7 +47,7 @@ import numpy as np
 from exactquads import lifting
 from exactquads.errors import InputError
 from exactquads.points import PointSet, as_point_set
-from exactquads.predicates import convex_quads, orient2d
+from exactquads.predicates import canonical_rotation, convex_quads, orient2d
 from exactquads.validity import empty_mask
 
 __all__ = [
@@ -116,17 +116,29 @@ def project_tetrahedra(points: Any, tetrahedra: Any) -> tuple[np.ndarray, np.nda
     """
     ps = as_point_set(points)
     tetra = _index_rows(ps, tetrahedra, 4, "tetrahedra")
-    convex, ordered = convex_quads(ps, tetra)
-    kinds = np.full(len(tetra), Projection.QUAD, dtype=np.int8)
-    other = np.flatnonzero(~convex)
-    if len(other):
-        t0, t1, t2, t3 = tetra[other].T
-        general = orient2d(ps, t0, t1, t2) != 0
-        general &= orient2d(ps, t0, t1, t3) != 0
-        general &= orient2d(ps, t0, t2, t3) != 0
-        general &= orient2d(ps, t1, t2, t3) != 0
-        kinds[other] = np.where(general, Projection.TRIANGLE, Projection.DEGENERATE)
-    return kinds, ordered[convex]
+    t0, t1, t2, t3 = tetra.T
+    # the four orientations decide everything (as in predicates.convex_quads):
+    # 4 points are strictly convex iff exactly one of the three ways to pair
+    # them into two segments crosses properly; that pair is the diagonals.
+    s012 = orient2d(ps, t0, t1, t2).astype(np.int16)
+    s013 = orient2d(ps, t0, t1, t3).astype(np.int16)
+    s023 = orient2d(ps, t0, t2, t3).astype(np.int16)
+    s123 = orient2d(ps, t1, t2, t3).astype(np.int16)
+    general = (s012 != 0) & (s013 != 0) & (s023 != 0) & (s123 != 0)
+    cycle_0123 = general & (s012 * s023 > 0) & (s013 * s123 > 0)  # diagonals 02, 13
+    cycle_0213 = general & (s012 * s013 < 0) & (s023 * s123 < 0)  # diagonals 01, 23
+    cycle_0132 = general & (s013 * s023 < 0) & (s012 * s123 < 0)  # diagonals 03, 12
+    convex = cycle_0123 | cycle_0213 | cycle_0132
+    kinds = np.where(general, Projection.TRIANGLE, Projection.DEGENERATE).astype(np.int8)
+    kinds[convex] = Projection.QUAD
+    # the cycle, and whether it turns counter-clockwise (sign of its first turn)
+    quads = tetra.copy()
+    quads[cycle_0213] = tetra[cycle_0213][:, [0, 2, 1, 3]]
+    quads[cycle_0132] = tetra[cycle_0132][:, [0, 1, 3, 2]]
+    clockwise = (cycle_0123 & (s012 < 0)) | (cycle_0213 & (s012 > 0))
+    clockwise |= cycle_0132 & (s013 < 0)
+    quads[clockwise] = quads[clockwise][:, ::-1]
+    return kinds, canonical_rotation(quads[convex])
 
 
 def _index_rows(ps: PointSet, rows: Any, width: int, what: str) -> np.ndarray:
