@@ -9,11 +9,10 @@ Sections:
 2. reading a triangulation back from CGAL (``write_to_file`` into a RAM-backed
    temporary file, a vectorized parser, an exact coordinate match to rows);
 3. ``delaunay_tetrahedra`` (``Delaunay_triangulation_3``);
-4. ``delaunay_triangles_2d`` (``Delaunay_triangulation_2``).  Further 2D
-   triangulations (e.g. the constrained one for meshes) belong next to it:
-   ``_triangles_of(tri, xy)`` already reads a ``Constrained_Delaunay_triangulation_2``
-   back (checked by hand against the slow route); vertices CGAL adds itself
-   (crossing constraints) match no input row and make it raise ``ValueError``.
+4. ``delaunay_triangles_2d`` (``Delaunay_triangulation_2``, the pairing baseline);
+5. ``constrained_triangles`` (``Constrained_Delaunay_triangulation_2``, mesh
+   completion); vertices CGAL adds itself (crossing constraints) would match
+   no input row, so they are refused.
 
 Why the file route: the bindings carry no vertex info and Python iteration over
 ``finite_cells()`` costs about 12x the insertion.  ``write_to_file(path, 17)``
@@ -33,10 +32,11 @@ from numbers import Integral
 import numpy as np
 from scipy.spatial import cKDTree
 
-from exactquads.errors import InputError
+from exactquads.errors import CertificationError, InputError
 
 __all__ = [
     "closest_pair_squared",
+    "constrained_triangles",
     "closest_pair_distance",
     "random_heights",
     "delaunay_tetrahedra",
@@ -474,6 +474,54 @@ def delaunay_triangles_2d(xy: np.ndarray) -> np.ndarray:
     if len(arr) < 3:
         return np.empty((0, 3), dtype=np.int64)
     tri = _delaunay_2(arr)
+    try:
+        return _triangles_of(tri, arr)
+    except ValueError:  # pragma: no cover - defensive, see _extract_by_iteration
+        return _extract_by_iteration(tri, tri.finite_faces(), 3, arr)
+
+
+# ---------------------------------------------------------------------------
+# 5. Constrained 2D triangulations (mesh completion)
+# ---------------------------------------------------------------------------
+
+
+def constrained_triangles(xy_float: np.ndarray, constraints: np.ndarray) -> np.ndarray:
+    """Finite triangles of CGAL's constrained Delaunay triangulation.
+
+    ``xy_float`` is an ``(n, 2)`` float64 array, ``constraints`` ``(k, 2)`` rows
+    of point indices that must become edges.  Returns ``(t, 3)`` int64 rows of
+    point indices (counter-clockwise); rows equal as doubles are one vertex,
+    reported as the smallest row; collinear input gives shape ``(0, 3)``.
+    A constraint through an input point is split there.  Raises
+    CertificationError when two constraints cross as CGAL sees the doubles
+    (CGAL would add a vertex that is not an input point).
+
+    Examples
+    --------
+    >>> xy = np.array([[0.0, 0.0], [2.0, 0.0], [2.0, 2.0], [0.0, 2.0], [1.0, 1.5]])
+    >>> tris = constrained_triangles(xy, np.array([[0, 2]]))
+    >>> len(tris), int(((tris == 0).any(axis=1) & (tris == 2).any(axis=1)).sum())
+    (4, 2)
+    """
+    from CGAL.CGAL_Kernel import Point_2
+    from CGAL.CGAL_Triangulation_2 import Constrained_Delaunay_triangulation_2
+
+    arr = _as_float_points(xy_float, 2, "constrained_triangles")
+    constraints = np.asarray(constraints, dtype=np.int64).reshape(-1, 2)
+    if len(constraints) and (constraints.min() < 0 or constraints.max() >= len(arr)):
+        raise InputError("constrained_triangles: constraint index out of range")
+    if len(arr) < 3:
+        return np.empty((0, 3), dtype=np.int64)
+    tri = Constrained_Delaunay_triangulation_2()
+    handles = [tri.insert(Point_2(x, y)) for x, y in arr.tolist()]
+    for a, b in constraints.tolist():
+        if handles[a] != handles[b]:
+            tri.insert_constraint(handles[a], handles[b])
+    added = tri.number_of_vertices() - len(np.unique(arr, axis=0))
+    if added:
+        raise CertificationError(
+            f"constraints cross in floating point: CGAL added {added} vertices"
+        )
     try:
         return _triangles_of(tri, arr)
     except ValueError:  # pragma: no cover - defensive, see _extract_by_iteration

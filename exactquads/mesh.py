@@ -215,7 +215,7 @@ def complete_mesh(
         triangles = np.zeros((0, 3), dtype=np.int64)
         check = False
     else:
-        from exactquads.triangulation2d import constrained_triangles
+        from exactquads.lifting import constrained_triangles
 
         edges = given[:, [0, 1, 1, 2, 2, 3, 3, 0]].reshape(-1, 2)
         triangles = constrained_triangles(ps.floats, edges)

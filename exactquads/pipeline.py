@@ -20,9 +20,9 @@ import numpy as np
 
 from exactquads import mis as mis_solvers
 from exactquads.candidates import candidate_quads
-from exactquads.certify import hull_boundary_count
+from exactquads.certify import hull
 from exactquads.errors import CertificationError, InputError
-from exactquads.graph import intersection_graph, quad_cliques
+from exactquads.graph import diagonal_cliques, intersection_graph
 from exactquads.points import as_point_set
 from exactquads.result import Quadrangulation
 
@@ -89,7 +89,8 @@ def quadrangulate(
     timings: dict[str, float] = {}
     clock = time.perf_counter()
     points = as_point_set(points, duplicates=duplicates).require(4)
-    h, collinear = hull_boundary_count(points)
+    vertices, boundary = hull(points)
+    h, collinear = len(boundary), len(vertices) < 3
     timings["input"] = time.perf_counter() - clock
 
     found = candidate_quads(
@@ -108,7 +109,7 @@ def quadrangulate(
     timings["graph"] = time.perf_counter() - clock
 
     clock = time.perf_counter()
-    cliques = quad_cliques(points, found.quads) if mis == "exact" else None
+    cliques = diagonal_cliques(points, found.quads, graph) if mis == "exact" else None
     chosen = solve_mis(graph, mis=mis, seed=seed, time_limit=time_limit, cliques=cliques)
     timings["mis"] = time.perf_counter() - clock
 
@@ -128,7 +129,7 @@ def quadrangulate(
             "iterations": iterations,
             "seed": seed,
             "valid_quads": len(found.quads),
-            "graph_edges": int(graph.nnz // 2),
+            "graph_edges": graph.m,
             "per_iteration": found.per_iteration,
             "timings": timings,
         },

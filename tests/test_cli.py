@@ -78,8 +78,18 @@ def test_quadrangulate_writes_quads_that_certify(tmp_path, capsys):
     )
     assert status == 0
     report = json.loads(out)
-    for key in ("n", "h", "q", "quads", "rate", "mis", "mis_status", "iterations", "seed",
-                "timings"):
+    for key in (
+        "n",
+        "h",
+        "q",
+        "quads",
+        "rate",
+        "mis",
+        "mis_status",
+        "iterations",
+        "seed",
+        "timings",
+    ):
         assert key in report
     assert report["n"] == 16 and report["h"] == 12 and report["q"] == 9
     rows = [line.split() for line in quads.read_text().splitlines()]
@@ -112,7 +122,9 @@ def test_intersections_command(tmp_path, capsys):
 def test_entry_point_runs_as_a_module():
     completed = subprocess.run(
         [sys.executable, "-m", "exactquads", "certify", "missing.txt", "missing.txt"],
-        capture_output=True, text=True, cwd=Path(__file__).parent,
+        capture_output=True,
+        text=True,
+        cwd=Path(__file__).parent,
     )
     assert completed.returncode == 2
     assert completed.stderr.count("\n") == 1 and "Traceback" not in completed.stderr

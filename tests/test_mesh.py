@@ -24,7 +24,7 @@ from exactquads.mesh import (
     write_mesh,
 )
 from exactquads.points import as_point_set
-from exactquads.triangulation2d import constrained_triangles
+from exactquads.lifting import constrained_triangles
 from tests.strategies import lattice_circle, point_lists
 
 # ------------------------------------------------------------------ the oracle

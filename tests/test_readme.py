@@ -9,7 +9,9 @@ ROOT = Path(__file__).resolve().parent.parent
 def _readme_commands() -> list[str]:
     text = (ROOT / "README.md").read_text()
     blocks = re.findall(r"```\n(.*?)```", text, flags=re.S)
-    return [line.strip() for block in blocks for line in block.splitlines() if "pip install" in line]
+    return [
+        line.strip() for block in blocks for line in block.splitlines() if "pip install" in line
+    ]
 
 
 def test_readme_has_exactly_two_setup_commands():
