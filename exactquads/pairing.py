@@ -1,0 +1,245 @@
+"""The triangle-pairing baseline: a maximum set of disjoint convex Delaunay pairs.
+
+Triangulate S (2D Delaunay, CGAL), keep the adjacent triangle pairs whose union
+is a valid strictly convex quad (re-checked exactly by
+:func:`exactquads.candidates.pairing_candidates`), and take as many disjoint
+pairs as possible:
+
+- ``method="matching"``: a maximum cardinality matching in the graph whose nodes
+  are the triangles and whose edges are the valid pairs (networkx
+  ``max_weight_matching`` with unit weights and ``maxcardinality=True``);
+- ``method="exact"``: an exact maximum independent set
+  (:func:`exactquads.mis.exact`) in the conflict graph of the pair candidates.
+  Two quads of the same triangulation overlap iff they share a triangle, so the
+  candidates holding one triangle form a clique (at most 3 of them), and those
+  cliques cover every edge of the conflict graph; they are handed to the solver
+  as its clique cover.  Its optimum equals the matching's size.
+
+Examples
+--------
+>>> r = pair_triangles([(0, 0), (2, 0), (2, 2), (0, 2), (1, 3)])
+>>> r.quads.shape[0], r.h, r.q
+(1, 5, 1.5)
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+import networkx as nx
+import numpy as np
+
+from exactquads import mis
+from exactquads.candidates import pairing_candidates
+from exactquads.certify import CertificateReport, certify, hull
+from exactquads.errors import InputError
+from exactquads.metrics import full_quad_count, rate
+from exactquads.points import PointSet, as_point_set
+from exactquads.predicates import canonical_rotation
+
+__all__ = ["METHODS", "PairingResult", "conflict_cliques", "pair_triangles"]
+
+#: Accepted values of ``method``.
+METHODS = ("matching", "exact")
+
+
+@dataclass(frozen=True, eq=False)
+class PairingResult:
+    """A partial convex quadrangulation made of disjoint Delaunay triangle pairs.
+
+    Attributes
+    ----------
+    quads
+        (m, 4) caller point indices, counter-clockwise, smallest index first,
+        rows sorted.
+    n, h
+        Distinct points, and points on the convex hull boundary (exact).
+    q
+        ``n - h/2 - 1``; None for collinear sets.
+    rate
+        ``100 * m / q`` in percent; None when q is None or not positive.
+    method, status
+        ``"matching"`` or ``"exact"``; ``"optimal"`` when the size is proven maximum.
+    stats
+        Counts (triangles, adjacent, convex, candidates, quads) and ``timings``
+        (seconds per stage).
+    """
+
+    quads: np.ndarray
+    n: int
+    h: int
+    q: float | None
+    rate: float | None
+    method: str
+    status: str
+    stats: dict[str, Any] = field(default_factory=dict)
+    points: PointSet | None = field(default=None, repr=False)
+
+    def certificate(self) -> CertificateReport:
+        """Check the quads independently with :func:`exactquads.certify.certify`."""
+        if self.points is None:
+            raise InputError("this result carries no points to certify against")
+        return certify(self.points, self.quads)
+
+    def to_json(self) -> dict[str, Any]:
+        """A JSON-ready dict (``quads`` as lists of caller indices)."""
+        return {
+            "n": self.n,
+            "h": self.h,
+            "q": self.q,
+            "quads": self.quads.tolist(),
+            "count": int(len(self.quads)),
+            "rate": self.rate,
+            "method": self.method,
+            "status": self.status,
+            "stats": _plain(self.stats),
+        }
+
+
+def _plain(value: Any) -> Any:
+    if isinstance(value, dict):
+        return {str(k): _plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    if isinstance(value, np.generic):
+        return value.item()
+    return value
+
+
+def conflict_cliques(pairs: np.ndarray, triangles: int) -> list[np.ndarray]:
+    """For each triangle holding at least two candidates, the candidates holding it.
+
+    ``pairs`` is the (k, 2) array of triangle rows of each candidate.  These
+    cliques cover every edge of the candidates' intersection graph.
+    """
+    pairs = np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
+    owner = pairs.ravel()
+    candidate = np.repeat(np.arange(len(pairs), dtype=np.int64), 2)
+    order = np.argsort(owner, kind="stable")
+    owner, candidate = owner[order], candidate[order]
+    counts = np.bincount(owner, minlength=triangles)
+    groups = np.split(candidate, np.cumsum(counts)[:-1])
+    return [g for g in groups if len(g) >= 2]
+
+
+def _matching(pairs: np.ndarray, triangles: int, seed: int | None) -> np.ndarray:
+    """Rows of `pairs` chosen by a maximum cardinality matching (networkx)."""
+    order = np.arange(len(pairs))
+    if seed is not None:
+        order = np.random.default_rng(seed).permutation(len(pairs))
+    graph = nx.Graph()
+    graph.add_nodes_from(range(triangles))
+    row_of = {}
+    for k in order.tolist():
+        a, b = int(pairs[k, 0]), int(pairs[k, 1])
+        graph.add_edge(a, b, weight=1)
+        row_of[(a, b)] = k
+    matched = nx.max_weight_matching(graph, maxcardinality=True, weight="weight")
+    chosen = [row_of[(min(a, b), max(a, b))] for a, b in matched]
+    return np.array(sorted(chosen), dtype=np.int64)
+
+
+def _exact(pairs: np.ndarray, triangles: int, seed: int | None, time_limit: float | None):
+    cliques = conflict_cliques(pairs, triangles)
+    k = len(pairs)
+    if cliques:
+        rows = np.concatenate(
+            [np.repeat(c, len(c)) for c in cliques]
+        )  # every ordered pair inside each clique
+        cols = np.concatenate([np.tile(c, len(c)) for c in cliques])
+        off = rows != cols
+        rows, cols = rows[off], cols[off]
+    else:
+        rows = cols = np.zeros(0, dtype=np.int64)
+    import scipy.sparse as sp
+
+    adjacency = sp.csr_array((np.ones(len(rows), dtype=np.int8), (rows, cols)), shape=(k, k))
+    return mis.exact(adjacency, cliques=cliques or None, seed=seed, time_limit=time_limit)
+
+
+def pair_triangles(
+    points: Any,
+    *,
+    method: Literal["matching", "exact"] = "matching",
+    seed: int | None = None,
+    time_limit: float | None = 60.0,
+) -> PairingResult:
+    """The triangle-pairing baseline of the paper (Table 1, right-hand columns).
+
+    Parameters
+    ----------
+    points
+        Anything :func:`exactquads.points.as_point_set` accepts.
+    method
+        ``"matching"`` (networkx maximum cardinality matching) or ``"exact"``
+        (exact maximum independent set of the pair candidates, HiGHS).
+    seed
+        Tie-breaking: which of several maximum pairings is returned.  ``None``
+        is deterministic too.
+    time_limit
+        Seconds for ``method="exact"`` (its status says whether it proved the optimum).
+
+    Returns
+    -------
+    PairingResult
+
+    Notes
+    -----
+    networkx's blossom matching is O(t^3) in the worst case; FACTS.md measured about
+    1 s at n = 700 and minutes at n = 1e4.
+    """
+    if method not in METHODS:
+        raise InputError(f"method must be one of {', '.join(METHODS)}; got {method!r}")
+    clock = time.perf_counter()
+    ps = as_point_set(points)
+    timings: dict[str, float] = {}
+
+    start = time.perf_counter()
+    vertices, boundary = hull(ps)
+    collinear = len(vertices) < 3
+    h = len(boundary)
+    timings["hull"] = time.perf_counter() - start
+
+    start = time.perf_counter()
+    candidates = pairing_candidates(ps)
+    timings["candidates"] = time.perf_counter() - start
+    t = len(candidates.triangles)
+
+    start = time.perf_counter()
+    if len(candidates.pairs) == 0:
+        chosen = np.zeros(0, dtype=np.int64)
+        status = "optimal"
+    elif method == "matching":
+        chosen = _matching(candidates.pairs, t, seed)
+        status = "optimal"
+    else:
+        result = _exact(candidates.pairs, t, seed, time_limit)
+        chosen, status = result.vertices, result.status
+    timings[method] = time.perf_counter() - start
+
+    rows = canonical_rotation(ps.original[candidates.quads[chosen]].reshape(-1, 4))
+    rows = rows[np.lexsort(rows.T[::-1])] if len(rows) else rows.reshape(0, 4)
+    timings["total"] = time.perf_counter() - clock
+    stats = {
+        "triangles": t,
+        "adjacent": candidates.stats.get("adjacent"),
+        "convex": candidates.stats.get("convex"),
+        "candidates": len(candidates.pairs),
+        "quads": len(rows),
+        "merged_duplicates": len(ps.merged),
+        "seed": seed,
+        "timings": timings,
+    }
+    return PairingResult(
+        quads=rows.astype(np.int64),
+        n=ps.n,
+        h=h,
+        q=full_quad_count(ps.n, h, collinear=collinear),
+        rate=rate(len(rows), ps.n, h, collinear=collinear),
+        method=method,
+        status=status,
+        stats=stats,
+        points=ps,
+    )
