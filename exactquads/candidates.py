@@ -81,6 +81,8 @@ STAT_NAMES = (
 
 #: Distinct quads per validity task when an executor is given.
 _VALIDITY_CHUNK = 1 << 18
+#: Smallest batch of rows merged into the distinct set.
+_MERGE_ROWS = 1 << 20
 
 
 class Projection(IntEnum):
@@ -399,6 +401,8 @@ def tetra_candidates(
         height_arrays = [None] * count
     timings = {"input": time.perf_counter() - clock}
 
+    distinct = _DistinctQuads(ps, count, executor)
+    results: list[dict[str, Any]] = []
     if ps.n < 4:
         results = [_no_tetrahedra() for _ in range(count)]
     else:
@@ -409,35 +413,16 @@ def tetra_candidates(
             raise InputError("coordinates beyond the float64 range cannot be lifted for CGAL")
         tasks = [(ps, s, h, c, scale) for s, h in zip(seeds, height_arrays, strict=True)]
         mapper = map if executor is None else executor.map
-        results = []
         for result in mapper(_lift_and_project, tasks):
+            distinct.add(len(results), result.pop("quads_array"))
             results.append(result)
             if progress is not None:
                 progress(len(results), count)
-
-    clock = time.perf_counter()
-    arrays = [r.pop("quads_array") for r in results]
-    everything = np.concatenate(arrays) if arrays else np.zeros((0, 4), np.int64)
-    iteration = np.repeat(np.arange(count), [len(a) for a in arrays])
-    hi, lo = _row_keys(everything, ps.n)
-    order = np.lexsort((lo, hi))  # stable: equal rows stay in iteration order
-    hi, lo, iteration = hi[order], lo[order], iteration[order]
-    first = np.ones(len(order), dtype=bool)
-    first[1:] = (hi[1:] != hi[:-1]) | (lo[1:] != lo[:-1])
-    distinct = everything[order[first]]
-    first_iteration = iteration[first]
-    timings["dedup"] = time.perf_counter() - clock
-
-    clock = time.perf_counter()
-    valid = _empty_all(ps, distinct, executor)
-    timings["validity"] = time.perf_counter() - clock
-
-    valid_rows = valid[np.cumsum(first) - 1]  # validity of every (row, iteration)
-    tallies = {
-        "valid": np.bincount(iteration[valid_rows], minlength=count),
-        "quads_with_points": np.bincount(iteration[~valid_rows], minlength=count),
-        "new_valid": np.bincount(iteration[first & valid_rows], minlength=count),
-    }
+    distinct.flush()
+    timings["dedup"] = distinct.seconds_dedup
+    timings["validity"] = distinct.seconds_validity
+    tallies = distinct.tallies
+    valid = distinct.valid
     per_iteration = []
     for i, result in enumerate(results):
         row = {name: result[name] for name in STAT_NAMES if name in result}
@@ -451,7 +436,7 @@ def tetra_candidates(
             "iterations": count,
             "points": ps.n,
             "tetrahedra": sum(r["tetrahedra"] for r in results),
-            "candidates": len(distinct),
+            "candidates": len(distinct.quads),
             "valid": int(valid.sum()),
             "valid_per_point": float(valid.sum()) / max(ps.n, 1),
         },
@@ -461,8 +446,77 @@ def tetra_candidates(
         "heights": "caller" if heights is not None else "random",
     }
     return CandidateResult(
-        quads=distinct[valid], first_iteration=first_iteration[valid], stats=stats
+        quads=distinct.quads[valid], first_iteration=distinct.first[valid], stats=stats
     )
+
+
+class _DistinctQuads:
+    """The distinct quads seen so far, sorted, each with its first iteration and
+    validity, merged from batches of iterations (in iteration order).
+
+    A batch is merged once it holds as many rows as the distinct set (so the
+    sorting work stays proportional to the rows seen, amortised) and memory
+    stays about twice the distinct set, not K times an iteration.  Each new
+    distinct quad is checked for validity once, when its batch is merged.
+    """
+
+    def __init__(self, ps: PointSet, iterations: int, executor: Executor | None) -> None:
+        self.ps, self.executor = ps, executor
+        self.quads = np.zeros((0, 4), dtype=np.int64)
+        self.first = np.zeros(0, dtype=np.int64)
+        self.valid = np.zeros(0, dtype=bool)
+        self.tallies = {
+            name: np.zeros(iterations, dtype=np.int64)
+            for name in ("valid", "quads_with_points", "new_valid")
+        }
+        self.pending: list[tuple[int, np.ndarray]] = []
+        self.pending_rows = 0
+        self.seconds_dedup = self.seconds_validity = 0.0
+
+    def add(self, iteration: int, quads: np.ndarray) -> None:
+        self.pending.append((iteration, quads))
+        self.pending_rows += len(quads)
+        if self.pending_rows >= max(len(self.quads), _MERGE_ROWS):
+            self.flush()
+
+    def flush(self) -> None:
+        if not self.pending:
+            return
+        clock = time.perf_counter()
+        old = len(self.quads)
+        rows = np.concatenate([self.quads] + [q for _, q in self.pending])
+        label = np.concatenate(
+            [self.first] + [np.full(len(q), i, dtype=np.int64) for i, q in self.pending]
+        )
+        self.pending, self.pending_rows = [], 0
+        hi, lo = _row_keys(rows, self.ps.n)
+        # stable: known quads (earlier iterations) first, then batch rows in iteration order
+        order = np.lexsort((lo, hi))
+        hi, lo = hi[order], lo[order]
+        head = np.ones(len(order), dtype=bool)
+        head[1:] = (hi[1:] != hi[:-1]) | (lo[1:] != lo[:-1])
+        group = np.cumsum(head) - 1
+        heads = order[head]
+        known = heads < old
+        self.seconds_dedup += time.perf_counter() - clock
+
+        clock = time.perf_counter()
+        valid = np.empty(len(heads), dtype=bool)
+        valid[known] = self.valid[heads[known]]
+        valid[~known] = _empty_all(self.ps, rows[heads[~known]], self.executor)
+        self.seconds_validity += time.perf_counter() - clock
+
+        clock = time.perf_counter()
+        batch = order >= old  # sorted positions holding rows of this batch
+        row_valid = valid[group[batch]]
+        row_label = label[order[batch]]
+        row_new = head[batch] & row_valid  # first appearance (heads of new groups)
+        count = len(self.tallies["valid"])
+        self.tallies["valid"] += np.bincount(row_label[row_valid], minlength=count)
+        self.tallies["quads_with_points"] += np.bincount(row_label[~row_valid], minlength=count)
+        self.tallies["new_valid"] += np.bincount(row_label[row_new], minlength=count)
+        self.quads, self.first, self.valid = rows[heads], label[heads], valid
+        self.seconds_dedup += time.perf_counter() - clock
 
 
 def _no_tetrahedra() -> dict[str, Any]:

@@ -8,6 +8,7 @@ completeness is checked against the tetrahedra CGAL gives for the same heights.
 from __future__ import annotations
 
 import itertools
+import json
 import math
 from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
 from fractions import Fraction
@@ -197,6 +198,17 @@ def test_executors_give_the_serial_output(monkeypatch):
         assert counts(serial) == counts(other)
 
 
+def test_batched_merging_does_not_change_the_output(monkeypatch):
+    points = np.random.default_rng(4).random((200, 2))
+    whole = tetra_candidates(points, iterations=6, seed=3)
+    monkeypatch.setattr(candidates, "_MERGE_ROWS", 50)  # merge after (almost) every iteration
+    batched = tetra_candidates(points, iterations=6, seed=3)
+    assert np.array_equal(whole.quads, batched.quads)
+    assert np.array_equal(whole.first_iteration, batched.first_iteration)
+    assert counts(whole) == counts(batched)
+    assert sum(r["new_valid"] for r in whole.per_iteration[1:]) > 0
+
+
 def test_statistics_add_up_and_quads_are_valid():
     rng = np.random.default_rng(3)
     points = rng.integers(0, 25, (400, 2))  # many collinear and cocircular points
@@ -224,8 +236,8 @@ def test_statistics_add_up_and_quads_are_valid():
     sample = rng.choice(len(result.quads), 60, replace=False)
     assert all(brute_valid(P, tuple(q)) for q in result.quads[sample].tolist())
     assert_canonical_ccw(P, result.quads[sample])
-    as_json = result.to_json()
-    assert len(as_json["quads"]) == len(result.quads)
+    as_json = json.loads(json.dumps(result.to_json()))
+    assert as_json["quads"] == result.quads.tolist()
 
 
 def test_degenerate_inputs_give_no_quads_and_no_errors():
