@@ -5,8 +5,11 @@ Three arithmetic routes decide every sign exactly:
 1. coordinates below 2**30 (``PointSet.int64_safe``): int64 determinants,
    which cannot overflow (|products| < 2**61);
 2. coordinates below 2**53 (``PointSet.float_exact``): float64 determinants
-   certified by Shewchuk's static error bound; undecided entries go to 3;
-3. anything else: Python-int determinants on object arrays.
+   certified by Shewchuk's static error bound; undecided entries go to
+   Python-int determinants;
+3. anything else: Python-int determinants on object arrays, after a float64
+   filter whose error bound also covers the rounding of the coordinates to
+   float64 (so only near-degenerate or overflowing triples pay for Python ints).
 
 Floating point never decides a sign it cannot prove.  The scalar functions
 (``*_exact``) take coordinate pairs of ints or Fractions and are the readable
@@ -48,6 +51,8 @@ __all__ = [
 
 #: Shewchuk's ccwerrboundA = (3 + 16 eps) eps, eps = 2**-53.
 CCW_ERRBOUND_A = (3.0 + 16.0 * 2.0**-53) * 2.0**-53
+#: Error bound factor for float copies that are themselves rounded (see _filter_rounded).
+ROUNDED_ERRBOUND = 8.0 * 2.0**-53
 
 Number = int | Fraction
 Point = tuple[Number, Number]
@@ -93,8 +98,10 @@ def strict_convex_order_exact(quad: tuple[Point, Point, Point, Point]) -> tuple[
 
 def locate_in_convex_exact(polygon: list[Point], point: Point) -> Location:
     """Location of `point` against a strictly convex counter-clockwise polygon."""
-    signs = [orient2d_exact(polygon[i], polygon[(i + 1) % len(polygon)], point)
-             for i in range(len(polygon))]
+    signs = [
+        orient2d_exact(polygon[i], polygon[(i + 1) % len(polygon)], point)
+        for i in range(len(polygon))
+    ]
     if min(signs) < 0:
         return Location.OUTSIDE
     return Location.INSIDE if min(signs) > 0 else Location.BOUNDARY
@@ -126,19 +133,13 @@ def orient2d(points: PointSet, a: np.ndarray, b: np.ndarray, c: np.ndarray) -> n
     """Exact orientation signs (int8 array) of the index triples (a[k], b[k], c[k])."""
     a, b, c = np.broadcast_arrays(*(np.asarray(v, dtype=np.int64) for v in (a, b, c)))
     if points.int64_safe:
-        P = points.ints
-        return _sign(_det(P[a], P[b], P[c]))
+        return _sign(_det(*(_rows(points.ints, v) for v in (a, b, c))))
     result = np.zeros(a.shape, dtype=np.int8)
-    undecided = np.ones(a.shape, dtype=bool)
-    if points.float_exact:
-        F = points.floats
-        A, B, C = F[a], F[b], F[c]
-        left = (B[..., 0] - A[..., 0]) * (C[..., 1] - A[..., 1])
-        right = (B[..., 1] - A[..., 1]) * (C[..., 0] - A[..., 0])
-        det = left - right
-        certain = np.abs(det) > CCW_ERRBOUND_A * (np.abs(left) + np.abs(right))
-        result[certain] = _sign(det[certain])
-        undecided = ~certain
+    filtered = _filter_exact if points.float_exact else _filter_rounded
+    det, bound = filtered(*(_rows(points.floats, v) for v in (a, b, c)))
+    certain = np.abs(det) > bound  # False for nan / inf: those go to exact arithmetic
+    result[certain] = _sign(det[certain])
+    undecided = ~certain
     if undecided.any():
         # convert only the undecided rows: converting all of ints per call is O(n)
         A, B, C = (points.ints[v[undecided]].astype(object) for v in (a, b, c))
@@ -147,9 +148,50 @@ def orient2d(points: PointSet, a: np.ndarray, b: np.ndarray, c: np.ndarray) -> n
 
 
 def _det(A: np.ndarray, B: np.ndarray, C: np.ndarray) -> np.ndarray:
-    return (B[..., 0] - A[..., 0]) * (C[..., 1] - A[..., 1]) - (B[..., 1] - A[..., 1]) * (
-        C[..., 0] - A[..., 0]
-    )
+    """(B - A) x (C - A), in the arrays' own arithmetic (int64 or Python ints)."""
+    B = B - A
+    C = C - A
+    return B[..., 0] * C[..., 1] - B[..., 1] * C[..., 0]
+
+
+def _rows(values: np.ndarray, index: np.ndarray) -> np.ndarray:
+    # np.take along axis 0 gathers rows about 2.5x faster than values[index]
+    return np.take(values, index, axis=0)
+
+
+def _filter_exact(A: np.ndarray, B: np.ndarray, C: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Float determinant and Shewchuk's error bound, for exact float coordinates."""
+    B -= A
+    C -= A
+    left = B[..., 0] * C[..., 1]
+    right = B[..., 1] * C[..., 0]
+    det = left - right
+    bound = np.abs(left)
+    bound += np.abs(right)
+    bound *= CCW_ERRBOUND_A
+    return det, bound
+
+
+def _filter_rounded(A: np.ndarray, B: np.ndarray, C: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Float determinant and an error bound, for coordinates >= 0 rounded to nearest.
+
+    Each coordinate is off by at most u = 2**-53 times itself, so with
+    S = bx + ax, T = cy + ay, S' = by + ay, T' = cx + ax the differences are
+    off by at most 2u(1+u) S (and so on), each product by 5u(1+u)**2 S T,
+    and the final subtraction adds u(|left| + |right|): in all at most
+    6u(1+u)**3 (S T + S' T'), which ROUNDED_ERRBOUND times that sum computed
+    in floats exceeds.  Overflow gives inf or nan, which is never certain.
+    """
+    with np.errstate(over="ignore", invalid="ignore"):
+        S, T = B[..., 0] + A[..., 0], C[..., 1] + A[..., 1]
+        S2, T2 = B[..., 1] + A[..., 1], C[..., 0] + A[..., 0]
+        bound = S * T
+        bound += S2 * T2
+        bound *= ROUNDED_ERRBOUND
+        B -= A
+        C -= A
+        det = B[..., 0] * C[..., 1] - B[..., 1] * C[..., 0]
+    return det, bound
 
 
 def canonical_rotation(quads: np.ndarray) -> np.ndarray:
