@@ -6,6 +6,12 @@ while OR-Tools CP-SAT had not closed its gap after 120 s; at 3,000 points (23,00
 nodes) HiGHS with clique constraints proved it in 57 s (see FACTS.md). It also ships
 with scipy, so no extra dependency.
 
+Before the program, a dominance reduction deletes every vertex ``v`` with an adjacent
+``u`` whose closed neighbourhood is inside ``v``'s (the independence number is
+unchanged); on the quad graph of 700 uniform points from this package's candidates
+(21,419 nodes, 1.77 M edges) it removed 10,322 nodes in 13 s, work HiGHS' own presolve
+needed 50 s for.
+
 Formulation: one binary ``x_v`` per vertex, maximise ``sum x_v`` subject to
 ``sum_{v in K} x_v <= 1`` for every clique ``K`` of a clique cover of the edges.
 Clique rows are far tighter than the edge rows ``x_u + x_v <= 1`` (the edge LP allows
@@ -18,7 +24,10 @@ each gets a share of the time budget proportional to its size, and unused time f
 to the next. A component that is not proven optimal in its time keeps the better of
 the solver's incumbent and the greedy set, with HiGHS' dual bound (or a clique
 partition bound) as its upper bound; ``bound`` is the sum over components, so the
-result degrades to a bounded best-found answer instead of running forever.
+result degrades to a bounded best-found answer instead of running forever. HiGHS
+checks its time limit only between phases, so a run may overshoot by the length of
+one presolve or root-LP phase (measured: 20 s asked, 37 s taken on a 5,000-node
+geometric graph).
 """
 
 from __future__ import annotations
@@ -421,8 +430,13 @@ def exact(
         pending -= group_vertices.size
     vertices = np.concatenate(chosen) if chosen else np.zeros(0, dtype=np.int64)
     vertices = kept[vertices]
-    seconds = time.perf_counter() - clock
     optimal = proven_groups == len(groups)
+    if not optimal:
+        # Never return less than the plain greedy set of the input graph.
+        plain = greedy_vertices(original, seed=seed)
+        if plain.size > vertices.size:
+            vertices = plain
+    seconds = time.perf_counter() - clock
     return make_result(
         original,
         vertices,
