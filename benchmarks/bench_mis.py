@@ -1,7 +1,7 @@
 """Benchmark of exactquads.mis: greedy vs local search vs exact, side by side.
 
-Run ``python benchmarks/bench_mis.py`` (``--quick`` for a short run, ``--no-big`` to
-skip the 1.4e7-edge greedy timing, ``--no-quads`` to skip the quad graphs). Prints one
+Run ``python benchmarks/bench_mis.py`` (``--quick`` for a short run; ``--no-big``,
+``--no-quads``, ``--no-geometric`` skip groups; ``--quad-sizes 700,10000``). Prints one
 table: graph, n, m, sizes of the three solvers, the exact status and bound, the gaps
 of greedy and local search to the optimum (or to the bound when exact did not prove
 it), and the times.
@@ -133,6 +133,10 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--quick", action="store_true", help="short budgets, small graphs")
     parser.add_argument("--no-big", action="store_true", help="skip the 1.4e7-edge greedy")
     parser.add_argument("--no-quads", action="store_true", help="skip the quad graphs")
+    parser.add_argument("--no-geometric", action="store_true", help="skip the small graphs")
+    parser.add_argument(
+        "--quad-sizes", default=None, help="comma-separated point counts (default 700,10000)"
+    )
     args = parser.parse_args(argv)
     local_seconds, exact_seconds = (2.0, 20.0) if args.quick else (10.0, 60.0)
 
@@ -145,6 +149,8 @@ def main(argv: list[str] | None = None) -> None:
     ]
     if args.quick:
         cases = cases[:2]
+    if args.no_geometric:
+        cases = []
     for name, graph, cliques, seconds in cases:
         print_row(
             compare(
@@ -153,6 +159,8 @@ def main(argv: list[str] | None = None) -> None:
         )
     if not args.no_quads:
         sizes = [700] if args.quick else [700, 10_000]
+        if args.quad_sizes:
+            sizes = [int(float(size)) for size in args.quad_sizes.split(",")]
         for name, graph, cliques in quad_graphs(sizes):
             seconds = exact_seconds if graph.n < 20_000 else 5 * exact_seconds
             print_row(
