@@ -104,7 +104,11 @@ class QuadMetrics:
     max_angle, min_angle
         Largest and smallest interior angle, in degrees.
     edge_ratio
-        Longest edge over shortest edge.
+        Longest edge over shortest edge (DESIGN.md's e).
+    distance_ratio
+        Longest over shortest of all 6 vertex distances, diagonals included: the
+        paper's "vertex distance ratio" may mean this one (its medians match Table
+        1's e far better on the Random family: 3.27 vs 3.3, against 2.69).
     inradius, circumradius
         Radius of the largest inscribed and the smallest enclosing circle, in the
         caller's units (exact integer grid times ``PointSet.unit``).
@@ -115,6 +119,7 @@ class QuadMetrics:
     max_angle: np.ndarray
     min_angle: np.ndarray
     edge_ratio: np.ndarray
+    distance_ratio: np.ndarray
     inradius: np.ndarray
     circumradius: np.ndarray
     f: np.ndarray
@@ -125,15 +130,17 @@ class QuadMetrics:
         return len(self.f)
 
     def summary(self) -> dict[str, Any]:
-        """Table 1's aggregates: ``alpha``, ``beta``, ``e``, ``f`` (None when empty)."""
+        """Table 1's aggregates: ``alpha``, ``beta``, ``e``, ``f`` (None when empty),
+        and ``e_distances``, the median of `distance_ratio`."""
         if self.count == 0:
-            return {"count": 0, "alpha": None, "beta": None, "e": None, "f": None}
+            return dict.fromkeys(("alpha", "beta", "e", "f", "e_distances"), None) | {"count": 0}
         return {
             "count": self.count,
             "alpha": float(np.mean(self.max_angle)),
             "beta": float(np.mean(self.min_angle)),
             "e": float(np.median(self.edge_ratio)),
             "f": float(np.mean(self.f)),
+            "e_distances": float(np.median(self.distance_ratio)),
         }
 
 
@@ -270,6 +277,8 @@ def quad_metrics(points: Any, quads: Any) -> QuadMetrics:
     cross = incoming[..., 0] * edge[..., 1] - incoming[..., 1] * edge[..., 0]
     dot = -(incoming * edge).sum(axis=2)
     angle = np.degrees(np.arctan2(np.abs(cross), dot))
+    diagonals = np.sqrt(((V[:, [0, 1]] - V[:, [2, 3]]) ** 2).sum(axis=2))
+    distances = np.concatenate([length, diagonals], axis=1)
     inradius = _inscribed(V)
     circumradius = _enclosing(V)
     unit = float(ps.unit)
@@ -277,6 +286,7 @@ def quad_metrics(points: Any, quads: Any) -> QuadMetrics:
         max_angle=angle.max(axis=1),
         min_angle=angle.min(axis=1),
         edge_ratio=length.max(axis=1) / length.min(axis=1),
+        distance_ratio=distances.max(axis=1) / distances.min(axis=1),
         inradius=inradius * scale * unit,
         circumradius=circumradius * scale * unit,
         f=_SQRT2 * inradius / circumradius,

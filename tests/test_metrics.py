@@ -59,7 +59,9 @@ def test_square():
         math.sqrt(0.5)
     )
     summary = m.summary()
-    assert summary == pytest.approx({"count": 1, "alpha": 90.0, "beta": 90.0, "e": 1.0, "f": 1.0})
+    assert summary == pytest.approx(
+        {"count": 1, "alpha": 90.0, "beta": 90.0, "e": 1.0, "f": 1.0, "e_distances": math.sqrt(2)}
+    )
 
 
 @pytest.mark.parametrize("a,b", [(2, 1), (5, 3), (100, 1)])
@@ -70,6 +72,7 @@ def test_rectangle(a, b):
     assert m.f[0] == pytest.approx(math.sqrt(2) * b / math.hypot(a, b))
     assert m.f[0] < 1
     assert m.edge_ratio[0] == pytest.approx(a / b)
+    assert m.distance_ratio[0] == pytest.approx(math.hypot(a, b) / b)
     assert m.max_angle[0] == pytest.approx(90.0) and m.min_angle[0] == pytest.approx(90.0)
 
 
@@ -282,6 +285,8 @@ def test_summary_aggregates():
     assert s["beta"] == pytest.approx(sum(m.min_angle) / 51)
     assert s["e"] == sorted(m.edge_ratio)[25]
     assert s["f"] == pytest.approx(sum(m.f) / 51)
+    assert s["e_distances"] == sorted(m.distance_ratio)[25]
+    assert (m.distance_ratio >= m.edge_ratio - 1e-12).all()
     empty = quad_metrics(points, np.zeros((0, 4), dtype=int)).summary()
     assert empty["count"] == 0 and empty["f"] is None
 
