@@ -335,7 +335,8 @@ def _integer_grid(
     if g > 1:
         shifted = shifted // g
     offset = (int(low[0]) * unit, int(low[1]) * unit)
-    return shifted, unit * max(g, 1), offset
+    # g == 0: all points equal; the unit is then arbitrary, make it 1 for every input form
+    return shifted, unit * g if g else Fraction(1), offset
 
 
 def _deduplicate(
