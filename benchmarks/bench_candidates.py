@@ -14,9 +14,11 @@ threaded), each as a ratio to CGAL's own bulk insertion:
 - validity: exact emptiness, once per distinct quad (``validity.empty_mask``).
 
 Then the whole ``tetra_candidates`` call (must find the same quads) and the
-number of valid quads per point (the paper: under 14 per point after 100
-iterations on random sets; ``--paper`` adds that run at n = 1e4).  Prints a
-table, asserts nothing about time.
+number of valid quads per point.  The paper (section 4, Random, n = 700) says
+"most of the quadrangles are produced in the first 20 iterations.  The number
+of valid quadrangles collected in these iterations is less than 14 per point";
+``--paper`` prints the cumulative count per point after K = 1, 10, 20, 50 and
+100 liftings at n = 700 and 1e4.  Prints a table, asserts nothing about time.
 
 Run: ``python3 benchmarks/bench_candidates.py [--sizes 10000 100000] [--iterations 10]
 [--paper]``.
@@ -118,7 +120,7 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--sizes", type=float, nargs="+", default=[1e4, 1e5])
     parser.add_argument("--iterations", type=int, default=10)
     parser.add_argument("--seed", type=int, default=1)
-    parser.add_argument("--paper", action="store_true", help="also K=100 at n=1e4")
+    parser.add_argument("--paper", action="store_true", help="also K=100 at n=700 and 1e4")
     args = parser.parse_args(argv)
     print(f"candidate stages, K = {args.iterations} liftings: CPU seconds (ratio to insert)")
     header = f"{'n':>7} {'tetra':>9} {'distinct':>9} {'valid':>8} {'/pt':>6}"
@@ -135,7 +137,8 @@ def main(argv: list[str] | None = None) -> None:
         line += f" {r['call_wall']:>7.1f}"
         print(line, flush=True)
     if args.paper:
-        print(paper_check(10_000, 100, args.seed))
+        for n in (700, 10_000):
+            print(paper_check(n, 100, args.seed), flush=True)
 
 
 if __name__ == "__main__":

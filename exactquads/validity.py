@@ -38,7 +38,7 @@ from exactquads.predicates import Location, convex_quads, locate_in_convex, orie
 __all__ = ["PointIndex", "classify_quads", "empty_mask", "is_valid_quad", "valid_mask"]
 
 #: (quad, point) pairs decided per chunk: bounds the memory of one pass.
-PAIRS_PER_CHUNK = 1 << 22
+PAIRS_PER_CHUNK = 1 << 21
 
 
 class PointIndex:
