@@ -65,6 +65,7 @@ def main() -> None:
         start = time.perf_counter()
         graph = intersection_graph(ps, quads)
         seconds = time.perf_counter() - start
+        print(f"n={n}: graph {seconds:.2f} s", flush=True)
         start = time.perf_counter()
         cliques = diagonal_cliques(ps, quads, graph)
         clique_seconds = time.perf_counter() - start

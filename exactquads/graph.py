@@ -445,20 +445,24 @@ def diagonal_cliques(points: Any, quads: Any, graph: QuadGraph, *, min_size: int
     p = np.concatenate([np.arange(m, dtype=np.int64), graph.indices.astype(np.int64)])
     q, p = np.concatenate([q, q]), np.concatenate([p, p])
     slot = np.repeat([0, 1], len(q) // 2)
-    ends = quads[q[:, None], np.stack([slot, slot + 2], axis=1)]  # (k, 2): diagonal ends
     P = ps.ints if ps.int64_safe or ps.ints.dtype == object else ps.ints.astype(object)
-    doubled = P[ends[:, 0]] + P[ends[:, 1]]  # 2 * midpoint, exact
-    inside = np.ones(len(q), dtype=bool)
-    for e in range(4):
-        a, b = P[quads[p, e]], P[quads[p, (e + 1) % 4]]
-        det = (b[:, 0] - a[:, 0]) * (doubled[:, 1] - 2 * a[:, 1]) - (b[:, 1] - a[:, 1]) * (
-            doubled[:, 0] - 2 * a[:, 0]
-        )
-        inside &= det > 0
     n = ps.n
-    diagonal_key = np.sort(ends, axis=1)
-    diagonal_key = diagonal_key[:, 0] * n + diagonal_key[:, 1]
-    diagonal_key, p = diagonal_key[inside], p[inside]
+    keys, members = [], []
+    for begin in range(0, len(q), 16 * _CHUNK):  # bounded memory
+        cq, cp, cs = (v[begin : begin + 16 * _CHUNK] for v in (q, p, slot))
+        ends = quads[cq[:, None], np.stack([cs, cs + 2], axis=1)]  # the diagonal's ends
+        doubled = P[ends[:, 0]] + P[ends[:, 1]]  # 2 * midpoint, exact
+        inside = np.ones(len(cq), dtype=bool)
+        for e in range(4):
+            a, b = P[quads[cp, e]], P[quads[cp, (e + 1) % 4]]
+            det = (b[:, 0] - a[:, 0]) * (doubled[:, 1] - 2 * a[:, 1]) - (b[:, 1] - a[:, 1]) * (
+                doubled[:, 0] - 2 * a[:, 0]
+            )
+            inside &= det > 0
+        ends = np.sort(ends, axis=1)
+        keys.append((ends[:, 0] * n + ends[:, 1])[inside])
+        members.append(cp[inside])
+    diagonal_key, p = np.concatenate(keys), np.concatenate(members)
     order = np.lexsort((p, diagonal_key))
     diagonal_key, p = diagonal_key[order], p[order]
     keep = np.concatenate([[True], (diagonal_key[1:] != diagonal_key[:-1]) | (p[1:] != p[:-1])])
