@@ -407,3 +407,18 @@ def test_near_collinear_large_family_exhaustively():
         for i, j, k in zip(a, b, c, strict=True)
     ]
     assert got.tolist() == expected
+
+
+def test_coordinates_beyond_float_range():
+    """Normalised integers above 2**1024 (float copy inf): every triple still exact."""
+    points = [(1e-300, 0.0), (1e300, 1.0), (2.0, 3.0), (5e299, 0.5), (1e300, 1e-300), (0.0, 1e300)]
+    ps, exact = build(points)
+    assert np.isinf(ps.floats).any() and route_of(ps) == 3
+    n = ps.n
+    rows = np.array([(i, j, k) for i in range(n) for j in range(n) for k in range(n)])
+    got = orient2d(ps, *rows.T)
+    assert got.tolist() == [oracles.orient_fraction(*(exact[i] for i in row)) for row in rows]
+    quads = np.array([(0, 1, 2, 3), (0, 1, 4, 5), (1, 2, 4, 5), (0, 2, 3, 5)])
+    is_convex, _ = convex_quads(ps, quads)
+    expected = [oracles.convex_order([exact[i] for i in q]) is not None for q in quads]
+    assert is_convex.tolist() == expected
