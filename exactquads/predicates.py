@@ -126,14 +126,21 @@ def segment_relation_exact(a: Point, b: Point, c: Point, d: Point) -> Relation:
 
 
 def _sign(values: np.ndarray) -> np.ndarray:
-    return (values > 0).astype(np.int8) - (values < 0).astype(np.int8)
+    if values.dtype == object:
+        return (values > 0).astype(np.int8) - (values < 0).astype(np.int8)
+    return np.sign(values).astype(np.int8)
 
 
 def orient2d(points: PointSet, a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
     """Exact orientation signs (int8 array) of the index triples (a[k], b[k], c[k])."""
     a, b, c = np.broadcast_arrays(*(np.asarray(v, dtype=np.int64) for v in (a, b, c)))
-    if points.int64_safe:
-        return _sign(_det(*(_rows(points.ints, v) for v in (a, b, c))))
+    if points.int64_safe:  # |products| < 2**60: int64 is exact; in place to save copies
+        A, B, C = (_rows(points.ints, v) for v in (a, b, c))
+        B -= A
+        C -= A
+        det = B[..., 0] * C[..., 1]
+        det -= B[..., 1] * C[..., 0]
+        return _sign(det)
     result = np.zeros(a.shape, dtype=np.int8)
     filtered = _filter_exact if points.float_exact else _filter_rounded
     det, bound = filtered(*(_rows(points.floats, v) for v in (a, b, c)))
