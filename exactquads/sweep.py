@@ -23,7 +23,6 @@ from __future__ import annotations
 
 import gc
 import json
-import re
 from dataclasses import dataclass, field
 from enum import StrEnum
 from fractions import Fraction
@@ -34,7 +33,7 @@ import numpy as np
 
 from exactquads._sweep.engine import sweep as _sweep
 from exactquads._sweep.grid import to_integer_grid
-from exactquads.errors import InputError
+from exactquads.points import read_table
 
 __all__ = [
     "Relation",
@@ -227,45 +226,11 @@ def format_pairs(result: SweepResult, /) -> str:
     return "".join(f"{pair.first} {pair.second} {pair.relation}\n" for pair in result.pairs)
 
 
-_SEPARATORS = re.compile(r"[\s,]+")
-
-
-def read_segments(path: str | PathLike[str], /) -> list[list[Fraction]]:
-    """Read a segments file exactly.
-
-    One segment a line, ``x1 y1 x2 y2`` separated by whitespace or commas;
-    values are integers, decimals (``1.25``, ``-3e-2``) or fractions ``p/q``;
-    ``#`` starts a comment; blank lines are skipped.
-
-    Raises
-    ------
-    InputError
-        If the file cannot be read, or a line has not 4 values or a value is
-        not an exact finite number (naming the line).
-    """
-    try:
-        with open(path, encoding="utf-8") as stream:
-            lines = stream.read().splitlines()
-    except (OSError, UnicodeDecodeError) as error:
-        raise InputError(f"{path}: cannot read segments: {error}") from None
-    segments = []
-    for number, line in enumerate(lines, start=1):
-        text = line.split("#", 1)[0].strip().strip(",")
-        if not text:
-            continue
-        tokens = _SEPARATORS.split(text)
-        if len(tokens) != 4:
-            raise InputError(f"{path}, line {number}: expected 4 values x1 y1 x2 y2, got {line!r}")
-        row = []
-        for token in tokens:
-            try:
-                row.append(Fraction(token))
-            except (ValueError, ZeroDivisionError):
-                raise InputError(
-                    f"{path}, line {number}: {token!r} is not an integer, decimal or p/q"
-                ) from None
-        segments.append(row)
-    return segments
+def read_segments(path: str | PathLike[str], /) -> list[tuple[Fraction, ...]]:
+    """Read a segments file exactly: ``x1 y1 x2 y2`` a line, the text format of
+    :func:`exactquads.points.read_table` (``#`` comments, whitespace or commas,
+    integers, decimals or ``p/q``); InputError names the line of a bad value."""
+    return read_table(path, columns=4)
 
 
 def run_cli(path: str | PathLike[str], /, *, as_json: bool = False) -> str:

@@ -347,7 +347,7 @@ def test_numpy_arrays_and_shapes():
 
 @pytest.mark.parametrize(
     ("row", "column", "value"),
-    [(0, 0, float("nan")), (1, 3, float("inf")), (1, 2, Decimal("NaN")), (0, 1, "1")],
+    [(0, 0, float("nan")), (1, 3, float("inf")), (1, 2, Decimal("NaN")), (0, 1, "abc")],
 )
 def test_bad_values_name_row_and_column(row, column, value):
     segments = [[0, 0, 1, 1], [1, 0, 0, 1]]
@@ -382,7 +382,7 @@ def test_pairs_array_and_format():
 def test_read_segments_and_cli(tmp_path):
     path = tmp_path / "segments.txt"
     path.write_text("# two crossing segments\n0 0 1 1\n\n0,1, 1/2 , 0.5  # touch\n-1e0 0 0 0\n")
-    assert read_segments(path)[1] == [0, 1, Fraction(1, 2), Fraction(1, 2)]
+    assert read_segments(path)[1] == (0, 1, Fraction(1, 2), Fraction(1, 2))
     assert run_cli(path) == "0 1 touch\n0 2 touch\n"
     document = json.loads(run_cli(path, as_json=True))
     assert document["segments"] == 3
@@ -401,7 +401,7 @@ def test_read_segments_and_cli(tmp_path):
 def test_read_segments_errors_name_the_line(tmp_path, text, line):
     path = tmp_path / "bad.txt"
     path.write_text(text)
-    with pytest.raises(InputError, match=f"line {line}"):
+    with pytest.raises(InputError, match=f":{line}[:,]"):
         read_segments(path)
     with pytest.raises(InputError):
         read_segments(tmp_path / "missing.txt")

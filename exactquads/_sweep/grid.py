@@ -3,44 +3,15 @@
 from __future__ import annotations
 
 import math
-import numbers
-from decimal import Decimal
-from fractions import Fraction
 
 import numpy as np
 
 from exactquads.errors import InputError
+from exactquads.points import to_fraction
 
-__all__ = ["to_fraction", "to_integer_grid"]
+__all__ = ["to_integer_grid"]
 
 _COLUMNS = ("x1", "y1", "x2", "y2")
-
-
-def to_fraction(value: object, row: int, column: int) -> Fraction:
-    """Convert one coordinate exactly, naming its place in the error.
-
-    Python and numpy integers, floats (exactly, as binary fractions),
-    :class:`~fractions.Fraction` and other rationals, and
-    :class:`~decimal.Decimal` are accepted; NaN, infinities, booleans and other
-    types raise :class:`~exactquads.errors.InputError`.
-    """
-    where = f"row {row}, column {column} ({_COLUMNS[column]})"
-    if isinstance(value, bool | np.bool_):
-        raise InputError(f"{where}: a boolean is not a coordinate")
-    if isinstance(value, numbers.Integral):
-        return Fraction(int(value))
-    if isinstance(value, numbers.Rational):
-        return Fraction(int(value.numerator), int(value.denominator))
-    if isinstance(value, float | np.floating):
-        if not math.isfinite(value):
-            raise InputError(f"{where}: {value!r} is not a finite number")
-        numerator, denominator = value.as_integer_ratio()
-        return Fraction(int(numerator), int(denominator))
-    if isinstance(value, Decimal):
-        if not value.is_finite():
-            raise InputError(f"{where}: {value!r} is not a finite number")
-        return Fraction(value)
-    raise InputError(f"{where}: unsupported coordinate type {type(value).__name__}")
 
 
 def to_integer_grid(segments: object) -> tuple[list[tuple[int, int, int, int]], int]:
@@ -91,7 +62,10 @@ def to_integer_grid(segments: object) -> tuple[list[tuple[int, int, int, int]], 
             return [tuple(row) for row in array.tolist()], 1
         values = array.tolist()
     fractions = [
-        [to_fraction(value, row, column) for column, value in enumerate(values_row)]
+        [
+            to_fraction(value, where=f"row {row}, column {column} ({_COLUMNS[column]})")
+            for column, value in enumerate(values_row)
+        ]
         for row, values_row in enumerate(values)
     ]
     scale = math.lcm(*{value.denominator for row in fractions for value in row})
