@@ -52,6 +52,7 @@ _BATCH_COMPONENT = 64  # components with fewer vertices are batched together
 _BATCH_SIZE = 4096  # up to this many vertices per batch
 _REDUCE_SHARE = 0.25  # at most this share of the time limit on dominance reduction
 _REDUCE_ROUNDS = 4
+_PRESOLVE_MAX = 5000  # larger programs are solved without HiGHS presolve (time limit)
 
 
 def _cliques_to_csr(cliques: Any, n: int) -> tuple[np.ndarray, np.ndarray]:
@@ -288,7 +289,13 @@ def _solve_part(
         integrality=np.ones(size),
         bounds=Bounds(0, 1),
         constraints=LinearConstraint(matrix, -np.inf, 1),
-        options={"time_limit": max(seconds, 0.01), "mip_rel_gap": 0.5 / (size + 1)},
+        options={
+            "time_limit": max(seconds, 0.01),
+            "mip_rel_gap": 0.5 / (size + 1),
+            # HiGHS' presolve ignores the time limit (52 s on a 21,419-column quad
+            # program); above this size our own dominance reduction stands in for it.
+            "presolve": size <= _PRESOLVE_MAX,
+        },
     )
     chosen = fallback
     if result.x is not None:
