@@ -225,7 +225,7 @@ def local_search(
     Examples
     --------
     >>> import networkx as nx
-    >>> star = nx.star_graph(4)  # greedy may take the centre only if ties say so
+    >>> star = nx.star_graph(4)  # start from the centre alone: a (1,2)-swap fixes it
     >>> local_search(star, start=[0], max_iterations=10, time_limit=None).size
     4
     """
