@@ -14,6 +14,8 @@ True
 from importlib import import_module
 from typing import Any
 
+# Eager on purpose: the function `certify` must shadow the module of the same name.
+from exactquads.certify import certify  # noqa: E402
 from exactquads.errors import CertificationError, ExactQuadsError, InputError
 
 __version__ = "0.1.0"
@@ -21,14 +23,25 @@ __version__ = "0.1.0"
 _LAZY = {
     "quadrangulate": ("exactquads.pipeline", "quadrangulate"),
     "pair_triangles": ("exactquads.pairing", "pair_triangles"),
-    "certify": ("exactquads.certify", "certify"),
     "as_point_set": ("exactquads.points", "as_point_set"),
     "complete_mesh": ("exactquads.mesh", "complete_mesh"),
     "Quadrangulation": ("exactquads.result", "Quadrangulation"),
 }
 _SUBMODULES = {
-    "candidates", "certify", "graph", "lifting", "mesh", "metrics", "mis", "pairing",
-    "pipeline", "plot", "points", "pointsets", "predicates", "sweep", "experiments",
+    "candidates",
+    "graph",
+    "lifting",
+    "mesh",
+    "metrics",
+    "mis",
+    "pairing",
+    "pipeline",
+    "plot",
+    "points",
+    "pointsets",
+    "predicates",
+    "sweep",
+    "experiments",
 }
 
 __all__ = [
@@ -36,6 +49,7 @@ __all__ = [
     "ExactQuadsError",
     "InputError",
     "__version__",
+    "certify",
     *sorted(_LAZY),
 ]
 

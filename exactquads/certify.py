@@ -58,18 +58,15 @@ Examples
 
 from __future__ import annotations
 
-import json
 import math
-import re
 from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from exactquads.errors import InputError
-from exactquads.points import PointSet, _read_text, as_point_set
+from exactquads.points import PointSet, as_point_set
 from exactquads.predicates import Relation, orient2d, segment_relation
 
 __all__ = [
@@ -79,8 +76,6 @@ __all__ = [
     "certify",
     "hull",
     "hull_boundary_count",
-    "read_quads",
-    "run_certify_cli",
 ]
 
 PROBLEM_KINDS = (
@@ -157,17 +152,13 @@ class CertificateReport:
     triangles: int | None = None
     mesh_valid: bool | None = None
 
-    def to_dict(self) -> dict[str, Any]:
-        """Plain-data form (JSON-ready)."""
+    def to_json(self) -> dict[str, Any]:
+        """Plain-data form (``json.dumps`` works on it)."""
         data = asdict(self)
         data["problems"] = [
             {**asdict(p), "rows": list(p.rows), "points": list(p.points)} for p in self.problems
         ]
         return data
-
-    def to_json(self, **kwargs: Any) -> str:
-        """The report as a JSON string (``kwargs`` go to :func:`json.dumps`)."""
-        return json.dumps(self.to_dict(), **kwargs)
 
     def summary(self) -> str:
         """A few human-readable lines."""
@@ -512,26 +503,6 @@ def _as_rows(rows: Any, width: int, what: str) -> tuple[np.ndarray, np.ndarray]:
             table.append([int(v) for v in values])
     array = np.array(table, dtype=object).reshape(-1, width)
     return array, good
-
-
-def read_quads(path: str | Path) -> np.ndarray:
-    """Read a QUADS file: 4 zero-based point indices a line, ``#`` comments.
-
-    Raises InputError naming the file and line of anything else.
-    """
-    path = Path(path)
-    rows: list[list[int]] = []
-    for number, line in enumerate(_read_text(path).splitlines(), start=1):
-        fields = line.split("#", 1)[0].replace(",", " ").split()
-        if not fields:
-            continue
-        if len(fields) != 4:
-            raise InputError(f"{path}:{number}: expected 4 point indices, got {len(fields)}")
-        for value in fields:
-            if not re.fullmatch(r"\+?\d+", value):
-                raise InputError(f"{path}:{number}: {value!r} is not a zero-based point index")
-        rows.append([int(v) for v in fields])
-    return np.array(rows, dtype=np.int64).reshape(-1, 4)
 
 
 # --------------------------------------------------------------------- certify
@@ -905,17 +876,3 @@ def _doubled_area_sum(ps: PointSet, rows: np.ndarray) -> int:
     x, y = P[rows, 0], P[rows, 1]
     terms = x * np.roll(y, -1, axis=1) - np.roll(x, -1, axis=1) * y
     return int(sum(terms.ravel().tolist()))
-
-
-def run_certify_cli(
-    points_path: str | Path, quads_path: str | Path, as_json: bool = False
-) -> tuple[str, int]:
-    """Certify the QUADS file against the POINTS file for the command line.
-
-    Returns ``(text, exit_code)``: the report (JSON or a summary) and 0 when the
-    answer is valid, 1 when it is not.  InputError propagates (the CLI maps it
-    to exit status 2).
-    """
-    report = certify(points_path, read_quads(quads_path))
-    text = report.to_json(indent=2) if as_json else report.summary()
-    return text, 0 if report.valid else 1

@@ -40,30 +40,55 @@ def _build_parser() -> argparse.ArgumentParser:
 
     quadrangulate = add("quadrangulate", "QUADs: projected Delaunay tetrahedra + independent set")
     _add_result_options(quadrangulate)
-    quadrangulate.add_argument("--iterations", "-k", type=int, default=100, metavar="K",
-                               help="liftings with independent random heights (default 100)")
-    quadrangulate.add_argument("--mis", choices=("greedy", "local", "exact"), default="greedy",
-                               help="independent-set solver (default greedy)")
-    quadrangulate.add_argument("--candidates", choices=("tetra", "pairing", "both"),
-                               default="tetra", help="candidate quads (default tetra)")
-    quadrangulate.add_argument("--time-limit", type=float, default=None, metavar="SECONDS",
-                               help="budget of the local or exact solver")
+    quadrangulate.add_argument(
+        "--iterations",
+        "-k",
+        type=int,
+        default=100,
+        metavar="K",
+        help="liftings with independent random heights (default 100)",
+    )
+    quadrangulate.add_argument(
+        "--mis",
+        choices=("greedy", "local", "exact"),
+        default="greedy",
+        help="independent-set solver (default greedy)",
+    )
+    quadrangulate.add_argument(
+        "--candidates",
+        choices=("tetra", "pairing", "both"),
+        default="tetra",
+        help="candidate quads (default tetra)",
+    )
+    quadrangulate.add_argument(
+        "--time-limit",
+        type=float,
+        default=None,
+        metavar="SECONDS",
+        help="budget of the local or exact solver",
+    )
     quadrangulate.add_argument("--quiet", "-q", action="store_true", help="no progress bar")
 
     pair = add("pair", "baseline: maximum matching of adjacent Delaunay triangles")
     _add_result_options(pair)
-    pair.add_argument("--method", choices=("matching", "exact"), default="matching",
-                      help="networkx maximum matching (default) or exact MIS")
+    pair.add_argument(
+        "--method",
+        choices=("matching", "exact"),
+        default="matching",
+        help="networkx maximum matching (default) or exact MIS",
+    )
 
     certify = add("certify", "check any partial convex quadrangulation exactly")
     certify.add_argument("points", type=Path, metavar="POINTS")
-    certify.add_argument("quads", type=Path, metavar="QUADS",
-                         help="text file, 4 zero-based point indices a line")
+    certify.add_argument(
+        "quads", type=Path, metavar="QUADS", help="text file, 4 zero-based point indices a line"
+    )
     certify.add_argument("--json", action="store_true", help="print the report as JSON")
 
     intersections = add("intersections", "exact Bentley-Ottmann: all intersecting segment pairs")
-    intersections.add_argument("segments", type=Path, metavar="SEGMENTS",
-                               help="text file, 'x1 y1 x2 y2' a line")
+    intersections.add_argument(
+        "segments", type=Path, metavar="SEGMENTS", help="text file, 'x1 y1 x2 y2' a line"
+    )
     intersections.add_argument("--json", action="store_true", help="print JSON")
 
     table1 = add("table1", "reproduce the paper's Table 1 (and this library's improvements)")
@@ -71,10 +96,17 @@ def _build_parser() -> argparse.ArgumentParser:
     table1.add_argument("--random-sets", type=int, default=10, help="Random sets averaged")
     table1.add_argument("--iterations", type=int, default=100, help="liftings per run")
     table1.add_argument("--seed", type=int, default=0)
-    table1.add_argument("--improved", action="store_true",
-                        help="add the --mis local and --candidates both columns")
-    table1.add_argument("--json-out", "-o", type=Path, default=None, metavar="FILE",
-                        help="also save the numbers as JSON")
+    table1.add_argument(
+        "--improved", action="store_true", help="add the --mis local and --candidates both columns"
+    )
+    table1.add_argument(
+        "--json-out",
+        "-o",
+        type=Path,
+        default=None,
+        metavar="FILE",
+        help="also save the numbers as JSON",
+    )
 
     figures = add("figures", "data and PNG plots of the paper's Figs. 5-9")
     figures.add_argument("--out", type=Path, default=Path("figures"), metavar="DIR")
@@ -93,18 +125,38 @@ def _build_parser() -> argparse.ArgumentParser:
 
 
 def _add_result_options(command: argparse.ArgumentParser) -> None:
-    command.add_argument("points", type=Path, metavar="POINTS",
-                         help="text ('x y' a line), .csv, .json or .npy")
-    command.add_argument("-o", "--output", type=Path, default=None, metavar="QUADS",
-                         help="write the quads, 4 zero-based point indices a line")
+    command.add_argument(
+        "points", type=Path, metavar="POINTS", help="text ('x y' a line), .csv, .json or .npy"
+    )
+    command.add_argument(
+        "-o",
+        "--output",
+        type=Path,
+        default=None,
+        metavar="QUADS",
+        help="write the quads, 4 zero-based point indices a line",
+    )
     command.add_argument("--seed", type=int, default=None)
     command.add_argument("--json", action="store_true", help="print one JSON object")
-    command.add_argument("--plot", type=Path, default=None, metavar="FILE",
-                         help="picture of the result (.png or .svg)")
-    command.add_argument("--mesh", type=Path, default=None, metavar="FILE",
-                         help="complete to a tri/quad mesh and export it (format from suffix)")
-    command.add_argument("--strict-duplicates", action="store_true",
-                         help="treat equal points as an error instead of merging them")
+    command.add_argument(
+        "--plot",
+        type=Path,
+        default=None,
+        metavar="FILE",
+        help="picture of the result (.png or .svg)",
+    )
+    command.add_argument(
+        "--mesh",
+        type=Path,
+        default=None,
+        metavar="FILE",
+        help="complete to a tri/quad mesh and export it (format from suffix)",
+    )
+    command.add_argument(
+        "--strict-duplicates",
+        action="store_true",
+        help="treat equal points as an error instead of merging them",
+    )
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -160,37 +212,52 @@ def _finish(result, args: argparse.Namespace) -> int:
     """Write the outputs a result command asked for, then print its summary."""
     from exactquads.quadfile import write_quads
 
-    if args.output is not None:
-        write_quads(args.output, result.quads)
+    summary = result.to_json()
+    mesh = None
     if args.mesh is not None:
         from exactquads.mesh import complete_mesh, write_mesh
 
-        write_mesh(args.mesh, complete_mesh(result.points, result.quads))
+        mesh = complete_mesh(result.points, result.quads)
+        write_mesh(args.mesh, mesh)
+        summary["mesh"] = {
+            "file": str(args.mesh),
+            "quads": len(mesh.quads),
+            "added_quads": mesh.added_quads,
+            "triangles": len(mesh.triangles),
+        }
     if args.plot is not None:
         from exactquads.plot import plot_result
 
-        plot_result(result, args.plot)
+        plot_result(result if mesh is None else mesh, args.plot)
+    if args.output is not None:
+        write_quads(args.output, result.quads)
     if args.json:
-        print(json.dumps(result.to_json(), sort_keys=True))
+        print(json.dumps(summary, sort_keys=True))
     else:
         print(result.summary())
+        if mesh is not None:
+            print(
+                f"mesh: {len(mesh.quads)} quads ({mesh.added_quads} added by pairing "
+                f"leftover triangles), {len(mesh.triangles)} triangles -> {args.mesh}"
+            )
     return 0
 
 
 def _run_certify(args: argparse.Namespace) -> int:
     from exactquads.certify import certify
+    from exactquads.points import as_point_set
     from exactquads.quadfile import read_quads
 
-    report = certify(args.points, read_quads(args.quads))
+    points = as_point_set(args.points)
+    report = certify(points, read_quads(args.quads))
     print(json.dumps(report.to_json(), sort_keys=True) if args.json else report.summary())
     return 0 if report.valid else 1
 
 
 def _run_intersections(args: argparse.Namespace) -> int:
-    from exactquads.sweep import format_pairs, intersections, read_segments
+    from exactquads.sweep import run_cli
 
-    result = intersections(read_segments(args.segments))
-    print(format_pairs(result, as_json=args.json), end="")
+    sys.stdout.write(run_cli(args.segments, as_json=args.json))
     return 0
 
 

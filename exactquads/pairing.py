@@ -25,7 +25,6 @@ Examples
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
 from typing import Any, Literal
 
 import networkx as nx
@@ -33,79 +32,16 @@ import numpy as np
 
 from exactquads import mis
 from exactquads.candidates import pairing_candidates
-from exactquads.certify import CertificateReport, certify, hull
+from exactquads.certify import hull
 from exactquads.errors import InputError
-from exactquads.metrics import full_quad_count, rate
-from exactquads.points import PointSet, as_point_set
+from exactquads.points import as_point_set
 from exactquads.predicates import canonical_rotation
+from exactquads.result import Quadrangulation
 
-__all__ = ["METHODS", "PairingResult", "conflict_cliques", "pair_triangles"]
+__all__ = ["METHODS", "conflict_cliques", "pair_triangles"]
 
 #: Accepted values of ``method``.
 METHODS = ("matching", "exact")
-
-
-@dataclass(frozen=True, eq=False)
-class PairingResult:
-    """A partial convex quadrangulation made of disjoint Delaunay triangle pairs.
-
-    Attributes
-    ----------
-    quads
-        (m, 4) caller point indices, counter-clockwise, smallest index first,
-        rows sorted.
-    n, h
-        Distinct points, and points on the convex hull boundary (exact).
-    q
-        ``n - h/2 - 1``; None for collinear sets.
-    rate
-        ``100 * m / q`` in percent; None when q is None or not positive.
-    method, status
-        ``"matching"`` or ``"exact"``; ``"optimal"`` when the size is proven maximum.
-    stats
-        Counts (triangles, adjacent, convex, candidates, quads) and ``timings``
-        (seconds per stage).
-    """
-
-    quads: np.ndarray
-    n: int
-    h: int
-    q: float | None
-    rate: float | None
-    method: str
-    status: str
-    stats: dict[str, Any] = field(default_factory=dict)
-    points: PointSet | None = field(default=None, repr=False)
-
-    def certificate(self) -> CertificateReport:
-        """Check the quads independently with :func:`exactquads.certify.certify`."""
-        if self.points is None:
-            raise InputError("this result carries no points to certify against")
-        return certify(self.points, self.quads)
-
-    def to_json(self) -> dict[str, Any]:
-        """A JSON-ready dict (``quads`` as lists of caller indices)."""
-        return {
-            "n": self.n,
-            "h": self.h,
-            "q": self.q,
-            "quads": self.quads.tolist(),
-            "count": int(len(self.quads)),
-            "rate": self.rate,
-            "method": self.method,
-            "status": self.status,
-            "stats": _plain(self.stats),
-        }
-
-
-def _plain(value: Any) -> Any:
-    if isinstance(value, dict):
-        return {str(k): _plain(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_plain(v) for v in value]
-    if isinstance(value, np.generic):
-        return value.item()
-    return value
 
 
 def conflict_cliques(pairs: np.ndarray, triangles: int) -> list[np.ndarray]:
@@ -165,7 +101,8 @@ def pair_triangles(
     method: Literal["matching", "exact"] = "matching",
     seed: int | None = None,
     time_limit: float | None = 60.0,
-) -> PairingResult:
+    duplicates: str = "merge",
+) -> Quadrangulation:
     """The triangle-pairing baseline of the paper (Table 1, right-hand columns).
 
     Parameters
@@ -181,9 +118,14 @@ def pair_triangles(
     time_limit
         Seconds for ``method="exact"`` (its status says whether it proved the optimum).
 
+    duplicates
+        "merge" (default) or "error", as in :func:`exactquads.points.as_point_set`.
+
     Returns
     -------
-    PairingResult
+    Quadrangulation
+        With ``method="pairing"``; ``stats["mis"]`` names the method and
+        ``stats["mis_status"]`` says whether the size is proven maximum.
 
     Notes
     -----
@@ -192,8 +134,7 @@ def pair_triangles(
     """
     if method not in METHODS:
         raise InputError(f"method must be one of {', '.join(METHODS)}; got {method!r}")
-    clock = time.perf_counter()
-    ps = as_point_set(points)
+    ps = as_point_set(points, duplicates=duplicates)
     timings: dict[str, float] = {}
 
     start = time.perf_counter()
@@ -221,25 +162,21 @@ def pair_triangles(
 
     rows = canonical_rotation(ps.original[candidates.quads[chosen]].reshape(-1, 4))
     rows = rows[np.lexsort(rows.T[::-1])] if len(rows) else rows.reshape(0, 4)
-    timings["total"] = time.perf_counter() - clock
-    stats = {
-        "triangles": t,
-        "adjacent": candidates.stats.get("adjacent"),
-        "convex": candidates.stats.get("convex"),
-        "candidates": len(candidates.pairs),
-        "quads": len(rows),
-        "merged_duplicates": len(ps.merged),
-        "seed": seed,
-        "timings": timings,
-    }
-    return PairingResult(
-        quads=rows.astype(np.int64),
-        n=ps.n,
-        h=h,
-        q=full_quad_count(ps.n, h, collinear=collinear),
-        rate=rate(len(rows), ps.n, h, collinear=collinear),
-        method=method,
-        status=status,
-        stats=stats,
+    return Quadrangulation(
         points=ps,
+        quads=rows.astype(np.int64),
+        method="pairing",
+        h=h,
+        collinear=collinear,
+        stats={
+            "mis": method,
+            "mis_status": status,
+            "candidates": "pairing",
+            "triangles": t,
+            "adjacent": candidates.stats.get("adjacent"),
+            "convex": candidates.stats.get("convex"),
+            "valid_quads": len(candidates.pairs),
+            "seed": seed,
+            "timings": timings,
+        },
     )

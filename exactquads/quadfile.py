@@ -9,18 +9,18 @@ import numpy as np
 
 from exactquads._files import write_text_atomic
 from exactquads.errors import InputError
-from exactquads.points import _read_text as read_text  # TODO make public
+from exactquads.points import _read_text
 
 __all__ = ["read_quads", "write_quads"]
 
-_INDEX = re.compile(r"\d+")
+_INDEX = re.compile(r"\+?\d+")
 
 
 def read_quads(source: str | Path) -> np.ndarray:
     """Read a QUADS file into an (m, 4) int64 array; errors name the line."""
     path = Path(source)
     rows: list[list[int]] = []
-    for number, line in enumerate(read_text(path).splitlines(), start=1):
+    for number, line in enumerate(_read_text(path).splitlines(), start=1):
         fields = line.split("#", 1)[0].replace(",", " ").split()
         if not fields:
             continue
@@ -28,7 +28,7 @@ def read_quads(source: str | Path) -> np.ndarray:
             raise InputError(f"{path}:{number}: expected 4 point indices, got {len(fields)}")
         for field in fields:
             if not _INDEX.fullmatch(field):
-                raise InputError(f"{path}:{number}: {field!r} is not a point index")
+                raise InputError(f"{path}:{number}: {field!r} is not a zero-based point index")
         rows.append([int(v) for v in fields])
     return np.array(rows, dtype=np.int64).reshape(-1, 4)
 

@@ -3,26 +3,14 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from fractions import Fraction
 from typing import Any
 
 import numpy as np
 
+from exactquads.metrics import full_quad_count, rate
 from exactquads.points import PointSet
 
-__all__ = ["Quadrangulation", "full_quad_count"]
-
-
-def full_quad_count(n: int, h: int, *, collinear: bool = False) -> Fraction | None:
-    """q(n, h) = n - h/2 - 1, the number of quads of any full quadrangulation.
-
-    A half-integer when h is odd (no full quadrangulation exists, but q is
-    still the denominator of the rate); None for collinear sets, whose rate is
-    undefined.
-    """
-    if collinear or n < 3:
-        return None
-    return Fraction(2 * n - h - 2, 2)
+__all__ = ["Quadrangulation"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -59,17 +47,14 @@ class Quadrangulation:
         return self.points.n
 
     @property
-    def q(self) -> Fraction | None:
-        """q(n, h), see :func:`full_quad_count`."""
+    def q(self) -> float | None:
+        """q(n, h) = n - h/2 - 1 (see :func:`exactquads.metrics.full_quad_count`)."""
         return full_quad_count(self.n, self.h, collinear=self.collinear)
 
     @property
     def rate(self) -> float | None:
         """Quads found as a percentage of q(n, h); None when undefined."""
-        q = self.q
-        if q is None or q <= 0:
-            return None
-        return float(100 * Fraction(len(self.quads)) / q)
+        return rate(len(self.quads), self.n, self.h, collinear=self.collinear)
 
     def certificate(self):
         """Independent exact check of this result (see :func:`exactquads.certify`)."""
@@ -79,14 +64,13 @@ class Quadrangulation:
 
     def to_json(self) -> dict[str, Any]:
         """JSON-able summary: counts, rate, solver and timings (not the quads)."""
-        q = self.q
         return {
             "method": self.method,
             "n": self.n,
             "n_input": self.points.n_input,
             "duplicates_merged": [list(g) for g in self.points.merged],
             "h": self.h,
-            "q": None if q is None else float(q),
+            "q": self.q,
             "quads": len(self.quads),
             "rate": self.rate,
             **self.stats,
@@ -94,7 +78,7 @@ class Quadrangulation:
 
     def summary(self) -> str:
         """A short human-readable summary."""
-        q = "undefined (collinear)" if self.q is None else f"{float(self.q):g}"
+        q = "undefined (collinear)" if self.q is None else f"{self.q:g}"
         rate = "undefined" if self.rate is None else f"{self.rate:.2f}%"
         lines = [
             f"{self.method}: {len(self.quads)} quads on n={self.n} points "

@@ -11,8 +11,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from exactquads.certify import certify, hull_boundary_count, read_quads, run_certify_cli
+from exactquads.certify import certify, hull_boundary_count
 from exactquads.errors import InputError
+from exactquads.quadfile import read_quads
 
 GRID = [(x, y) for y in range(3) for x in range(3)]  # index = 3 y + x
 SQUARES = [[0, 1, 4, 3], [1, 2, 5, 4], [3, 4, 7, 6], [4, 5, 8, 7]]
@@ -46,7 +47,7 @@ def test_full_quadrangulation_of_a_grid():
     assert (report.n, report.h, report.q, report.rate) == (9, 8, 4.0, 100.0)
     shuffled = [[4, 0, 3, 1], [5, 1, 4, 2], [6, 7, 3, 4], [8, 4, 7, 5]]  # any vertex order
     assert certify(GRID, shuffled).valid
-    data = json.loads(report.to_json())
+    data = json.loads(json.dumps(report.to_json()))
     assert data["valid"] is True and data["h"] == 8 and data["mesh_valid"] is None
 
 
@@ -198,17 +199,10 @@ def test_mesh_mode():
     assert certify(GRID, [], triangles=tri).mesh_valid
 
 
-def test_read_quads_and_cli_helper(tmp_path):
-    points = tmp_path / "points.txt"
-    points.write_text("".join(f"{x} {y}\n" for x, y in GRID))
+def test_read_quads(tmp_path):
     quads = tmp_path / "quads.txt"
     quads.write_text("# four squares\n" + "".join(" ".join(map(str, q)) + "\n" for q in SQUARES))
     assert read_quads(quads).tolist() == SQUARES
-    text, code = run_certify_cli(points, quads, as_json=True)
-    assert code == 0 and json.loads(text)["rate"] == 100.0
-    quads.write_text("0 1 4 3\n0 2 8 6\n")
-    text, code = run_certify_cli(points, quads)
-    assert code == 1 and "point_inside" in text
     quads.write_text("0 1 4 3\n0 1 x 3\n")
     with pytest.raises(InputError, match=":2:"):
         read_quads(quads)

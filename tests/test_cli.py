@@ -1,6 +1,7 @@
 """The command line: exit codes, one-line errors, outputs written atomically."""
 
 import json
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -119,12 +120,18 @@ def test_intersections_command(tmp_path, capsys):
     assert out.splitlines() == ["0 1 cross", "0 2 touch"]
 
 
-def test_entry_point_runs_as_a_module():
+def test_entry_point_runs_as_a_module(tmp_path):
+    root = str(Path(__file__).resolve().parent.parent)
+    environment = {
+        **os.environ,
+        "PYTHONPATH": os.pathsep.join([root, os.environ.get("PYTHONPATH", "")]),
+    }
     completed = subprocess.run(
         [sys.executable, "-m", "exactquads", "certify", "missing.txt", "missing.txt"],
         capture_output=True,
         text=True,
-        cwd=Path(__file__).parent,
+        cwd=tmp_path,
+        env=environment,
     )
     assert completed.returncode == 2
     assert completed.stderr.count("\n") == 1 and "Traceback" not in completed.stderr

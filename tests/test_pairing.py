@@ -80,7 +80,7 @@ def test_matching_equals_exact_and_is_valid(name):
     points = SMALL[name]()
     matching = pair_triangles(points)
     optimum = pair_triangles(points, method="exact")
-    assert optimum.status == "optimal" and matching.status == "optimal"
+    assert optimum.stats["mis_status"] == "optimal" and matching.stats["mis_status"] == "optimal"
     assert len(matching.quads) == len(optimum.quads)
     assert len(matching.quads) > 0 or name == "few_lines"
     _check_partial_quadrangulation(points, matching.quads)
@@ -108,7 +108,7 @@ def test_caller_indices_with_duplicates_and_permutation():
     rng = np.random.default_rng(0)
     points = np.concatenate([base, base[:10]])[rng.permutation(70)]
     result = pair_triangles(points)
-    assert result.n == 60 and result.stats["merged_duplicates"] == 10
+    assert result.n == 60 and len(result.points.merged) == 10
     plain = pair_triangles(base)
     as_coordinates = {frozenset(map(tuple, points[row].tolist())) for row in result.quads}
     expected = {frozenset(map(tuple, base[row].tolist())) for row in plain.quads}
@@ -128,7 +128,7 @@ def test_small_set_against_exhaustive_pairing():
     # convex position: n - 2 triangles, and all n - 3 adjacent pairs are valid quads
     for n in (6, 7, 8, 9, 10):
         r = pair_triangles(pointsets.cocircular(n, seed=n))
-        assert r.stats["triangles"] == n - 2 and r.stats["candidates"] == n - 3
+        assert r.stats["triangles"] == n - 2 and r.stats["valid_quads"] == n - 3
         assert (n - 2) // 3 <= len(r.quads) <= (n - 2) // 2
 
 
@@ -149,7 +149,8 @@ def test_conflict_cliques_cover_shared_triangles():
 def test_to_json_and_bad_method():
     r = pair_triangles(pointsets.double_circle(20))
     data = json.loads(json.dumps(r.to_json()))
-    assert data["count"] == len(r.quads) and data["h"] == 10 and data["method"] == "matching"
-    assert set(data["stats"]["timings"]) >= {"candidates", "matching", "total"}
+    assert data["quads"] == len(r.quads) and data["h"] == 10 and data["mis"] == "matching"
+    assert data["method"] == "pairing"
+    assert set(data["timings"]) >= {"candidates", "matching"}
     with pytest.raises(InputError, match="matching, exact"):
         pair_triangles([(0, 0), (1, 0), (0, 1), (1, 1)], method="blossom")

@@ -1,0 +1,442 @@
+"""The paper's experiments: Table 1, Figs. 5-9, the demo and a stage benchmark.
+
+Library code returns text and data; only the CLI prints.
+"""
+
+from __future__ import annotations
+
+import time
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from exactquads.pairing import pair_triangles
+from exactquads.pipeline import quadrangulate
+from exactquads.points import as_point_set, load_points
+from exactquads.pointsets import PAPER_FAMILIES
+
+__all__ = ["DEMO_POINTS", "bench", "demo", "demo_points", "figures", "format_table1", "table1"]
+
+#: The embedded default set: CG:SHOP 2020 instance paris-0001000 (1,000 points,
+#: 38 collinear triples, 24 points on the hull).
+DEMO_POINTS = "paris-0001000.txt"
+
+
+def demo_points():
+    """The embedded default point set as a PointSet."""
+    with resources.as_file(resources.files("exactquads") / "data" / DEMO_POINTS) as path:
+        return as_point_set(load_points(path))
+
+
+def _row(name: str, result, seconds: float) -> str:
+    report = result.certificate()
+    rate = "undefined" if result.rate is None else f"{result.rate:.2f}%"
+    status = "valid" if report.valid else "INVALID"
+    return f"| {name} | {len(result.quads)} | {rate} | {seconds:.1f} s | {status} |"
+
+
+def demo(*, plot: str | Path | None = "exactquads-demo.png", seed: int = 1) -> str:
+    """QUADs (paper settings and improved) vs pairing on the embedded set.
+
+    Every result is certified independently; a picture of the improved
+    result is written to `plot` (None: no picture).
+    """
+    points = demo_points()
+    runs: list[tuple[str, Any, float]] = []
+    for name, run in (
+        ("pairing (maximum matching of Delaunay pairs)", lambda: pair_triangles(points)),
+        (
+            "QUADs, 100 liftings, greedy (paper)",
+            lambda: quadrangulate(points, iterations=100, seed=seed),
+        ),
+        (
+            "QUADs, 30 liftings + pairs, local search 5 s",
+            lambda: quadrangulate(
+                points, iterations=30, seed=seed, candidates="both", mis="local", time_limit=5.0
+            ),
+        ),
+    ):
+        clock = time.perf_counter()
+        result = run()
+        runs.append((name, result, time.perf_counter() - clock))
+    q = runs[0][1].q
+    lines = [
+        f"exactquads demo: {DEMO_POINTS} (n={points.n}, h={runs[0][1].h}, q(n,h)={float(q):g})",
+        "",
+        "| method | quads | rate | time | certificate |",
+        "|---|---:|---:|---:|---|",
+        *(_row(name, result, seconds) for name, result, seconds in runs),
+    ]
+    if plot is not None:
+        from exactquads.plot import plot_result
+
+        plot_result(runs[-1][1], plot, title=runs[-1][0])
+        lines += ["", f"picture: {plot}"]
+    return "\n".join(lines)
+
+
+def bench(sizes: list[int], *, iterations: int = 10, seed: int = 0) -> str:
+    """Per-stage times of QUADs on uniform random points, as a markdown table."""
+    rows = ["| n | stage | seconds |", "|---:|---|---:|"]
+    for n in sizes:
+        rng = np.random.default_rng(seed)
+        points = rng.integers(0, 2**24, size=(n, 2))
+        clock = time.perf_counter()
+        result = quadrangulate(points, iterations=iterations, seed=seed)
+        total = time.perf_counter() - clock
+        for stage, seconds in result.stats["timings"].items():
+            rows.append(f"| {n} | {stage} | {seconds:.3f} |")
+        rows.append(
+            f"| {n} | **total** ({len(result.quads)} quads, "
+            f"rate {result.rate:.2f}%) | {total:.3f} |"
+        )
+    return "\n".join(rows)
+
+
+# --------------------------------------------------------------------- Table 1
+
+#: Columns of the reproduced Table 1: (key, label, quadrangulate options).
+TABLE1_METHODS = {
+    "quads": ("QUADs (paper: greedy, tetra)", {"mis": "greedy", "candidates": "tetra"}),
+    "local_both": ("QUADs local search, tetra + pairs", {"mis": "local", "candidates": "both"}),
+}
+_METRIC_KEYS = ("rate", "f", "alpha", "beta", "e")
+
+
+def _measure(result) -> dict[str, Any]:
+    from exactquads.metrics import quad_metrics
+
+    ps = result.points
+    summary = quad_metrics(ps, ps.inverse[result.quads]).summary()
+    return {"rate": result.rate, "quads": len(result.quads), **summary}
+
+
+def _median_by_rate(measured: list[dict[str, Any]]) -> dict[str, Any]:
+    ranked = sorted(measured, key=lambda row: row["rate"] if row["rate"] is not None else -1.0)
+    return ranked[(len(ranked) - 1) // 2]
+
+
+def _mean_rows(rows: list[dict[str, Any]]) -> dict[str, Any]:
+    keys = [k for k in rows[0] if all(isinstance(r.get(k), (int, float)) for r in rows)]
+    return {k: float(np.mean([r[k] for r in rows])) for k in keys}
+
+
+def table1(
+    *,
+    runs: int = 5,
+    random_sets: int = 10,
+    iterations: int = 100,
+    seed: int = 0,
+    improved: bool = False,
+    local_time: float = 10.0,
+    families: list[str] | None = None,
+) -> list[dict[str, Any]]:
+    """Reproduce Table 1: per family, QUADs (median of `runs` by rate) and pairing.
+
+    Random is averaged over `random_sets` sets.  With `improved`, a column with
+    local search over tetra + pairing candidates (one run per set, `local_time`
+    seconds) is added.  Returns one JSON-able dict per family, with the
+    paper's numbers beside ours.
+    """
+    rows = []
+    for name, (family, paper) in PAPER_FAMILIES.items():
+        if families is not None and name not in families:
+            continue
+        sets = random_sets if name == "Random" else 1
+        per_set: dict[str, list[dict[str, Any]]] = {"quads": [], "pairing": [], "local_both": []}
+        for s in range(sets):
+            points = as_point_set(family.generate(seed=seed + s))
+            per_set["pairing"].append(_measure(pair_triangles(points)))
+            per_set["quads"].append(
+                _median_by_rate(
+                    [
+                        _measure(
+                            quadrangulate(points, iterations=iterations, seed=seed + 1000 * s + r)
+                        )
+                        for r in range(runs)
+                    ]
+                )
+            )
+            if improved:
+                per_set["local_both"].append(
+                    _measure(
+                        quadrangulate(
+                            points,
+                            iterations=iterations,
+                            seed=seed + 1000 * s,
+                            mis="local",
+                            candidates="both",
+                            time_limit=local_time,
+                        )
+                    )
+                )
+        row: dict[str, Any] = {
+            "family": name,
+            "n": family.n,
+            "sets": sets,
+            "runs": runs,
+            "iterations": iterations,
+            "paper": paper.as_dict(),
+        }
+        for key, measured in per_set.items():
+            if measured:
+                row[key] = _mean_rows(measured)
+        rows.append(row)
+    return rows
+
+
+def _cells(values: dict[str, Any] | None) -> list[str]:
+    if not values:
+        return ["", "", ""]
+    return [
+        f"{values['rate']:.2f}" if values.get("rate") is not None else "n/a",
+        f"{values['f']:.2f}" if values.get("f") is not None else "n/a",
+        "/".join(
+            f"{values[k]:.0f}" if k != "e" else f"{values[k]:.1f}" for k in ("alpha", "beta", "e")
+        )
+        if values.get("alpha") is not None
+        else "n/a",
+    ]
+
+
+def format_table1(rows: list[dict[str, Any]]) -> str:
+    """Markdown: ours beside the paper's, for QUADs, pairing and improvements."""
+    improved = any("local_both" in row for row in rows)
+    header = [
+        "Point set",
+        "n",
+        "QUADs rate",
+        "f",
+        "α/β/e",
+        "paper rate",
+        "paper f",
+        "paper α/β/e",
+        "pairing rate",
+        "f",
+        "α/β/e",
+        "paper rate",
+        "paper f",
+        "paper α/β/e",
+    ]
+    if improved:
+        header += ["local+both rate", "f", "α/β/e"]
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    for row in rows:
+        cells = [row["family"], str(row["n"])]
+        cells += _cells(row.get("quads")) + _cells(row["paper"]["quads"])
+        cells += _cells(row.get("pairing")) + _cells(row["paper"]["pairing"])
+        if improved:
+            cells += _cells(row.get("local_both"))
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+# --------------------------------------------------------------------- figures
+
+
+def _save_figure(figure, path: Path) -> Path:
+    from exactquads._files import atomic_path
+
+    with atomic_path(path) as temporary:
+        figure.savefig(temporary, format=path.suffix[1:], dpi=100)
+    return path
+
+
+def _save_json(data: Any, path: Path) -> Path:
+    import json
+
+    from exactquads._files import write_text_atomic
+
+    write_text_atomic(path, json.dumps(data, indent=1, sort_keys=True) + "\n")
+    return path
+
+
+def _new_figure(width: float = 7.0, height: float = 4.5):
+    from matplotlib.figure import Figure
+
+    figure = Figure(figsize=(width, height), layout="constrained")
+    return figure, figure.add_subplot()
+
+
+def figure5(out: Path, *, seed: int, samples: int) -> list[Path]:
+    """Fig. 5: what the tetrahedra of one lifting project to, per family."""
+    from exactquads.candidates import tetra_candidates
+
+    data = {}
+    for name, (family, _) in PAPER_FAMILIES.items():
+        stats = tetra_candidates(
+            family.generate(seed=seed), iterations=samples, seed=seed
+        ).per_iteration
+        total = sum(s["tetrahedra"] for s in stats)
+        valid = sum(s["valid"] for s in stats)
+        with_points = sum(s["quads_with_points"] for s in stats)
+        data[name] = {
+            "tetrahedra_per_lifting": total / samples,
+            "triangle_or_degenerate": (total - valid - with_points) / total,
+            "quads_with_points": with_points / total,
+            "valid_quads": valid / total,
+        }
+    figure, axes = _new_figure()
+    names = list(data)
+    bottom = np.zeros(len(names))
+    for key, colour in (
+        ("valid_quads", "#ffffff"),
+        ("quads_with_points", "#555555"),
+        ("triangle_or_degenerate", "#bbbbbb"),
+    ):
+        values = np.array([data[name][key] for name in names])
+        axes.bar(
+            names,
+            values,
+            bottom=bottom,
+            color=colour,
+            edgecolor="black",
+            label=key.replace("_", " "),
+        )
+        bottom += values
+    axes.set_ylabel(f"fraction of tetrahedra (one lifting, {samples} samples)")
+    axes.set_title("Fig. 5: projections of Delaunay tetrahedra")
+    axes.legend(loc="lower right", fontsize=8)
+    axes.tick_params(axis="x", labelsize=8)
+    return [_save_figure(figure, out / "fig5.png"), _save_json(data, out / "fig5.json")]
+
+
+def figure6(out: Path, *, seed: int, sizes: list[int]) -> list[Path]:
+    """Fig. 6: running time over n, QUADs (40 and 100 liftings) vs pairing."""
+    data: dict[str, list[float]] = {"n": sizes, "quads_40": [], "quads_100": [], "pairing": []}
+    for n in sizes:
+        points = as_point_set(np.random.default_rng(seed).integers(0, 2**24, size=(n, 2)))
+        for key, iterations in (("quads_40", 40), ("quads_100", 100)):
+            clock = time.perf_counter()
+            quadrangulate(points, iterations=iterations, seed=seed)
+            data[key].append(time.perf_counter() - clock)
+        clock = time.perf_counter()
+        pair_triangles(points)
+        data["pairing"].append(time.perf_counter() - clock)
+    figure, axes = _new_figure()
+    for key, label in (
+        ("quads_40", "QUADs, 40 liftings"),
+        ("quads_100", "QUADs, 100 liftings"),
+        ("pairing", "pairing (networkx maximum matching)"),
+    ):
+        axes.plot(sizes, data[key], marker="o", label=label)
+    axes.set_xlabel("n (uniform random points)")
+    axes.set_ylabel("seconds")
+    axes.set_title("Fig. 6: running time")
+    axes.legend()
+    return [_save_figure(figure, out / "fig6.png"), _save_json(data, out / "fig6.json")]
+
+
+def figure7(out: Path, *, seed: int, iterations: int) -> list[Path]:
+    """Fig. 7: valid quads and greedy solution size over the number of liftings."""
+    from exactquads.candidates import tetra_candidates
+    from exactquads.graph import intersection_graph
+    from exactquads.mis import greedy
+
+    checkpoints = sorted(
+        {k for k in (1, 2, 5, 10, 20, 30, 40, 60, 80, 100) if k <= iterations} | {iterations}
+    )
+    data: dict[str, Any] = {"iterations": checkpoints}
+    for name in ("Random", "Blocks", "Graph"):
+        family, _ = PAPER_FAMILIES[name]
+        points = as_point_set(family.generate(seed=seed))
+        found = tetra_candidates(points, iterations=iterations, seed=seed)
+        adjacency = intersection_graph(points, found.quads).to_scipy()
+        valid, solution = [], []
+        for k in checkpoints:
+            keep = np.flatnonzero(found.first_iteration < k)
+            valid.append(len(keep) / points.n)
+            solution.append(greedy(adjacency[keep][:, keep]).size)
+        data[name] = {"valid_per_point": valid, "solution": solution, "n": points.n}
+    figure = _new_figure(10.0, 4.0)[0]
+    figure.clear()
+    left, right = figure.subplots(1, 2)
+    for name in ("Random", "Blocks", "Graph"):
+        left.plot(checkpoints, data[name]["valid_per_point"], marker="o", label=name)
+        right.plot(checkpoints, data[name]["solution"], marker="o", label=name)
+    left.set_xlabel("liftings")
+    left.set_ylabel("valid quads per point")
+    right.set_xlabel("liftings")
+    right.set_ylabel("quads in the greedy solution")
+    left.legend()
+    figure.suptitle("Fig. 7: the effect of iterating step 1")
+    return [_save_figure(figure, out / "fig7.png"), _save_json(data, out / "fig7.json")]
+
+
+def figure8(out: Path, *, seed: int, iterations: int) -> list[Path]:
+    """Fig. 8: overlap density of the valid quads (Random and Graph)."""
+    from exactquads.candidates import tetra_candidates
+    from exactquads.plot import density_grid, plot_density
+
+    paths, data = [], {}
+    for name in ("Random", "Graph"):
+        family, _ = PAPER_FAMILIES[name]
+        points = as_point_set(family.generate(seed=seed))
+        found = tetra_candidates(points, iterations=iterations, seed=seed)
+        caller = points.original[found.quads]
+        path = out / f"fig8-{name.lower()}.png"
+        plot_density(points, caller, path, title=f"Fig. 8: overlap density, {name}")
+        xy = points.floats
+        extent = (xy[:, 0].min(), xy[:, 0].max(), xy[:, 1].min(), xy[:, 1].max())
+        grid = density_grid(xy, found.quads, extent, (400, 400))
+        covered = grid[grid > 0]
+        data[name] = {"median": float(np.median(covered)), "max": int(grid.max())}
+        paths.append(path)
+    return [*paths, _save_json(data, out / "fig8.json")]
+
+
+def figure9(out: Path, *, seed: int, samples: int) -> list[Path]:
+    """Fig. 9: counts of one lifting over the height interval (0, s*c)."""
+    from exactquads.candidates import tetra_candidates
+
+    scales = [0.25, 1.0, 4.0, 16.0, 64.0, 256.0, 1024.0]  # the paper: 0.25 ... 4
+    data: dict[str, Any] = {"scales": scales}
+    for name in ("Random", "Blocks"):
+        family, _ = PAPER_FAMILIES[name]
+        points = as_point_set(family.generate(seed=seed))
+        series: dict[str, list[float]] = {"tetrahedra": [], "quads_with_points": [], "valid": []}
+        for scale in scales:
+            stats = tetra_candidates(
+                points, iterations=samples, seed=seed, height_scale=scale
+            ).per_iteration
+            for key in series:
+                series[key].append(float(np.mean([s[key] for s in stats])))
+        data[name] = series
+    figure = _new_figure(10.0, 4.0)[0]
+    figure.clear()
+    for axes, name in zip(figure.subplots(1, 2), ("Random", "Blocks"), strict=True):
+        for key, label in (
+            ("tetrahedra", "tetrahedra"),
+            ("quads_with_points", "non-empty quads"),
+            ("valid", "valid quads"),
+        ):
+            axes.plot(scales, data[name][key], marker="o", label=label)
+        axes.set_xscale("log", base=2)
+        axes.set_xlabel("height interval (multiple of c)")
+        axes.set_title(name)
+        axes.legend(fontsize=8)
+    figure.suptitle(f"Fig. 9: impact of the height interval (one lifting, {samples} samples)")
+    return [_save_figure(figure, out / "fig9.png"), _save_json(data, out / "fig9.json")]
+
+
+def figures(out: str | Path, *, seed: int = 0, quick: bool = False) -> list[Path]:
+    """Write the data (JSON) and PNG plots of the paper's Figs. 5-9 into `out`."""
+    from exactquads.errors import InputError
+
+    out = Path(out)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        raise InputError(f"{out}: cannot create folder ({error.strerror})") from None
+    samples = 3 if quick else 20
+    iterations = 10 if quick else 100
+    sizes = [500, 1000, 2000] if quick else [1000, 2000, 5000, 10000]
+    return [
+        *figure5(out, seed=seed, samples=samples),
+        *figure6(out, seed=seed, sizes=sizes),
+        *figure7(out, seed=seed, iterations=iterations),
+        *figure8(out, seed=seed, iterations=iterations),
+        *figure9(out, seed=seed, samples=samples),
+    ]
