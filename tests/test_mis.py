@@ -336,6 +336,7 @@ def test_result_to_json_round_trips():
 
 def test_exact_out_of_time_is_never_below_greedy():
     matrix = geometric_graph(600, 12, seed=9)
-    rushed = exact(matrix, time_limit=0)
-    assert rushed.status == "feasible"
-    assert greedy(matrix).size <= rushed.size <= rushed.bound
+    for seed in (None, 3):
+        rushed = exact(matrix, time_limit=0, seed=seed)
+        assert rushed.status == "feasible"
+        assert greedy(matrix).size <= rushed.size <= rushed.bound

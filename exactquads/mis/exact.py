@@ -440,9 +440,10 @@ def exact(
     optimal = proven_groups == len(groups)
     if not optimal:
         # Never return less than the plain greedy set of the input graph.
-        plain = greedy_vertices(original, seed=seed)
-        if plain.size > vertices.size:
-            vertices = plain
+        for tie_seed in {None, seed}:
+            plain = greedy_vertices(original, seed=tie_seed)
+            if plain.size > vertices.size:
+                vertices = plain
     seconds = time.perf_counter() - clock
     return make_result(
         original,
