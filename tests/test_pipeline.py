@@ -1,0 +1,135 @@
+"""QUADs end to end on every point family, degenerate ones included."""
+
+from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
+from fractions import Fraction
+from itertools import combinations
+
+import numpy as np
+import pytest
+
+from exactquads import InputError, certify, pair_triangles, quadrangulate
+from exactquads.points import as_point_set
+from exactquads.pointsets import FAMILIES
+
+SMALL = {"Random": 120, "Blocks": 100, "BlocksFilled": 110, "Graph": 120, "Extreme": 100,
+         "DoubleCircle": 40, "Cross": 100, "grid": 49, "few_lines": 40, "cocircular": 40,
+         "duplicated": 60, "huge": 60, "tiny": 60, "thirds": 60}
+
+
+def _fraction_points(points):
+    ps = as_point_set(points)
+    return [ps.to_exact(k) for k in range(ps.n)], ps
+
+
+def _cross(o, a, b):
+    return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+
+
+def _independent_check(points, quads):
+    """Brute force in Fractions: every quad strictly convex CCW and closed-empty,
+    no two quads with overlapping interiors (separating edge line test)."""
+    exact, ps = _fraction_points(points)
+    polygons = []
+    for quad in ps.inverse[quads].tolist():
+        corners = [exact[i] for i in quad]
+        assert all(_cross(corners[i], corners[(i + 1) % 4], corners[(i + 2) % 4]) > 0
+                   for i in range(4)), quad
+        others = set(range(ps.n)) - set(quad)
+        for k in others:
+            assert min(_cross(corners[i], corners[(i + 1) % 4], exact[k]) for i in range(4)) < 0
+        polygons.append(corners)
+    for a, b in combinations(polygons, 2):
+        separated = any(
+            all(_cross(p[i], p[(i + 1) % 4], v) <= 0 for v in other)
+            for p, other in ((a, b), (b, a)) for i in range(4)
+        )
+        assert separated
+
+
+@pytest.mark.parametrize("name", sorted(FAMILIES))
+def test_every_family_is_certified(name):
+    points = FAMILIES[name].generate(SMALL[name], seed=3)
+    result = quadrangulate(points, iterations=4, seed=11)
+    report = certify(points, result.quads)
+    assert report.valid and report.h == result.h
+    assert result.stats["mis_status"] in ("optimal", "feasible")
+    if result.rate is not None:
+        assert 0 < result.rate <= 100
+        assert len(result.quads) <= result.q
+    if result.n <= 60:
+        _independent_check(points, result.quads)
+
+
+def test_brute_force_on_a_small_random_set():
+    points = FAMILIES["Random"].generate(30, seed=5)
+    result = quadrangulate(points, iterations=10, seed=2, mis="exact")
+    _independent_check(points, result.quads)
+    assert result.stats["mis_status"] == "optimal"
+    greedy = quadrangulate(points, iterations=10, seed=2)
+    assert len(greedy.quads) <= len(result.quads)
+
+
+def test_grid_is_fully_quadrangulated():
+    grid = [(x, y) for x in range(5) for y in range(5)]
+    result = quadrangulate(grid, iterations=5, seed=0, mis="exact")
+    assert result.h == 16 and result.q == 16 and result.rate == 100.0
+
+
+def test_collinear_points_have_undefined_rate():
+    result = quadrangulate([(i, 2 * i) for i in range(6)], iterations=2, seed=0)
+    assert len(result.quads) == 0 and result.q is None and result.rate is None
+    assert result.collinear and result.h == 6
+
+
+def test_too_few_points_and_bad_options():
+    with pytest.raises(InputError, match="at least 4 distinct points"):
+        quadrangulate([(0, 0), (1, 0), (0, 1), (0, 1)])
+    with pytest.raises(InputError, match="greedy"):
+        quadrangulate([(0, 0), (1, 0), (0, 1), (1, 1)], mis="fast")
+    with pytest.raises(InputError, match="tetra"):
+        quadrangulate([(0, 0), (1, 0), (0, 1), (1, 1)], candidates="all")
+
+
+def test_duplicates_refer_to_caller_indices():
+    base = FAMILIES["Random"].generate(40, seed=1)
+    points = np.concatenate([base, base[:5]])
+    result = quadrangulate(points, iterations=3, seed=4)
+    assert result.quads.max() < 40  # first occurrences are reported
+    assert {tuple(g) for g in result.points.merged} == {(i, 40 + i) for i in range(5)}
+    with pytest.raises(InputError, match="equal"):
+        quadrangulate(points, duplicates="error")
+
+
+def test_rationals_are_read_exactly():
+    thirds = [(Fraction(i, 3), Fraction(i * i % 7, 7)) for i in range(20)]
+    strings = [(f"{x.numerator}/{x.denominator}", f"{y.numerator}/{y.denominator}")
+               for x, y in thirds]
+    a = quadrangulate(thirds, iterations=3, seed=1)
+    b = quadrangulate(strings, iterations=3, seed=1)
+    assert np.array_equal(a.quads, b.quads)
+
+
+@pytest.mark.parametrize("executor_type", [ThreadPoolExecutor, ProcessPoolExecutor])
+def test_same_seed_same_output_serial_and_parallel(executor_type):
+    points = FAMILIES["Graph"].generate(150, seed=2)
+    serial = quadrangulate(points, iterations=6, seed=9)
+    again = quadrangulate(points, iterations=6, seed=9)
+    with executor_type(max_workers=2) as executor:
+        parallel = quadrangulate(points, iterations=6, seed=9, executor=executor)
+    assert np.array_equal(serial.quads, again.quads)
+    assert np.array_equal(serial.quads, parallel.quads)
+    other = quadrangulate(points, iterations=6, seed=10)
+    assert other.stats["seed"] == 10
+
+
+@pytest.mark.parametrize("mis", ["greedy", "local", "exact"])
+def test_solvers_and_candidate_sources(mis):
+    points = FAMILIES["Random"].generate(80, seed=7)
+    pairing = pair_triangles(points)
+    for candidates in ("tetra", "pairing", "both"):
+        result = quadrangulate(points, iterations=5, seed=1, mis=mis, candidates=candidates,
+                               time_limit=5.0)
+        assert result.certificate().valid
+        if candidates != "tetra" and mis == "exact":
+            # the pairing quads are candidates, so an optimal MIS is never worse than pairing
+            assert len(result.quads) >= len(pairing.quads)
