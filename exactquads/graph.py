@@ -1,31 +1,43 @@
-"""Intersection graph of convex quads: an edge joins two quads whose interiors meet.
+"""Intersection graph of valid quads: an edge joins two quads whose interiors meet.
 
-Two ways to build it, proved equal by the tests:
+All quads here are *valid* (strictly convex, counter-clockwise, no point of
+S in the closed quad besides its 4 vertices).  Two ways to build the graph,
+proved equal by the tests, sharing only the exact predicates:
 
 ``method="vectorized"`` (default)
-    A bucket grid over the quads' bounding boxes in *rank* space (each
-    coordinate replaced by its exact rank among the points, so bucketing
-    never rounds), candidate pairs generated per cell with numpy (each pair
-    in exactly one cell: the one holding the low corner of the two boxes'
-    intersection), open-box overlap, then the exact separating-axis test.
-    Two convex polygons have disjoint interiors iff the line of some edge of
-    one of them weakly separates them (every vertex of the other on the
-    closed outer side); all signs come from :func:`exactquads.predicates.orient2d`.
-    Works for any strictly convex quads, valid or not.
+    Two rules, which together decide every pair exactly:
+
+    * **shared vertex** (any two convex quads with a common vertex p): near p
+      each quad *is* the open sector of its interior angle at p, and lies in
+      that sector's closure, so the interiors meet iff the two sectors do —
+      three orientation signs of the edge directions at p (see
+      ``_shared_vertex_keys``).  Corner pairs are enumerated per point.
+    * **no shared vertex**: the interiors meet iff an edge of one properly
+      crosses an edge of the other (argument below).  The distinct edges go
+      through a bucket grid over their bounding boxes in *rank* space (each
+      coordinate replaced by its exact rank, so bucketing never rounds), the
+      crossing is decided by exact orientations (int64 when
+      ``PointSet.int64_safe``, else :func:`exactquads.predicates.orient2d`),
+      and each crossing edge pair is expanded to the quads through its edges.
+
+    Crossings between quads that also share a vertex are counted too (a
+    proper crossing always makes interiors meet), so the result is the union
+    of both lists, deduplicated with one sort of int64 pair keys.
 
 ``method="sweep"``
     The exact Bentley–Ottmann sweep of :mod:`exactquads.sweep` over the
-    distinct quad edges.  Two *valid* quads (no point of S in the closed
-    quad besides its vertices) have intersecting interiors iff an edge of
-    one properly crosses an edge of the other, or they are the same quad,
-    or an edge of one is a diagonal of the other (the unit square and
-    (0,0), (1/2,-1), (1,0), (1,1)): when interiors meet and the boundary of
-    Q enters int P, follow an edge of Q out of int P; it leaves through the
-    inside of an edge of P (a proper crossing, since Q's vertices are not on
-    P's boundary) or through two vertices of P (a diagonal of P, equal to
-    the edge since P's vertices are not inside Q's edges); otherwise int P
-    lies in int Q and P's vertices are Q's.  Touching and collinear
-    overlapping edges therefore add nothing.  This path needs valid quads.
+    distinct quad edges, plus two combinatorial rules: identical quads, and
+    an edge of one quad equal to a diagonal of the other (the unit square and
+    (0,0), (1/2,-1), (1,0), (1,1)).
+
+Why crossings, diagonals and identity suffice for valid quads P and Q: when
+interiors meet and the boundary of Q enters int P, follow an edge of Q out
+of int P; it leaves through the inside of an edge of P (a proper crossing,
+since Q's vertices are not on P's boundary) or through two vertices of P (a
+diagonal of P, equal to the edge since P's vertices are not inside Q's
+edges); otherwise int P lies in int Q and P's vertices are Q's.  Touching and
+collinear overlapping edges therefore add nothing, and with no common vertex
+only the proper crossing remains.
 
 Examples
 --------
@@ -100,13 +112,31 @@ class QuadGraph(NamedTuple):
     def from_pairs(cls, n: int, pairs: np.ndarray) -> QuadGraph:
         """Build from undirected pairs (any order, duplicates allowed, no loops)."""
         pairs = np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
-        key = np.concatenate([pairs[:, 0] * n + pairs[:, 1], pairs[:, 1] * n + pairs[:, 0]])
-        key = np.unique(key)
-        heads, tails = np.divmod(key, max(n, 1))
+        return cls.from_keys(n, _unique(_pair_keys(n, pairs[:, 0], pairs[:, 1])))
+
+    @classmethod
+    def from_keys(cls, n: int, keys: np.ndarray) -> QuadGraph:
+        """Build from sorted distinct pair keys ``i * n + j`` with i < j.
+
+        Row r lists its smaller neighbours (the pairs (i, r), sorted by i) and
+        then its larger ones (the pairs (r, j), already in key order), so only
+        the reversed keys need a sort.
+        """
+        keys = np.asarray(keys, dtype=np.int64)
+        low, high = np.divmod(keys, max(n, 1))
+        below = np.sort(high * n + low)  # reversed pairs, sorted by (head, tail)
+        heads, tails = np.divmod(below, max(n, 1))
+        del below
+        up = np.bincount(low, minlength=n)
+        down = np.bincount(heads, minlength=n)
         indptr = np.zeros(n + 1, dtype=np.int64)
-        np.cumsum(np.bincount(heads, minlength=n), out=indptr[1:])
-        dtype = np.int32 if n < 2**31 else np.int64
-        return cls(indptr, tails.astype(dtype))
+        np.cumsum(up + down, out=indptr[1:])
+        indices = np.empty(2 * len(keys), dtype=np.int32 if n < 2**31 else np.int64)
+        rank = np.arange(len(keys), dtype=np.int64)
+        # entry k of the reversed pairs goes after the larger neighbours of rows < head
+        indices[rank + (np.cumsum(up) - up)[heads]] = tails
+        indices[rank + np.cumsum(down)[low]] = high
+        return cls(indptr, indices)
 
 
 # ------------------------------------------------------------------ input
@@ -146,39 +176,58 @@ def _check_method(method: str) -> None:
         raise InputError(f"method must be one of {', '.join(map(repr, METHODS))}, not {method!r}")
 
 
-# ------------------------------------------------------------ broad phase
+# ---------------------------------------------------------------- helpers
 
 
-def _ranks(ps: PointSet) -> tuple[np.ndarray, np.ndarray]:
-    """Dense exact rank of every point's x and y (order-preserving)."""
-    rx = np.unique(ps.ints[:, 0], return_inverse=True)[1].ravel().astype(np.int64)
-    ry = np.unique(ps.ints[:, 1], return_inverse=True)[1].ravel().astype(np.int64)
-    return rx, ry
+def _block_ranks(counts: np.ndarray) -> np.ndarray:
+    """For blocks of the given sizes laid end to end: each slot's rank in its block."""
+    starts = np.cumsum(counts) - counts
+    return np.arange(int(counts.sum()), dtype=np.int64) - np.repeat(starts, counts)
 
 
-def _candidate_pairs(ps: PointSet, quads: np.ndarray):
-    """Yield chunks (i, j) of quad pairs whose bounding boxes overlap with positive
-    area (a necessary condition for intersecting interiors), each pair once."""
-    rx, ry = _ranks(ps)
-    qx, qy = rx[quads], ry[quads]
-    x0, x1, y0, y1 = qx.min(axis=1), qx.max(axis=1), qy.min(axis=1), qy.max(axis=1)
-    # cells about as large as a typical box, so a box meets about 4 cells
-    size_x = max(1, int(np.median(x1 - x0)))
-    size_y = max(1, int(np.median(y1 - y0)))
-    cx0, cx1, cy0, cy1 = x0 // size_x, x1 // size_x, y0 // size_y, y1 // size_y
-    span = int(cy1.max()) + 1
-    width = cy1 - cy0 + 1
-    count = (cx1 - cx0 + 1) * width
-    owner = np.repeat(np.arange(len(quads), dtype=np.int64), count)
-    offset = np.arange(len(owner), dtype=np.int64) - np.repeat(np.cumsum(count) - count, count)
-    cell = (cx0[owner] + offset // width[owner]) * span + cy0[owner] + offset % width[owner]
-    order = np.argsort(cell, kind="stable")
-    owner, cell = owner[order], cell[order]
-    del offset, order
-    # entry k pairs with the entries after it in its cell
-    first = np.flatnonzero(np.concatenate([[True], cell[1:] != cell[:-1]]))
-    sizes = np.diff(np.concatenate([first, [len(cell)]]))
-    after = np.repeat(first + sizes, sizes) - np.arange(len(cell)) - 1
+def _sort_by(values: np.ndarray, bound: int) -> tuple[np.ndarray, np.ndarray]:
+    """(order, values[order]) for integers 0 <= values < bound; ties in any order.
+
+    Packs the position into the key when it fits in int64 and sorts the keys:
+    numpy's default sort is several times faster than ``argsort`` (and than
+    any stable sort) here.
+    """
+    count = len(values)
+    if bound * max(count, 1) < 2**62:
+        key = values.astype(np.int64) * count + np.arange(count, dtype=np.int64)
+        key.sort()
+        ordered, order = np.divmod(key, max(count, 1))
+        return order, ordered
+    order = np.argsort(values)
+    return order, values[order]
+
+
+def _starts(ordered: np.ndarray) -> np.ndarray:
+    """Boolean mask of the first entry of every run of equal values."""
+    start = np.empty(len(ordered), dtype=bool)
+    if len(ordered):
+        start[0] = True
+        np.not_equal(ordered[1:], ordered[:-1], out=start[1:])
+    return start
+
+
+def _unique(keys: np.ndarray) -> np.ndarray:
+    """Sorted distinct values (``np.unique`` without its overhead: numpy 2.4's
+    ``np.unique`` took 8 s on 6.2M int64 keys that sort in 0.1 s)."""
+    keys = np.sort(keys)
+    return keys[_starts(keys)]
+
+
+def _after(ordered: np.ndarray) -> np.ndarray:
+    """For sorted values: how many later entries hold the same value."""
+    first = np.flatnonzero(_starts(ordered))
+    sizes = np.diff(np.append(first, len(ordered)))
+    return np.repeat(first + sizes - 1, sizes) - np.arange(len(ordered), dtype=np.int64)
+
+
+def _runs(after: np.ndarray):
+    """Yield chunks (k, l) of all position pairs k < l of a run of equal values
+    (entry k pairs with k + 1 .. k + after[k]), about _CHUNK pairs a chunk."""
     total = np.cumsum(after)
     begin = 0
     while begin < len(after):
@@ -186,133 +235,179 @@ def _candidate_pairs(ps: PointSet, quads: np.ndarray):
         end = max(begin + 1, int(np.searchsorted(total, base + _CHUNK, side="right")))
         counts = after[begin:end]
         which = np.repeat(np.arange(begin, end, dtype=np.int64), counts)
-        partner = (
-            which
-            + 1
-            + (
-                np.arange(len(which), dtype=np.int64)
-                - np.repeat(np.cumsum(counts) - counts, counts)
-            )
-        )
-        i, j = owner[which], owner[partner]
-        here = cell[which]
-        keep = (np.maximum(cx0[i], cx0[j]) * span + np.maximum(cy0[i], cy0[j])) == here
-        keep &= (x0[i] < x1[j]) & (x0[j] < x1[i]) & (y0[i] < y1[j]) & (y0[j] < y1[i])
-        yield i[keep], j[keep]
+        yield which, which + 1 + _block_ranks(counts)
         begin = end
 
 
-# ----------------------------------------------------------- narrow phase
+def _pair_keys(m: int, i: np.ndarray, j: np.ndarray) -> np.ndarray:
+    """Key ``min * m + max`` of every quad pair."""
+    return np.minimum(i, j) * m + np.maximum(i, j)
 
 
-def _interiors_meet(ps: PointSet, quads: np.ndarray, i: np.ndarray, j: np.ndarray) -> np.ndarray:
-    """Exact separating-axis test: True where quads i and j have intersecting interiors."""
-    alive = np.arange(len(i), dtype=np.int64)
-    for first, second in ((i, j), (j, i)):
-        for e in range(4):
-            if not len(alive):
-                break
-            P, Q = quads[first[alive]], quads[second[alive]]
-            a, b = P[:, e], P[:, (e + 1) % 4]
-            # separated when every vertex of Q is on the closed right of edge ab
-            high = orient2d(ps, a, b, Q[:, 0])
-            for t in range(1, 4):
-                high = np.maximum(high, orient2d(ps, a, b, Q[:, t]))
-            alive = alive[high > 0]
-    meets = np.zeros(len(i), dtype=bool)
-    meets[alive] = True
-    return meets
+def _ranks(ps: PointSet) -> tuple[np.ndarray, np.ndarray]:
+    """Dense exact rank of every point's x and y (order-preserving)."""
+    ranks = []
+    for column in (0, 1):
+        values = ps.ints[:, column]
+        order = np.argsort(values)
+        rank = np.empty(len(values), dtype=np.int64)
+        rank[order] = np.cumsum(_starts(values[order])) - 1
+        ranks.append(rank)
+    return ranks[0], ranks[1]
 
 
-def _interiors_meet_int64(
-    ps: PointSet, quads: np.ndarray, i: np.ndarray, j: np.ndarray
-) -> np.ndarray:
-    """The same test, dense over all 32 signs, with per-edge line coefficients
-    precomputed in int64 (exact for coordinates below 2**30: every term of
-    ``DX * y - DY * x - W`` is below 2**61 in size)."""
-    table = _line_table(ps, quads)
-    A, B = table[i], table[j]
-    return _dense_meet(A, B) & _dense_meet(B, A)
+# ------------------------------------------------- pairs sharing a vertex
 
 
-def _line_table(ps: PointSet, quads: np.ndarray) -> np.ndarray:
-    """(m, 20) int64 rows: x, y of the 4 vertices, then DX, DY, W of the 4 edges."""
-    X, Y = ps.ints[quads, 0], ps.ints[quads, 1]
-    DX = np.roll(X, -1, axis=1) - X
-    DY = np.roll(Y, -1, axis=1) - Y
-    W = DX * Y - DY * X  # edge line: DX * y - DY * x - W > 0 strictly on its left
-    return np.ascontiguousarray(np.concatenate([X, Y, DX, DY, W], axis=1))
+def _shared_vertex_keys(ps: PointSet, quads: np.ndarray) -> list[np.ndarray]:
+    """Keys of the overlapping quad pairs that share a vertex (with repeats).
 
-
-def _dense_meet(A: np.ndarray, B: np.ndarray) -> np.ndarray:
-    """No edge line of the quads in A separates the quads in B (rows of _line_table)."""
-    values = A[:, 8:12, None] * B[:, None, 4:8] - A[:, 12:16, None] * B[:, None, 0:4]
-    values -= A[:, 16:20, None]
-    return (values > 0).any(axis=2).all(axis=1)
-
-
-def _shared_vertices(P: np.ndarray, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Shared vertex counts, and whether some edge is shared with the same direction
-    (rows of CCW quads)."""
-    equal = P[:, :, None] == Q[:, None, :]
-    shared = equal.sum(axis=(1, 2))
-    # directed edge P[k] -> P[k+1] equals Q[l] -> Q[l+1]
-    same = (equal & np.roll(np.roll(equal, -1, axis=1), -1, axis=2)).any(axis=(1, 2))
-    return shared, same
-
-
-def _settle_by_sharing(quads: np.ndarray, i: np.ndarray, j: np.ndarray):
-    """Decide pairs sharing 2 or more vertices combinatorially (no arithmetic).
-
-    Returns (decided, meets).  Sharing 3 or 4 vertices: both quads contain the
-    triangle of three shared points, they overlap.  Sharing exactly u and v:
-    if uv is a diagonal of either quad they overlap (a diagonal passes through
-    the interior, and the other quad has interior on at least one side of it
-    right next to uv); if uv is an edge of both, CCW quads lie left of their
-    own edge direction, so they overlap iff both run u -> v the same way.
+    At a common vertex p each quad coincides, near p, with the open sector of
+    its interior angle (from the direction u to its next vertex, CCW, to the
+    direction v to its previous vertex; less than 180 degrees), and lies in
+    that sector's closure.  So the interiors meet iff the two open sectors do,
+    which for sectors below 180 degrees happens iff they start on the same ray
+    or one starts strictly inside the other: ``u2`` is strictly inside sector
+    1 iff ``u1 x u2 > 0`` and ``u2 x v1 > 0``.  Two valid quads start on the
+    same ray iff they have the same next vertex (a nearer point on the ray
+    would lie on the other quad's edge); opposite rays (``u1 x u2 = 0``
+    otherwise) start neither inside the other.  Every corner pair at every
+    point is tested; a pair sharing k vertices appears up to k times.
     """
-    shared, same = _shared_vertices(quads[i], quads[j])
-    decided = shared >= 2
-    meets = shared >= 3
-    two = shared == 2
-    # uv is an edge of both with opposite directions: separated; every other
-    # 2-sharing case (same direction, or a diagonal in either) overlaps
-    P, Q = quads[i[two]], quads[j[two]]
-    reversed_edge = (
-        (P[:, :, None] == np.roll(Q, -1, axis=1)[:, None, :])
-        & (np.roll(P, -1, axis=1)[:, :, None] == Q[:, None, :])
-    ).any(axis=(1, 2))
-    meets[two] = same[two] | ~reversed_edge
-    return decided, meets
-
-
-def _vectorized_pairs(ps: PointSet, quads: np.ndarray) -> np.ndarray:
-    table = _line_table(ps, quads) if ps.int64_safe else None
-    found = []
-    for i, j in _candidate_pairs(ps, quads):
-        decided, meets = _settle_by_sharing(quads, i, j)
-        rest = np.flatnonzero(~decided)
-        if table is not None:
-            A, B = table[i[rest]], table[j[rest]]
-            meets[rest] = _dense_meet(A, B) & _dense_meet(B, A)
+    m = len(quads)
+    order, p = _sort_by(quads.ravel(), ps.n)
+    q, slot = np.divmod(order, 4)
+    a, b = quads[q, (slot + 1) % 4], quads[q, (slot + 3) % 4]
+    keys = []
+    if ps.int64_safe:  # |coordinate differences| < 2**30: products below 2**61
+        here = ps.ints[p]
+        ux, uy = (ps.ints[a] - here).T.copy()
+        vx, vy = (ps.ints[b] - here).T.copy()
+        del here
+    for i, j in _runs(_after(p)):
+        if ps.int64_safe:
+            turn = ux[i] * uy[j] - uy[i] * ux[j]  # u_i x u_j
+            j_in_i = (turn > 0) & (ux[j] * vy[i] - uy[j] * vx[i] > 0)  # u_j x v_i
+            i_in_j = (turn < 0) & (ux[i] * vy[j] - uy[i] * vx[j] > 0)  # u_i x v_j
         else:
-            meets[rest] = _interiors_meet(ps, quads, i[rest], j[rest])
-        found.append(np.stack([i[meets], j[meets]], axis=1))
-    return np.concatenate(found) if found else np.zeros((0, 2), dtype=np.int64)
+            turn = orient2d(ps, p[i], a[i], a[j])
+            j_in_i = (turn > 0) & (orient2d(ps, p[i], a[j], b[i]) > 0)
+            i_in_j = (turn < 0) & (orient2d(ps, p[i], a[i], b[j]) > 0)
+        same_next = a[i] == a[j]
+        # a pair with the same previous vertex b (sharing the edge b -> p) is
+        # also found at b, with the same next vertex there: keep that copy only
+        meet = same_next | ((j_in_i | i_in_j) & (b[i] != b[j]))
+        keys.append(_pair_keys(m, q[i[meet]], q[j[meet]]))
+    return keys
 
 
-# ------------------------------------------------------------------ sweep
+# ---------------------------------------------- pairs sharing no vertex
 
 
 def _edge_table(quads: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Distinct undirected quad edges (as sorted index pairs), and for each of the
-    4m (quad, edge slot) entries its distinct edge number; plus the edge keys."""
-    edges = np.stack([quads, np.roll(quads, -1, axis=1)], axis=2).reshape(-1, 2)
-    edges = np.sort(edges, axis=1)
-    keys = edges[:, 0] * n + edges[:, 1]
-    unique_keys, inverse = np.unique(keys, return_inverse=True)
-    distinct = np.stack(np.divmod(unique_keys, n), axis=1)
-    return distinct, inverse.ravel(), unique_keys
+    """Distinct undirected quad edges (sorted index pairs, in key order), the
+    4m (quad, slot) entries sorted by edge (entry 4q + s is the edge from
+    vertex s to s + 1 of quad q), and where each distinct edge's entries begin
+    (E + 1 offsets)."""
+    ends = np.stack([quads, np.roll(quads, -1, axis=1)], axis=2).reshape(-1, 2)
+    ends.sort(axis=1)
+    entries, keys = _sort_by(ends[:, 0] * n + ends[:, 1], n * n)
+    first = np.flatnonzero(_starts(keys))
+    distinct = np.stack(np.divmod(keys[first], n), axis=1)
+    return distinct, entries, np.append(first, len(keys))
+
+
+def _edge_candidates(ps: PointSet, s: np.ndarray, t: np.ndarray):
+    """Yield chunks (e, f) of the pairs of edges (s, t) with no common endpoint
+    whose closed bounding boxes intersect, each pair once.
+
+    A bucket grid over the boxes in rank space, cells about as large as a
+    typical box; a pair is tested only in the cell holding the low corner of
+    the two boxes' intersection (where the lower-left box corners of both
+    lie in the cell's row or column).  All per-entry data is laid out in cell
+    order, so the pair tests read nearby memory.
+    """
+    rx, ry = _ranks(ps)
+    x0, x1 = np.minimum(rx[s], rx[t]), np.maximum(rx[s], rx[t])
+    y0, y1 = np.minimum(ry[s], ry[t]), np.maximum(ry[s], ry[t])
+    del rx, ry
+    size_x = max(1, int(np.median(x1 - x0)))
+    size_y = max(1, int(np.median(y1 - y0)))
+    cx0, cx1, cy0, cy1 = x0 // size_x, x1 // size_x, y0 // size_y, y1 // size_y
+    span = int(cy1.max()) + 1
+    width = cy1 - cy0 + 1
+    count = (cx1 - cx0 + 1) * width
+    owner = np.repeat(np.arange(len(x0), dtype=np.int64), count)
+    offset = _block_ranks(count)
+    step = width[owner]
+    cell = (cx0[owner] + offset // step) * span + cy0[owner] + offset % step
+    del offset, step
+    order, cell = _sort_by(cell, (int(cx1.max()) + 1) * span)
+    owner = owner[order]
+    del order
+    column, row = np.divmod(cell, span)
+    first_column, first_row = cx0[owner] == column, cy0[owner] == row
+    del column, row
+    bx0, bx1, by0, by1 = x0[owner], x1[owner], y0[owner], y1[owner]
+    es, et = s[owner], t[owner]
+    for k, l in _runs(_after(cell)):
+        keep = (first_column[k] | first_column[l]) & (first_row[k] | first_row[l])
+        k, l = k[keep], l[keep]
+        keep = (bx0[k] <= bx1[l]) & (bx0[l] <= bx1[k]) & (by0[k] <= by1[l]) & (by0[l] <= by1[k])
+        keep &= (es[k] != es[l]) & (es[k] != et[l]) & (et[k] != es[l]) & (et[k] != et[l])
+        yield owner[k[keep]], owner[l[keep]]
+
+
+def _crossing_keys(ps: PointSet, quads: np.ndarray) -> list[np.ndarray]:
+    """Keys of the quad pairs with an edge of one properly crossing an edge of
+    the other (with repeats).  A proper crossing makes interiors meet; for
+    valid quads with no common vertex it is also necessary (module notes)."""
+    m = len(quads)
+    distinct, entries, first = _edge_table(quads, ps.n)
+    owner, degree, first = entries // 4, np.diff(first), first[:-1]
+    s, t = distinct[:, 0], distinct[:, 1]
+    if ps.int64_safe:  # orientation dx * (y - sy) - dy * (x - sx), terms < 2**60
+        sx, sy = ps.ints[s].T.copy()
+        dx, dy = (ps.ints[t] - ps.ints[s]).T.copy()
+
+        def straddle(e: np.ndarray, f: np.ndarray) -> np.ndarray:
+            """Endpoints of f strictly on both sides of the line of e."""
+            ox, oy = sx[f] - sx[e], sy[f] - sy[e]
+            left = dx[e] * oy - dy[e] * ox
+            right = left + dx[e] * dy[f] - dy[e] * dx[f]
+            return ((left > 0) & (right < 0)) | ((left < 0) & (right > 0))
+    else:
+
+        def straddle(e: np.ndarray, f: np.ndarray) -> np.ndarray:
+            left = orient2d(ps, s[e], t[e], s[f])
+            right = orient2d(ps, s[e], t[e], t[f])
+            return left * right < 0
+
+    keys = []
+    for e, f in _edge_candidates(ps, s, t):  # a common endpoint rules out a proper crossing
+        keep = straddle(e, f)
+        e, f = e[keep], f[keep]
+        keep = straddle(f, e)
+        e, f = e[keep], f[keep]
+        # every quad through e against every quad through f
+        de, df = degree[e], degree[f]
+        count = de * df
+        which = np.repeat(np.arange(len(e), dtype=np.int64), count)
+        rank = _block_ranks(count)
+        step = df[which]
+        qe = owner[first[e[which]] + rank // step]
+        qf = owner[first[f[which]] + rank % step]
+        keys.append(_pair_keys(m, qe, qf))
+    return keys
+
+
+def _vectorized_keys(ps: PointSet, quads: np.ndarray) -> np.ndarray:
+    keys = _shared_vertex_keys(ps, quads)
+    keys += _crossing_keys(ps, quads)
+    return _unique(np.concatenate(keys)) if keys else np.zeros(0, dtype=np.int64)
+
+
+# ------------------------------------------------------------------ sweep
 
 
 def _join(left: np.ndarray, right: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -331,7 +426,10 @@ def _sweep_pairs(ps: PointSet, quads: np.ndarray) -> np.ndarray:
     from exactquads.sweep import intersections, pairs_array
 
     m, n = len(quads), ps.n
-    distinct, inverse, edge_keys = _edge_table(quads, n)
+    distinct, entries, first = _edge_table(quads, n)
+    inverse = np.empty(4 * m, dtype=np.int64)  # distinct edge of every (quad, slot)
+    inverse[entries] = np.repeat(np.arange(len(distinct), dtype=np.int64), np.diff(first))
+    edge_keys = distinct[:, 0] * n + distinct[:, 1]
     owner = np.repeat(np.arange(m, dtype=np.int64), 4)
     coordinates = ps.ints[distinct].reshape(-1, 4)
     segment_pairs, relations = pairs_array(intersections(coordinates.tolist()))
@@ -358,6 +456,19 @@ def _sweep_pairs(ps: PointSet, quads: np.ndarray) -> np.ndarray:
 # ----------------------------------------------------------------- public
 
 
+def _overlap_keys(points: Any, quads: Any, method: str) -> tuple[int, np.ndarray]:
+    """(m, sorted distinct keys ``i * m + j``, i < j, of the overlapping pairs)."""
+    _check_method(method)
+    ps, quads = _prepare(points, quads)
+    m = len(quads)
+    if m < 2:
+        return m, np.zeros(0, dtype=np.int64)
+    if method == "vectorized":
+        return m, _vectorized_keys(ps, quads)
+    pairs = _sweep_pairs(ps, quads)
+    return m, _unique(_pair_keys(m, pairs[:, 0], pairs[:, 1]))
+
+
 def overlap_pairs(points: Any, quads: Any, *, method: str = "vectorized") -> np.ndarray:
     """Pairs ``(i, j)``, i < j, of quads whose interiors intersect, sorted.
 
@@ -367,23 +478,18 @@ def overlap_pairs(points: Any, quads: Any, *, method: str = "vectorized") -> np.
         A PointSet (or anything ``as_point_set`` accepts); quads index its
         distinct points.
     quads
-        (m, 4) rows, each strictly convex and counter-clockwise.
+        (m, 4) rows, each a *valid* quad of the points (strictly convex,
+        counter-clockwise, no other point in the closed quad): both methods
+        rely on it (module notes).
     method
-        ``"vectorized"`` (any convex quads) or ``"sweep"`` (valid quads only).
+        ``"vectorized"`` or ``"sweep"``.
     """
-    _check_method(method)
-    ps, quads = _prepare(points, quads)
-    if len(quads) < 2:
-        return np.zeros((0, 2), dtype=np.int64)
-    pairs = _vectorized_pairs(ps, quads) if method == "vectorized" else _sweep_pairs(ps, quads)
-    pairs = np.sort(pairs, axis=1)
-    m = len(quads)
-    key = np.unique(pairs[:, 0] * m + pairs[:, 1])
-    return np.stack(np.divmod(key, m), axis=1)
+    m, keys = _overlap_keys(points, quads, method)
+    return np.stack(np.divmod(keys, max(m, 1)), axis=1)
 
 
 def intersection_graph(points: Any, quads: Any, *, method: str = "vectorized") -> QuadGraph:
-    """Intersection graph of convex quads: an edge iff their interiors intersect.
+    """Intersection graph of valid quads: an edge iff their interiors intersect.
 
     Parameters
     ----------
@@ -391,11 +497,15 @@ def intersection_graph(points: Any, quads: Any, *, method: str = "vectorized") -
         A PointSet (or anything ``as_point_set`` accepts); quads index its
         distinct points.
     quads
-        (m, 4) point indices, each row strictly convex and counter-clockwise.
+        (m, 4) point indices, each row a *valid* quad: strictly convex,
+        counter-clockwise, no other point of the set in the closed quad (the
+        output of :mod:`exactquads.candidates`).  Convexity and orientation
+        are checked; emptiness is assumed (checking it costs more than the
+        graph).
     method
-        ``"vectorized"`` (grid broad phase + exact separating axes; any convex
-        quads) or ``"sweep"`` (exact Bentley–Ottmann over the quad edges;
-        valid quads only, see the module notes).
+        ``"vectorized"`` (shared-vertex sector rule + grid broad phase over the
+        distinct edges with exact crossing tests) or ``"sweep"`` (exact
+        Bentley–Ottmann over the quad edges); see the module notes.
 
     Returns
     -------
@@ -410,12 +520,12 @@ def intersection_graph(points: Any, quads: Any, *, method: str = "vectorized") -
 
     Notes
     -----
-    The vectorized path costs ``O(m log m + c)`` for ``c`` candidate pairs
-    (pairs of boxes sharing a grid cell), each settled by at most 32 exact
-    orientation signs; separated pairs usually leave after the first edges.
+    The vectorized path costs ``O(sum_p d_p**2 + c + k log k)``: ``d_p`` quads
+    at point ``p`` (3 exact signs per corner pair), ``c`` pairs of edge boxes
+    sharing a grid cell (4 signs each), and ``k`` pair keys sorted once.
     """
-    pairs = overlap_pairs(points, quads, method=method)
-    return QuadGraph.from_pairs(len(np.asarray(quads).reshape(-1, 4)), pairs)
+    m, keys = _overlap_keys(points, quads, method)
+    return QuadGraph.from_keys(m, keys)
 
 
 def diagonal_cliques(points: Any, quads: Any, graph: QuadGraph, *, min_size: int = 3) -> list:

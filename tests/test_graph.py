@@ -88,6 +88,15 @@ small_sets = st.lists(
 
 
 def scaled(points, how):
+    """The same configuration in other coordinates.  Normalization divides out
+    a common scale, so "huge" and "tiny" become small integers again; positive
+    per-axis scalings keep every orientation sign and reach the other routes of
+    the predicates: "wide" float64 (coordinates above 2**30) and "stretched"
+    Python ints (above 2**62)."""
+    if how == "wide":
+        return [(x * (2**40 + 1), y * (2**40 - 1)) for x, y in points]
+    if how == "stretched":
+        return [(x * (10**30 + 1), y * (10**30 - 1)) for x, y in points]
     if how == "huge":
         return [(Fraction(x) * 10**30, Fraction(y) * 10**30 + 1) for x, y in points]
     if how == "tiny":
@@ -109,7 +118,10 @@ def check(points, how="plain"):
 
 
 @settings(max_examples=120)
-@given(small_sets, st.sampled_from(["plain", "plain", "huge", "tiny", "rational"]))
+@given(
+    small_sets,
+    st.sampled_from(["plain", "plain", "huge", "tiny", "rational", "wide", "stretched"]),
+)
 def test_graph_equals_brute_force(points, how):
     check(points, how)
 
@@ -131,13 +143,14 @@ def test_cliques_are_cliques_and_cover_every_quad(points):
     assert covered == set(range(len(quads)))
 
 
-def test_grid_and_collinear_and_cocircular_sets():
+@pytest.mark.parametrize("how", ["plain", "wide", "stretched"])
+def test_grid_and_collinear_and_cocircular_sets(how):
     grid = [(x, y) for x in range(4) for y in range(3)]
-    _, quads, expected = check(grid)
+    _, quads, expected = check(grid, how)
     assert len(quads) > 10 and expected
-    check([(k, 0) for k in range(6)] + [(0, 1), (5, 1), (2, 3)])
+    check([(k, 0) for k in range(6)] + [(0, 1), (5, 1), (2, 3)], how)
     circle = [(5, 0), (-5, 0), (0, 5), (0, -5), (3, 4), (-3, 4), (3, -4), (-3, -4), (4, 3)]
-    check([(x + 5, y + 5) for x, y in circle])
+    check([(x + 5, y + 5) for x, y in circle], how)
 
 
 def test_diagonal_case_and_identical_quads_overlap():
@@ -190,3 +203,58 @@ def test_larger_random_set_both_paths_agree():
     sample = rng.choice(len(quads), size=40, replace=False)
     sub = quads[np.sort(sample)]
     assert overlap_pairs(ps, sub).tolist() == brute_pairs(points, sub.tolist())
+
+
+# -------------------------------------------------- the shared-vertex rule
+
+FAN = [(0, 7), (3, 8), (7, 1), (3, 3), (4, 8), (2, 5), (7, 8)]
+SHARED = [(1, 2), (3, 4), (0, 0), (3, 3), (0, 5), (1, 0)]
+
+
+@pytest.mark.parametrize(
+    ("points", "first", "second", "meet"),
+    [
+        # one common vertex (point 2 or 4), sectors there ...
+        (FAN, (0, 5, 4, 1), (2, 6, 4, 3), False),  # ... disjoint
+        (FAN, (0, 2, 4, 1), (3, 6, 4, 5), True),  # ... overlapping, edges cross
+        (FAN, (0, 2, 4, 1), (2, 6, 5, 3), True),  # ... one inside the other
+        # the directed edge 3 -> 1 in both: sectors start on the same ray at 3
+        (SHARED, (0, 3, 1, 4), (1, 2, 5, 3), True),
+        (SHARED, (0, 2, 3, 1), (0, 2, 5, 1), True),  # three common vertices
+        # a common edge run in opposite directions: the sectors touch along it
+        ([(0, 0), (1, 0), (1, 1), (0, 1), (2, 0), (2, 1)], (0, 1, 2, 3), (1, 4, 5, 2), False),
+    ],
+)
+@pytest.mark.parametrize("how", ["plain", "wide", "stretched"])
+def test_shared_vertex_rule(points, first, second, meet, how):
+    valid = valid_quads(points)
+    assert first in valid and second in valid
+    assert bool(brute_pairs(points, [first, second])) == meet
+    ps = as_point_set(scaled(points, how))
+    assert ps.int64_safe == (how == "plain")
+    for quads in ([first, second], [second, first]):
+        for method in ("vectorized", "sweep"):
+            assert overlap_pairs(ps, quads, method=method).tolist() == ([[0, 1]] if meet else [])
+
+
+@settings(max_examples=80)
+@given(small_sets, st.sampled_from(["plain", "wide", "stretched"]))
+def test_each_rule_alone_is_exact(points, how):
+    """Pairs with a common vertex: the sector rule alone is exact; pairs without:
+    a proper edge crossing alone is.  (Crossings between pairs with a common
+    vertex are allowed: they always overlap.)"""
+    from exactquads.graph import _crossing_keys, _shared_vertex_keys
+
+    quads = valid_quads(points)
+    if len(quads) < 2:
+        return
+    ps = as_point_set(scaled(points, how))
+    array = np.array(quads, dtype=np.int64)
+    m = len(quads)
+    overlap = {a * m + b for a, b in brute_pairs(points, quads)}
+    sharing = {a * m + b for a, b in combinations(range(m), 2) if set(quads[a]) & set(quads[b])}
+    shared = set(np.concatenate(_shared_vertex_keys(ps, array) or [[]]).tolist())
+    crossed = set(np.concatenate(_crossing_keys(ps, array) or [[]]).tolist())
+    assert shared == overlap & sharing
+    assert crossed - sharing == overlap - sharing
+    assert crossed <= overlap
