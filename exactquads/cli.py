@@ -179,9 +179,24 @@ def _one_line(error: Exception) -> str:
 # ----------------------------------------------------------------------- commands
 
 
+def _check_output_suffixes(args: argparse.Namespace) -> None:
+    """Refuse unknown picture or mesh formats before any work is done."""
+    if args.plot is not None:
+        from exactquads.plot import PLOT_FORMATS
+
+        if args.plot.suffix.lower() not in PLOT_FORMATS:
+            raise InputError(f"{args.plot}: unknown picture format; use {', '.join(PLOT_FORMATS)}")
+    if args.mesh is not None:
+        from exactquads.mesh import MESH_FORMATS
+
+        if args.mesh.suffix.lower() not in MESH_FORMATS:
+            raise InputError(f"{args.mesh}: unknown mesh format; use {', '.join(MESH_FORMATS)}")
+
+
 def _run_quadrangulate(args: argparse.Namespace) -> int:
     from exactquads.pipeline import quadrangulate
 
+    _check_output_suffixes(args)
     progress = None if args.quiet or args.json or not sys.stderr.isatty() else _progress_bar()
     result = quadrangulate(
         args.points,
@@ -199,6 +214,7 @@ def _run_quadrangulate(args: argparse.Namespace) -> int:
 def _run_pair(args: argparse.Namespace) -> int:
     from exactquads.pairing import pair_triangles
 
+    _check_output_suffixes(args)
     result = pair_triangles(
         args.points,
         method=args.method,

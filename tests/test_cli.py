@@ -135,3 +135,27 @@ def test_entry_point_runs_as_a_module(tmp_path):
     )
     assert completed.returncode == 2
     assert completed.stderr.count("\n") == 1 and "Traceback" not in completed.stderr
+
+
+def test_unknown_output_formats_are_refused_before_work(tmp_path, capsys):
+    points = tmp_path / "grid.txt"
+    points.write_text(GRID)
+    quads = tmp_path / "quads.txt"
+    for option, name in (("--plot", "out.gif"), ("--mesh", "out.xyz")):
+        status, out, err = run(
+            ["quadrangulate", points, "-o", quads, option, tmp_path / name], capsys
+        )
+        assert status == 2 and "unknown" in err and out == ""
+        assert not quads.exists()
+
+
+def test_outputs_respect_the_umask(tmp_path, capsys):
+    points = tmp_path / "grid.txt"
+    points.write_text(GRID)
+    quads = tmp_path / "quads.txt"
+    old = os.umask(0o022)
+    try:
+        assert run(["pair", points, "-o", quads], capsys)[0] == 0
+    finally:
+        os.umask(old)
+    assert quads.stat().st_mode & 0o777 == 0o644
