@@ -46,14 +46,17 @@ __all__ = [
 ]
 
 #: Suffix -> meshio format name, for every format whose mixed triangle + quad
-#: cells were checked to round-trip (tests/test_mesh.py).  XDMF, MED, Exodus,
-#: CGNS and H5M need h5py / netCDF4 (not installed); OFF, STL, WKT and Dolfin
+#: cells were checked to round-trip (tests/test_mesh.py).  XDMF is written with
+#: its data inline (one self-contained file, so the write stays atomic); Exodus
+#: needs netCDF4, CGNS fails and H5M drops quads; OFF, STL, WKT and Dolfin
 #: XML keep triangles only; Tecplot turns triangles into quads; UGRID and
 #: FLAC3D fail on 2D cells; ``.vol.gz`` is left out because the temporary file
 #: of an atomic write ends in ``.gz`` only (gzip a ``.vol`` instead).
 _FORMATS: dict[str, str] = {
     ".vtk": "vtk",
     ".vtu": "vtu",
+    ".xdmf": "xdmf",
+    ".xmf": "xdmf",
     ".obj": "obj",
     ".msh": "gmsh22",
     ".mesh": "medit",
@@ -410,6 +413,8 @@ def write_mesh(path: str | Path, mesh: Mesh) -> None:
         ones = [np.ones(len(block.data), dtype=np.int64) for block in data.cells]
         data.cell_data = {"gmsh:physical": ones, "gmsh:geometrical": ones}
         options["binary"] = False
+    if kind == "xdmf":
+        options["data_format"] = "XML"
     with atomic_path(path) as temporary:
         meshio.write(temporary, data, file_format=kind, **options)
 
