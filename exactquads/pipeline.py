@@ -17,12 +17,16 @@ from concurrent.futures import Executor
 from typing import Any
 
 import numpy as np
+import scipy.sparse as sp
 
 from exactquads import mis as mis_solvers
-from exactquads.candidates import candidate_quads
+from exactquads.candidates import _row_keys, candidate_quads
 from exactquads.certify import hull
 from exactquads.errors import CertificationError, InputError
 from exactquads.graph import diagonal_cliques, intersection_graph
+from exactquads.mis._graph import CSRGraph
+from exactquads.mis.greedy import greedy_vertices
+from exactquads.pairing import _matching
 from exactquads.points import as_point_set
 from exactquads.result import Quadrangulation
 
@@ -31,18 +35,237 @@ __all__ = ["MIS_SOLVERS", "quadrangulate", "solve_mis"]
 MIS_SOLVERS = ("greedy", "local", "exact")
 
 
-def solve_mis(graph, *, mis: str, seed: int | None, time_limit: float | None, cliques=None):
-    """Run the named independent-set solver on a quad graph."""
+_MATCHING_MAX_TRIANGLES = 6000  # networkx matching above this is slow (minutes at 2e4)
+_LAYERS = (5, 20, 40)  # liftings per exact subproblem, before the full graph
+_LAYER_SHARE = {"local": 0.5, "exact": 0.75}  # of the remaining time, per subproblem
+_LOCAL_EXACT_SHARE = 0.5  # share of mis="local"'s time on exact subproblems
+_LOCAL_EXACT_MAX = 60_000  # mis="local" solves subproblems only below this many quads
+
+
+def solve_mis(
+    graph, *, mis: str, seed: int | None, time_limit: float | None, cliques=None, start=None
+):
+    """Run the named independent-set solver on a quad graph (optionally from `start`)."""
     if mis == "greedy":
         return mis_solvers.greedy(graph)
     if mis == "local":
         return mis_solvers.local_search(
-            graph, time_limit=10.0 if time_limit is None else time_limit, seed=seed
+            graph, start=start, time_limit=10.0 if time_limit is None else time_limit, seed=seed
         )
     if mis == "exact":
         return mis_solvers.exact(
-            graph, time_limit=60.0 if time_limit is None else time_limit, cliques=cliques
+            graph,
+            time_limit=60.0 if time_limit is None else time_limit,
+            cliques=cliques,
+            start=start,
+            seed=seed,
         )
+    raise InputError(f"mis must be one of {', '.join(MIS_SOLVERS)}; got {mis!r}")
+
+
+def _rows_in(quads: np.ndarray, targets: np.ndarray, n: int) -> np.ndarray:
+    """Row of `quads` equal to each row of `targets` (canonical form), -1 if none."""
+    if len(targets) == 0 or len(quads) == 0:
+        return np.full(len(targets), -1, dtype=np.int64)
+    qh, ql = _row_keys(quads.astype(np.int64), n)
+    th, tl = _row_keys(targets.astype(np.int64), n)
+    hi, lo = np.concatenate([qh, th]), np.concatenate([ql, tl])
+    tag = np.concatenate([np.zeros(len(quads), np.int8), np.ones(len(targets), np.int8)])
+    index = np.concatenate([np.arange(len(quads)), np.arange(len(targets))])
+    order = np.lexsort((tag, lo, hi))
+    hi, lo, tag, index = hi[order], lo[order], tag[order], index[order]
+    same = (hi[1:] == hi[:-1]) & (lo[1:] == lo[:-1]) & (tag[:-1] == 0) & (tag[1:] == 1)
+    rows = np.full(len(targets), -1, dtype=np.int64)
+    hits = np.flatnonzero(same)
+    rows[index[hits + 1]] = index[hits]
+    return rows
+
+
+def _pairing_start(found, n: int, graph, seed: int | None) -> np.ndarray | None:
+    """The pairing baseline's quads as graph vertices: an independent set.
+
+    A maximum matching of the Delaunay pairs (networkx) when the triangulation is
+    small enough, else the min-degree greedy set of the pairs' subgraph (a greedy
+    matching, FACTS: 97.2-97.4% at 1e4 points in well under a second).
+    """
+    pairing = getattr(found, "pairing", None)
+    if pairing is None or len(pairing.pairs) == 0:
+        return None
+    rows = _rows_in(found.quads, pairing.quads, n)
+    if len(pairing.triangles) <= _MATCHING_MAX_TRIANGLES:
+        chosen = rows[_matching(pairing.pairs, len(pairing.triangles), seed)]
+        return np.unique(chosen[chosen >= 0])
+    members = np.unique(rows[rows >= 0])
+    sub = _induced(graph, members)
+    return members[greedy_vertices(sub)]
+
+
+def _induced(graph, members: np.ndarray) -> CSRGraph:
+    """Subgraph on the sorted vertex array `members`, renumbered 0..len-1."""
+    matrix = sp.csr_array(graph.to_scipy()[members][:, members])
+    matrix.sort_indices()
+    return CSRGraph(indptr=matrix.indptr.astype(np.int64), indices=matrix.indices.astype(np.int64))
+
+
+def _restrict_cliques(cliques: list, members: np.ndarray, m: int) -> tuple:
+    """The cliques restricted to `members` (renumbered), as a CSR ``(indptr, members)``."""
+    position = np.full(m, -1, dtype=np.int64)
+    position[members] = np.arange(members.size)
+    if not cliques:
+        return np.zeros(1, dtype=np.int64), np.zeros(0, dtype=np.int64)
+    lengths = np.array([len(c) for c in cliques], dtype=np.int64)
+    owner = np.repeat(np.arange(len(cliques)), lengths)
+    mapped = position[np.concatenate(cliques).astype(np.int64)]
+    inside = mapped >= 0
+    counts = np.bincount(owner[inside], minlength=len(cliques))
+    keep_row = counts >= 2
+    inside &= keep_row[owner]
+    counts = counts[keep_row]
+    indptr = np.zeros(counts.size + 1, dtype=np.int64)
+    np.cumsum(counts, out=indptr[1:])
+    return indptr, mapped[inside]
+
+
+def _best(*sets):
+    best = None
+    for candidate in sets:
+        if candidate is not None and (best is None or candidate.size > best.size):
+            best = candidate
+    return best
+
+
+def _layered_exact(graph, found, n, cliques, start, deadline, seed, *, final: bool, share: float):
+    """Exact MIS on growing subgraphs: the pairs plus the quads of the first k liftings.
+
+    Each subproblem's optimum is an independent set of the whole graph, and a small
+    one is solved in seconds where the whole graph is not (Random 700, 100
+    liftings: pairs + 20 liftings, 9,744 quads, proven 678 in 7 s; the whole graph,
+    20,657 quads, unproven in 60 s). The best set so far is handed on as the next
+    incumbent. Deepening stops at the first subproblem not proven in its share of
+    the time; with `final`, the whole graph is solved last with what time is left.
+    Returns (set, result of the last solve or None, layers log).
+    """
+    m = graph.n
+    first = found.first_iteration
+    in_pairing = np.zeros(m, dtype=bool)
+    pairing = getattr(found, "pairing", None)
+    if pairing is not None and len(pairing.quads):
+        rows = _rows_in(found.quads, pairing.quads, n)
+        in_pairing[rows[rows >= 0]] = True
+    best = start
+    log = []
+    done = 0
+    iterations = int(first.max()) + 1 if first.size else 0
+    for k in _LAYERS:
+        if k >= iterations:
+            break
+        members = np.flatnonzero((first < k) | in_pairing)
+        if members.size <= done or members.size == m:
+            continue
+        remaining = deadline - time.perf_counter()
+        if remaining <= 0:
+            break
+        sub = _induced(graph, members)
+        position = np.full(m, -1, dtype=np.int64)
+        position[members] = np.arange(members.size)
+        sub_start = None
+        if best is not None:
+            mapped = position[best]
+            sub_start = mapped[mapped >= 0]
+        result = mis_solvers.exact(
+            sub,
+            time_limit=remaining * share,
+            cliques=_restrict_cliques(cliques, members, m),
+            start=sub_start,
+            seed=seed,
+        )
+        found_set = members[result.vertices]
+        best = _best(best, found_set)
+        log.append(
+            {
+                "liftings": k,
+                "quads": int(members.size),
+                "size": result.size,
+                "status": result.status,
+                "bound": result.bound,
+                "seconds": result.seconds,
+            }
+        )
+        done = members.size
+        if result.status != "optimal":
+            break
+    last = None
+    if final:
+        remaining = max(deadline - time.perf_counter(), 0.0)
+        last = mis_solvers.exact(
+            graph, time_limit=remaining, cliques=cliques, start=best, seed=seed
+        )
+        log.append(
+            {
+                "liftings": iterations,
+                "quads": m,
+                "size": last.size,
+                "status": last.status,
+                "bound": last.bound,
+                "seconds": last.seconds,
+            }
+        )
+        best = _best(best, last.vertices)
+    return best, last, log
+
+
+def _solve(graph, points, found, *, mis: str, seed: int | None, time_limit: float | None):
+    """The MIS stage of the pipeline: warm starts, subproblems, then the named solver."""
+    info: dict[str, Any] = {}
+    if mis == "greedy":
+        return mis_solvers.greedy(graph), info
+    csr = CSRGraph(
+        indptr=np.asarray(graph.indptr, dtype=np.int64),
+        indices=np.asarray(graph.indices, dtype=np.int64),
+    )
+    plain = greedy_vertices(csr)
+    paired = _pairing_start(found, points.n, graph, seed)
+    start = _best(plain, paired)
+    info["start"] = {
+        "greedy": int(plain.size),
+        "pairing": None if paired is None else int(paired.size),
+    }
+    # The budgets count from here: the starts (like the greedy set) are not search.
+    clock = time.perf_counter()
+    if mis == "local":
+        budget = 10.0 if time_limit is None else time_limit
+        deadline = clock + budget
+        if 0 < graph.n <= _LOCAL_EXACT_MAX and found.first_iteration.size:
+            cliques = diagonal_cliques(points, found.quads, graph)
+            sub_deadline = clock + _LOCAL_EXACT_SHARE * budget
+            start, _, info["layers"] = _layered_exact(
+                graph,
+                found,
+                points.n,
+                cliques,
+                start,
+                sub_deadline,
+                seed,
+                final=False,
+                share=_LAYER_SHARE["local"],
+            )
+        remaining = max(deadline - time.perf_counter(), 0.0)
+        return mis_solvers.local_search(csr, start=start, time_limit=remaining, seed=seed), info
+    if mis == "exact":
+        budget = 60.0 if time_limit is None else time_limit
+        cliques = diagonal_cliques(points, found.quads, graph)
+        _, last, info["layers"] = _layered_exact(
+            graph,
+            found,
+            points.n,
+            cliques,
+            start,
+            clock + budget,
+            seed,
+            final=True,
+            share=_LAYER_SHARE["exact"],
+        )
+        return last, info
     raise InputError(f"mis must be one of {', '.join(MIS_SOLVERS)}; got {mis!r}")
 
 
@@ -109,8 +332,7 @@ def quadrangulate(
     timings["graph"] = time.perf_counter() - clock
 
     clock = time.perf_counter()
-    cliques = diagonal_cliques(points, found.quads, graph) if mis == "exact" else None
-    chosen = solve_mis(graph, mis=mis, seed=seed, time_limit=time_limit, cliques=cliques)
+    chosen, mis_info = _solve(graph, points, found, mis=mis, seed=seed, time_limit=time_limit)
     timings["mis"] = time.perf_counter() - clock
 
     quads = points.original[found.quads[chosen.vertices]]
@@ -130,6 +352,7 @@ def quadrangulate(
             "seed": seed,
             "valid_quads": len(found.quads),
             "graph_edges": graph.m,
+            "mis_detail": mis_info,
             "per_iteration": found.per_iteration,
             "timings": timings,
         },

@@ -44,6 +44,7 @@ from scipy.sparse.csgraph import connected_components
 from exactquads.errors import InputError
 from exactquads.mis._graph import CSRGraph, to_csr_graph
 from exactquads.mis.greedy import greedy_vertices
+from exactquads.mis.local import _start_set
 from exactquads.mis.result import MISResult, make_result
 
 __all__ = ["exact", "clique_cover"]
@@ -318,6 +319,7 @@ def exact(
     time_limit: float | None = 60.0,
     cliques: Any = None,
     seed: int | None = None,
+    start: Any = None,
 ) -> MISResult:
     """Maximum independent set by MILP (HiGHS), per connected component.
 
@@ -332,6 +334,10 @@ def exact(
         cliques. A ``tuple`` of two integer arrays in CSR layout is read as CSR.
     seed : int, optional
         Tie-breaking seed of the greedy fallback used where time runs out.
+    start : array of int, optional
+        A known independent set (an incumbent, e.g. from a heuristic or a
+        subproblem). When time runs out the result is never smaller than it; its
+        size also lets a component whose dual bound meets it stop early.
 
     Returns
     -------
@@ -351,6 +357,7 @@ def exact(
         raise InputError(f"time_limit must be >= 0 seconds, got {time_limit}")
     deadline = math.inf if time_limit is None else clock + time_limit
     original = to_csr_graph(graph)
+    incumbent = None if start is None else _start_set(original, start)
     given = None if cliques is None else _checked_cliques(original, cliques)
 
     # Dominance reduction (alpha is unchanged), then solve on what is left.
@@ -439,11 +446,15 @@ def exact(
     vertices = kept[vertices]
     optimal = proven_groups == len(groups)
     if not optimal:
-        # Never return less than the plain greedy set of the input graph.
+        # Never return less than the plain greedy set of the input graph (or start).
         for tie_seed in {None, seed}:
             plain = greedy_vertices(original, seed=tie_seed)
             if plain.size > vertices.size:
                 vertices = plain
+        if incumbent is not None and incumbent.size > vertices.size:
+            vertices = incumbent
+        if vertices.size >= bound:
+            optimal = True  # the incumbent meets the proven bound
     seconds = time.perf_counter() - clock
     return make_result(
         original,
