@@ -237,7 +237,9 @@ def _solve(graph, points, found, *, mis: str, seed: int | None, time_limit: floa
         deadline = clock + budget
         if 0 < graph.n <= _LOCAL_EXACT_MAX and found.first_iteration.size:
             cliques = diagonal_cliques(points, found.quads, graph)
-            sub_deadline = clock + _LOCAL_EXACT_SHARE * budget
+            # Clique building is setup, not search (seconds on dense graphs).
+            deadline += time.perf_counter() - clock
+            sub_deadline = time.perf_counter() + _LOCAL_EXACT_SHARE * budget
             start, _, info["layers"] = _layered_exact(
                 graph,
                 found,
