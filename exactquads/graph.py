@@ -20,9 +20,11 @@ proved equal by the tests, sharing only the exact predicates:
       ``PointSet.int64_safe``, else :func:`exactquads.predicates.orient2d`),
       and each crossing edge pair is expanded to the quads through its edges.
 
-    Crossings between quads that also share a vertex are counted too (a
-    proper crossing always makes interiors meet), so the result is the union
-    of both lists, deduplicated with one sort of int64 pair keys.
+    Each pair sharing a vertex is tested once, at its smallest common
+    vertex; crossings are kept only for pairs with no common vertex, so the
+    two lists are disjoint and only the (short) crossing list needs a dedup.
+    The CSR arrays are filled from the sorted keys in chunks: the memory is
+    about 16 bytes per edge (the int64 keys and the int32 CSR indices).
 
 ``method="sweep"``
     The exact Bentley–Ottmann sweep of :mod:`exactquads.sweep` over the
@@ -71,6 +73,9 @@ METHODS = ("vectorized", "sweep")
 
 #: Candidate pairs tested per chunk (bounds memory: about 1 kB per pair at peak).
 _CHUNK = 65_536
+#: Keys per chunk when the CSR arrays are filled.
+_CSR_CHUNK = 1 << 21
+_LOW = (1 << 32) - 1
 
 
 class QuadGraph(NamedTuple):
@@ -118,24 +123,38 @@ class QuadGraph(NamedTuple):
     def from_keys(cls, n: int, keys: np.ndarray) -> QuadGraph:
         """Build from sorted distinct pair keys ``i * n + j`` with i < j.
 
-        Row r lists its smaller neighbours (the pairs (i, r), sorted by i) and
-        then its larger ones (the pairs (r, j), already in key order), so only
-        the reversed keys need a sort.
+        Row r lists its smaller neighbours (the pairs (i, r), in key order:
+        sorted by i) and then its larger ones (the pairs (r, j), already in
+        key order).  Two passes over the keys in chunks (degrees, then a
+        stable scatter), so the memory is the keys and the CSR arrays.
         """
         keys = np.asarray(keys, dtype=np.int64)
-        low, high = np.divmod(keys, max(n, 1))
-        below = np.sort(high * n + low)  # reversed pairs, sorted by (head, tail)
-        heads, tails = np.divmod(below, max(n, 1))
-        del below
-        up = np.bincount(low, minlength=n)
-        down = np.bincount(heads, minlength=n)
+        size = max(n, 1)
+        up = np.zeros(n, dtype=np.int64)
+        down = np.zeros(n, dtype=np.int64)
+        chunks = range(0, len(keys), _CSR_CHUNK)
+        for begin in chunks:
+            low, high = np.divmod(keys[begin : begin + _CSR_CHUNK], size)
+            up += np.bincount(low, minlength=n)
+            down += np.bincount(high, minlength=n)
         indptr = np.zeros(n + 1, dtype=np.int64)
         np.cumsum(up + down, out=indptr[1:])
         indices = np.empty(2 * len(keys), dtype=np.int32 if n < 2**31 else np.int64)
-        rank = np.arange(len(keys), dtype=np.int64)
-        # entry k of the reversed pairs goes after the larger neighbours of rows < head
-        indices[rank + (np.cumsum(up) - up)[heads]] = tails
-        indices[rank + np.cumsum(down)[low]] = high
+        # key k = (r, j) is entry k - (keys before row r) of row r's larger neighbours
+        up_start = indptr[:-1] + down - (np.cumsum(up) - up)
+        del up, down
+        fill = indptr[:-1].copy()  # next free slot among each row's smaller neighbours
+        for begin in chunks:
+            low, high = np.divmod(keys[begin : begin + _CSR_CHUNK], size)
+            indices[up_start[low] + np.arange(begin, begin + len(low), dtype=np.int64)] = high
+            # row `high` gets `low`; stable order keeps each row's `low` ascending
+            order, rows = _sort_by(high, n)
+            del high
+            heads = np.flatnonzero(_starts(rows))
+            sizes = np.diff(np.append(heads, len(rows)))
+            rank = np.arange(len(rows), dtype=np.int64) - np.repeat(heads, sizes)
+            indices[fill[rows] + rank] = low[order]
+            fill[rows[heads]] += sizes
         return cls(indptr, indices)
 
 
@@ -186,7 +205,8 @@ def _block_ranks(counts: np.ndarray) -> np.ndarray:
 
 
 def _sort_by(values: np.ndarray, bound: int) -> tuple[np.ndarray, np.ndarray]:
-    """(order, values[order]) for integers 0 <= values < bound; ties in any order.
+    """(order, values[order]) for integers 0 <= values < bound; stable (ties in
+    position order).
 
     Packs the position into the key when it fits in int64 and sorts the keys:
     numpy's default sort is several times faster than ``argsort`` (and than
@@ -198,7 +218,7 @@ def _sort_by(values: np.ndarray, bound: int) -> tuple[np.ndarray, np.ndarray]:
         key.sort()
         ordered, order = np.divmod(key, max(count, 1))
         return order, ordered
-    order = np.argsort(values)
+    order = np.argsort(values, kind="stable")
     return order, values[order]
 
 
@@ -260,7 +280,7 @@ def _ranks(ps: PointSet) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _shared_vertex_keys(ps: PointSet, quads: np.ndarray) -> list[np.ndarray]:
-    """Keys of the overlapping quad pairs that share a vertex (with repeats).
+    """Keys of the overlapping quad pairs that share a vertex, each pair once.
 
     At a common vertex p each quad coincides, near p, with the open sector of
     its interior angle (from the direction u to its next vertex, CCW, to the
@@ -271,13 +291,25 @@ def _shared_vertex_keys(ps: PointSet, quads: np.ndarray) -> list[np.ndarray]:
     1 iff ``u1 x u2 > 0`` and ``u2 x v1 > 0``.  Two valid quads start on the
     same ray iff they have the same next vertex (a nearer point on the ray
     would lie on the other quad's edge); opposite rays (``u1 x u2 = 0``
-    otherwise) start neither inside the other.  Every corner pair at every
-    point is tested; a pair sharing k vertices appears up to k times.
+    otherwise) start neither inside the other.  The rule gives the same answer
+    at every common vertex, so a pair is tested only at its smallest common
+    vertex: every key appears once (no dedup needed).
     """
     m = len(quads)
     order, p = _sort_by(quads.ravel(), ps.n)
     q, slot = np.divmod(order, 4)
+    del order
     a, b = quads[q, (slot + 1) % 4], quads[q, (slot + 3) % 4]
+    # the other three vertices of each corner's quad when smaller than p, else
+    # -1 (first corner of a pair) or -2 (second): equal entries = a smaller
+    # common vertex.  Both corners of a pair are in the same run of p: the
+    # gathers below read nearby memory.
+    smaller = []
+    for other in (a, b, quads[q, (slot + 2) % 4]):
+        below = other < p
+        first = np.where(below, other, -1).astype(np.int32)
+        smaller.append((first, np.where(below, other, -2).astype(np.int32)))
+    del slot, below, first
     keys = []
     if ps.int64_safe:  # |coordinate differences| < 2**30: products below 2**61
         here = ps.ints[p]
@@ -285,6 +317,12 @@ def _shared_vertex_keys(ps: PointSet, quads: np.ndarray) -> list[np.ndarray]:
         vx, vy = (ps.ints[b] - here).T.copy()
         del here
     for i, j in _runs(_after(p)):
+        later = np.zeros(len(i), dtype=bool)  # the pair has a common vertex below p
+        for first, _ in smaller:
+            left = first[i]
+            for _, second in smaller:
+                later |= left == second[j]
+        i, j = i[~later], j[~later]
         if ps.int64_safe:
             turn = ux[i] * uy[j] - uy[i] * ux[j]  # u_i x u_j
             j_in_i = (turn > 0) & (ux[j] * vy[i] - uy[j] * vx[i] > 0)  # u_j x v_i
@@ -293,10 +331,7 @@ def _shared_vertex_keys(ps: PointSet, quads: np.ndarray) -> list[np.ndarray]:
             turn = orient2d(ps, p[i], a[i], a[j])
             j_in_i = (turn > 0) & (orient2d(ps, p[i], a[j], b[i]) > 0)
             i_in_j = (turn < 0) & (orient2d(ps, p[i], a[i], b[j]) > 0)
-        same_next = a[i] == a[j]
-        # a pair with the same previous vertex b (sharing the edge b -> p) is
-        # also found at b, with the same next vertex there: keep that copy only
-        meet = same_next | ((j_in_i | i_in_j) & (b[i] != b[j]))
+        meet = (a[i] == a[j]) | j_in_i | i_in_j
         keys.append(_pair_keys(m, q[i[meet]], q[j[meet]]))
     return keys
 
@@ -359,13 +394,19 @@ def _edge_candidates(ps: PointSet, s: np.ndarray, t: np.ndarray):
 
 
 def _crossing_keys(ps: PointSet, quads: np.ndarray) -> list[np.ndarray]:
-    """Keys of the quad pairs with an edge of one properly crossing an edge of
-    the other (with repeats).  A proper crossing makes interiors meet; for
-    valid quads with no common vertex it is also necessary (module notes)."""
+    """Keys of the quad pairs with no common vertex and an edge of one properly
+    crossing an edge of the other (with repeats: a pair crossing at several
+    edge pairs).  A proper crossing makes interiors meet; for valid quads with
+    no common vertex it is also necessary (module notes).  Pairs with a common
+    vertex are left to the sector rule."""
     m = len(quads)
     distinct, entries, first = _edge_table(quads, ps.n)
     owner, degree, first = entries // 4, np.diff(first), first[:-1]
     s, t = distinct[:, 0], distinct[:, 1]
+    # per entry (in edge order) the quad's two vertices off the edge, packed
+    slot = entries % 4
+    rest = quads[owner, (slot + 2) % 4] << 32 | quads[owner, (slot + 3) % 4]
+    del entries, slot
     if ps.int64_safe:  # orientation dx * (y - sy) - dy * (x - sx), terms < 2**60
         sx, sy = ps.ints[s].T.copy()
         dx, dy = (ps.ints[t] - ps.ints[s]).T.copy()
@@ -395,16 +436,35 @@ def _crossing_keys(ps: PointSet, quads: np.ndarray) -> list[np.ndarray]:
         which = np.repeat(np.arange(len(e), dtype=np.int64), count)
         rank = _block_ranks(count)
         step = df[which]
-        qe = owner[first[e[which]] + rank // step]
-        qf = owner[first[f[which]] + rank % step]
-        keys.append(_pair_keys(m, qe, qf))
+        pe = first[e[which]] + rank // step
+        pf = first[f[which]] + rank % step
+        del rank, step
+        # pairs with a common vertex are left to the sector rule (e and f have
+        # four distinct endpoints: compare the other vertices with everything)
+        oe, of = rest[pe], rest[pf]
+        xe, ye, xf, yf = oe >> 32, oe & _LOW, of >> 32, of & _LOW
+        se, te, sf, tf = s[e][which], t[e][which], s[f][which], t[f][which]
+        common = (xe == xf) | (xe == yf) | (ye == xf) | (ye == yf)
+        common |= (xe == sf) | (xe == tf) | (ye == sf) | (ye == tf)
+        common |= (se == xf) | (se == yf) | (te == xf) | (te == yf)
+        apart = ~common
+        keys.append(_pair_keys(m, owner[pe[apart]], owner[pf[apart]]))
     return keys
 
 
 def _vectorized_keys(ps: PointSet, quads: np.ndarray) -> np.ndarray:
+    """Sorted distinct keys: the sector rule's keys are distinct already and
+    disjoint from the crossing keys (no common vertex), deduplicated apart."""
+    crossing = _crossing_keys(ps, quads)
     keys = _shared_vertex_keys(ps, quads)
-    keys += _crossing_keys(ps, quads)
-    return _unique(np.concatenate(keys)) if keys else np.zeros(0, dtype=np.int64)
+    if crossing:
+        keys.append(_unique(np.concatenate(crossing)))
+    del crossing
+    if not keys:
+        return np.zeros(0, dtype=np.int64)
+    keys = np.concatenate(keys)
+    keys.sort()  # in place: no second copy of the largest array
+    return keys
 
 
 # ------------------------------------------------------------------ sweep

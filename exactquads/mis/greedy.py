@@ -89,6 +89,61 @@ def greedy_vertices(graph: CSRGraph, *, seed: int | None = None) -> np.ndarray:
     return np.concatenate([c.astype(np.int64, copy=False) for c in chosen])
 
 
+def _normalised(graph: Any) -> CSRGraph:
+    """The CSRGraph of `graph`; a :class:`~exactquads.graph.QuadGraph` is used as it is.
+
+    A QuadGraph (symmetric, rows sorted, no loops or repeats by construction)
+    would otherwise be rebuilt from its 2m directed pairs, several int64 copies
+    of the edge list (2 GB at 25M edges).  Its cheap invariants are checked in
+    O(m) with small temporaries: row bounds, indices in range, rows strictly
+    increasing, no loops, and as many smaller as larger neighbours overall
+    counted per vertex (each edge seen from both ends).
+    """
+    from exactquads.graph import QuadGraph  # lazy: the solvers do not need geometry
+
+    if not isinstance(graph, QuadGraph):
+        return to_csr_graph(graph)
+    indptr, indices = np.asarray(graph.indptr), np.asarray(graph.indices)
+    n = len(indptr) - 1
+    if (
+        indptr.ndim != 1
+        or indices.ndim != 1
+        or n < 0
+        or indptr.dtype.kind not in "iu"
+        or (indices.size and indices.dtype.kind not in "iu")
+        or indptr[0] != 0
+        or indptr[-1] != len(indices)
+        or (np.diff(indptr) < 0).any()
+    ):
+        return to_csr_graph(graph)  # malformed: the general path names the problem
+    indptr = indptr.astype(np.int64, copy=False)
+    smaller = np.zeros(n, dtype=np.int64)  # per vertex: neighbours below it
+    larger = np.zeros(n, dtype=np.int64)  # per vertex: rows below it listing it
+    step = _CHECK_ROWS
+    for begin in range(0, n, step):
+        end = min(n, begin + step)
+        lo, hi = int(indptr[begin]), int(indptr[end])
+        part = indices[lo:hi].astype(np.int64)
+        rows = np.repeat(np.arange(begin, end, dtype=np.int64), np.diff(indptr[begin : end + 1]))
+        if part.size and (part.min() < 0 or part.max() >= n):
+            return to_csr_graph(graph)
+        same_row = rows[1:] == rows[:-1]
+        if (part == rows).any() or (same_row & (part[1:] <= part[:-1])).any():
+            return to_csr_graph(graph)
+        below = part < rows
+        smaller[begin:end] = np.bincount(rows[below] - begin, minlength=end - begin)
+        larger += np.bincount(part[~below], minlength=n)
+    if not np.array_equal(smaller, larger):
+        return to_csr_graph(graph)
+    if indices.dtype not in (np.int32, np.int64):
+        indices = indices.astype(np.int64)
+    return CSRGraph(indptr=indptr, indices=indices)
+
+
+#: Rows per chunk when a QuadGraph's invariants are checked.
+_CHECK_ROWS = 1 << 16
+
+
 def greedy(graph: Any, *, seed: int | None = None) -> MISResult:
     """Min-degree greedy maximal independent set.
 
@@ -116,7 +171,7 @@ def greedy(graph: Any, *, seed: int | None = None) -> MISResult:
     [0, 2, 4]
     """
     start = time.perf_counter()
-    csr = to_csr_graph(graph)
+    csr = _normalised(graph)
     vertices = greedy_vertices(csr, seed=seed)
     seconds = time.perf_counter() - start
     optimal = csr.m == 0
