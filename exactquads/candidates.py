@@ -341,7 +341,8 @@ def _seed_sequence(seed: Any) -> np.random.SeedSequence:
 
 def _row_keys(quads: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
     """Two int64 keys whose lexicographic order is the rows' (needs n < 3e9)."""
-    return quads[:, 0] * n + quads[:, 1], quads[:, 2] * n + quads[:, 3]
+    wide = quads.astype(np.int64, copy=False)
+    return wide[:, 0] * n + wide[:, 1], wide[:, 2] * n + wide[:, 3]
 
 
 def tetra_candidates(
@@ -446,7 +447,9 @@ def tetra_candidates(
         "heights": "caller" if heights is not None else "random",
     }
     return CandidateResult(
-        quads=distinct.quads[valid], first_iteration=distinct.first[valid], stats=stats
+        quads=distinct.quads[valid].astype(np.int64),
+        first_iteration=distinct.first[valid].astype(np.int64),
+        stats=stats,
     )
 
 
@@ -458,12 +461,15 @@ class _DistinctQuads:
     sorting work stays proportional to the rows seen, amortised) and memory
     stays about twice the distinct set, not K times an iteration.  Each new
     distinct quad is checked for validity once, when its batch is merged.
+    Rows and iterations are stored as int32 (point indices below 2**31): the
+    distinct set, mostly invalid quads, is the largest array of the stage.
     """
 
     def __init__(self, ps: PointSet, iterations: int, executor: Executor | None) -> None:
         self.ps, self.executor = ps, executor
-        self.quads = np.zeros((0, 4), dtype=np.int64)
-        self.first = np.zeros(0, dtype=np.int64)
+        self.dtype = np.int32 if ps.n < 2**31 else np.int64
+        self.quads = np.zeros((0, 4), dtype=self.dtype)
+        self.first = np.zeros(0, dtype=np.int32)
         self.valid = np.zeros(0, dtype=bool)
         self.tallies = {
             name: np.zeros(iterations, dtype=np.int64)
@@ -474,7 +480,7 @@ class _DistinctQuads:
         self.seconds_dedup = self.seconds_validity = 0.0
 
     def add(self, iteration: int, quads: np.ndarray) -> None:
-        self.pending.append((iteration, quads))
+        self.pending.append((iteration, quads.astype(self.dtype)))
         self.pending_rows += len(quads)
         if self.pending_rows >= max(len(self.quads), _MERGE_ROWS):
             self.flush()
@@ -486,7 +492,7 @@ class _DistinctQuads:
         old = len(self.quads)
         rows = np.concatenate([self.quads] + [q for _, q in self.pending])
         label = np.concatenate(
-            [self.first] + [np.full(len(q), i, dtype=np.int64) for i, q in self.pending]
+            [self.first] + [np.full(len(q), i, dtype=np.int32) for i, q in self.pending]
         )
         self.pending, self.pending_rows = [], 0
         hi, lo = _row_keys(rows, self.ps.n)
@@ -495,7 +501,8 @@ class _DistinctQuads:
         hi, lo = hi[order], lo[order]
         head = np.ones(len(order), dtype=bool)
         head[1:] = (hi[1:] != hi[:-1]) | (lo[1:] != lo[:-1])
-        group = np.cumsum(head) - 1
+        del hi, lo
+        group = np.cumsum(head, dtype=np.int64) - 1
         heads = order[head]
         known = heads < old
         self.seconds_dedup += time.perf_counter() - clock
