@@ -52,9 +52,9 @@ def demo(*, plot: str | Path | None = "exactquads-demo.png", seed: int = 1) -> s
             lambda: quadrangulate(points, iterations=100, seed=seed),
         ),
         (
-            "QUADs, 30 liftings + pairs, local search 5 s",
+            "QUADs, 100 liftings + pairs, local search 10 s",
             lambda: quadrangulate(
-                points, iterations=30, seed=seed, candidates="both", mis="local", time_limit=5.0
+                points, iterations=100, seed=seed, candidates="both", mis="local", time_limit=10.0
             ),
         ),
     ):
