@@ -30,7 +30,7 @@ from exactquads.pairing import _matching
 from exactquads.points import as_point_set
 from exactquads.result import Quadrangulation
 
-__all__ = ["MIS_SOLVERS", "quadrangulate", "solve_mis"]
+__all__ = ["MIS_SOLVERS", "quadrangulate"]
 
 MIS_SOLVERS = ("greedy", "local", "exact")
 
@@ -40,27 +40,6 @@ _LAYERS = (5, 20, 40)  # liftings per exact subproblem, before the full graph
 _LAYER_SHARE = {"local": 0.5, "exact": 0.75}  # of the remaining time, per subproblem
 _LOCAL_EXACT_SHARE = 0.5  # share of mis="local"'s time on exact subproblems
 _LOCAL_EXACT_MAX = 60_000  # mis="local" solves subproblems only below this many quads
-
-
-def solve_mis(
-    graph, *, mis: str, seed: int | None, time_limit: float | None, cliques=None, start=None
-):
-    """Run the named independent-set solver on a quad graph (optionally from `start`)."""
-    if mis == "greedy":
-        return mis_solvers.greedy(graph)
-    if mis == "local":
-        return mis_solvers.local_search(
-            graph, start=start, time_limit=10.0 if time_limit is None else time_limit, seed=seed
-        )
-    if mis == "exact":
-        return mis_solvers.exact(
-            graph,
-            time_limit=60.0 if time_limit is None else time_limit,
-            cliques=cliques,
-            start=start,
-            seed=seed,
-        )
-    raise InputError(f"mis must be one of {', '.join(MIS_SOLVERS)}; got {mis!r}")
 
 
 def _rows_in(quads: np.ndarray, targets: np.ndarray, n: int) -> np.ndarray:
