@@ -88,7 +88,5 @@ class Quadrangulation:
             lines.append(f"merged {len(self.points.merged)} groups of duplicate points")
         timings = self.stats.get("timings")
         if timings:
-            lines.append(
-                "timings: " + ", ".join(f"{k} {v:.3f}s" for k, v in timings.items())
-            )
+            lines.append("timings: " + ", ".join(f"{k} {v:.3f}s" for k, v in timings.items()))
         return "\n".join(lines)

@@ -11,8 +11,14 @@ from exactquads.pointsets import PAPER_TABLE1
 
 
 def test_table1_rows_and_markdown():
-    rows = experiments.table1(runs=3, random_sets=1, iterations=3, improved=True,
-                              local_time=1.0, families=["Extreme", "DoubleCircle"])
+    rows = experiments.table1(
+        runs=3,
+        random_sets=1,
+        iterations=3,
+        improved=True,
+        local_time=1.0,
+        families=["Extreme", "DoubleCircle"],
+    )
     assert [row["family"] for row in rows] == ["Extreme", "DoubleCircle"]
     for row in rows:
         assert row["paper"] == PAPER_TABLE1[row["family"]].as_dict()
@@ -38,8 +44,11 @@ def test_median_by_rate_picks_the_middle_run():
         (experiments.figure5, {"samples": 1}, ["fig5.png", "fig5.json"]),
         (experiments.figure6, {"sizes": [60, 120]}, ["fig6.png", "fig6.json"]),
         (experiments.figure7, {"iterations": 3}, ["fig7.png", "fig7.json"]),
-        (experiments.figure8, {"iterations": 2},
-         ["fig8-random.png", "fig8-graph.png", "fig8.json"]),
+        (
+            experiments.figure8,
+            {"iterations": 2},
+            ["fig8-random.png", "fig8-graph.png", "fig8.json"],
+        ),
         (experiments.figure9, {"samples": 1}, ["fig9.png", "fig9.json"]),
     ],
 )

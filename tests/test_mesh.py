@@ -15,6 +15,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from exactquads.errors import CertificationError, InputError
+from exactquads.lifting import constrained_triangles
 from exactquads.mesh import (
     MESH_FORMATS,
     Mesh,
@@ -24,7 +25,6 @@ from exactquads.mesh import (
     write_mesh,
 )
 from exactquads.points import as_point_set
-from exactquads.lifting import constrained_triangles
 from tests.strategies import lattice_circle, point_lists
 
 # ------------------------------------------------------------------ the oracle

@@ -11,9 +11,22 @@ from exactquads import InputError, certify, pair_triangles, quadrangulate
 from exactquads.points import as_point_set
 from exactquads.pointsets import FAMILIES
 
-SMALL = {"Random": 120, "Blocks": 100, "BlocksFilled": 110, "Graph": 120, "Extreme": 100,
-         "DoubleCircle": 40, "Cross": 100, "grid": 49, "few_lines": 40, "cocircular": 40,
-         "duplicated": 60, "huge": 60, "tiny": 60, "thirds": 60}
+SMALL = {
+    "Random": 120,
+    "Blocks": 100,
+    "BlocksFilled": 110,
+    "Graph": 120,
+    "Extreme": 100,
+    "DoubleCircle": 40,
+    "Cross": 100,
+    "grid": 49,
+    "few_lines": 40,
+    "cocircular": 40,
+    "duplicated": 60,
+    "huge": 60,
+    "tiny": 60,
+    "thirds": 60,
+}
 
 
 def _fraction_points(points):
@@ -32,8 +45,9 @@ def _independent_check(points, quads):
     polygons = []
     for quad in ps.inverse[quads].tolist():
         corners = [exact[i] for i in quad]
-        assert all(_cross(corners[i], corners[(i + 1) % 4], corners[(i + 2) % 4]) > 0
-                   for i in range(4)), quad
+        assert all(
+            _cross(corners[i], corners[(i + 1) % 4], corners[(i + 2) % 4]) > 0 for i in range(4)
+        ), quad
         others = set(range(ps.n)) - set(quad)
         for k in others:
             assert min(_cross(corners[i], corners[(i + 1) % 4], exact[k]) for i in range(4)) < 0
@@ -41,7 +55,8 @@ def _independent_check(points, quads):
     for a, b in combinations(polygons, 2):
         separated = any(
             all(_cross(p[i], p[(i + 1) % 4], v) <= 0 for v in other)
-            for p, other in ((a, b), (b, a)) for i in range(4)
+            for p, other in ((a, b), (b, a))
+            for i in range(4)
         )
         assert separated
 
@@ -102,8 +117,9 @@ def test_duplicates_refer_to_caller_indices():
 
 def test_rationals_are_read_exactly():
     thirds = [(Fraction(i, 3), Fraction(i * i % 7, 7)) for i in range(20)]
-    strings = [(f"{x.numerator}/{x.denominator}", f"{y.numerator}/{y.denominator}")
-               for x, y in thirds]
+    strings = [
+        (f"{x.numerator}/{x.denominator}", f"{y.numerator}/{y.denominator}") for x, y in thirds
+    ]
     a = quadrangulate(thirds, iterations=3, seed=1)
     b = quadrangulate(strings, iterations=3, seed=1)
     assert np.array_equal(a.quads, b.quads)
@@ -127,8 +143,9 @@ def test_solvers_and_candidate_sources(mis):
     points = FAMILIES["Random"].generate(80, seed=7)
     pairing = pair_triangles(points)
     for candidates in ("tetra", "pairing", "both"):
-        result = quadrangulate(points, iterations=5, seed=1, mis=mis, candidates=candidates,
-                               time_limit=5.0)
+        result = quadrangulate(
+            points, iterations=5, seed=1, mis=mis, candidates=candidates, time_limit=5.0
+        )
         assert result.certificate().valid
         if candidates != "tetra" and mis == "exact":
             # the pairing quads are candidates, so an optimal MIS is never worse than pairing
