@@ -317,8 +317,8 @@ def _finish(figure, axes, path: str | Path, title: str | None) -> None:
             f"{path}: unknown picture format {path.suffix or '(no suffix)'!r}; "
             f"supported: {', '.join(PLOT_FORMATS)}"
         )
-    if title:
-        axes.set_title(title, fontsize=10)
+    if title:  # at the figure's top edge, so it is never clipped (axes titles can be)
+        figure.suptitle(title, fontsize=10, y=0.995, va="top")
     with atomic_path(path) as temporary:
         figure.savefig(temporary, format=suffix[1:], dpi=_DPI)
     figure.clear()

@@ -129,3 +129,17 @@ def test_bad_requests_are_input_errors(tmp_path):
     with pytest.raises(InputError):
         plot_result(_result(), tmp_path / "bad.png", triangles=[[0, 1, 99]])
     assert list(tmp_path.iterdir()) == []
+
+
+def test_long_titles_stay_inside_small_pictures(tmp_path):
+    from matplotlib.image import imread
+
+    from exactquads.mesh import complete_mesh
+    from exactquads.plot import plot_result
+
+    mesh = complete_mesh([(x, y) for x in range(4) for y in range(4)], [[0, 4, 5, 1]])
+    path = tmp_path / "small.png"
+    plot_result(mesh, path, size=(320, 345), title="abcdefghijklmnopqrst")
+    grey = imread(path)[..., :3].mean(axis=2)
+    assert grey[0].min() > 0.9  # nothing drawn on the top pixel row
+    assert grey[1:20].min() < 0.5  # but the title is there, just below it
