@@ -46,7 +46,7 @@ import numpy as np
 
 from exactquads import lifting
 from exactquads.errors import InputError
-from exactquads.points import PointSet, as_point_set
+from exactquads.points import PointSet, as_point_set, index_rows
 from exactquads.predicates import canonical_rotation, convex_quads, orient2d
 from exactquads.validity import empty_mask
 
@@ -117,7 +117,7 @@ def project_tetrahedra(points: Any, tetrahedra: Any) -> tuple[np.ndarray, np.nda
     (['QUAD', 'TRIANGLE', 'DEGENERATE'], [[0, 1, 2, 3]])
     """
     ps = as_point_set(points)
-    tetra = _index_rows(ps, tetrahedra, 4, "tetrahedra")
+    tetra = index_rows(tetrahedra, 4, count=ps.n, what="tetrahedra row")
     t0, t1, t2, t3 = tetra.T
     # the four orientations decide everything (as in predicates.convex_quads):
     # 4 points are strictly convex iff exactly one of the three ways to pair
@@ -141,29 +141,6 @@ def project_tetrahedra(points: Any, tetrahedra: Any) -> tuple[np.ndarray, np.nda
     clockwise |= cycle_0132 & (s013 < 0)
     quads[clockwise] = quads[clockwise][:, ::-1]
     return kinds, canonical_rotation(quads[convex])
-
-
-def _index_rows(ps: PointSet, rows: Any, width: int, what: str) -> np.ndarray:
-    """(m, width) int64 point indices, or InputError naming the bad entry."""
-    array = np.asarray(rows)
-    if array.size == 0:
-        return np.zeros((0, width), dtype=np.int64)
-    if array.ndim != 2 or array.shape[1] != width or array.dtype.kind not in "iu":
-        raise InputError(
-            f"{what} must be an (m, {width}) integer array, got {array.dtype} {array.shape}"
-        )
-    array = array.astype(np.int64)
-    bad = (array < 0) | (array >= ps.n)
-    if bad.any():
-        row, column = map(int, np.argwhere(bad)[0])
-        raise InputError(
-            f"{what} row {row}, position {column}: {int(array[row, column])} is not a point "
-            f"index (there are {ps.n} distinct points)"
-        )
-    return array
-
-
-# ------------------------------------------------------------------ results
 
 
 @dataclass(frozen=True, eq=False)

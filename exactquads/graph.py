@@ -58,7 +58,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from exactquads.errors import InputError
-from exactquads.points import PointSet, as_point_set
+from exactquads.points import PointSet, as_point_set, index_rows
 from exactquads.predicates import orient2d
 
 __all__ = [
@@ -163,21 +163,9 @@ class QuadGraph(NamedTuple):
 
 def _prepare(points: Any, quads: Any) -> tuple[PointSet, np.ndarray]:
     ps = points if isinstance(points, PointSet) else as_point_set(points)
-    array = np.asarray(quads)
-    if array.size == 0:
-        return ps, np.zeros((0, 4), dtype=np.int64)
-    if array.ndim != 2 or array.shape[1] != 4:
-        raise InputError(f"quads must be an (m, 4) array of point indices, got shape {array.shape}")
-    if array.dtype.kind not in "iu":
-        raise InputError(f"quads must hold integer point indices, got dtype {array.dtype}")
-    array = array.astype(np.int64)
-    bad = (array < 0) | (array >= ps.n)
-    if bad.any():
-        row = int(np.flatnonzero(bad.any(axis=1))[0])
-        raise InputError(
-            f"quad {row} {array[row].tolist()} has an index outside 0..{ps.n - 1} "
-            "(quads index the distinct points of the PointSet)"
-        )
+    array = index_rows(quads, 4, count=ps.n)
+    if not len(array):
+        return ps, array
     turns = np.min(
         [orient2d(ps, array[:, i], array[:, (i + 1) % 4], array[:, (i + 2) % 4]) for i in range(4)],
         axis=0,

@@ -51,7 +51,7 @@ from typing import Any
 import numpy as np
 
 from exactquads.errors import InputError
-from exactquads.points import PointSet, as_point_set
+from exactquads.points import PointSet, as_point_set, index_rows
 
 __all__ = [
     "QuadMetrics",
@@ -167,17 +167,6 @@ def _edge_vectors(ps: PointSet, quads: np.ndarray) -> tuple[np.ndarray, np.ndarr
     return relative / scale[:, None, None], scale
 
 
-def _check_quads(ps: PointSet, quads: Any) -> np.ndarray:
-    quads = np.asarray(quads, dtype=np.int64)
-    if quads.size == 0:
-        return quads.reshape(0, 4)
-    if quads.ndim != 2 or quads.shape[1] != 4:
-        raise InputError(f"quads must be an (m, 4) array, got shape {quads.shape}")
-    if quads.min() < 0 or quads.max() >= ps.n:
-        raise InputError(f"quad indices must be in 0..{ps.n - 1}")
-    return quads
-
-
 def _inscribed(V: np.ndarray) -> np.ndarray:
     """Largest inscribed circle radius of CCW convex quads V (m, 4, 2)."""
     edge = np.roll(V, -1, axis=1) - V
@@ -239,7 +228,7 @@ def _enclosing(V: np.ndarray) -> np.ndarray:
 def inscribed_radius(points: Any, quads: Any) -> np.ndarray:
     """Radius of the largest circle inside each strictly convex CCW quad (caller's units)."""
     ps = as_point_set(points)
-    quads = _check_quads(ps, quads)
+    quads = index_rows(quads, 4, count=ps.n)
     V, scale = _edge_vectors(ps, quads)
     return _inscribed(V) * scale * float(ps.unit)
 
@@ -247,7 +236,7 @@ def inscribed_radius(points: Any, quads: Any) -> np.ndarray:
 def enclosing_radius(points: Any, quads: Any) -> np.ndarray:
     """Radius of the smallest circle enclosing each quad's 4 points (caller's units)."""
     ps = as_point_set(points)
-    quads = _check_quads(ps, quads)
+    quads = index_rows(quads, 4, count=ps.n)
     V, scale = _edge_vectors(ps, quads)
     return _enclosing(V) * scale * float(ps.unit)
 
@@ -268,7 +257,7 @@ def quad_metrics(points: Any, quads: Any) -> QuadMetrics:
         Per-quad arrays; ``.summary()`` gives α, β, e, f of Table 1.
     """
     ps = as_point_set(points)
-    quads = _check_quads(ps, quads)
+    quads = index_rows(quads, 4, count=ps.n)
     V, scale = _edge_vectors(ps, quads)
     edge = np.roll(V, -1, axis=1) - V  # edge i runs from vertex i to i + 1
     length = np.sqrt((edge**2).sum(axis=2))

@@ -26,7 +26,7 @@ import numpy as np
 
 from exactquads._files import atomic_path
 from exactquads.errors import InputError
-from exactquads.points import PointSet, as_point_set
+from exactquads.points import PointSet, as_point_set, index_rows
 
 __all__ = ["PLOT_FORMATS", "density_grid", "plot_density", "plot_points", "plot_result"]
 
@@ -182,16 +182,10 @@ def density_grid(
 
 
 def _rows(rows: Any, width: int, ps: PointSet) -> np.ndarray:
+    """Caller-index rows (None for none), checked against the caller's points."""
     if rows is None:
         return np.zeros((0, width), dtype=np.int64)
-    array = np.asarray(rows)
-    if array.size == 0:
-        return np.zeros((0, width), dtype=np.int64)
-    if array.ndim != 2 or array.shape[1] != width or array.dtype.kind not in "iu":
-        raise InputError(f"expected an (m, {width}) integer array, got shape {array.shape}")
-    if array.min() < 0 or array.max() >= ps.n_input:
-        raise InputError(f"point index out of range (points 0..{ps.n_input - 1})")
-    return array.astype(np.int64)
+    return index_rows(rows, width, count=ps.n_input, what="row")
 
 
 def _coordinates(ps: PointSet) -> np.ndarray:

@@ -39,6 +39,7 @@ from exactquads.errors import InputError
 __all__ = [
     "PointSet",
     "as_point_set",
+    "index_rows",
     "load_points",
     "read_table",
     "to_fraction",
@@ -391,6 +392,35 @@ def _float_copy(ints: np.ndarray) -> np.ndarray:
         [[float(v) if v < huge else math.inf for v in row] for row in ints.tolist()],
         dtype=np.float64,
     ).reshape(ints.shape)
+
+
+def index_rows(rows: Any, width: int, *, count: int, what: str = "quad") -> np.ndarray:
+    """Rows of point indices as an (m, width) int64 array, each in 0..count-1.
+
+    The one check every module that takes quads, triangles or tetrahedra uses;
+    InputError names the row, the position and the bad value.
+    """
+    try:
+        array = np.asarray(rows)
+    except (TypeError, ValueError) as error:
+        raise InputError(f"{what}s: not an array of point indices ({error})") from None
+    if array.size == 0:
+        return np.zeros((0, width), dtype=np.int64)
+    if array.ndim != 2 or array.shape[1] != width:
+        raise InputError(
+            f"{what}s must be an (m, {width}) array of point indices, got shape {array.shape}"
+        )
+    if array.dtype.kind not in "iu":
+        raise InputError(f"{what}s must hold integer point indices, got dtype {array.dtype}")
+    array = array.astype(np.int64)
+    bad = (array < 0) | (array >= count)
+    if bad.any():
+        row, column = map(int, np.argwhere(bad)[0])
+        raise InputError(
+            f"{what} {row}, position {column}: index {int(array[row, column])} is outside "
+            f"0..{count - 1} (there are {count} points)"
+        )
+    return array
 
 
 # --------------------------------------------------------------------------- files

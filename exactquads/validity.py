@@ -32,7 +32,7 @@ from typing import Any
 import numpy as np
 
 from exactquads.errors import InputError
-from exactquads.points import PointSet, as_point_set
+from exactquads.points import PointSet, as_point_set, index_rows
 from exactquads.predicates import Location, convex_quads, locate_in_convex, orient2d
 
 __all__ = ["PointIndex", "classify_quads", "empty_mask", "is_valid_quad", "valid_mask"]
@@ -130,28 +130,6 @@ def _ranks_within(sizes: np.ndarray) -> np.ndarray:
     return np.arange(total, dtype=np.int64) - np.repeat(starts, sizes)
 
 
-def _as_quads(points: PointSet, quads: Any) -> np.ndarray:
-    try:
-        array = np.asarray(quads)
-    except (TypeError, ValueError) as error:
-        raise InputError(f"quads: not an array of indices ({error})") from None
-    if array.size == 0:
-        return np.zeros((0, 4), dtype=np.int64)
-    if array.ndim != 2 or array.shape[1] != 4:
-        raise InputError(f"quads must be an (m, 4) array of point indices, got shape {array.shape}")
-    if array.dtype.kind not in "iu":
-        raise InputError(f"quads must hold integer point indices, got dtype {array.dtype}")
-    array = array.astype(np.int64)
-    bad = (array < 0) | (array >= points.n)
-    if bad.any():
-        row, column = map(int, np.argwhere(bad)[0])
-        raise InputError(
-            f"quad {row}, position {column}: index {int(array[row, column])} is not a "
-            f"point (there are {points.n} distinct points)"
-        )
-    return array
-
-
 def empty_mask(
     points: PointSet, quads: np.ndarray, *, index: PointIndex | None = None
 ) -> np.ndarray:
@@ -247,7 +225,7 @@ def valid_mask(points: Any, quads: Any) -> np.ndarray:
         an index is out of range.  Use :func:`classify_quads` for arbitrary rows.
     """
     ps = as_point_set(points)
-    quads = _as_quads(ps, quads)
+    quads = index_rows(quads, 4, count=ps.n)
     if len(quads):
         turns = [
             orient2d(ps, quads[:, i], quads[:, (i + 1) % 4], quads[:, (i + 2) % 4])
@@ -274,7 +252,7 @@ def classify_quads(points: Any, quads: Any) -> tuple[np.ndarray, np.ndarray, np.
         closed quad.  Rows with a repeated index are neither.
     """
     ps = as_point_set(points)
-    quads = _as_quads(ps, quads)
+    quads = index_rows(quads, 4, count=ps.n)
     convex, ordered = convex_quads(ps, quads)
     valid = np.zeros(len(quads), dtype=bool)
     valid[convex] = empty_mask(ps, ordered[convex])

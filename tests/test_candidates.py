@@ -113,7 +113,7 @@ def test_projection_examples_and_errors():
         Projection.DEGENERATE,
     ]
     assert quads.tolist() == [[0, 1, 2, 3]]
-    with pytest.raises(InputError, match="row 1, position 3: 7"):
+    with pytest.raises(InputError, match="row 1, position 3: index 7"):
         project_tetrahedra(ps, [[0, 1, 2, 3], [0, 1, 2, 7]])
     with pytest.raises(InputError, match=r"\(m, 4\)"):
         project_tetrahedra(ps, [[0, 1, 2]])
