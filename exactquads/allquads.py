@@ -1,0 +1,153 @@
+"""Every valid quad of a small point set: the exhaustive candidate set.
+
+QUADs draws its candidates from projected Delaunay tetrahedra, a sample of the
+valid quads.  For small sets this module lists them all, so an exact maximum
+independent set over them is the largest partial convex quadrangulation of the
+set at all -- the yardstick QUADs and pairing can be measured against (Table 1's
+``optimum`` column) and a target no candidate heuristic can beat.
+
+How: a valid quad (strictly convex, no other point in the closed quad) splits
+along either diagonal into two closed-empty triangles, and conversely two
+closed-empty triangles on opposite sides of a common edge whose union is
+strictly convex form a valid quad (a point on the shared edge would lie in both
+closed triangles).  So the closed-empty triangles are found first -- every
+triple, each tested against the points in its x range (a contiguous run of the
+x-sorted points; rounding to float64 is monotone, so the float range test never
+drops a point that could lie in the triangle) by exact orientations -- and then
+joined along their edges.  Work and memory grow like n^3, hence the size limit.
+
+Examples
+--------
+>>> all_valid_quads([(0, 0), (4, 0), (4, 4), (0, 4), (1, 2)]).tolist()
+[[0, 1, 2, 4], [1, 2, 3, 4]]
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from exactquads.errors import InputError
+from exactquads.points import PointSet, as_point_set
+from exactquads.predicates import canonical_rotation, orient2d
+
+__all__ = ["MAX_POINTS", "all_valid_quads", "empty_triangles"]
+
+#: Default limit on the number of distinct points (n^3 / 6 triangles are tested).
+MAX_POINTS = 200
+
+#: Triangles tested per chunk (bounds the memory of the (triangle, point) pairs).
+_TRIANGLES_PER_CHUNK = 1 << 14
+
+
+def _check_size(ps: PointSet, max_points: int) -> None:
+    if ps.n > max_points:
+        raise InputError(
+            f"exhaustive quad enumeration is limited to {max_points} points "
+            f"(its work grows like n^3); got {ps.n} distinct points"
+        )
+
+
+def _triples(n: int) -> np.ndarray:
+    """All index triples i < j < k of range(n), lexicographic."""
+    pairs = np.stack(np.triu_indices(n, 1), axis=1)
+    counts = n - 1 - pairs[:, 1]
+    i = np.repeat(pairs[:, 0], counts)
+    j = np.repeat(pairs[:, 1], counts)
+    starts = np.cumsum(counts) - counts
+    k = np.arange(counts.sum()) - np.repeat(starts, counts) + j + 1
+    return np.stack([i, j, k], axis=1).astype(np.int64)
+
+
+def _closed_empty(ps: PointSet, triangles: np.ndarray, order: np.ndarray, xs: np.ndarray):
+    """Which CCW triangles hold no other point of S in their closed region."""
+    x = ps.floats[:, 0][triangles]
+    y = ps.floats[:, 1][triangles]
+    low = np.searchsorted(xs, x.min(axis=1), side="left")
+    high = np.searchsorted(xs, x.max(axis=1), side="right")
+    sizes = high - low
+    which = np.repeat(np.arange(len(triangles)), sizes)
+    starts = np.cumsum(sizes) - sizes
+    point = order[np.arange(sizes.sum()) - np.repeat(starts - low, sizes)]
+    py = ps.floats[point, 1]
+    keep = (py >= y.min(axis=1)[which]) & (py <= y.max(axis=1)[which])
+    rows = triangles[which]
+    keep &= (rows != point[:, None]).all(axis=1)
+    which, point, rows = which[keep], point[keep], rows[keep]
+    inside = np.ones(len(which), dtype=bool)
+    for corner in range(3):
+        a, b = rows[:, corner], rows[:, (corner + 1) % 3]
+        inside[inside] = orient2d(ps, a[inside], b[inside], point[inside]) >= 0
+    empty = np.ones(len(triangles), dtype=bool)
+    empty[which[inside]] = False
+    return empty
+
+
+def empty_triangles(points: Any, *, max_points: int = MAX_POINTS) -> np.ndarray:
+    """All closed-empty triangles of the distinct points, counter-clockwise.
+
+    Returns a (t, 3) int64 array of indices into the distinct points (rows
+    start at their smallest index), lexicographically sorted.  Collinear
+    triples are not triangles.
+    """
+    ps = as_point_set(points)
+    _check_size(ps, max_points)
+    order = np.argsort(ps.floats[:, 0], kind="stable")
+    xs = ps.floats[order, 0]
+    found = []
+    triples = _triples(ps.n)
+    for begin in range(0, len(triples), _TRIANGLES_PER_CHUNK):
+        part = triples[begin : begin + _TRIANGLES_PER_CHUNK]
+        turn = orient2d(ps, part[:, 0], part[:, 1], part[:, 2])
+        part = part[turn != 0]
+        part[turn[turn != 0] < 0] = part[turn[turn != 0] < 0][:, [0, 2, 1]]
+        found.append(part[_closed_empty(ps, part, order, xs)])
+    if not found:
+        return np.zeros((0, 3), dtype=np.int64)
+    return np.concatenate(found)
+
+
+def all_valid_quads(points: Any, *, max_points: int = MAX_POINTS) -> np.ndarray:
+    """Every valid quad of the distinct points.
+
+    Returns a (m, 4) int64 array, rows counter-clockwise with the smallest
+    index first, sorted lexicographically (the row form of
+    :func:`exactquads.candidates.candidate_quads`).
+
+    Raises
+    ------
+    InputError
+        With more than `max_points` distinct points.
+    """
+    ps = as_point_set(points)
+    _check_size(ps, max_points)
+    triangles = empty_triangles(ps, max_points=max_points)
+    n = ps.n
+    # Each triangle (a, b, c) offers its directed edges (u, v) with apex w on the left.
+    u = triangles.reshape(-1)
+    v = np.roll(triangles, -1, axis=1).reshape(-1)
+    w = np.roll(triangles, -2, axis=1).reshape(-1)
+    up = u < v  # a quad with diagonal {u, v}: apex left of u->v and apex left of v->u
+    key_up = u[up] * n + v[up]
+    key_down = v[~up] * n + u[~up]
+    order_up, order_down = np.argsort(key_up, kind="stable"), np.argsort(key_down, kind="stable")
+    key_up, key_down = key_up[order_up], key_down[order_down]
+    apex_up, apex_down = w[up][order_up], w[~up][order_down]
+    keys = np.intersect1d(key_up, key_down)
+    lo_up, hi_up = np.searchsorted(key_up, keys), np.searchsorted(key_up, keys, side="right")
+    lo_dn, hi_dn = np.searchsorted(key_down, keys), np.searchsorted(key_down, keys, side="right")
+    size_up, size_dn = hi_up - lo_up, hi_dn - lo_dn
+    pairs = size_up * size_dn
+    group = np.repeat(np.arange(len(keys)), pairs)
+    rank = np.arange(pairs.sum()) - np.repeat(np.cumsum(pairs) - pairs, pairs)
+    left = apex_up[lo_up[group] + rank // size_dn[group]]
+    right = apex_down[lo_dn[group] + rank % size_dn[group]]
+    a, b = keys[group] // n, keys[group] % n
+    # Counter-clockwise: a, apex right of a->b, b, apex left of a->b.
+    quads = np.stack([a, right, b, left], axis=1)
+    convex = (orient2d(ps, right, b, left) > 0) & (orient2d(ps, left, a, right) > 0)
+    quads = canonical_rotation(quads[convex])
+    if len(quads) == 0:
+        return np.zeros((0, 4), dtype=np.int64)
+    return np.unique(quads, axis=0)  # each quad came once per diagonal
