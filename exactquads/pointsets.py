@@ -31,9 +31,12 @@ import numpy as np
 from exactquads.errors import InputError
 
 __all__ = [
+    "CROSS_DIRECTIONS",
+    "CROSS_OFFSET",
     "EXTREME_GROUP",
     "EXTREME_PERIOD",
     "FAMILIES",
+    "GRAPH_SPREAD",
     "PAPER_FAMILIES",
     "Family",
     "PaperRow",
@@ -41,6 +44,7 @@ __all__ = [
     "blocks_filled",
     "cocircular",
     "cross",
+    "curves",
     "double_circle",
     "duplicated",
     "extreme",
@@ -118,28 +122,58 @@ def blocks_filled(n: int = 280, *, seed: int | None = 0) -> np.ndarray:
     return chosen[:n]
 
 
+def _curve_points(k: int, rng: np.random.Generator) -> np.ndarray:
+    """k points on the four curves of the Graph set, in the unit square."""
+    curve = rng.integers(0, 4, size=k)
+    t = rng.random(k)
+    x = np.empty(k)
+    y = np.empty(k)
+    c = curve == 0  # sine wave across the square
+    x[c], y[c] = t[c], 0.5 + 0.3 * np.sin(6 * np.pi * t[c])
+    c = curve == 1  # parabola
+    x[c], y[c] = 0.1 + 0.8 * t[c], 0.9 - 2.4 * (t[c] - 0.5) ** 2
+    c = curve == 2  # circle arc
+    a = np.pi * (0.2 + 1.4 * t[c])
+    x[c], y[c] = 0.5 + 0.35 * np.cos(a), 0.45 + 0.35 * np.sin(a)
+    c = curve == 3  # spiral
+    a = 5 * np.pi * t[c]
+    x[c], y[c] = 0.5 + 0.03 * a * np.cos(a), 0.5 + 0.03 * a * np.sin(a)
+    return np.stack([x, y], axis=1)
+
+
+#: Spread of the Graph set's points around its curves (standard deviation, share of the side).
+GRAPH_SPREAD = 0.0065
+
+
 def graph(n: int = 380, *, seed: int | None = 0) -> np.ndarray:
-    """Points on curves (Fig. 10 right): a sine wave, a parabola, a circle arc and a
-    spiral, each sampled at random parameters and rounded to the integer grid."""
+    """Points near curves (Fig. 10 right): a sine wave, a parabola, a circle arc and a
+    spiral, each sampled at random parameters, moved off the curve by Gaussian noise
+    of standard deviation :data:`GRAPH_SPREAD` of the side, rounded to the grid.
+
+    The spread is calibrated on the paper's pairing column (92.60 %): optimal DT
+    pairing averages 92.6 % over seeds 0-4 at this spread (82.7 % with the points
+    exactly on the curves, 95.8 % at three times the spread).  The points exactly on
+    the curves are the family :func:`curves`.
+    """
     n = _check_n(n)
     rng = np.random.default_rng(seed)
 
     def candidates(k: int) -> np.ndarray:
-        curve = rng.integers(0, 4, size=k)
-        t = rng.random(k)
-        x = np.empty(k)
-        y = np.empty(k)
-        c = curve == 0  # sine wave across the square
-        x[c], y[c] = t[c], 0.5 + 0.3 * np.sin(6 * np.pi * t[c])
-        c = curve == 1  # parabola
-        x[c], y[c] = 0.1 + 0.8 * t[c], 0.9 - 2.4 * (t[c] - 0.5) ** 2
-        c = curve == 2  # circle arc
-        a = np.pi * (0.2 + 1.4 * t[c])
-        x[c], y[c] = 0.5 + 0.35 * np.cos(a), 0.45 + 0.35 * np.sin(a)
-        c = curve == 3  # spiral
-        a = 5 * np.pi * t[c]
-        x[c], y[c] = 0.5 + 0.03 * a * np.cos(a), 0.5 + 0.03 * a * np.sin(a)
-        return np.rint(np.stack([x, y], axis=1) * (SPAN - 1)).astype(np.int64)
+        xy = _curve_points(k, rng) + GRAPH_SPREAD * rng.standard_normal((k, 2))
+        return np.rint(np.clip(xy, 0.0, 1.0) * (SPAN - 1)).astype(np.int64)
+
+    return _distinct(candidates, n)
+
+
+def curves(n: int = 380, *, seed: int | None = 0) -> np.ndarray:
+    """The curves of :func:`graph` with the points on them (rounded to the grid):
+    long nearly collinear chains, much harder than the paper's Graph set (optimal
+    DT pairing about 83 %)."""
+    n = _check_n(n)
+    rng = np.random.default_rng(seed)
+
+    def candidates(k: int) -> np.ndarray:
+        return np.rint(_curve_points(k, rng) * (SPAN - 1)).astype(np.int64)
 
     return _distinct(candidates, n)
 
@@ -200,24 +234,37 @@ def double_circle(n: int = 40, *, seed: int | None = None) -> np.ndarray:
     return points + 2 * radius
 
 
+#: Directions of the two lines of the Cross set.
+CROSS_DIRECTIONS = ((1.0, 0.3), (0.3, -1.0))
+#: Largest distance of a Cross point from its line (share of the side).
+CROSS_OFFSET = 0.0005
+
+
 def cross(n: int = 100, *, seed: int | None = 0) -> np.ndarray:
-    """Points near two crossing lines (Fig. 12 right): half along each diagonal-ish
-    line through the centre, moved off it by up to 0.2 % of the side."""
+    """Points near two crossing lines (Fig. 12 right): n/2 evenly spaced along each
+    line through the centre (parameters (k + 1/2)/(n/2) - 1/2), each moved off its
+    line by a uniform offset of at most :data:`CROSS_OFFSET` of the side.
+
+    Calibrated on the paper's pairing column (97.91 %, e = 20): optimal DT pairing
+    averages 98.1 % over seeds 0-4 (median edge ratio e about 17); randomly spaced
+    points with four times the offset gave 93 %.  An odd n puts the extra point on
+    the first line.
+    """
     n = _check_n(n)
     rng = np.random.default_rng(seed)
-    directions = np.array([[1.0, 0.3], [0.3, -1.0]])
+    directions = np.array(CROSS_DIRECTIONS)
     directions /= np.linalg.norm(directions, axis=1)[:, None]
-
-    def candidates(k: int) -> np.ndarray:
-        line = rng.integers(0, 2, size=k)
-        t = rng.uniform(-0.5, 0.5, size=k)
-        off = rng.uniform(-0.002, 0.002, size=k)
-        d = directions[line]
-        normal = np.stack([-d[:, 1], d[:, 0]], axis=1)
-        xy = 0.5 + t[:, None] * d + off[:, None] * normal
-        return np.rint(xy * (SPAN - 1)).astype(np.int64)
-
-    return _distinct(candidates, n)
+    counts = (n - n // 2, n // 2)
+    parts = []
+    for direction, count in zip(directions, counts, strict=True):
+        t = (np.arange(count) + 0.5) / count - 0.5
+        offset = rng.uniform(-CROSS_OFFSET, CROSS_OFFSET, size=count)
+        normal = np.array([-direction[1], direction[0]])
+        parts.append(0.5 + t[:, None] * direction + offset[:, None] * normal)
+    points = np.rint(np.concatenate(parts) * (SPAN - 1)).astype(np.int64)
+    if len(np.unique(points, axis=0)) < n:
+        raise InputError(f"cross: {n} points are too many for distinct grid points")
+    return points
 
 
 # ------------------------------------------------------------- degenerate families
@@ -366,6 +413,7 @@ FAMILIES: dict[str, Family] = {
         Family("Extreme", extreme, 100),
         Family("DoubleCircle", double_circle, 40),
         Family("Cross", cross, 100),
+        Family("curves", curves, 380),
         Family("grid", grid, 100, degenerate=True),
         Family("few_lines", few_lines, 60, degenerate=True),
         Family("cocircular", cocircular, 60, degenerate=True),

@@ -19,6 +19,7 @@ SMALL = {
     "Extreme": 100,
     "DoubleCircle": 40,
     "Cross": 100,
+    "curves": 120,
     "grid": 49,
     "few_lines": 40,
     "cocircular": 40,

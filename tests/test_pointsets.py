@@ -135,12 +135,40 @@ def test_double_circle_structure():
         )
 
 
-def test_cross_near_two_lines():
-    p = pointsets.cross(100, seed=0).astype(float) / pointsets.SPAN - 0.5
-    d = np.array([[1.0, 0.3], [0.3, -1.0]])
+def _line_distances(p: np.ndarray) -> np.ndarray:
+    """Distance of each Cross point (unit square, centred) to each of the two lines."""
+    d = np.array(pointsets.CROSS_DIRECTIONS)
     d /= np.linalg.norm(d, axis=1)[:, None]
-    distance = np.abs(p[:, None, 0] * d[None, :, 1] - p[:, None, 1] * d[None, :, 0]).min(axis=1)
-    assert (distance < 0.0021).all()
+    return np.abs(p[:, None, 0] * d[None, :, 1] - p[:, None, 1] * d[None, :, 0])
+
+
+def test_cross_near_two_lines_evenly_spaced():
+    p = pointsets.cross(100, seed=0).astype(float) / (pointsets.SPAN - 1) - 0.5
+    distance = _line_distances(p)
+    bound = pointsets.CROSS_OFFSET + 1e-6  # plus rounding to the grid
+    first, second = distance[:50, 0], distance[50:, 1]
+    assert (first <= bound).all() and (second <= bound).all()
+    assert (distance[:50, 1] > 10 * bound).sum() >= 45  # the other line is far (but centre)
+    for part in (p[:50], p[50:]):  # even spacing along the line, up to the offset
+        along = np.sort(np.linalg.norm(part, axis=1) * np.sign(part[:, 0]))
+        gaps = np.diff(along)
+        assert gaps.min() > 0.02 - 2 * bound and gaps.max() < 0.02 + 2 * bound
+
+
+def _curve_distance(p: np.ndarray) -> np.ndarray:
+    """Distance of each point (unit square) to the curves of the Graph set (dense sample)."""
+    sample = pointsets._curve_points(200_000, np.random.default_rng(0))
+    from scipy.spatial import cKDTree
+
+    return cKDTree(sample).query(p)[0]
+
+
+def test_graph_points_near_curves_curves_points_on_them():
+    near = _curve_distance(pointsets.graph(380, seed=0) / (pointsets.SPAN - 1))
+    on = _curve_distance(pointsets.curves(380, seed=0) / (pointsets.SPAN - 1))
+    assert on.max() < 1e-3  # sample spacing, not the data
+    spread = pointsets.GRAPH_SPREAD
+    assert np.median(near) > 0.5 * spread and (near < 6 * spread).all()
 
 
 # ------------------------------------------------------------------ Extreme
