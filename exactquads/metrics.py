@@ -58,6 +58,7 @@ __all__ = [
     "enclosing_radius",
     "full_quad_count",
     "inscribed_radius",
+    "quad_count_bound",
     "quad_metrics",
     "rate",
 ]
@@ -79,6 +80,25 @@ def full_quad_count(n: int, h: int, *, collinear: bool = False) -> float | None:
     if collinear or n < 3:
         return None
     return n - h / 2 - 1
+
+
+def quad_count_bound(n: int, h: int, *, collinear: bool = False) -> int:
+    """floor(q(n, h)): no partial convex quadrangulation of S has more quads.
+
+    Why: the edges and one diagonal of each quad are non-crossing segments between
+    points of S, so they extend to a triangulation of S; every triangulation of n
+    points with h on the hull boundary (collinear ones included) has 2n - h - 2
+    triangles, and each quad (empty, so split by its diagonal alone) takes two of
+    them.  0 when all points are collinear or n < 3.
+
+    Examples
+    --------
+    >>> quad_count_bound(700, 20), quad_count_bound(9, 7), quad_count_bound(5, 5, collinear=True)
+    (689, 4, 0)
+    """
+    if collinear or n < 3:
+        return 0
+    return (2 * n - h - 2) // 2
 
 
 def rate(count: int, n: int, h: int, *, collinear: bool = False) -> float | None:

@@ -24,8 +24,10 @@ from exactquads.candidates import _row_keys, candidate_quads
 from exactquads.certify import hull
 from exactquads.errors import CertificationError, InputError
 from exactquads.graph import diagonal_cliques, intersection_graph
+from exactquads.metrics import quad_count_bound
 from exactquads.mis._graph import CSRGraph
 from exactquads.mis.greedy import greedy_vertices
+from exactquads.mis.result import make_result
 from exactquads.pairing import _matching
 from exactquads.points import as_point_set
 from exactquads.result import Quadrangulation
@@ -193,11 +195,18 @@ def _layered_exact(graph, found, n, cliques, start, deadline, seed, *, final: bo
     return best, last, log
 
 
-def _solve(graph, points, found, *, mis: str, seed: int | None, time_limit: float | None):
-    """The MIS stage of the pipeline: warm starts, subproblems, then the named solver."""
+def _solve(
+    graph, points, found, *, mis: str, seed: int | None, time_limit: float | None, ceiling: int
+):
+    """The MIS stage of the pipeline: warm starts, subproblems, then the named solver.
+
+    `ceiling` is :func:`~exactquads.metrics.quad_count_bound`: a start that
+    reaches it is optimal, and no search is run.
+    """
     info: dict[str, Any] = {}
     if mis == "greedy":
         return mis_solvers.greedy(graph), info
+    clock = time.perf_counter()
     csr = CSRGraph(
         indptr=np.asarray(graph.indptr, dtype=np.int64),
         indices=np.asarray(graph.indices, dtype=np.int64),
@@ -209,6 +218,13 @@ def _solve(graph, points, found, *, mis: str, seed: int | None, time_limit: floa
         "greedy": int(plain.size),
         "pairing": None if paired is None else int(paired.size),
     }
+    if start.size >= ceiling:
+        seconds = time.perf_counter() - clock
+        info["stopped"] = "the start reached the counting bound floor(q(n, h))"
+        chosen = make_result(
+            csr, start, solver=mis, status="optimal", bound=ceiling, seconds=seconds
+        )
+        return chosen, info
     # The budgets count from here: the starts (like the greedy set) are not search.
     clock = time.perf_counter()
     if mis == "local":
@@ -313,8 +329,18 @@ def quadrangulate(
     timings["graph"] = time.perf_counter() - clock
 
     clock = time.perf_counter()
-    chosen, mis_info = _solve(graph, points, found, mis=mis, seed=seed, time_limit=time_limit)
+    ceiling = quad_count_bound(points.n, h, collinear=collinear)
+    chosen, mis_info = _solve(
+        graph, points, found, mis=mis, seed=seed, time_limit=time_limit, ceiling=ceiling
+    )
     timings["mis"] = time.perf_counter() - clock
+    if chosen.size > ceiling:
+        raise CertificationError(
+            f"internal error: {chosen.size} quads exceed the counting bound {ceiling}"
+        )
+    # The counting bound holds for every candidate set: a solution reaching it is optimal.
+    bound = ceiling if chosen.bound is None else min(chosen.bound, ceiling)
+    status = "optimal" if chosen.status == "optimal" or chosen.size == bound else chosen.status
 
     quads = points.original[found.quads[chosen.vertices]]
     quads = quads[np.lexsort(quads.T[::-1])] if len(quads) else quads.reshape(0, 4)
@@ -326,8 +352,8 @@ def quadrangulate(
         collinear=collinear,
         stats={
             "mis": chosen.solver,
-            "mis_status": chosen.status,
-            "mis_bound": chosen.bound,
+            "mis_status": status,
+            "mis_bound": bound,
             "candidates": candidates,
             "iterations": iterations,
             "seed": seed,

@@ -15,6 +15,7 @@ from exactquads.metrics import (
     enclosing_radius,
     full_quad_count,
     inscribed_radius,
+    quad_count_bound,
     quad_metrics,
     rate,
 )
@@ -298,3 +299,42 @@ def test_rate_and_q():
     assert rate(7, 10, 4) == 100.0
     assert rate(0, 10, 10, collinear=True) is None
     assert rate(1, 4, 4) == 100.0
+
+
+def _max_disjoint_quads(points) -> tuple[int, int, bool]:
+    """Brute force over every valid quad: the largest set with disjoint interiors, n, h."""
+    import networkx as nx
+
+    from exactquads.allquads import all_valid_quads
+    from exactquads.certify import hull
+    from exactquads.graph import intersection_graph
+    from exactquads.points import as_point_set
+
+    ps = as_point_set(points)
+    quads = all_valid_quads(ps)
+    graph = intersection_graph(ps, quads)
+    overlaps = nx.Graph(graph.pairs().tolist())
+    overlaps.add_nodes_from(range(len(quads)))
+    complement = nx.complement(overlaps)
+    best = max((len(c) for c in nx.find_cliques(complement)), default=0)
+    vertices, boundary = hull(ps)
+    return best, len(boundary), len(vertices) < 3
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_counting_bound_holds_against_brute_force(seed):
+    rng = random.Random(seed)
+    side = rng.choice([3, 4, 6, 1000])
+    points = [(rng.randrange(side), rng.randrange(side)) for _ in range(rng.randint(4, 9))]
+    best, h, collinear = _max_disjoint_quads(points)
+    n = len(set(points))
+    assert best <= quad_count_bound(n, h, collinear=collinear)
+    if not collinear:
+        assert quad_count_bound(n, h) == math.floor(full_quad_count(n, h))
+
+
+def test_counting_bound_is_reached_on_a_grid_and_zero_when_collinear():
+    grid = [(x, y) for x in range(4) for y in range(4)]
+    best, h, _ = _max_disjoint_quads(grid)
+    assert best == quad_count_bound(16, h) == 9
+    assert quad_count_bound(5, 5, collinear=True) == 0 and quad_count_bound(2, 2) == 0

@@ -151,3 +151,17 @@ def test_solvers_and_candidate_sources(mis):
         if candidates != "tetra" and mis == "exact":
             # the pairing quads are candidates, so an optimal MIS is never worse than pairing
             assert len(result.quads) >= len(pairing.quads)
+
+
+def test_counting_bound_closes_the_status():
+    grid = [(x, y) for x in range(5) for y in range(5)]  # q = 16, reached by every solver
+    for mis in ("greedy", "local", "exact"):
+        result = quadrangulate(grid, iterations=3, seed=2, mis=mis, time_limit=5)
+        assert len(result.quads) == 16 == result.q
+        assert result.stats["mis_status"] == "optimal" and result.stats["mis_bound"] == 16
+    random_points = FAMILIES["Random"].generate(60, seed=4)
+    result = quadrangulate(random_points, iterations=3, seed=2)
+    assert result.stats["mis_bound"] <= int(result.q)
+    assert (result.stats["mis_status"] == "optimal") == (
+        len(result.quads) == result.stats["mis_bound"]
+    )
