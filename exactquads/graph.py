@@ -123,39 +123,47 @@ class QuadGraph(NamedTuple):
     def from_keys(cls, n: int, keys: np.ndarray) -> QuadGraph:
         """Build from sorted distinct pair keys ``i * n + j`` with i < j.
 
-        Row r lists its smaller neighbours (the pairs (i, r), in key order:
-        sorted by i) and then its larger ones (the pairs (r, j), already in
-        key order).  Two passes over the keys in chunks (degrees, then a
-        stable scatter), so the memory is the keys and the CSR arrays.
+        Row r lists its smaller neighbours and then its larger ones, both
+        ascending.  The keys of row r as the smaller end are contiguous (a
+        binary search per row gives the upper triangle U in CSR form with no
+        division); scipy's linear-time transpose and merge (``U + U.T``, both
+        canonical) give the symmetric rows, already sorted.
         """
-        keys = np.asarray(keys, dtype=np.int64)
-        size = max(n, 1)
-        up = np.zeros(n, dtype=np.int64)
-        down = np.zeros(n, dtype=np.int64)
-        chunks = range(0, len(keys), _CSR_CHUNK)
-        for begin in chunks:
-            low, high = np.divmod(keys[begin : begin + _CSR_CHUNK], size)
-            up += np.bincount(low, minlength=n)
-            down += np.bincount(high, minlength=n)
-        indptr = np.zeros(n + 1, dtype=np.int64)
-        np.cumsum(up + down, out=indptr[1:])
-        indices = np.empty(2 * len(keys), dtype=np.int32 if n < 2**31 else np.int64)
-        # key k = (r, j) is entry k - (keys before row r) of row r's larger neighbours
-        up_start = indptr[:-1] + down - (np.cumsum(up) - up)
-        del up, down
-        fill = indptr[:-1].copy()  # next free slot among each row's smaller neighbours
-        for begin in chunks:
-            low, high = np.divmod(keys[begin : begin + _CSR_CHUNK], size)
-            indices[up_start[low] + np.arange(begin, begin + len(low), dtype=np.int64)] = high
-            # row `high` gets `low`; stable order keeps each row's `low` ascending
-            order, rows = _sort_by(high, n)
-            del high
-            heads = np.flatnonzero(_starts(rows))
-            sizes = np.diff(np.append(heads, len(rows)))
-            rank = np.arange(len(rows), dtype=np.int64) - np.repeat(heads, sizes)
-            indices[fill[rows] + rank] = low[order]
-            fill[rows[heads]] += sizes
-        return cls(indptr, indices)
+        return _csr_from_keys(n, [np.asarray(keys, dtype=np.int64)])
+
+
+def _csr_from_keys(n: int, holder: list) -> QuadGraph:
+    """:meth:`QuadGraph.from_keys` on ``holder = [keys]``, which it empties: the
+    int64 keys are freed as soon as the int32 upper triangle is built."""
+    keys = holder.pop()
+    size = max(n, 1)
+    wide = n >= 2**31 or 2 * len(keys) >= 2**31
+    itype = np.int64 if wide else np.int32
+    up_ptr = np.searchsorted(keys, np.arange(n + 1, dtype=np.int64) * size)
+    up = np.diff(up_ptr)
+    high = np.empty(len(keys), dtype=itype)
+    row, offsets = 0, None
+    while row < n:  # rows in blocks of about _CSR_CHUNK keys: bounded temporaries
+        end = int(np.searchsorted(up_ptr, up_ptr[row] + _CSR_CHUNK, side="right")) - 1
+        end = min(n, max(row + 1, end))
+        begin, stop = up_ptr[row], up_ptr[end]
+        offsets = np.repeat(np.arange(row, end, dtype=np.int64) * size, up[row:end])
+        high[begin:stop] = keys[begin:stop] - offsets
+        row = end
+    del keys, up, offsets
+    data = np.ones(len(high), dtype=np.int8)
+    upper = sp.csr_array((data, high, up_ptr.astype(itype)), shape=(n, n))
+    upper.has_canonical_format = True  # sorted distinct keys: sorted rows, no repeats
+    del data, high, up_ptr
+    lower = upper.tocsc()  # the transpose's CSR arrays (counting sort: rows ascending)
+    lower = sp.csr_array((lower.data, lower.indices, lower.indptr), shape=(n, n))
+    lower.has_canonical_format = True
+    both = upper + lower  # disjoint canonical triangles: a linear merge
+    del upper, lower
+    indices = both.indices
+    if indices.dtype != itype:
+        indices = indices.astype(itype)
+    return QuadGraph(both.indptr.astype(np.int64), indices)
 
 
 # ------------------------------------------------------------------ input
@@ -268,7 +276,17 @@ def _ranks(ps: PointSet) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _shared_vertex_keys(ps: PointSet, quads: np.ndarray) -> list[np.ndarray]:
-    """Keys of the overlapping quad pairs that share a vertex, each pair once.
+    """Keys of the overlapping quad pairs that share a vertex, each pair once:
+    :func:`_angular_shared_keys` when int64 arithmetic is exact, else
+    :func:`_pairwise_shared_keys` (same rule, same keys)."""
+    if ps.int64_safe:
+        return _angular_shared_keys(ps, quads)
+    return _pairwise_shared_keys(ps, quads)
+
+
+def _pairwise_shared_keys(ps: PointSet, quads: np.ndarray) -> list[np.ndarray]:
+    """Keys of the overlapping quad pairs that share a vertex, each pair once,
+    testing every pair of corners at every point.
 
     At a common vertex p each quad coincides, near p, with the open sector of
     its interior angle (from the direction u to its next vertex, CCW, to the
@@ -321,6 +339,158 @@ def _shared_vertex_keys(ps: PointSet, quads: np.ndarray) -> list[np.ndarray]:
             i_in_j = (turn < 0) & (orient2d(ps, p[i], a[i], b[j]) > 0)
         meet = (a[i] == a[j]) | j_in_i | i_in_j
         keys.append(_pair_keys(m, q[i[meet]], q[j[meet]]))
+    return keys
+
+
+def _angle_order(dx: np.ndarray, dy: np.ndarray, group: np.ndarray) -> np.ndarray:
+    """Order of the entries by (group, exact angle of (dx, dy) in [0, 2 pi)), ties
+    in entry order.  Integer vectors, |dx|, |dy| < 2**31, none zero.
+
+    The angle is ranked by the half-plane (angle below pi or not) and, inside
+    it, by ``-dx / dy`` (``-inf`` when dy = 0), which increases with the angle.
+    The float division is correctly rounded, hence monotone, so sorting by it
+    can only fail to separate distinct angles, never swap them: entries with
+    equal float keys are checked exactly (cross product 0 means the same
+    direction), and a run holding two directions is re-sorted exactly.
+    """
+    upper = (dy > 0) | ((dy == 0) & (dx > 0))
+    slope = np.full(len(dx), -np.inf)
+    np.divide(-dx, dy, out=slope, where=dy != 0)  # int64 -> float64 exactly first
+    major = group.astype(np.int64) * 2 + ~upper
+    order = np.lexsort((slope, major))  # stable: ties keep entry order
+    tied = (major[order[1:]] == major[order[:-1]]) & (slope[order[1:]] == slope[order[:-1]])
+    left, right = order[:-1][tied], order[1:][tied]
+    mixed = dx[left] * dy[right] - dy[left] * dx[right] != 0  # products < 2**62
+    if mixed.any():
+        _exact_runs(order, tied, np.flatnonzero(tied)[mixed], dx, dy)
+    return order
+
+
+def _exact_runs(order, tied, bad, dx, dy) -> None:
+    """Re-sort, exactly and in place, the runs of `order` with equal float keys
+    (``tied[k]``: entries k and k + 1 share them) that contain position ``bad``."""
+    from functools import cmp_to_key
+
+    def compare(e: int, f: int) -> int:
+        cross = int(dx[e]) * int(dy[f]) - int(dy[e]) * int(dx[f])  # same half-plane
+        if cross:
+            return -1 if cross > 0 else 1
+        return (e > f) - (e < f)
+
+    starts = set()
+    for k in bad.tolist():
+        while k > 0 and tied[k - 1]:
+            k -= 1
+        starts.add(k)
+    for k in sorted(starts):
+        end = k + 1
+        while end - 1 < len(tied) and tied[end - 1]:
+            end += 1
+        order[k:end] = sorted(order[k:end].tolist(), key=cmp_to_key(compare))
+
+
+def _angular_shared_keys(ps: PointSet, quads: np.ndarray) -> list[np.ndarray]:
+    """The sector rule of :func:`_pairwise_shared_keys`, output-sensitive.
+
+    At each point p the corners' start directions u (to the next vertex) and
+    end directions v (to the previous one) are sorted by exact angle; at equal
+    angles ends come before starts, and starts keep corner order.  A corner j
+    meets corner i in the rule's sense iff u_j lies strictly inside sector i
+    (angularly after u_i and before v_i), or u_i inside sector j, or both
+    start on one ray: so the corners that corner i lists are the starts after
+    u_i and before v_i in that order (a contiguous, possibly wrapping, run),
+    and each meeting pair at p is listed exactly once (a sector below 180
+    degrees cannot hold the start of a sector that holds its own start; of
+    two starts on one ray only the first lists the other).  Then, as there, a
+    pair is kept only at its smallest common vertex.  The work is the number
+    of meeting pairs, not of corner pairs.  Needs ``ps.int64_safe``.
+    """
+    m = len(quads)
+    corners = 4 * m
+    vertex = quads.ravel()
+    following = np.roll(quads, -1, axis=1).ravel()
+    opposite = np.roll(quads, -2, axis=1).ravel()
+    preceding = np.roll(quads, -3, axis=1).ravel()
+    # entries 0..C-1: the end v of corner c; C..2C-1: the start u of corner c
+    # distinct directions (p, tip) sorted by exact angle around p, then the
+    # entries by (direction, end before start, entry)
+    n = ps.n
+    by_direction, direction = _sort_by(
+        np.concatenate([vertex, vertex]) * n + np.concatenate([preceding, following]), n * n
+    )
+    head = _starts(direction)
+    rank = np.empty(2 * corners, dtype=np.int64)
+    rank[by_direction] = np.cumsum(head) - 1
+    base, tip = np.divmod(direction[head], n)
+    del by_direction, direction, head
+    dx, dy = (ps.ints[tip] - ps.ints[base]).T
+    angular = np.empty(len(base), dtype=np.int64)
+    angular[_angle_order(dx, dy, base)] = np.arange(len(base), dtype=np.int64)
+    kind = np.repeat(np.array([0, 1], dtype=np.int64), corners)
+    order = _sort_by(angular[rank] * 2 + kind, 2 * len(base))[0]
+    del base, tip, dx, dy, angular, rank, kind
+    position = np.empty(2 * corners, dtype=np.int64)
+    position[order] = np.arange(2 * corners, dtype=np.int64)
+    is_start = order >= corners
+    starts_before = np.zeros(2 * corners + 1, dtype=np.int64)
+    np.cumsum(is_start, out=starts_before[1:])
+    start_corner = order[is_start] - corners  # corners in start order
+    del order, is_start
+    count = 2 * np.bincount(vertex, minlength=ps.n)
+    block_end = np.cumsum(count)
+    block_begin = starts_before[(block_end - count)[vertex]]
+    block_end = starts_before[block_end[vertex]]
+    del count
+    at_u, at_v = position[corners:], position[:corners]
+    low = starts_before[at_u] + 1
+    high = starts_before[at_v]
+    wrap = at_v < at_u
+    del position, at_u, at_v
+    # ranges of start ranks: [low, high), or [low, block end) + [block begin, high)
+    owner = np.concatenate([np.arange(corners, dtype=np.int64), np.flatnonzero(wrap)])
+    first = np.concatenate([low, block_begin[wrap]])
+    size = np.concatenate([np.where(wrap, block_end, high) - low, high[wrap] - block_begin[wrap]])
+    del low, high, wrap, block_begin, block_end
+    # the other three vertices of each corner's quad when smaller than p, else
+    # -1 (first corner of a pair) or -2 (second): equal entries = a smaller
+    # common vertex.  A 64-bit mask of those vertices (bit v % 64) filters
+    # first: disjoint masks have no smaller common vertex.
+    smaller = []
+    mask = np.zeros(corners, dtype=np.uint64)
+    for other in (following, opposite, preceding):
+        below = other < vertex
+        mask |= np.left_shift(below.astype(np.uint64), (other % 64).astype(np.uint64))
+        smaller.append(
+            (
+                np.where(below, other, -1).astype(np.int32),
+                np.where(below, other, -2).astype(np.int32),
+            )
+        )
+    del following, opposite, preceding, below
+    keys = []
+    total = np.cumsum(size)
+    begin = 0
+    while begin < len(size):
+        done = int(total[begin - 1]) if begin else 0
+        end = max(begin + 1, int(np.searchsorted(total, done + _CHUNK, side="right")))
+        counts = size[begin:end]
+        shift = first[begin:end] - (np.cumsum(counts) - counts)
+        j = start_corner[np.arange(int(counts.sum()), dtype=np.int64) + np.repeat(shift, counts)]
+        i = np.repeat(owner[begin:end], counts)
+        suspect = np.flatnonzero(mask[i] & mask[j])
+        if len(suspect):
+            si, sj = i[suspect], j[suspect]
+            later = np.zeros(len(si), dtype=bool)  # a common vertex below p
+            for lower, _ in smaller:
+                left = lower[si]
+                for _, upper in smaller:
+                    later |= left == upper[sj]
+            if later.any():
+                keep = np.ones(len(i), dtype=bool)
+                keep[suspect[later]] = False
+                i, j = i[keep], j[keep]
+        keys.append(_pair_keys(m, i // 4, j // 4))
+        begin = end
     return keys
 
 
@@ -446,13 +616,24 @@ def _vectorized_keys(ps: PointSet, quads: np.ndarray) -> np.ndarray:
     crossing = _crossing_keys(ps, quads)
     keys = _shared_vertex_keys(ps, quads)
     if crossing:
-        keys.append(_unique(np.concatenate(crossing)))
+        keys.append(_unique(_concatenate(crossing)))
     del crossing
-    if not keys:
-        return np.zeros(0, dtype=np.int64)
-    keys = np.concatenate(keys)
+    keys = _concatenate(keys)
     keys.sort()  # in place: no second copy of the largest array
     return keys
+
+
+def _concatenate(chunks: list) -> np.ndarray:
+    """``np.concatenate`` of int64 chunks that empties the list as it copies, so
+    the chunks and the result are not all resident at once."""
+    out = np.empty(sum(len(c) for c in chunks), dtype=np.int64)
+    at = 0
+    chunks.reverse()
+    while chunks:
+        chunk = chunks.pop()
+        out[at : at + len(chunk)] = chunk
+        at += len(chunk)
+    return out
 
 
 # ------------------------------------------------------------------ sweep
@@ -573,7 +754,9 @@ def intersection_graph(points: Any, quads: Any, *, method: str = "vectorized") -
     sharing a grid cell (4 signs each), and ``k`` pair keys sorted once.
     """
     m, keys = _overlap_keys(points, quads, method)
-    return QuadGraph.from_keys(m, keys)
+    holder = [keys]
+    del keys  # freed inside once the upper triangle is built
+    return _csr_from_keys(m, holder)
 
 
 def diagonal_cliques(points: Any, quads: Any, graph: QuadGraph, *, min_size: int = 3) -> list:

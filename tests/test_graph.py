@@ -311,3 +311,70 @@ def test_greedy_uses_a_quad_graph_as_is_with_the_same_answer():
         )
     one_way = QuadGraph(np.array([0, 1, 1]), np.array([1], dtype=np.int32))  # 0 -> 1 only
     assert _normalised(one_way).indices.tolist() == [1, 0]
+
+
+# ------------------------------------------------- angular shared-vertex rule
+
+
+@settings(max_examples=60)
+@given(
+    st.lists(
+        st.tuples(st.integers(-3, 3), st.integers(-3, 3), st.integers(0, 4)),
+        min_size=1,
+        max_size=40,
+    ),
+    st.integers(0, 2**30 - 8),
+)
+def test_angle_order_is_exact_on_float_ties(raw, big):
+    """Directions whose float slopes tie (near-parallel vectors of size 2**30)
+    or coincide exactly are ordered by exact angle, ties in entry order."""
+    from functools import cmp_to_key
+
+    from exactquads.graph import _angle_order
+
+    vectors, groups = [], []
+    for a, b, g in raw:
+        # (big + a, big + b) and its rotations: slopes 1 + tiny that floats merge
+        x, y = big + a + 1, big + b + 1
+        vectors.append([(x, y), (-y, x), (-x, -y), (y, -x), (a, b)][g % 5])
+        groups.append(g % 2)
+    vectors = [v if v != (0, 0) else (1, 0) for v in vectors]
+    dx = np.array([v[0] for v in vectors], dtype=np.int64)
+    dy = np.array([v[1] for v in vectors], dtype=np.int64)
+    order = _angle_order(dx, dy, np.array(groups))
+
+    def half(v):
+        return 0 if v[1] > 0 or (v[1] == 0 and v[0] > 0) else 1
+
+    def compare(e, f):
+        u, v = vectors[e], vectors[f]
+        if (groups[e], half(u)) != (groups[f], half(v)):
+            return -1 if (groups[e], half(u)) < (groups[f], half(v)) else 1
+        cross = u[0] * v[1] - u[1] * v[0]
+        if cross:
+            return -1 if cross > 0 else 1
+        return (e > f) - (e < f)
+
+    assert order.tolist() == sorted(range(len(vectors)), key=cmp_to_key(compare))
+
+
+@settings(max_examples=60)
+@given(small_sets, st.sampled_from(["plain", "sheared"]))
+def test_angular_and_pairwise_sector_rules_agree(points, how):
+    """The output-sensitive sector rule lists the pairwise rule's keys, once
+    each; "sheared" (a positive-determinant linear map to about 2**28) makes
+    nearly parallel directions."""
+    from exactquads.graph import _angular_shared_keys, _pairwise_shared_keys
+
+    quads = valid_quads(points)
+    if len(quads) < 2:
+        return
+    if how == "sheared":
+        points = [(x * (2**25 + 1) + y * 2**25, (x + y) * 2**25) for x, y in points]  # det 2**25
+    ps = as_point_set(points)
+    assert ps.int64_safe
+    array = np.array(quads, dtype=np.int64)
+    angular = np.concatenate(_angular_shared_keys(ps, array) or [[]]).tolist()
+    pairwise = np.concatenate(_pairwise_shared_keys(ps, array) or [[]]).tolist()
+    assert len(angular) == len(set(angular))
+    assert sorted(angular) == sorted(pairwise)
