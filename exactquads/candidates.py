@@ -379,7 +379,7 @@ def tetra_candidates(
         height_arrays = [None] * count
     timings = {"input": time.perf_counter() - clock}
 
-    distinct = _DistinctQuads(ps, count, executor)
+    distinct = (_DistinctQuads if _keyed(ps.n) else _LexDistinctQuads)(ps, count, executor)
     results: list[dict[str, Any]] = []
     if ps.n < 4:
         results = [_no_tetrahedra() for _ in range(count)]
@@ -400,7 +400,7 @@ def tetra_candidates(
     timings["dedup"] = distinct.seconds_dedup
     timings["validity"] = distinct.seconds_validity
     tallies = distinct.tallies
-    valid = distinct.valid
+    valid_quads, valid_first = distinct.result()
     per_iteration = []
     for i, result in enumerate(results):
         row = {name: result[name] for name in STAT_NAMES if name in result}
@@ -415,8 +415,8 @@ def tetra_candidates(
             "points": ps.n,
             "tetrahedra": sum(r["tetrahedra"] for r in results),
             "candidates": len(distinct.quads),
-            "valid": int(valid.sum()),
-            "valid_per_point": float(valid.sum()) / max(ps.n, 1),
+            "valid": len(valid_quads),
+            "valid_per_point": len(valid_quads) / max(ps.n, 1),
         },
         "timings": timings,
         "seed": None if sequence is None else sequence.entropy,
@@ -424,15 +424,154 @@ def tetra_candidates(
         "heights": "caller" if heights is not None else "random",
     }
     return CandidateResult(
-        quads=distinct.quads[valid].astype(np.int64),
-        first_iteration=distinct.first[valid].astype(np.int64),
+        quads=valid_quads,
+        first_iteration=valid_first,
         stats=stats,
     )
 
 
 class _DistinctQuads:
-    """The distinct quads seen so far, sorted, each with its first iteration and
+    """The distinct quads seen so far, each with its first iteration and
     validity, merged from batches of iterations (in iteration order).
+
+    Every quad has one int64 key (:func:`_quad_keys`, up to
+    :data:`_SET_KEY_POINTS` points; beyond, :class:`_LexDistinctQuads`); the distinct set is
+    kept sorted by key.  A batch is merged once it holds as many rows as the
+    distinct set (so memory stays about twice the distinct set, not K times an
+    iteration): the batch alone is sorted, its distinct keys are looked up in
+    the set by binary search, only the new ones are checked for validity
+    (once each, exactly) and inserted.  Rows and iterations are stored as int32
+    (point indices below 2**31): the distinct set, mostly invalid quads, is the
+    largest array of the stage.  ``result()`` gives the valid quads in
+    lexicographic row order.
+    """
+
+    def __init__(self, ps: PointSet, iterations: int, executor: Executor | None) -> None:
+        self.ps, self.executor = ps, executor
+        self.dtype = np.int32 if ps.n < 2**31 else np.int64
+        self.keys = np.zeros(0, dtype=np.int64)
+        self.quads = np.zeros((0, 4), dtype=self.dtype)
+        self.first = np.zeros(0, dtype=np.int32)
+        self.valid = np.zeros(0, dtype=bool)
+        self.tallies = {
+            name: np.zeros(iterations, dtype=np.int64)
+            for name in ("valid", "quads_with_points", "new_valid")
+        }
+        self.pending: list[tuple[int, np.ndarray]] = []
+        self.pending_rows = 0
+        self.seconds_dedup = self.seconds_validity = 0.0
+
+    def add(self, iteration: int, quads: np.ndarray) -> None:
+        self.pending.append((iteration, quads.astype(self.dtype)))
+        self.pending_rows += len(quads)
+        if self.pending_rows >= max(len(self.quads), _MERGE_ROWS):
+            self.flush()
+
+    def flush(self) -> None:
+        if not self.pending:
+            return
+        clock = time.perf_counter()
+        rows = np.concatenate([q for _, q in self.pending])
+        label = np.concatenate([np.full(len(q), i, dtype=np.int32) for i, q in self.pending])
+        self.pending, self.pending_rows = [], 0
+        keys = _quad_keys(rows, self.ps.n)
+        order = np.argsort(keys)
+        ordered = keys[order]
+        del keys
+        head = np.ones(len(order), dtype=bool)
+        np.not_equal(ordered[1:], ordered[:-1], out=head[1:])
+        starts = np.flatnonzero(head)
+        group = np.empty(len(order), dtype=np.int64)  # group (distinct key) of every row
+        group[order] = np.cumsum(head) - 1
+        # earliest row of each group: rows are in iteration order
+        earliest = np.minimum.reduceat(order, starts) if len(order) else order
+        distinct = ordered[starts]
+        del ordered, head, starts
+        at = np.searchsorted(self.keys, distinct)
+        known = np.zeros(len(distinct), dtype=bool)
+        inside = at < len(self.keys)
+        known[inside] = self.keys[at[inside]] == distinct[inside]
+        self.seconds_dedup += time.perf_counter() - clock
+
+        clock = time.perf_counter()
+        valid = np.empty(len(distinct), dtype=bool)
+        valid[known] = self.valid[at[known]]
+        fresh = ~known
+        valid[fresh] = _empty_all(self.ps, rows[earliest[fresh]], self.executor)
+        self.seconds_validity += time.perf_counter() - clock
+
+        clock = time.perf_counter()
+        row_valid = valid[group]
+        count = len(self.tallies["valid"])
+        self.tallies["valid"] += np.bincount(label[row_valid], minlength=count)
+        self.tallies["quads_with_points"] += np.bincount(label[~row_valid], minlength=count)
+        self.tallies["new_valid"] += np.bincount(label[earliest[fresh & valid]], minlength=count)
+        del row_valid, group
+        where = at[fresh]  # sorted: the new keys are sorted and absent from the set
+        pick = earliest[fresh]
+        self.keys = np.insert(self.keys, where, distinct[fresh])
+        self.quads = np.insert(self.quads, where, rows[pick], axis=0)
+        self.first = np.insert(self.first, where, label[pick])
+        self.valid = np.insert(self.valid, where, valid[fresh])
+        self.seconds_dedup += time.perf_counter() - clock
+
+    def result(self) -> tuple[np.ndarray, np.ndarray]:
+        """The valid quads (int64, rows in lexicographic order) and their first
+        iterations."""
+        quads = self.quads[self.valid].astype(np.int64)
+        first = self.first[self.valid].astype(np.int64)
+        if self.ps.n > _LEX_KEY_POINTS:  # set keys: not in row order
+            hi, lo = _row_keys(quads, self.ps.n)
+            order = np.lexsort((lo, hi))
+            quads, first = quads[order], first[order]
+        return quads, first
+
+
+#: Largest n for which ``((a n + b) n + c) n + d`` fits in int64 (n**4 < 2**63).
+_LEX_KEY_POINTS = 55_108
+#: Largest n for which the combinatorial key of a 4-set fits (C(n, 4) < 2**63).
+_SET_KEY_POINTS = 121_977
+
+
+def _keyed(n: int) -> bool:
+    """Whether quads of n points have an int64 key (:func:`_quad_keys`)."""
+    return n <= _SET_KEY_POINTS
+
+
+def _quad_keys(rows: np.ndarray, n: int) -> np.ndarray:
+    """One int64 key per canonical quad row (a, b, c, d), injective.
+
+    Up to :data:`_LEX_KEY_POINTS` points it is ``((a n + b) n + c) n + d``,
+    whose order is the rows' lexicographic order.  Up to
+    :data:`_SET_KEY_POINTS` it is the rank of the vertex set {w < x < y < z}
+    in the combinatorial number system, C(z, 4) + C(y, 3) + C(x, 2) + w,
+    below C(n, 4) (a set of 4 points has one strictly convex cyclic order, so
+    the set determines the canonical row).
+    """
+    wide = rows.astype(np.int64, copy=False)
+    if n <= _LEX_KEY_POINTS:
+        return ((wide[:, 0] * n + wide[:, 1]) * n + wide[:, 2]) * n + wide[:, 3]
+    w, x, y, z = np.sort(wide, axis=1).T
+    return _binomials(n, 4)[z] + _binomials(n, 3)[y] + _binomials(n, 2)[x] + w
+
+
+def _binomials(n: int, k: int) -> np.ndarray:
+    """C(v, k) for v = 0 .. n - 1 as int64 (exact: computed in Python ints)."""
+    tables = _BINOMIALS.get(n)
+    if tables is None:
+        _BINOMIALS.clear()  # one point-set size at a time
+        tables = _BINOMIALS[n] = {}
+    if k not in tables:
+        tables[k] = np.array([math.comb(v, k) for v in range(n)], dtype=np.int64)
+    return tables[k]
+
+
+_BINOMIALS: dict[int, dict[int, np.ndarray]] = {}
+
+
+class _LexDistinctQuads:
+    """:class:`_DistinctQuads` for point sets too large for an int64 quad key:
+    the set is kept in lexicographic row order and re-sorted with each batch.
 
     A batch is merged once it holds as many rows as the distinct set (so the
     sorting work stays proportional to the rows seen, amortised) and memory
@@ -501,6 +640,11 @@ class _DistinctQuads:
         self.tallies["new_valid"] += np.bincount(row_label[row_new], minlength=count)
         self.quads, self.first, self.valid = rows[heads], label[heads], valid
         self.seconds_dedup += time.perf_counter() - clock
+
+    def result(self) -> tuple[np.ndarray, np.ndarray]:
+        """The valid quads (int64, rows in lexicographic order) and their first
+        iterations."""
+        return self.quads[self.valid].astype(np.int64), self.first[self.valid].astype(np.int64)
 
 
 def _no_tetrahedra() -> dict[str, Any]:

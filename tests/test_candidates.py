@@ -209,6 +209,43 @@ def test_batched_merging_does_not_change_the_output(monkeypatch):
     assert sum(r["new_valid"] for r in whole.per_iteration[1:]) > 0
 
 
+@pytest.mark.parametrize("route", ["set key", "lexicographic"])
+@pytest.mark.parametrize("merge_rows", [50, 1 << 20])
+def test_every_dedup_route_gives_the_same_output(monkeypatch, route, merge_rows):
+    """The keyed set (row key up to 55,108 points, 4-set rank up to 121,977) and
+    the lexicographic re-sort (beyond) agree, merged once or per iteration."""
+    points = np.random.default_rng(6).integers(0, 12, (150, 2))  # duplicates, collinear
+    whole = tetra_candidates(points, iterations=5, seed=2)
+    monkeypatch.setattr(candidates, "_MERGE_ROWS", merge_rows)
+    if route == "set key":
+        monkeypatch.setattr(candidates, "_LEX_KEY_POINTS", 0)
+    else:
+        monkeypatch.setattr(candidates, "_SET_KEY_POINTS", 0)
+    other = tetra_candidates(points, iterations=5, seed=2)
+    assert np.array_equal(whole.quads, other.quads)
+    assert np.array_equal(whole.first_iteration, other.first_iteration)
+    assert counts(whole) == counts(other)
+    assert whole.stats["totals"] == other.stats["totals"]
+
+
+def test_quad_keys_are_injective_and_ordered():
+    from itertools import combinations
+
+    n = 9
+    rows = np.array([[a, b, c, d] for a, b, c, d in combinations(range(n), 4)])
+    rows = np.concatenate([rows, rows[:, [0, 3, 2, 1]], rows[:, [0, 2, 3, 1]]])
+    keys = candidates._quad_keys(rows, n)
+    order = np.lexsort(rows.T[::-1])
+    assert len(set(keys.tolist())) == len(rows)
+    assert (np.diff(keys[order]) > 0).all()  # row order
+    ranks = candidates._quad_keys(rows, candidates._SET_KEY_POINTS)  # 4-set ranks
+    assert len(set(ranks.tolist())) == len(rows) // 3
+    biggest = np.array([[0, 1, 2, 3], [candidates._SET_KEY_POINTS - k for k in (1, 4, 3, 2)]])
+    top = candidates._quad_keys(biggest, candidates._SET_KEY_POINTS)
+    assert top.tolist() == [0, math.comb(candidates._SET_KEY_POINTS, 4) - 1]
+    assert top[1] < 2**63 - 1
+
+
 def test_statistics_add_up_and_quads_are_valid():
     rng = np.random.default_rng(3)
     points = rng.integers(0, 25, (400, 2))  # many collinear and cocircular points
