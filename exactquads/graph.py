@@ -75,7 +75,6 @@ METHODS = ("vectorized", "sweep")
 _CHUNK = 65_536
 #: Keys per chunk when the CSR arrays are filled.
 _CSR_CHUNK = 1 << 21
-_LOW = (1 << 32) - 1
 
 
 class QuadGraph(NamedTuple):
@@ -563,7 +562,8 @@ def _crossing_keys(ps: PointSet, quads: np.ndarray) -> list[np.ndarray]:
     s, t = distinct[:, 0], distinct[:, 1]
     # per entry (in edge order) the quad's two vertices off the edge, packed
     slot = entries % 4
-    rest = quads[owner, (slot + 2) % 4] << 32 | quads[owner, (slot + 3) % 4]
+    itype = np.int32 if ps.n < 2**31 else np.int64
+    far = (quads[owner, (slot + 2) % 4].astype(itype), quads[owner, (slot + 3) % 4].astype(itype))
     del entries, slot
     if ps.int64_safe:  # orientation dx * (y - sy) - dy * (x - sx), terms < 2**60
         sx, sy = ps.ints[s].T.copy()
@@ -588,26 +588,37 @@ def _crossing_keys(ps: PointSet, quads: np.ndarray) -> list[np.ndarray]:
         e, f = e[keep], f[keep]
         keep = straddle(f, e)
         e, f = e[keep], f[keep]
-        # every quad through e against every quad through f
-        de, df = degree[e], degree[f]
-        count = de * df
-        which = np.repeat(np.arange(len(e), dtype=np.int64), count)
-        rank = _block_ranks(count)
-        step = df[which]
-        pe = first[e[which]] + rank // step
-        pf = first[f[which]] + rank % step
-        del rank, step
-        # pairs with a common vertex are left to the sector rule (e and f have
-        # four distinct endpoints: compare the other vertices with everything)
-        oe, of = rest[pe], rest[pf]
-        xe, ye, xf, yf = oe >> 32, oe & _LOW, of >> 32, of & _LOW
-        se, te, sf, tf = s[e][which], t[e][which], s[f][which], t[f][which]
-        common = (xe == xf) | (xe == yf) | (ye == xf) | (ye == yf)
-        common |= (xe == sf) | (xe == tf) | (ye == sf) | (ye == tf)
-        common |= (se == xf) | (se == yf) | (te == xf) | (te == yf)
-        apart = ~common
+        # pairs with a common vertex are left to the sector rule.  e and f have
+        # four distinct endpoints, so first drop the quads through e holding an
+        # endpoint of f (and the other way round), then compare the vertices
+        # off the edges of each remaining pair.
+        at_e, count_e = _quads_through(e, s[f], t[f], first, degree, far)
+        at_f, count_f = _quads_through(f, s[e], t[e], first, degree, far)
+        count = count_e * count_f
+        if not count.any():
+            continue
+        # every remaining quad through e against every remaining one through f
+        block = np.repeat(count_f, count_e)  # per kept quad through e: its partners
+        pe = np.repeat(at_e, block)
+        shift = np.repeat(np.cumsum(count_f) - count_f, count_e) - (np.cumsum(block) - block)
+        pf = at_f[np.arange(len(pe), dtype=np.int64) + np.repeat(shift, block)]
+        xe, ye, xf, yf = far[0][pe], far[1][pe], far[0][pf], far[1][pf]
+        apart = (xe != xf) & (xe != yf) & (ye != xf) & (ye != yf)
         keys.append(_pair_keys(m, owner[pe[apart]], owner[pf[apart]]))
     return keys
+
+
+def _quads_through(edge, a, b, first, degree, far):
+    """For each listed edge, the entries (positions in edge order) of its quads
+    whose two vertices off the edge are neither a nor b (per listed edge), in
+    edge-list order, and how many each edge keeps."""
+    counts = degree[edge]
+    item = np.repeat(np.arange(len(edge), dtype=np.int64), counts)
+    entry = np.repeat(first[edge] - (np.cumsum(counts) - counts), counts)
+    entry += np.arange(len(entry), dtype=np.int64)
+    x, y, a, b = far[0][entry], far[1][entry], a[item], b[item]
+    keep = (x != a) & (x != b) & (y != a) & (y != b)
+    return entry[keep], np.bincount(item[keep], minlength=len(edge))
 
 
 def _vectorized_keys(ps: PointSet, quads: np.ndarray) -> np.ndarray:
