@@ -118,14 +118,10 @@ def project_tetrahedra(points: Any, tetrahedra: Any) -> tuple[np.ndarray, np.nda
     """
     ps = as_point_set(points)
     tetra = index_rows(tetrahedra, 4, count=ps.n, what="tetrahedra row")
-    t0, t1, t2, t3 = tetra.T
     # the four orientations decide everything (as in predicates.convex_quads):
     # 4 points are strictly convex iff exactly one of the three ways to pair
     # them into two segments crosses properly; that pair is the diagonals.
-    s012 = orient2d(ps, t0, t1, t2).astype(np.int16)
-    s013 = orient2d(ps, t0, t1, t3).astype(np.int16)
-    s023 = orient2d(ps, t0, t2, t3).astype(np.int16)
-    s123 = orient2d(ps, t1, t2, t3).astype(np.int16)
+    s012, s013, s023, s123 = _tetra_orientations(ps, tetra)
     general = (s012 != 0) & (s013 != 0) & (s023 != 0) & (s123 != 0)
     cycle_0123 = general & (s012 * s023 > 0) & (s013 * s123 > 0)  # diagonals 02, 13
     cycle_0213 = general & (s012 * s013 < 0) & (s023 * s123 < 0)  # diagonals 01, 23
@@ -133,14 +129,41 @@ def project_tetrahedra(points: Any, tetrahedra: Any) -> tuple[np.ndarray, np.nda
     convex = cycle_0123 | cycle_0213 | cycle_0132
     kinds = np.where(general, Projection.TRIANGLE, Projection.DEGENERATE).astype(np.int8)
     kinds[convex] = Projection.QUAD
-    # the cycle, and whether it turns counter-clockwise (sign of its first turn)
-    quads = tetra.copy()
-    quads[cycle_0213] = tetra[cycle_0213][:, [0, 2, 1, 3]]
-    quads[cycle_0132] = tetra[cycle_0132][:, [0, 1, 3, 2]]
+    # the cycle, reversed when it turns clockwise (sign of its first turn)
     clockwise = (cycle_0123 & (s012 < 0)) | (cycle_0213 & (s012 > 0))
     clockwise |= cycle_0132 & (s013 < 0)
-    quads[clockwise] = quads[clockwise][:, ::-1]
-    return kinds, canonical_rotation(quads[convex])
+    case = np.where(cycle_0213, 2, np.where(cycle_0132, 4, 0)) + clockwise
+    columns = _CYCLES[case[convex]]
+    return kinds, canonical_rotation(np.take_along_axis(tetra[convex], columns, axis=1))
+
+
+#: Columns of the tetrahedron row for each (cycle, clockwise) case.
+_CYCLES = np.array(
+    [[0, 1, 2, 3], [3, 2, 1, 0], [0, 2, 1, 3], [3, 1, 2, 0], [0, 1, 3, 2], [2, 3, 1, 0]],
+    dtype=np.int64,
+)
+
+
+def _tetra_orientations(ps: PointSet, tetra: np.ndarray) -> tuple[np.ndarray, ...]:
+    """Exact signs (int16) of the triples 012, 013, 023, 123 of every row."""
+    if not ps.int64_safe:
+        t0, t1, t2, t3 = tetra.T
+        triples = ((t0, t1, t2), (t0, t1, t3), (t0, t2, t3), (t1, t2, t3))
+        return tuple(orient2d(ps, *triple).astype(np.int16) for triple in triples)
+    # int64 is exact: coordinate differences below 2**31, products below 2**62
+    x = np.take(np.ascontiguousarray(ps.ints[:, 0], dtype=np.int64), tetra)
+    y = np.take(np.ascontiguousarray(ps.ints[:, 1], dtype=np.int64), tetra)
+    dx, dy = x[:, 1:] - x[:, :1], y[:, 1:] - y[:, :1]  # from vertex 0 to 1, 2, 3
+
+    def sign(value: np.ndarray) -> np.ndarray:
+        return np.sign(value).astype(np.int16)
+
+    s012 = sign(dx[:, 0] * dy[:, 1] - dy[:, 0] * dx[:, 1])
+    s013 = sign(dx[:, 0] * dy[:, 2] - dy[:, 0] * dx[:, 2])
+    s023 = sign(dx[:, 1] * dy[:, 2] - dy[:, 1] * dx[:, 2])
+    ex, ey = x[:, 2:] - x[:, 1:2], y[:, 2:] - y[:, 1:2]  # from vertex 1 to 2, 3
+    s123 = sign(ex[:, 0] * ey[:, 1] - ey[:, 0] * ex[:, 1])
+    return s012, s013, s023, s123
 
 
 @dataclass(frozen=True, eq=False)

@@ -254,6 +254,21 @@ def _runs(after: np.ndarray):
         begin = end
 
 
+def _ranges(start: np.ndarray, count: np.ndarray):
+    """Yield chunks (k, l) of the pairs k, l with start[k] <= l < start[k] +
+    count[k], about _CHUNK pairs a chunk."""
+    total = np.cumsum(count)
+    begin = 0
+    while begin < len(count):
+        base = int(total[begin - 1]) if begin else 0
+        end = max(begin + 1, int(np.searchsorted(total, base + _CHUNK, side="right")))
+        counts = count[begin:end]
+        shift = start[begin:end] - (np.cumsum(counts) - counts)
+        k = np.repeat(np.arange(begin, end, dtype=np.int64), counts)
+        yield k, np.arange(len(k), dtype=np.int64) + np.repeat(shift, counts)
+        begin = end
+
+
 def _pair_keys(m: int, i: np.ndarray, j: np.ndarray) -> np.ndarray:
     """Key ``min * m + max`` of every quad pair."""
     return np.minimum(i, j) * m + np.maximum(i, j)
@@ -516,8 +531,10 @@ def _edge_candidates(ps: PointSet, s: np.ndarray, t: np.ndarray):
     A bucket grid over the boxes in rank space, cells about as large as a
     typical box; a pair is tested only in the cell holding the low corner of
     the two boxes' intersection (where the lower-left box corners of both
-    lie in the cell's row or column).  All per-entry data is laid out in cell
-    order, so the pair tests read nearby memory.
+    lie in the cell's row or column).  Inside a cell the boxes are sorted by
+    low x, so each box is paired only with the boxes after it that start
+    before it ends.  All per-entry data is laid out in cell order, so the
+    pair tests read nearby memory.
     """
     rx, ry = _ranks(ps)
     x0, x1 = np.minimum(rx[s], rx[t]), np.maximum(rx[s], rx[t])
@@ -534,18 +551,27 @@ def _edge_candidates(ps: PointSet, s: np.ndarray, t: np.ndarray):
     step = width[owner]
     cell = (cx0[owner] + offset // step) * span + cy0[owner] + offset % step
     del offset, step
-    order, cell = _sort_by(cell, (int(cx1.max()) + 1) * span)
-    owner = owner[order]
+    # entries by (cell, box low x).  A pair is kept only in the column of the
+    # later low x (first_column of its second entry), so entry k is paired with
+    # the entries after it in its cell whose box starts in the cell's column
+    # and before k's box ends: one contiguous run.
+    scale = int(x1.max()) + 1
+    order, key = _sort_by(cell * scale + x0[owner], (int(cx1.max()) + 1) * span * scale)
+    owner, cell = owner[order], cell[order]
     del order
     column, row = np.divmod(cell, span)
-    first_column, first_row = cx0[owner] == column, cy0[owner] == row
-    del column, row
-    bx0, bx1, by0, by1 = x0[owner], x1[owner], y0[owner], y1[owner]
+    bx1, by0, by1 = x1[owner], y0[owner], y1[owner]
+    begin = np.searchsorted(key, cell * scale + column * size_x, side="left")
+    np.maximum(begin, np.arange(1, len(key) + 1, dtype=np.int64), out=begin)
+    end = np.searchsorted(key, cell * scale + bx1, side="right")
+    del key
+    first_row = cy0[owner] == row
+    del column, row, cell
     es, et = s[owner], t[owner]
-    for k, l in _runs(_after(cell)):
-        keep = (first_column[k] | first_column[l]) & (first_row[k] | first_row[l])
+    for k, l in _ranges(begin, np.maximum(end - begin, 0)):
+        keep = first_row[k] | first_row[l]
         k, l = k[keep], l[keep]
-        keep = (bx0[k] <= bx1[l]) & (bx0[l] <= bx1[k]) & (by0[k] <= by1[l]) & (by0[l] <= by1[k])
+        keep = (by0[k] <= by1[l]) & (by0[l] <= by1[k])
         keep &= (es[k] != es[l]) & (es[k] != et[l]) & (et[k] != es[l]) & (et[k] != et[l])
         yield owner[k[keep]], owner[l[keep]]
 
