@@ -11,8 +11,14 @@ insertion (issue 6 target at n = 1e4, K = 100: at most 4) and the growth
 exponent a of total time ~ n^a, least squares on log-log over the sizes
 (target a <= 1.15 over 1e3 ... 1e5).
 
+``--workers N`` (N > 1) passes ``executor=ProcessPoolExecutor(N)`` to
+``quadrangulate`` (the liftings and validity chunks run in N processes; the
+output is identical); the peak memory is then the main process's, and
+``peak_children_rss_bytes`` the largest worker's.  The CGAL insertion time is
+always measured serially, in the main process.
+
 Run: ``python3 benchmarks/bench_pipeline.py [--sizes 1000 10000 100000]
-[--iterations 100] [--insert-samples 10] [--json out.json]``.
+[--iterations 100] [--insert-samples 10] [--workers 2] [--json out.json]``.
 """
 
 from __future__ import annotations
@@ -32,16 +38,23 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def measure(n: int, iterations: int, seed: int, samples: int) -> dict:
+def measure(n: int, iterations: int, seed: int, samples: int, workers: int = 1) -> dict:
     """One size, in this process: the pipeline, then CGAL insertion alone."""
+    from concurrent.futures import ProcessPoolExecutor
+
     from exactquads import lifting, quadrangulate
     from exactquads.points import as_point_set
 
     points = np.random.default_rng(seed).integers(0, 2**24, size=(n, 2))
     wall, cpu = time.perf_counter(), time.process_time()
-    result = quadrangulate(points, iterations=iterations, seed=seed)
+    if workers > 1:
+        with ProcessPoolExecutor(workers) as executor:
+            result = quadrangulate(points, iterations=iterations, seed=seed, executor=executor)
+    else:
+        result = quadrangulate(points, iterations=iterations, seed=seed)
     wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024  # Linux: kB
+    children = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss * 1024
 
     ps = as_point_set(points)
     c = math.sqrt(lifting.closest_pair_squared(ps.ints))
@@ -60,6 +73,8 @@ def measure(n: int, iterations: int, seed: int, samples: int) -> dict:
         "seconds": wall,
         "cpu_seconds": cpu,
         "peak_rss_bytes": peak,
+        "peak_children_rss_bytes": children,
+        "workers": workers,
         "stages": result.stats["timings"],
         "insertion_seconds": insertion,
         "ratio": wall / insertion,
@@ -91,6 +106,8 @@ def run_child(n: int, args: argparse.Namespace) -> dict:
         str(args.seed),
         "--insert-samples",
         str(args.insert_samples),
+        "--workers",
+        str(args.workers),
     ]
     env = dict(os.environ, PYTHONPATH=str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", ""))
     out = subprocess.run(command, env=env, check=True, capture_output=True, text=True).stdout
@@ -102,13 +119,14 @@ def report(rows: list[dict]) -> str:
         {s for r in rows for s in r["stages"]}, key=lambda s: -rows[-1]["stages"].get(s, 0)
     )
     lines = [
-        "| n | K | total s | CPU s | CGAL insert s | total/insert | peak GB "
+        "| n | K | workers | total s | CPU s | CGAL insert s | total/insert | peak GB "
         "| valid quads | edges | quads | rate % |",
-        "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
+        "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
     ]
     for r in rows:
         lines.append(
-            f"| {r['n']} | {r['iterations']} | {r['seconds']:.1f} | {r['cpu_seconds']:.1f} | "
+            f"| {r['n']} | {r['iterations']} | {r.get('workers', 1)} | {r['seconds']:.1f} | "
+            f"{r['cpu_seconds']:.1f} | "
             f"{r['insertion_seconds']:.1f} | {r['ratio']:.2f} | "
             f"{r['peak_rss_bytes'] / 2**30:.2f} | "
             f"{r['valid_quads']} | {r['graph_edges']} | {r['quads']} | {r['rate']:.2f} |"
@@ -129,11 +147,13 @@ def main() -> None:
     parser.add_argument("--iterations", type=int, default=100)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--insert-samples", type=int, default=10)
+    parser.add_argument("--workers", type=int, default=1, help="processes for the liftings")
     parser.add_argument("--json", metavar="FILE", help="also write the rows as JSON")
     parser.add_argument("--child", type=int, help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.child is not None:
-        print(json.dumps(measure(args.child, args.iterations, args.seed, args.insert_samples)))
+        row = measure(args.child, args.iterations, args.seed, args.insert_samples, args.workers)
+        print(json.dumps(row))
         return
     rows = []
     for n in args.sizes:

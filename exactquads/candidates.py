@@ -151,18 +151,19 @@ def _tetra_orientations(ps: PointSet, tetra: np.ndarray) -> tuple[np.ndarray, ..
         triples = ((t0, t1, t2), (t0, t1, t3), (t0, t2, t3), (t1, t2, t3))
         return tuple(orient2d(ps, *triple).astype(np.int16) for triple in triples)
     # int64 is exact: coordinate differences below 2**31, products below 2**62
-    x = np.take(np.ascontiguousarray(ps.ints[:, 0], dtype=np.int64), tetra)
-    y = np.take(np.ascontiguousarray(ps.ints[:, 1], dtype=np.int64), tetra)
-    dx, dy = x[:, 1:] - x[:, :1], y[:, 1:] - y[:, :1]  # from vertex 0 to 1, 2, 3
+    columns = np.ascontiguousarray(tetra.T)  # (4, m): each vertex slot contiguous
+    x = np.take(np.ascontiguousarray(ps.ints[:, 0], dtype=np.int64), columns)
+    y = np.take(np.ascontiguousarray(ps.ints[:, 1], dtype=np.int64), columns)
+    x1, x2, x3 = x[1] - x[0], x[2] - x[0], x[3] - x[0]  # from vertex 0 to 1, 2, 3
+    y1, y2, y3 = y[1] - y[0], y[2] - y[0], y[3] - y[0]
 
     def sign(value: np.ndarray) -> np.ndarray:
         return np.sign(value).astype(np.int16)
 
-    s012 = sign(dx[:, 0] * dy[:, 1] - dy[:, 0] * dx[:, 1])
-    s013 = sign(dx[:, 0] * dy[:, 2] - dy[:, 0] * dx[:, 2])
-    s023 = sign(dx[:, 1] * dy[:, 2] - dy[:, 1] * dx[:, 2])
-    ex, ey = x[:, 2:] - x[:, 1:2], y[:, 2:] - y[:, 1:2]  # from vertex 1 to 2, 3
-    s123 = sign(ex[:, 0] * ey[:, 1] - ey[:, 0] * ex[:, 1])
+    s012 = sign(x1 * y2 - y1 * x2)
+    s013 = sign(x1 * y3 - y1 * x3)
+    s023 = sign(x2 * y3 - y2 * x3)
+    s123 = sign((x2 - x1) * (y3 - y1) - (y2 - y1) * (x3 - x1))
     return s012, s013, s023, s123
 
 
