@@ -6,6 +6,13 @@ table: graph, n, m, sizes of the three solvers, the exact status and bound, the 
 of greedy and local search to the optimum (or to the bound when exact did not prove
 it), and the times.
 
+``--exact-report 700:100,700:20`` instead prints, for the quad graph of
+``pointsets.random_uniform(n, seed=0)`` after K liftings (cached in ``/tmp``), what
+the exact solver does: the kernel after each reduction (size, time), the LP bound of
+the clique program on the kernel (and its time), and ``exact`` with the pipeline's
+inputs (diagonal cliques, the optimum over the first 20 liftings as start, the
+caller bound ``floor(q(n, h))``): size, status, bound, gap and time at the budget.
+
 :func:`compare` takes any graph (CSR arrays, scipy.sparse, networkx) and optional
 cliques, so quad graphs from the pipeline plug in unchanged.
 """
@@ -96,6 +103,125 @@ def quad_graphs(sizes: list[int], iterations: int = 100) -> Iterator[tuple[str, 
         yield f"quads uniform n={n}", graph, cliques
 
 
+def cached_quad_graph(n: int, iterations: int) -> dict[str, Any]:
+    """The quad graph of ``random_uniform(n, seed=0)``, K liftings, its diagonal cliques."""
+    from pathlib import Path
+
+    from exactquads import pointsets
+    from exactquads.candidates import candidate_quads
+    from exactquads.certify import hull
+    from exactquads.graph import diagonal_cliques, intersection_graph
+    from exactquads.points import as_point_set
+
+    path = Path(f"/tmp/exactquads-bench-mis-{n}-{iterations}.npz")
+    if not path.exists():
+        clock = time.perf_counter()
+        points = as_point_set(pointsets.random_uniform(n, seed=0))
+        found = candidate_quads(points, candidates="tetra", iterations=iterations, seed=0)
+        graph = intersection_graph(points, found.quads)
+        cliques = diagonal_cliques(points, found.quads, graph)
+        lengths = np.array([len(c) for c in cliques], dtype=np.int64)
+        clique_ptr = np.concatenate([[0], np.cumsum(lengths)])
+        members = np.concatenate(cliques) if cliques else np.zeros(0, np.int64)
+        np.savez(
+            path,
+            indptr=np.asarray(graph.indptr),
+            indices=np.asarray(graph.indices),
+            clique_ptr=clique_ptr,
+            members=members,
+            first=found.first_iteration,
+            q=points.n - len(hull(points)[1]) / 2 - 1,
+        )
+        print(f"  (built and cached {path} in {time.perf_counter() - clock:.1f} s)")
+    data = np.load(path)
+    return {key: data[key] for key in data.files}
+
+
+def _kernel_program(csr: Any, kernel: Any, cliques: tuple[np.ndarray, np.ndarray]) -> Any:
+    """The clique program ``exact`` builds on the kernel (same rows, same order)."""
+    from exactquads.mis.exact import _checked_cliques, _program, clique_cover
+
+    given = _checked_cliques(csr, cliques)
+    given = sp.csr_array(given[:, kernel.kept])
+    given = given[np.diff(given.indptr) >= 2]
+    greedy_cliques, _left = clique_cover(kernel.kernel, given)
+    rows = greedy_cliques + list(np.split(given.indices.astype(np.int64), given.indptr[1:-1]))
+    return _program(rows, kernel.kernel.n)
+
+
+def exact_report(n: int, iterations: int, seconds: float) -> None:
+    """Kernel sizes, LP bound and the exact solve on one cached quad graph."""
+    from exactquads.mis._graph import CSRGraph
+    from exactquads.mis.reduce import induced_subgraph, kernelize
+
+    data = cached_quad_graph(n, iterations)
+    csr = CSRGraph(indptr=data["indptr"].astype(np.int64), indices=data["indices"].astype(np.int32))
+    cliques = (data["clique_ptr"], data["members"])
+    bound_q = int(np.floor(data["q"]))
+    print(
+        f"== random_uniform({n}), {iterations} liftings: {csr.n} nodes, {csr.m} edges, "
+        f"{len(data['clique_ptr']) - 1} diagonal cliques, floor(q) = {bound_q}"
+    )
+    clock = time.perf_counter()
+    kernel = kernelize(csr)
+    print(f"  kernelize: {time.perf_counter() - clock:.1f} s, taken {kernel.taken.size}")
+    for step in kernel.log:
+        extra = f", simplicial {step['simplicial']}" if "simplicial" in step else ""
+        print(
+            f"    {step['rule']:<10} taken {step['taken']:>5} deleted {step['deleted']:>6} -> "
+            f"n {step['n']:>6} m {step['m']:>8}  {step['seconds']:.2f} s{extra}"
+        )
+    matrix = _kernel_program(csr, kernel, cliques)
+    print(f"  kernel program: {matrix.shape[0]} clique rows, {matrix.nnz} nonzeros")
+    clock = time.perf_counter()
+    from scipy.optimize import linprog
+
+    lp = linprog(
+        -np.ones(matrix.shape[1]),
+        A_ub=matrix,
+        b_ub=np.ones(matrix.shape[0]),
+        bounds=(0, 1),
+        method="highs",
+    )
+    print(
+        f"  LP bound: kernel {-lp.fun:.2f} + taken {kernel.taken.size} = "
+        f"{-lp.fun + kernel.taken.size:.2f}  ({time.perf_counter() - clock:.1f} s)"
+    )
+    # The start a pipeline run hands on: the optimum over the first 20 liftings.
+    first = data["first"]
+    start = None
+    if iterations > 20:
+        members = np.flatnonzero(first < 20)
+        sub_cliques = _restrict(cliques, members, csr.n)
+        sub = exact(induced_subgraph(csr, members), time_limit=seconds, cliques=sub_cliques)
+        start = members[sub.vertices]
+        print(
+            f"  start: first 20 liftings ({members.size} nodes) {sub.size} {sub.status} "
+            f"bound {sub.bound} in {sub.seconds:.1f} s"
+        )
+    result = exact(
+        csr, time_limit=seconds, cliques=cliques, start=start, upper_bound=bound_q, seed=0
+    )
+    print(
+        f"  exact {seconds:.0f} s budget: size {result.size} {result.status} "
+        f"bound {result.bound} gap {result.gap} proof {result.stats['proof']} "
+        f"in {result.seconds:.1f} s (reduce {result.stats['reduce_seconds']:.1f} s, "
+        f"cover {result.stats['cover_seconds']:.1f} s, kernel {result.stats['kernel_n']})",
+        flush=True,
+    )
+
+
+def _restrict(cliques: tuple[np.ndarray, np.ndarray], members: np.ndarray, m: int):
+    indptr, flat = cliques
+    position = np.full(m, -1, dtype=np.int64)
+    position[members] = np.arange(members.size)
+    owner = np.repeat(np.arange(len(indptr) - 1), np.diff(indptr))
+    mapped = position[flat]
+    inside = mapped >= 0
+    counts = np.bincount(owner[inside], minlength=len(indptr) - 1)
+    return np.concatenate([[0], np.cumsum(counts)]), mapped[inside]
+
+
 COLUMNS = [  # (key, header, width, format spec)
     ("graph", "graph", 24, ""),
     ("n", "n", 9, "d"),
@@ -137,7 +263,18 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument(
         "--quad-sizes", default=None, help="comma-separated point counts (default 700,10000)"
     )
+    parser.add_argument(
+        "--exact-report",
+        default=None,
+        help="comma-separated N:K quad graphs (e.g. 700:100,700:20): kernel, LP, exact only",
+    )
+    parser.add_argument("--exact-seconds", type=float, default=60.0)
     args = parser.parse_args(argv)
+    if args.exact_report:
+        for case in args.exact_report.split(","):
+            n, k = (int(v) for v in case.split(":"))
+            exact_report(n, k, args.exact_seconds)
+        return
     local_seconds, exact_seconds = (2.0, 20.0) if args.quick else (10.0, 60.0)
 
     print_row(None)

@@ -17,6 +17,7 @@ from hypothesis import strategies as st
 from exactquads.errors import CertificationError, InputError
 from exactquads.mis import MISResult, exact, greedy, local_search
 from exactquads.mis._graph import check_independent, to_csr_graph
+from exactquads.mis.reduce import _dominated, common_neighbours, induced_subgraph, kernelize
 
 # ---------------------------------------------------------------- oracles (independent)
 
@@ -74,6 +75,45 @@ def small_graphs(draw, max_n: int = 20):
     density = draw(st.floats(0.0, 1.0))
     mask = draw(st.lists(st.floats(0, 1), min_size=len(pairs), max_size=len(pairs)))
     return n, [p for p, r in zip(pairs, mask, strict=True) if r < density]
+
+
+def _family(kind: str, size: int) -> nx.Graph:
+    return {
+        "clique": nx.complete_graph,
+        "path": nx.path_graph,
+        "star": lambda k: nx.star_graph(max(k - 1, 0)),
+        "cycle": lambda k: nx.cycle_graph(k) if k >= 3 else nx.path_graph(k),
+        "empty": nx.empty_graph,
+    }[kind](size)
+
+
+@st.composite
+def structured_graphs(draw, max_n: int = 20):
+    """Disjoint unions of cliques, paths, stars, cycles, empty graphs and random
+    graphs, a few random extra edges, vertices shuffled."""
+    parts = []
+    total = 0
+    while total < max_n and (not parts or draw(st.booleans())):
+        kind = draw(st.sampled_from(["clique", "path", "star", "cycle", "empty", "random"]))
+        size = draw(st.integers(1, max_n - total))
+        if kind == "random":
+            k, edges = draw(small_graphs(max_n=size))
+            part = nx.empty_graph(k)
+            part.add_edges_from(edges)
+        else:
+            part = _family(kind, size)
+        parts.append(part)
+        total += part.number_of_nodes()
+    graph = nx.disjoint_union_all(parts) if parts else nx.empty_graph(0)
+    n = graph.number_of_nodes()
+    if n >= 2:
+        for _ in range(draw(st.integers(0, 3))):
+            u, v = draw(st.integers(0, n - 1)), draw(st.integers(0, n - 1))
+            if u != v:
+                graph.add_edge(u, v)
+    order = draw(st.permutations(range(n)))
+    edges = sorted({tuple(sorted((order[u], order[v]))) for u, v in graph.edges})
+    return n, edges
 
 
 def csr_of(n: int, edges: list[tuple[int, int]]) -> tuple[np.ndarray, np.ndarray]:
@@ -137,6 +177,31 @@ def test_greedy_seeded_is_independent_maximal_and_deterministic(graph, seed):
     chosen = set(first.vertices.tolist())
     blocked = chosen | {v for u, v in edges if u in chosen} | {u for u, v in edges if v in chosen}
     assert blocked == set(range(n))  # maximal
+
+
+def brute_force_set(n: int, edges: list[tuple[int, int]]) -> list[int]:
+    """A maximum independent set by branch and bound over bitmasks (n <= 20)."""
+    neighbour_mask = [0] * n
+    for u, v in edges:
+        neighbour_mask[u] |= 1 << v
+        neighbour_mask[v] |= 1 << u
+    best = 0
+
+    def extend(candidates: int, chosen: int) -> None:
+        nonlocal best
+        if candidates == 0:
+            if chosen.bit_count() > best.bit_count():
+                best = chosen
+            return
+        if chosen.bit_count() + candidates.bit_count() <= best.bit_count():
+            return
+        v = candidates.bit_length() - 1
+        bit = 1 << v
+        extend(candidates & ~bit & ~neighbour_mask[v], chosen | bit)
+        extend(candidates & ~bit, chosen)
+
+    extend((1 << n) - 1, 0)
+    return [v for v in range(n) if best >> v & 1]
 
 
 def test_greedy_medium_graph_matches_sequential_rule():
@@ -340,3 +405,167 @@ def test_exact_out_of_time_is_never_below_greedy():
         rushed = exact(matrix, time_limit=0, seed=seed)
         assert rushed.status == "feasible"
         assert greedy(matrix).size <= rushed.size <= rushed.bound
+
+
+# ---------------------------------------------------------------- reductions
+
+
+def _edges_of(csr) -> list[tuple[int, int]]:
+    return [
+        (v, int(u))
+        for v in range(csr.n)
+        for u in csr.indices[csr.indptr[v] : csr.indptr[v + 1]]
+        if v < u
+    ]
+
+
+@settings(max_examples=150, deadline=None)
+@given(st.one_of(small_graphs(max_n=20), structured_graphs(max_n=20)))
+def test_common_neighbours_match_brute_force(graph):
+    n, edges = graph
+    csr = to_csr_graph(csr_of(n, edges))
+    rows = [set(csr.indices[csr.indptr[v] : csr.indptr[v + 1]].tolist()) for v in range(n)]
+    expected = [len(rows[v] & rows[u]) for v in range(n) for u in sorted(rows[v])]
+    assert common_neighbours(csr).tolist() == expected
+
+
+@settings(max_examples=150, deadline=None)
+@given(st.one_of(small_graphs(max_n=20), structured_graphs(max_n=20)))
+def test_domination_keeps_alpha(graph):
+    # One simultaneous round of the domination rule alone, against brute force.
+    n, edges = graph
+    csr = to_csr_graph(csr_of(n, edges))
+    mask, _ = _dominated(csr)
+    kept = np.flatnonzero(~mask)
+    assert brute_force_alpha(kept.size, _edges_of(induced_subgraph(csr, kept))) == (
+        brute_force_alpha(n, edges)
+    )
+
+
+@settings(max_examples=150, deadline=None)
+@given(st.one_of(small_graphs(max_n=20), structured_graphs(max_n=20)), st.booleans())
+def test_kernel_plus_taken_is_alpha_and_lift_is_maximum(graph, domination):
+    n, edges = graph
+    csr = to_csr_graph(csr_of(n, edges))
+    kernel = kernelize(csr, domination=domination)
+    alpha = brute_force_alpha(n, edges)
+    kernel_edges = _edges_of(kernel.kernel)
+    assert len(kernel.taken) + brute_force_alpha(kernel.kernel.n, kernel_edges) == alpha
+    # The reductions' vertices have no neighbour left in the kernel, and the
+    # lifted maximum independent set of the kernel is one of the input graph.
+    assert is_independent(edges, kernel.taken)
+    kept = set(kernel.kept.tolist())
+    assert not any(
+        (u in kept) != (v in kept) and {u, v} & set(kernel.taken.tolist()) for u, v in edges
+    )
+    lifted = kernel.lift(brute_force_set(kernel.kernel.n, kernel_edges))
+    assert is_independent(edges, lifted) and lifted.size == alpha
+    # Nothing is left for degree 0/1, nor (with domination) for domination.
+    degree = kernel.kernel.degrees()
+    assert not (degree <= 1).any()
+    if domination:
+        assert not _dominated(kernel.kernel)[0].any()
+
+
+@pytest.mark.parametrize(
+    ("graph", "kernel_n", "taken"),
+    [
+        (nx.path_graph(7), 0, 4),
+        (nx.star_graph(5), 0, 5),
+        (nx.complete_graph(6), 0, 1),  # simplicial: twins deleted, one vertex left
+        (nx.empty_graph(4), 0, 4),
+        (nx.cycle_graph(6), 6, 0),  # nothing applies (no degree 2 folding)
+        (nx.disjoint_union(nx.complete_graph(4), nx.path_graph(3)), 0, 3),
+    ],
+)
+def test_kernel_of_known_graphs(graph, kernel_n, taken):
+    kernel = kernelize(to_csr_graph(graph))
+    assert (kernel.kernel.n, kernel.taken.size) == (kernel_n, taken)
+    assert kernel.log[-1]["n"] == kernel_n if kernel.log else kernel_n == graph.number_of_nodes()
+
+
+def test_kernelize_is_deterministic_and_exact_with_seed_too():
+    matrix = geometric_graph(500, 9, seed=4)
+    first, again = kernelize(to_csr_graph(matrix)), kernelize(to_csr_graph(matrix))
+    assert np.array_equal(first.kept, again.kept) and np.array_equal(first.taken, again.taken)
+    runs = [exact(matrix, time_limit=30, seed=5) for _ in range(2)]
+    assert np.array_equal(runs[0].vertices, runs[1].vertices)
+    assert runs[0].status == "optimal"
+    assert runs[0].stats["kernel_n"] < 500
+
+
+@settings(max_examples=40, deadline=None)
+@given(structured_graphs(max_n=20))
+def test_exact_on_structured_graphs(graph):
+    n, edges = graph
+    result = exact(csr_of(n, edges), time_limit=30)
+    assert result.status == "optimal" and result.stats["proof"] == "solver"
+    assert result.size == brute_force_alpha(n, edges) == result.bound
+    assert is_independent(edges, result.vertices)
+
+
+# ---------------------------------------------------------------- caller's upper bound
+
+
+@settings(max_examples=40, deadline=None)
+@given(structured_graphs(max_n=18), st.integers(0, 3))
+def test_upper_bound_at_or_above_alpha(graph, extra):
+    n, edges = graph
+    alpha = brute_force_alpha(n, edges)
+    result = exact(csr_of(n, edges), time_limit=30, upper_bound=alpha + extra)
+    assert result.size == alpha and result.status == "optimal"
+    assert result.bound == alpha  # min(solver's bound, caller's bound)
+    assert result.stats["proof"] in ("solver", "upper_bound")
+    assert is_independent(edges, result.vertices)
+
+
+def test_upper_bound_reached_by_start_stops_at_once():
+    graph = nx.disjoint_union_all([nx.cycle_graph(7)] * 20)  # alpha 60
+    start = [7 * k + j for k in range(20) for j in (0, 2, 4)]
+    result = exact(graph, start=start, upper_bound=60)
+    assert (result.size, result.status, result.bound) == (60, "optimal", 60)
+    assert result.stats["proof"] == "upper_bound"
+
+
+@settings(max_examples=40, deadline=None)
+@given(structured_graphs(max_n=18).filter(lambda g: brute_force_alpha(*g) >= 1))
+def test_too_small_upper_bound_is_trusted_only_as_documented(graph):
+    # A bound below alpha: either a set larger than it is found (InputError: the
+    # bound is provably wrong), or the search stopped on reaching it and the result
+    # says its optimality rests on the caller's bound. Never a "solver" proof.
+    n, edges = graph
+    alpha = brute_force_alpha(n, edges)
+    try:
+        result = exact(csr_of(n, edges), time_limit=30, upper_bound=alpha - 1)
+    except InputError as error:
+        assert "upper_bound" in str(error)
+        return
+    assert result.size == alpha - 1 == result.bound
+    assert result.status == "optimal" and result.stats["proof"] == "upper_bound"
+    assert is_independent(edges, result.vertices)
+
+
+def test_upper_bound_below_start_raises():
+    with pytest.raises(InputError, match="upper_bound 1 is below"):
+        exact(nx.empty_graph(3), start=[0, 1, 2], upper_bound=1)
+    with pytest.raises(InputError, match="upper_bound must be an integer"):
+        exact(nx.empty_graph(3), upper_bound=2.5)
+
+
+def test_exact_out_of_time_bound_is_the_solver_bound_not_the_partition():
+    # Thirty disjoint 5-wheels plus a large 5-cycle-of-cliques: out of time at 0 s
+    # the bound is the reductions' count plus a clique partition, still valid.
+    graph = nx.disjoint_union_all([nx.cycle_graph(5)] * 30)
+    rushed = exact(graph, time_limit=0, upper_bound=70)
+    assert rushed.size <= 60 <= rushed.bound <= 70
+
+
+def test_exact_prints_nothing():
+    code = (
+        "import networkx as nx\n"
+        "from exactquads.mis import exact\n"
+        "r = exact(nx.cycle_graph(7))\n"
+        "print(r.size)\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert out.stdout == "3\n", out.stdout

@@ -4,13 +4,24 @@ Why HiGHS: measured on quad graphs of 700 random points (about 5,000 nodes and
 60,000 edges), HiGHS through ``scipy.optimize.milp`` proved the optimum in 11-19 s
 while OR-Tools CP-SAT had not closed its gap after 120 s; at 3,000 points (23,000
 nodes) HiGHS with clique constraints proved it in 57 s (see FACTS.md). It also ships
-with scipy, so no extra dependency.
+with scipy, so no extra dependency. ``highspy`` (HiGHS' own bindings: warm start,
+interrupt callback) was measured too and not adopted: on the quad graphs of
+``random_uniform(700, seed=0)`` it gave the same sizes and bounds in the same time
+(20 liftings: both proved 678, in 15.2 s vs 12.4 s; 100 liftings: both 678 with bound
+682 at 60 s), so a warm start buys nothing where the root gap is the problem.
 
-Before the program, a dominance reduction deletes every vertex ``v`` with an adjacent
-``u`` whose closed neighbourhood is inside ``v``'s (the independence number is
-unchanged); on the quad graph of 700 uniform points from this package's candidates
-(21,419 nodes, 1.77 M edges) it removed 10,322 nodes in 13 s, work HiGHS' own presolve
-needed 50 s for.
+Before the program, :func:`exactquads.mis.reduce.kernelize` applies the degree-0,
+degree-1 and domination (with simplicial) reductions, vectorised (the independence
+number is kept; the kernel's solution is lifted back). On the quad graph of 700
+uniform points after 100 liftings (20,637 nodes, 1.63 M edges) the kernel has 11,005
+nodes and 378 k edges after 5 s (the previous Python-set dominance pass took 13 s for
+the same reduction). The LP bound of the clique program (diagonal cliques plus a
+greedy cover) on that kernel is 682.25 (point cliques: 682.0; adding one angle-sum row
+per point, sum of the corner angles at p <= the angle available at p, gave 682.0 with
+an LP 20 times slower), while the best set known has 678 quads: HiGHS ends its 60 s
+at the root (bound 682) and does not prove the optimum. With 20 liftings (9,724
+nodes, kernel 4,910) the LP bound is 678.5 and 678 is proven in 12-50 s (HiGHS' time
+varies a lot from run to run with the row order).
 
 Formulation: one binary ``x_v`` per vertex, maximise ``sum x_v`` subject to
 ``sum_{v in K} x_v <= 1`` for every clique ``K`` of a clique cover of the edges.
@@ -22,9 +33,11 @@ they leave uncovered is covered by a greedy clique grown from it.
 The graph is split into connected components (small ones batched into one program);
 each gets a share of the time budget proportional to its size, and unused time flows
 to the next. A component that is not proven optimal in its time keeps the better of
-the solver's incumbent and the greedy set, with HiGHS' dual bound (or a clique
-partition bound) as its upper bound; ``bound`` is the sum over components, so the
-result degrades to a bounded best-found answer instead of running forever. HiGHS
+the solver's incumbent and the greedy set, with HiGHS' dual bound (or, when HiGHS
+stopped before its root LP, a clique partition bound) as its upper bound; ``bound`` is
+the reductions' vertices plus the sum over components, capped by the caller's
+``upper_bound``, so the result degrades to a bounded best-found answer instead of
+running forever. HiGHS
 checks its time limit only between phases, so a run may overshoot by the length of
 one presolve or root-LP phase (measured: 20 s asked, 37 s taken on a 5,000-node
 geometric graph).
@@ -42,9 +55,10 @@ from scipy.optimize import Bounds, LinearConstraint, milp
 from scipy.sparse.csgraph import connected_components
 
 from exactquads.errors import InputError
-from exactquads.mis._graph import CSRGraph, to_csr_graph
+from exactquads.mis._graph import CSRGraph, gather_rows, to_csr_graph
 from exactquads.mis.greedy import greedy_vertices
 from exactquads.mis.local import _start_set
+from exactquads.mis.reduce import Kernel, induced_subgraph, kernelize
 from exactquads.mis.result import MISResult, make_result
 
 __all__ = ["exact", "clique_cover"]
@@ -52,7 +66,6 @@ __all__ = ["exact", "clique_cover"]
 _BATCH_COMPONENT = 64  # components with fewer vertices are batched together
 _BATCH_SIZE = 4096  # up to this many vertices per batch
 _REDUCE_SHARE = 0.25  # at most this share of the time limit on dominance reduction
-_REDUCE_ROUNDS = 4
 _PRESOLVE_MAX = 5000  # larger programs are solved without HiGHS presolve (time limit)
 
 
@@ -179,70 +192,6 @@ def clique_cover(
     return cliques, np.array(left, dtype=np.int64).reshape(-1, 2)
 
 
-def _undominated(graph: CSRGraph, deadline: float) -> np.ndarray:
-    """Mask of vertices kept by the dominance reduction.
-
-    If ``u`` and ``v`` are adjacent and ``N[u]`` is a subset of ``N[v]`` (closed
-    neighbourhoods), some maximum independent set avoids ``v``, so ``v`` is deleted.
-    The test on the input graph stays true after other deletions, so one pass over
-    the edges in order (skipping pairs with a deleted end) is sound; rounds repeat on
-    the reduced graph while they remove vertices and time is left (Python sets;
-    about 10 s for 1.8 M edges).
-    """
-    n = graph.n
-    keep = np.ones(n, dtype=bool)
-    indptr, indices = graph.indptr, graph.indices
-    for _ in range(_REDUCE_ROUNDS):
-        if time.perf_counter() > deadline:
-            break
-        live = np.flatnonzero(keep)
-        degree = np.zeros(n, dtype=np.int64)
-        rows = np.repeat(np.arange(n, dtype=np.int64), np.diff(indptr))
-        cols = indices.astype(np.int64)
-        inside = keep[rows] & keep[cols]
-        rows, cols = rows[inside], cols[inside]
-        np.add.at(degree, rows, 1)
-        pairs = degree[rows] <= degree[cols]
-        heads, tails = rows[pairs], cols[pairs]
-        if heads.size == 0:
-            break
-        cuts = np.searchsorted(rows, live)
-        ends = np.append(cuts[1:], rows.size)
-        col_list = cols.tolist()
-        closed: list[set[int] | None] = [None] * n
-        for v, a, b in zip(live.tolist(), cuts.tolist(), ends.tolist(), strict=True):
-            row = set(col_list[a:b])
-            row.add(v)
-            closed[v] = row
-        alive = keep.tolist()
-        removed = 0
-        heads_list, tails_list = heads.tolist(), tails.tolist()
-        for start in range(0, len(heads_list), 65_536):
-            if time.perf_counter() > deadline:
-                break
-            for u, v in zip(
-                heads_list[start : start + 65_536], tails_list[start : start + 65_536], strict=True
-            ):
-                if alive[u] and alive[v] and closed[u] <= closed[v]:
-                    alive[v] = False
-                    removed += 1
-        keep = np.array(alive, dtype=bool)
-        if removed == 0:
-            break
-    return keep
-
-
-def _induced_graph(graph: CSRGraph, kept: np.ndarray) -> CSRGraph:
-    """Subgraph on the sorted vertex array ``kept`` (renumbered 0..len-1)."""
-    if kept.size == graph.n:
-        return graph
-    induced = sp.csr_array(graph.to_scipy()[kept][:, kept])
-    induced.sort_indices()
-    return CSRGraph(
-        indptr=induced.indptr.astype(np.int64), indices=induced.indices.astype(graph.indices.dtype)
-    )
-
-
 def _partition_bound(size: int, cliques: list[np.ndarray]) -> int:
     """Upper bound: number of parts of a greedy partition of the vertices into cliques."""
     seen: set[int] = set()
@@ -255,36 +204,19 @@ def _partition_bound(size: int, cliques: list[np.ndarray]) -> int:
     return parts + (size - len(seen))
 
 
-def _solve_part(
-    adjacency: sp.csr_array,
-    vertices: np.ndarray,
-    position: np.ndarray,
-    cliques: list[np.ndarray],
-    edges: np.ndarray,
-    seconds: float,
-    seed: int | None,
-) -> tuple[np.ndarray, int, bool]:
-    """Solve one group of components; returns (chosen vertices, upper bound, proven).
-
-    ``vertices`` is sorted and ``position[vertices] == arange(len(vertices))``.
-    """
-    size = vertices.size
-    induced = sp.csr_array(adjacency[vertices][:, vertices])
-    induced.sort_indices()
-    sub = CSRGraph(indptr=induced.indptr.astype(np.int64), indices=induced.indices.astype(np.int64))
-    fallback = greedy_vertices(sub, seed=seed)
-    rows = [position[c] for c in cliques] + list(position[edges])
-    partition_bound = _partition_bound(size, rows)
-    if seconds <= 0 or not rows:
-        proven = not rows
-        chosen = np.arange(size) if proven else fallback
-        return vertices[chosen], size if proven else partition_bound, proven
+def _program(rows: list[np.ndarray], size: int) -> sp.csr_array:
+    """The clique rows as a (rows x size) 0/1 matrix."""
     lengths = np.array([r.size for r in rows], dtype=np.int64)
     row_ptr = np.zeros(len(rows) + 1, dtype=np.int64)
     np.cumsum(lengths, out=row_ptr[1:])
-    matrix = sp.csr_array(
+    return sp.csr_array(
         (np.ones(int(lengths.sum())), np.concatenate(rows), row_ptr), shape=(len(rows), size)
     )
+
+
+def _run_milp(matrix: sp.csr_array, seconds: float) -> tuple[np.ndarray | None, float | None, bool]:
+    """Solve with ``scipy.optimize.milp``. Returns (x, upper bound or None, proven)."""
+    size = matrix.shape[1]
     result = milp(
         c=-np.ones(size),
         integrality=np.ones(size),
@@ -293,24 +225,76 @@ def _solve_part(
         options={
             "time_limit": max(seconds, 0.01),
             "mip_rel_gap": 0.5 / (size + 1),
-            # HiGHS' presolve ignores the time limit (52 s on a 21,419-column quad
-            # program); above this size our own dominance reduction stands in for it.
             "presolve": size <= _PRESOLVE_MAX,
         },
     )
-    chosen = fallback
-    if result.x is not None:
-        incumbent = np.flatnonzero(result.x > 0.5)
-        if incumbent.size > chosen.size:
-            chosen = incumbent
-    bound = partition_bound
     dual = getattr(result, "mip_dual_bound", None)
     if result.status == 0 and dual is None:
         dual = result.fun
+    return result.x, None if dual is None else -dual, result.status == 0
+
+
+def _solve_part(
+    adjacency: sp.csr_array,
+    vertices: np.ndarray,
+    position: np.ndarray,
+    cliques: list[np.ndarray],
+    edges: np.ndarray,
+    start: np.ndarray,
+    seconds: float,
+    seed: int | None,
+    target: int | None,
+) -> tuple[np.ndarray, int, bool]:
+    """Solve one group of components; returns (chosen, upper bound, proven).
+
+    ``vertices`` is sorted and ``position[vertices] == arange(len(vertices))``;
+    ``start`` is an independent set (group positions): the result is never smaller;
+    ``target`` (the caller's bound, as a size for this group) skips the program when the
+    best set already reaches it.
+    """
+    size = vertices.size
+    induced = sp.csr_array(adjacency[vertices][:, vertices])
+    induced.sort_indices()
+    sub = CSRGraph(indptr=induced.indptr.astype(np.int64), indices=induced.indices.astype(np.int64))
+    chosen = greedy_vertices(sub, seed=seed)
+    if start.size > chosen.size:
+        chosen = start
+    rows = [position[c] for c in cliques] + list(position[edges])
+    bound = _partition_bound(size, rows)
+    if not rows:  # no edges: everything
+        return vertices, size, True
+    if seconds <= 0 or chosen.size >= bound:
+        return vertices[chosen], bound, chosen.size >= bound
+    if target is not None and chosen.size >= target:
+        return vertices[chosen], bound, False
+    x, dual, proven = _run_milp(_program(rows, size), seconds)
+    if x is not None:
+        incumbent = np.flatnonzero(x > 0.5)
+        if incumbent.size > chosen.size and not induced[incumbent][:, incumbent].nnz:
+            chosen = incumbent
     if dual is not None and math.isfinite(dual):
-        bound = min(bound, math.floor(-dual + 1e-6))
-    bound = max(bound, int(chosen.size)) if result.status == 0 else bound
+        bound = min(bound, math.floor(dual + 1e-6))
+    if proven:
+        bound = max(bound, int(chosen.size))  # dual tolerance: never below the optimum
     return vertices[chosen], bound, int(chosen.size) >= bound
+
+
+def _kernel_start(kernel: Kernel, incumbent: np.ndarray | None, n: int) -> np.ndarray:
+    """An independent set of the kernel from the caller's start, extended greedily."""
+    if incumbent is None or kernel.kernel.n == 0:
+        return np.zeros(0, dtype=np.int64)
+    position = np.full(n, -1, dtype=np.int64)
+    position[kernel.kept] = np.arange(kernel.kept.size)
+    inside = position[incumbent]
+    inside = inside[inside >= 0]
+    graph = kernel.kernel
+    blocked = np.zeros(graph.n, dtype=bool)
+    blocked[inside] = True
+    blocked[gather_rows(graph.indptr, graph.indices, inside)] = True
+    free = np.flatnonzero(~blocked)
+    if free.size:
+        inside = np.concatenate([inside, free[greedy_vertices(induced_subgraph(graph, free))]])
+    return np.sort(inside)
 
 
 def exact(
@@ -320,15 +304,16 @@ def exact(
     cliques: Any = None,
     seed: int | None = None,
     start: Any = None,
+    upper_bound: int | None = None,
 ) -> MISResult:
-    """Maximum independent set by MILP (HiGHS), per connected component.
+    """Maximum independent set: kernelization, then MILP (HiGHS) per connected component.
 
     Parameters
     ----------
     graph : CSR arrays ``(indptr, indices)``, scipy.sparse matrix or networkx graph
         Undirected graph on vertices ``0..n-1``.
     time_limit : float or None
-        Total seconds (cover building included); ``None`` for no limit.
+        Total seconds (reductions and cover building included); ``None`` for no limit.
     cliques : list of vertex arrays, ``(indptr, members)`` CSR tuple, or sparse matrix
         Vertex sets known to be cliques (each is checked); edges they miss get greedy
         cliques. A ``tuple`` of two integer arrays in CSR layout is read as CSR.
@@ -336,14 +321,27 @@ def exact(
         Tie-breaking seed of the greedy fallback used where time runs out.
     start : array of int, optional
         A known independent set (an incumbent, e.g. from a heuristic or a
-        subproblem). When time runs out the result is never smaller than it; its
-        size also lets a component whose dual bound meets it stop early.
+        subproblem). The result is never smaller than it, and its size lets a
+        component whose bound meets it stop early.
+    upper_bound : int, optional
+        An upper bound on the independence number that the *caller* proves (for a
+        quad graph, the number of quads of a full quadrangulation). It is trusted,
+        not checked: it is only a stopping rule (once the best set found reaches it
+        the search stops and the status is ``"optimal"``, with
+        ``stats["proof"] == "upper_bound"``) and it caps the reported ``bound``
+        (``min`` of the solver's bound and it). It never constrains the search, so a
+        wrong bound cannot make the solver miss a larger set it finds; but a bound
+        below the true optimum that the search happens to reach yields a wrong
+        ``"optimal"``, so pass only bounds you have proven. A bound below a set the
+        solver holds is detectably wrong and raises :class:`InputError`.
 
     Returns
     -------
     MISResult
-        ``solver="exact"``; ``status="optimal"`` when every component was proven,
-        else ``"feasible"`` with ``bound`` the sum of the components' upper bounds.
+        ``solver="exact"``; ``status="optimal"`` when every component was proven (or
+        the caller's bound was reached), else ``"feasible"`` with ``bound`` the
+        vertices taken by the reductions plus the sum of the components' upper
+        bounds (HiGHS' dual bound where it has one, else a clique partition bound).
 
     Examples
     --------
@@ -355,22 +353,61 @@ def exact(
     clock = time.perf_counter()
     if time_limit is not None and not time_limit >= 0:
         raise InputError(f"time_limit must be >= 0 seconds, got {time_limit}")
+    if upper_bound is not None:
+        if isinstance(upper_bound, bool) or not isinstance(upper_bound, (int, np.integer)):
+            raise InputError(f"upper_bound must be an integer, got {upper_bound!r}")
+        upper_bound = int(upper_bound)
     deadline = math.inf if time_limit is None else clock + time_limit
     original = to_csr_graph(graph)
     incumbent = None if start is None else _start_set(original, start)
+    if upper_bound is not None and incumbent is not None and incumbent.size > upper_bound:
+        raise InputError(
+            f"upper_bound {upper_bound} is below the size {incumbent.size} of the start set"
+        )
     given = None if cliques is None else _checked_cliques(original, cliques)
+    stats: dict[str, Any] = {"n": original.n, "m": original.m}
 
-    # Dominance reduction (alpha is unchanged), then solve on what is left.
+    def finish(vertices: np.ndarray, bound: int, proof: str | None) -> MISResult:
+        if upper_bound is not None:
+            if vertices.size > upper_bound:
+                raise InputError(
+                    f"upper_bound {upper_bound} is below the size {vertices.size} of an "
+                    "independent set found"
+                )
+            if upper_bound < bound:
+                bound = upper_bound
+                if proof is None and vertices.size >= bound:
+                    proof = "upper_bound"
+        if proof is None and vertices.size >= bound:
+            proof = "solver"
+        stats["proof"] = proof
+        seconds = time.perf_counter() - clock
+        return make_result(
+            original,
+            vertices,
+            solver="exact",
+            status="optimal" if proof is not None else "feasible",
+            bound=int(bound),
+            seconds=seconds,
+            progress=[(seconds, int(vertices.size))],
+            stats=stats,
+        )
+
+    if upper_bound is not None and incumbent is not None and incumbent.size >= upper_bound:
+        stats.update(kernel_n=original.n, kernel_m=original.m, reductions=[])
+        return finish(incumbent, upper_bound, "upper_bound")
+
+    # Reductions (the independence number is kept), then solve the kernel.
     reduce_deadline = math.inf if time_limit is None else clock + _REDUCE_SHARE * time_limit
-    keep = _undominated(original, reduce_deadline)
-    kept = np.flatnonzero(keep)
-    reduced = _induced_graph(original, kept)
+    kernel = kernelize(original, deadline=reduce_deadline)
+    kept = kernel.kept
+    csr = kernel.kernel
+    n = csr.n
     if given is not None:
         given = sp.csr_array(given[:, kept])
         given = given[np.diff(given.indptr) >= 2]
     reduce_seconds = time.perf_counter() - clock
-    csr = reduced
-    n = csr.n
+    kernel_start = _kernel_start(kernel, incumbent, original.n)
     greedy_cliques, left_edges = clique_cover(
         csr, given, deadline=None if time_limit is None else deadline
     )
@@ -386,12 +423,13 @@ def exact(
     edge_counts = np.bincount(labels, weights=degrees, minlength=count) // 2
     complete = edge_counts == sizes * (sizes - 1) // 2  # includes isolated vertices
     chosen: list[np.ndarray] = []
-    bound = 0
+    bound = int(kernel.taken.size)
     # Complete components (isolated vertices too): one vertex, the smallest.
     first_vertex = np.full(count, n, dtype=np.int64)
     np.minimum.at(first_vertex, labels, np.arange(n, dtype=np.int64))
     chosen.append(first_vertex[complete])
     bound += int(complete.sum())
+    found_so_far = int(kernel.taken.size) + int(complete.sum())
 
     # Group the others: small components batched, processed smallest first.
     clique_owner: dict[int, list[np.ndarray]] = {}
@@ -419,33 +457,41 @@ def exact(
     groups.sort(key=lambda g: int(sizes[g].sum()))
 
     vertices_by_label = np.split(np.argsort(labels, kind="stable"), np.cumsum(sizes)[:-1])
+    in_start = np.zeros(n, dtype=bool)
+    in_start[kernel_start] = True
     pending = int(sizes[hard].sum())
     proven_groups = 0
     position = np.zeros(n, dtype=np.int64)
-    for group in groups:
+    for index, group in enumerate(groups):
         group_vertices = np.sort(np.concatenate([vertices_by_label[g] for g in group]))
         position[group_vertices] = np.arange(group_vertices.size)
         share = group_vertices.size / max(pending, 1)
         budget = (deadline - time.perf_counter()) * share
         group_cliques = [c for g in group for c in clique_owner.get(g, [])]
         group_edges = [e for g in group for e in edge_owner.get(g, [])]
+        # The caller's bound is a stopping rule for the last (largest) group only:
+        # the others' best sets are fixed by then, so it is the size still missing.
+        target = None
+        if upper_bound is not None and index == len(groups) - 1:
+            target = upper_bound - found_so_far
         found, upper, proven = _solve_part(
             adjacency,
             group_vertices,
             position,
             group_cliques,
             np.array(group_edges, dtype=np.int64).reshape(-1, 2),
+            np.flatnonzero(in_start[group_vertices]),
             budget,
             seed,
+            target,
         )
         chosen.append(found)
+        found_so_far += int(found.size)
         bound += upper
         proven_groups += proven
         pending -= group_vertices.size
-    vertices = np.concatenate(chosen) if chosen else np.zeros(0, dtype=np.int64)
-    vertices = kept[vertices]
-    optimal = proven_groups == len(groups)
-    if not optimal:
+    vertices = kernel.lift(np.concatenate(chosen))
+    if proven_groups < len(groups):
         # Never return less than the plain greedy set of the input graph (or start).
         for tie_seed in {None, seed}:
             plain = greedy_vertices(original, seed=tie_seed)
@@ -453,28 +499,19 @@ def exact(
                 vertices = plain
         if incumbent is not None and incumbent.size > vertices.size:
             vertices = incumbent
-        if vertices.size >= bound:
-            optimal = True  # the incumbent meets the proven bound
-    seconds = time.perf_counter() - clock
-    return make_result(
-        original,
-        vertices,
-        solver="exact",
-        status="optimal" if optimal else "feasible",
-        bound=int(bound),
-        seconds=seconds,
-        progress=[(seconds, int(vertices.size))],
-        stats={
-            "n": original.n,
-            "m": original.m,
-            "dominated_removed": int(original.n - n),
-            "reduce_seconds": reduce_seconds,
-            "components": int(count),
-            "programs": len(groups),
-            "programs_proven": int(proven_groups),
-            "greedy_cliques": len(greedy_cliques),
-            "given_cliques": 0 if given is None else int(given.shape[0]),
-            "edge_rows": int(left_edges.shape[0]),
-            "cover_seconds": cover_seconds,
-        },
+    stats.update(
+        kernel_n=n,
+        kernel_m=csr.m,
+        reduction_taken=int(kernel.taken.size),
+        reductions=kernel.log,
+        dominated_removed=int(original.n - n - kernel.taken.size),
+        reduce_seconds=reduce_seconds,
+        components=int(count),
+        programs=len(groups),
+        programs_proven=int(proven_groups),
+        greedy_cliques=len(greedy_cliques),
+        given_cliques=0 if given is None else int(given.shape[0]),
+        edge_rows=int(left_edges.shape[0]),
+        cover_seconds=cover_seconds,
     )
+    return finish(vertices, bound, None)
