@@ -100,6 +100,18 @@ def _build_parser() -> argparse.ArgumentParser:
         "--improved", action="store_true", help="add the --mis local and --candidates both columns"
     )
     table1.add_argument(
+        "--local-time", type=float, default=30.0, metavar="SECONDS", help="budget of --improved"
+    )
+    table1.add_argument(
+        "--exact", action="store_true", help="add a --mis exact --candidates both column"
+    )
+    table1.add_argument(
+        "--exact-time", type=float, default=60.0, metavar="SECONDS", help="budget of --exact"
+    )
+    table1.add_argument(
+        "--families", nargs="+", default=None, metavar="NAME", help="only these families"
+    )
+    table1.add_argument(
         "--json-out",
         "-o",
         type=Path,
@@ -286,6 +298,10 @@ def _run_table1(args: argparse.Namespace) -> int:
         iterations=args.iterations,
         seed=args.seed,
         improved=args.improved,
+        local_time=args.local_time,
+        exact=args.exact,
+        exact_time=args.exact_time,
+        families=args.families,
     )
     if args.json_out is not None:
         from exactquads._files import write_text_atomic

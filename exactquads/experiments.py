@@ -12,6 +12,7 @@ from typing import Any
 
 import numpy as np
 
+from exactquads.errors import InputError
 from exactquads.pairing import pair_triangles
 from exactquads.pipeline import quadrangulate
 from exactquads.points import as_point_set, load_points
@@ -130,22 +131,38 @@ def table1(
     iterations: int = 100,
     seed: int = 0,
     improved: bool = False,
-    local_time: float = 10.0,
+    local_time: float = 30.0,
+    exact: bool = False,
+    exact_time: float = 60.0,
     families: list[str] | None = None,
 ) -> list[dict[str, Any]]:
     """Reproduce Table 1: per family, QUADs (median of `runs` by rate) and pairing.
 
     Random is averaged over `random_sets` sets.  With `improved`, a column with
     local search over tetra + pairing candidates (one run per set, `local_time`
-    seconds) is added.  Returns one JSON-able dict per family, with the
-    paper's numbers beside ours.
+    seconds) is added; with `exact`, one with the exact solver over the same
+    candidates (`exact_time` seconds).  Both budgets are wall-clock time, so
+    these two columns depend on the machine's speed and load.  Returns one
+    JSON-able dict per family, with the paper's numbers beside ours.
     """
+    unknown = sorted(set(families or ()) - set(PAPER_FAMILIES))
+    if unknown:
+        raise InputError(
+            f"unknown Table 1 families {', '.join(unknown)}; known: {', '.join(PAPER_FAMILIES)}"
+        )
     rows = []
     for name, (family, paper) in PAPER_FAMILIES.items():
         if families is not None and name not in families:
             continue
         sets = random_sets if name == "Random" else 1
-        per_set: dict[str, list[dict[str, Any]]] = {"quads": [], "pairing": [], "local_both": []}
+        per_set: dict[str, list[dict[str, Any]]] = {
+            "quads": [],
+            "pairing": [],
+            "local_both": [],
+            "exact_both": [],
+        }
+        solvers = [("local_both", "local", local_time)] if improved else []
+        solvers += [("exact_both", "exact", exact_time)] if exact else []
         for s in range(sets):
             points = as_point_set(family.generate(seed=seed + s))
             per_set["pairing"].append(_measure(pair_triangles(points)))
@@ -159,16 +176,16 @@ def table1(
                     ]
                 )
             )
-            if improved:
-                per_set["local_both"].append(
+            for key, solver, seconds in solvers:
+                per_set[key].append(
                     _measure(
                         quadrangulate(
                             points,
                             iterations=iterations,
                             seed=seed + 1000 * s,
-                            mis="local",
+                            mis=solver,
                             candidates="both",
-                            time_limit=local_time,
+                            time_limit=seconds,
                         )
                     )
                 )
@@ -203,7 +220,11 @@ def _cells(values: dict[str, Any] | None) -> list[str]:
 
 def format_table1(rows: list[dict[str, Any]]) -> str:
     """Markdown: ours beside the paper's, for QUADs, pairing and improvements."""
-    improved = any("local_both" in row for row in rows)
+    extra = [
+        (key, title)
+        for key, title in (("local_both", "local+both"), ("exact_both", "exact+both"))
+        if any(key in row for row in rows)
+    ]
     header = [
         "Point set",
         "n",
@@ -220,15 +241,15 @@ def format_table1(rows: list[dict[str, Any]]) -> str:
         "paper f",
         "paper α/β/e",
     ]
-    if improved:
-        header += ["local+both rate", "f", "α/β/e"]
+    for _, title in extra:
+        header += [f"{title} rate", "f", "α/β/e"]
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     for row in rows:
         cells = [row["family"], str(row["n"])]
         cells += _cells(row.get("quads")) + _cells(row["paper"]["quads"])
         cells += _cells(row.get("pairing")) + _cells(row["paper"]["pairing"])
-        if improved:
-            cells += _cells(row.get("local_both"))
+        for key, _ in extra:
+            cells += _cells(row.get(key))
         lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines)
 

@@ -7,6 +7,7 @@ from matplotlib.image import imread
 
 from exactquads import experiments
 from exactquads.cli import main
+from exactquads.errors import InputError
 from exactquads.pointsets import PAPER_TABLE1
 
 
@@ -17,20 +18,30 @@ def test_table1_rows_and_markdown():
         iterations=3,
         improved=True,
         local_time=1.0,
+        exact=True,
+        exact_time=2.0,
         families=["Extreme", "DoubleCircle"],
     )
     assert [row["family"] for row in rows] == ["Extreme", "DoubleCircle"]
     for row in rows:
         assert row["paper"] == PAPER_TABLE1[row["family"]].as_dict()
-        for method in ("quads", "pairing", "local_both"):
+        for method in ("quads", "pairing", "local_both", "exact_both"):
             assert 0 < row[method]["rate"] <= 100
             assert 0 < row[method]["f"] <= 1 and row[method]["alpha"] >= 90 >= row[method]["beta"]
         # local search over tetra + pairing candidates starts from greedy on a superset
         assert row["local_both"]["quads"] >= row["pairing"]["quads"]
+        assert row["exact_both"]["quads"] >= row["pairing"]["quads"]
     table = experiments.format_table1(rows)
     lines = table.splitlines()
+    assert "local+both rate" in lines[0] and "exact+both rate" in lines[0]
+    assert all(line.count("|") == lines[0].count("|") for line in lines)
     assert len(lines) == 2 + len(rows)
     assert "| Extreme | 100 |" in lines[2] and "75.00" in lines[2] and "50.00" in lines[2]
+
+
+def test_table1_rejects_unknown_families():
+    with pytest.raises(InputError, match="unknown Table 1 families Foo"):
+        experiments.table1(families=["Foo", "Random"])
 
 
 def test_median_by_rate_picks_the_middle_run():
