@@ -115,7 +115,9 @@ def _best(*sets):
     return best
 
 
-def _layered_exact(graph, found, n, cliques, start, deadline, seed, *, final: bool, share: float):
+def _layered_exact(
+    graph, found, n, cliques, start, deadline, seed, *, final: bool, share: float, ceiling: int
+):
     """Exact MIS on growing subgraphs: the pairs plus the quads of the first k liftings.
 
     Each subproblem's optimum is an independent set of the whole graph, and a small
@@ -123,7 +125,9 @@ def _layered_exact(graph, found, n, cliques, start, deadline, seed, *, final: bo
     liftings: pairs + 20 liftings, 9,744 quads, proven 678 in 7 s; the whole graph,
     20,657 quads, unproven in 60 s). The best set so far is handed on as the next
     incumbent. Deepening stops at the first subproblem not proven in its share of
-    the time; with `final`, the whole graph is solved last with what time is left.
+    the time, or when the best set reaches `ceiling` (the counting bound, also
+    handed to every solve as its upper bound); with `final`, the whole graph is
+    solved last with what time is left.
     Returns (set, result of the last solve or None, layers log).
     """
     m = graph.n
@@ -138,7 +142,7 @@ def _layered_exact(graph, found, n, cliques, start, deadline, seed, *, final: bo
     done = 0
     iterations = int(first.max()) + 1 if first.size else 0
     for k in _LAYERS:
-        if k >= iterations:
+        if k >= iterations or (best is not None and best.size >= ceiling):
             break
         members = np.flatnonzero((first < k) | in_pairing)
         if members.size <= done or members.size == m:
@@ -159,6 +163,7 @@ def _layered_exact(graph, found, n, cliques, start, deadline, seed, *, final: bo
             cliques=_restrict_cliques(cliques, members, m),
             start=sub_start,
             seed=seed,
+            upper_bound=ceiling,
         )
         found_set = members[result.vertices]
         best = _best(best, found_set)
@@ -179,7 +184,12 @@ def _layered_exact(graph, found, n, cliques, start, deadline, seed, *, final: bo
     if final:
         remaining = max(deadline - time.perf_counter(), 0.0)
         last = mis_solvers.exact(
-            graph, time_limit=remaining, cliques=cliques, start=best, seed=seed
+            graph,
+            time_limit=remaining,
+            cliques=cliques,
+            start=best,
+            seed=seed,
+            upper_bound=ceiling,
         )
         log.append(
             {
@@ -245,6 +255,7 @@ def _solve(
                 seed,
                 final=False,
                 share=_LAYER_SHARE["local"],
+                ceiling=ceiling,
             )
         remaining = max(deadline - time.perf_counter(), 0.0)
         return mis_solvers.local_search(csr, start=start, time_limit=remaining, seed=seed), info
@@ -261,6 +272,7 @@ def _solve(
             seed,
             final=True,
             share=_LAYER_SHARE["exact"],
+            ceiling=ceiling,
         )
         return last, info
     raise InputError(f"mis must be one of {', '.join(MIS_SOLVERS)}; got {mis!r}")
