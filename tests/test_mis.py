@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib
 import itertools
 import json
 import subprocess
@@ -17,7 +18,10 @@ from hypothesis import strategies as st
 from exactquads.errors import CertificationError, InputError
 from exactquads.mis import MISResult, exact, greedy, local_search
 from exactquads.mis._graph import check_independent, to_csr_graph
+from exactquads.mis.bound import lagrangian_bound
 from exactquads.mis.reduce import _dominated, common_neighbours, induced_subgraph, kernelize
+
+exact_module = importlib.import_module("exactquads.mis.exact")
 
 # ---------------------------------------------------------------- oracles (independent)
 
@@ -569,3 +573,37 @@ def test_exact_prints_nothing():
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert out.stdout == "3\n", out.stdout
+
+
+# ---------------------------------------------------------------- Lagrangian bound
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.one_of(small_graphs(max_n=20), structured_graphs(max_n=20)), st.booleans())
+def test_lagrangian_bound_is_valid(graph, maximal):
+    n, edges = graph
+    nxg = nx.empty_graph(n)
+    nxg.add_edges_from(edges)
+    cliques = [c for c in nx.find_cliques(nxg) if len(c) >= 2] if maximal else edges
+    if cliques:
+        indptr = np.concatenate([[0], np.cumsum([len(c) for c in cliques])])
+        rows = sp.csr_array(
+            (np.ones(indptr[-1]), np.concatenate([list(c) for c in cliques]), indptr),
+            shape=(len(cliques), n),
+        )
+    else:
+        rows = sp.csr_array((0, n))
+    alpha = brute_force_alpha(n, edges)
+    assert lagrangian_bound(rows, lower=0, iterations=50) >= alpha
+    assert lagrangian_bound(rows, lower=alpha, iterations=200) >= alpha
+
+
+def test_lagrangian_bound_is_near_the_lp_on_a_geometric_graph():
+    matrix = geometric_graph(1500, 10, seed=2)
+    csr = to_csr_graph(matrix)
+    cliques, left = exact_module.clique_cover(csr)
+    rows = exact_module._program(cliques + list(left), csr.n)
+    result = exact(matrix, time_limit=60)
+    bound = lagrangian_bound(rows, lower=greedy(matrix).size, iterations=300)
+    assert result.status == "optimal"
+    assert result.size <= bound <= 1.1 * result.size

@@ -33,8 +33,11 @@ they leave uncovered is covered by a greedy clique grown from it.
 The graph is split into connected components (small ones batched into one program);
 each gets a share of the time budget proportional to its size, and unused time flows
 to the next. A component that is not proven optimal in its time keeps the better of
-the solver's incumbent and the greedy set, with HiGHS' dual bound (or, when HiGHS
-stopped before its root LP, a clique partition bound) as its upper bound; ``bound`` is
+the solver's incumbent and the greedy set, with the least of HiGHS' dual bound, a
+Lagrangian bound of the clique rows (:mod:`exactquads.mis.bound`, computed first for
+programs of 2,000 columns or more, in at most a tenth of their time: 702 after 3 s on
+the 700-point kernel, where the clique partition bound is about 2,600) and the
+partition bound as its upper bound; ``bound`` is
 the reductions' vertices plus the sum over components, capped by the caller's
 ``upper_bound``, so the result degrades to a bounded best-found answer instead of
 running forever. HiGHS
@@ -56,6 +59,7 @@ from scipy.sparse.csgraph import connected_components
 
 from exactquads.errors import InputError
 from exactquads.mis._graph import CSRGraph, gather_rows, to_csr_graph
+from exactquads.mis.bound import lagrangian_bound
 from exactquads.mis.greedy import greedy_vertices
 from exactquads.mis.local import _start_set
 from exactquads.mis.reduce import Kernel, induced_subgraph, kernelize
@@ -66,6 +70,8 @@ __all__ = ["exact", "clique_cover"]
 _BATCH_COMPONENT = 64  # components with fewer vertices are batched together
 _BATCH_SIZE = 4096  # up to this many vertices per batch
 _REDUCE_SHARE = 0.25  # at most this share of the time limit on dominance reduction
+_LAGRANGE_MIN = 2000  # programs with this many columns get a Lagrangian bound first
+_LAGRANGE_SHARE = 0.1  # of the program's time, at most
 _PRESOLVE_MAX = 5000  # larger programs are solved without HiGHS presolve (time limit)
 
 
@@ -267,7 +273,20 @@ def _solve_part(
         return vertices[chosen], bound, chosen.size >= bound
     if target is not None and chosen.size >= target:
         return vertices[chosen], bound, False
-    x, dual, proven = _run_milp(_program(rows, size), seconds)
+    matrix = _program(rows, size)
+    if size >= _LAGRANGE_MIN:
+        # A bound that does not depend on HiGHS reaching its root LP in time.
+        clock = time.perf_counter()
+        bound = min(
+            bound,
+            lagrangian_bound(
+                matrix, lower=int(chosen.size), deadline=clock + _LAGRANGE_SHARE * seconds
+            ),
+        )
+        seconds -= time.perf_counter() - clock
+        if chosen.size >= bound:
+            return vertices[chosen], bound, True
+    x, dual, proven = _run_milp(matrix, seconds)
     if x is not None:
         incumbent = np.flatnonzero(x > 0.5)
         if incumbent.size > chosen.size and not induced[incumbent][:, incumbent].nnz:
