@@ -248,13 +248,13 @@ def _closest_distance(ps: PointSet) -> float:
 
 def _lift_and_project(task: tuple) -> dict[str, Any]:
     """One iteration: heights, CGAL tetrahedra, exact projection (picklable)."""
-    ps, seed, heights, c, scale = task
+    ps, seed, heights, c, scale, index = task
     clock = time.perf_counter()
     if heights is None:
         heights = lifting.random_heights(ps.n, c, np.random.default_rng(seed), scale=scale)
     xyz = np.column_stack([ps.floats, heights])
     lifted = time.perf_counter()
-    tetrahedra = lifting.delaunay_tetrahedra(xyz)
+    tetrahedra = lifting.delaunay_tetrahedra(xyz, index=index)
     built = time.perf_counter()
     kinds, quads = project_tetrahedra(ps, tetrahedra)
     counts = np.bincount(kinds, minlength=3)
@@ -413,7 +413,8 @@ def tetra_candidates(
         timings["closest_pair"] = time.perf_counter() - clock
         if not np.isfinite(ps.floats).all() or not math.isfinite(c):
             raise InputError("coordinates beyond the float64 range cannot be lifted for CGAL")
-        tasks = [(ps, s, h, c, scale) for s, h in zip(seeds, height_arrays, strict=True)]
+        index = lifting.RowIndex(ps.floats)  # CGAL vertex -> row, shared by the liftings
+        tasks = [(ps, s, h, c, scale, index) for s, h in zip(seeds, height_arrays, strict=True)]
         mapper = map if executor is None else executor.map
         for result in mapper(_lift_and_project, tasks):
             distinct.add(len(results), result.pop("quads_array"))

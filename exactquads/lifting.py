@@ -39,6 +39,7 @@ __all__ = [
     "constrained_triangles",
     "closest_pair_distance",
     "random_heights",
+    "RowIndex",
     "delaunay_tetrahedra",
     "delaunay_triangles_2d",
 ]
@@ -330,10 +331,66 @@ def _finite_simplices(cells: np.ndarray, vertex_rows: np.ndarray) -> np.ndarray:
     mask = cells[:, 0] != 0
     for j in range(1, cells.shape[1]):
         mask &= cells[:, j] != 0
-    finite = cells[mask]
+    finite = np.compress(mask, cells, axis=0)  # faster than boolean indexing here
     if len(finite) and (finite.min() < 1 or finite.max() > len(vertex_rows)):
         raise ValueError("vertex index out of range in triangulation file")
-    return vertex_rows[finite - 1]
+    return np.take(np.concatenate([[-1], vertex_rows]), finite)  # file index k: vertex k - 1
+
+
+class RowIndex:
+    """Exact lookup of the rows of an ``(n, 2)`` float64 array by value, built
+    once per point set and reused for every lifting of it.
+
+    Usable (``ok``) when every coordinate is an integer of absolute value below
+    2**30 and no two rows are equal: then ``(x + 2**30) * 2**31 + (y + 2**30)``
+    is an exact int64 key, and each CGAL vertex is matched by binary search
+    instead of sorting the vertices and the input again.
+    """
+
+    def __init__(self, xy: np.ndarray) -> None:
+        xy = np.asarray(xy, dtype=np.float64)
+        self.ok = bool(
+            xy.ndim == 2
+            and xy.shape[1] == 2
+            and len(xy)
+            and np.isfinite(xy).all()
+            and (np.abs(xy) < 2**30).all()
+            and (xy == np.round(xy)).all()
+        )
+        if not self.ok:
+            return
+        keys = _planar_keys(xy)
+        self.order = np.argsort(keys)
+        self.keys = keys[self.order]
+        self.ok = bool((self.keys[1:] > self.keys[:-1]).all())
+
+    def rows_of(self, vertices: np.ndarray, coords: np.ndarray) -> np.ndarray:
+        """The row of every CGAL vertex (``(n, d)`` parsed coordinates) in
+        ``coords`` (the lifted rows, whose first two columns built the index);
+        a ``ValueError`` unless every vertex equals its row exactly and the
+        vertices are the rows one to one."""
+        xy = vertices[:, :2]
+        if (
+            not self.ok
+            or len(vertices) != len(self.keys)
+            or not (np.abs(xy) < 2**30).all()
+            or not (xy == np.round(xy)).all()
+        ):
+            raise ValueError("CGAL vertices do not match the input rows exactly")
+        at = np.searchsorted(self.keys, _planar_keys(xy))
+        at[at == len(self.keys)] = 0
+        rows = self.order[at]
+        if not np.array_equal(coords[rows], vertices):
+            raise ValueError("CGAL vertices do not match the input rows exactly")
+        if np.bincount(rows, minlength=len(rows)).max(initial=0) > 1:
+            raise ValueError("CGAL vertices do not match the input rows exactly")
+        return rows
+
+
+def _planar_keys(xy: np.ndarray) -> np.ndarray:
+    """Exact int64 keys of integer rows with |coordinates| < 2**30."""
+    x = xy[:, 0].astype(np.int64) + 2**30
+    return x * 2**31 + (xy[:, 1].astype(np.int64) + 2**30)
 
 
 def _as_float_points(a: np.ndarray, d: int, what: str) -> np.ndarray:
@@ -349,11 +406,22 @@ def _as_float_points(a: np.ndarray, d: int, what: str) -> np.ndarray:
 
 
 def _extract(
-    tri: object, parse: Callable[[bytes], tuple[np.ndarray, np.ndarray]], coords: np.ndarray
+    tri: object,
+    parse: Callable[[bytes], tuple[np.ndarray, np.ndarray]],
+    coords: np.ndarray,
+    index: RowIndex | None = None,
 ) -> np.ndarray:
     """Finite simplices of ``tri`` as input rows, through the file route."""
     verts, cells = parse(_write_and_read(tri))
-    return _finite_simplices(cells, _rows_of_vertices(verts, coords))
+    rows = None
+    if index is not None and index.ok:
+        try:
+            rows = index.rows_of(verts, coords)
+        except ValueError:
+            rows = None
+    if rows is None:
+        rows = _rows_of_vertices(verts, coords)
+    return _finite_simplices(cells, rows)
 
 
 def _extract_by_iteration(tri: object, cells: object, k: int, coords: np.ndarray) -> np.ndarray:
@@ -391,7 +459,7 @@ def _delaunay_3(xyz: np.ndarray) -> object:
     return t
 
 
-def _tetrahedra_of(tri: object, xyz: np.ndarray) -> np.ndarray:
+def _tetrahedra_of(tri: object, xyz: np.ndarray, index: RowIndex | None = None) -> np.ndarray:
     """Finite cells of a CGAL ``Delaunay_triangulation_3`` built from ``xyz`` as rows.
 
     ``tri`` must contain exactly the points of ``xyz`` (float64 rows).  Returns
@@ -399,13 +467,13 @@ def _tetrahedra_of(tri: object, xyz: np.ndarray) -> np.ndarray:
     """
     if tri.dimension() < 3:
         return np.empty((0, 4), dtype=np.int64)
-    tets = _extract(tri, lambda b: _parse_tds3_file(b, 3), xyz)
+    tets = _extract(tri, lambda b: _parse_tds3_file(b, 3), xyz, index)
     if len(tets) != tri.number_of_finite_cells():
         raise ValueError("finite cell count differs from CGAL's")
     return tets
 
 
-def delaunay_tetrahedra(xyz: np.ndarray) -> np.ndarray:
+def delaunay_tetrahedra(xyz: np.ndarray, *, index: RowIndex | None = None) -> np.ndarray:
     """Finite tetrahedra of CGAL's 3D Delaunay triangulation of the rows of ``xyz``.
 
     ``xyz`` is an ``(n, 3)`` float64 array (the lifted points).  Returns an
@@ -413,14 +481,16 @@ def delaunay_tetrahedra(xyz: np.ndarray) -> np.ndarray:
     vertex order.  Rows that are equal as doubles are one CGAL vertex; it is
     reported as the smallest such row.  Degenerate lifts (fewer than 4 distinct
     points, all coplanar or collinear) give shape ``(0, 4)``.  The result is
-    only a candidate set: CGAL computes on the rounded doubles.
+    only a candidate set: CGAL computes on the rounded doubles.  ``index``, a
+    :class:`RowIndex` of ``xyz[:, :2]`` built once for many liftings of the
+    same points, speeds up matching CGAL's vertices to rows (same result).
     """
     arr = _as_float_points(xyz, 3, "delaunay_tetrahedra")
     if len(arr) < 4:
         return np.empty((0, 4), dtype=np.int64)
     tri = _delaunay_3(arr)
     try:
-        return _tetrahedra_of(tri, arr)
+        return _tetrahedra_of(tri, arr, index)
     except ValueError:  # pragma: no cover - defensive, see _extract_by_iteration
         return _extract_by_iteration(tri, tri.finite_cells(), 4, arr)
 

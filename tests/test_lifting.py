@@ -186,6 +186,53 @@ def test_mapping_detects_mismatch():
         lifting._rows_of_vertices(np.array([[0.0, 0], [1, 0], [0, 2]]), coords)
 
 
+@settings(max_examples=25, deadline=None)
+@given(st.integers(4, 300), st.integers(0, 2**32 - 1), st.sampled_from(["spread", "grid", "line"]))
+def test_row_index_matches_the_sort_route(n, seed, shape):
+    """RowIndex (one binary search per vertex) maps CGAL's vertices to the same
+    rows as the sorting route, and delaunay_tetrahedra gives the same cells."""
+    rng = np.random.default_rng(seed)
+    if shape == "spread":
+        xy = rng.choice(2**29, size=(n, 2), replace=False).astype(np.float64) - 2**28
+    elif shape == "grid":
+        k = int(np.ceil(np.sqrt(n)))
+        xy = np.array([(i, j) for i in range(k) for j in range(k)], dtype=np.float64)[:n]
+    else:
+        xy = np.column_stack([np.arange(n), 3 * np.arange(n) + 1]).astype(np.float64)
+    index = lifting.RowIndex(xy)
+    assert index.ok
+    xyz = np.column_stack([xy, rng.random(len(xy))])
+    tri = lifting._delaunay_3(xyz)
+    if tri.dimension() == 3:
+        verts, _ = lifting._parse_tds3_file(lifting._write_and_read(tri), 3)
+        assert np.array_equal(index.rows_of(verts, xyz), lifting._rows_of_vertices(verts, xyz))
+    fast = lifting.delaunay_tetrahedra(xyz, index=index)
+    assert np.array_equal(fast, lifting._tetrahedra_of(tri, xyz)) or as_sorted(fast) == as_sorted(
+        lifting.delaunay_tetrahedra(xyz)
+    )
+
+
+def test_row_index_refuses_what_it_cannot_key_exactly():
+    assert not lifting.RowIndex(np.array([[0.5, 0.0], [1.0, 2.0]])).ok  # not integers
+    assert not lifting.RowIndex(np.array([[0.0, 0.0], [2.0**30, 1.0]])).ok  # too large
+    assert not lifting.RowIndex(np.array([[1.0, 2.0], [3.0, 4.0], [1.0, 2.0]])).ok  # duplicate
+    assert not lifting.RowIndex(np.array([[np.nan, 0.0]])).ok
+    index = lifting.RowIndex(np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]]))
+    xyz = np.array([[0.0, 0.0, 0.5], [1.0, 0.0, 0.25], [0.0, 1.0, 0.125]])
+    assert index.rows_of(xyz[[2, 0, 1]], xyz).tolist() == [2, 0, 1]
+    for bad in (xyz[[2, 0]], xyz[[2, 2, 1]], xyz[[2, 0, 1]] + [0, 0, 1e-9], xyz + [0.5, 0, 0]):
+        with pytest.raises(ValueError):
+            index.rows_of(bad, xyz)
+    # a refused match falls back to the sorting route: same tetrahedra
+    pts = np.random.default_rng(1).integers(0, 50, (60, 2)).astype(np.float64)
+    pts = np.unique(pts, axis=0)
+    lifted = np.column_stack([pts, np.random.default_rng(2).random(len(pts))])
+    wrong = lifting.RowIndex(pts[::-1][: len(pts) - 1])  # one row short: never matches
+    assert as_sorted(lifting.delaunay_tetrahedra(lifted, index=wrong)) == as_sorted(
+        lifting.delaunay_tetrahedra(lifted)
+    )
+
+
 # ---------------------------------------------------------------------------
 # 2D Delaunay mapping
 # ---------------------------------------------------------------------------
