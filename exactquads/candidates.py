@@ -576,7 +576,11 @@ def _quad_keys(rows: np.ndarray, n: int) -> np.ndarray:
     wide = rows.astype(np.int64, copy=False)
     if n <= _LEX_KEY_POINTS:
         return ((wide[:, 0] * n + wide[:, 1]) * n + wide[:, 2]) * n + wide[:, 3]
-    w, x, y, z = np.sort(wide, axis=1).T
+    # canonical rows start with their smallest index: sort the other three
+    w, b, c, d = wide.T
+    low, high = np.minimum(b, c), np.maximum(b, c)
+    x, rest = np.minimum(low, d), np.maximum(low, d)
+    y, z = np.minimum(high, rest), np.maximum(high, rest)
     return _binomials(n, 4)[z] + _binomials(n, 3)[y] + _binomials(n, 2)[x] + w
 
 
