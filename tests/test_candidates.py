@@ -240,7 +240,7 @@ def test_quad_keys_are_injective_and_ordered():
     assert (np.diff(keys[order]) > 0).all()  # row order
     ranks = candidates._quad_keys(rows, candidates._SET_KEY_POINTS)  # 4-set ranks
     assert len(set(ranks.tolist())) == len(rows) // 3
-    biggest = np.array([[0, 1, 2, 3], [candidates._SET_KEY_POINTS - k for k in (1, 4, 3, 2)]])
+    biggest = np.array([[0, 1, 2, 3], [candidates._SET_KEY_POINTS - k for k in (4, 1, 3, 2)]])
     top = candidates._quad_keys(biggest, candidates._SET_KEY_POINTS)
     assert top.tolist() == [0, math.comb(candidates._SET_KEY_POINTS, 4) - 1]
     assert top[1] < 2**63 - 1
