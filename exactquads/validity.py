@@ -56,7 +56,8 @@ class PointIndex:
         self.columns = self.rows = side
         self.x = x = np.ascontiguousarray(points.floats[:, 0])
         self.y = y = np.ascontiguousarray(points.floats[:, 1])
-        sorted_x, sorted_y = np.sort(x), np.sort(y)
+        self.sorted_x = sorted_x = np.sort(x)
+        self.sorted_y = sorted_y = np.sort(y)
         # bucket ranges of each point's coordinate value (ties span buckets)
         self.column_low = self._bucket(np.searchsorted(sorted_x, x, side="left"), n)
         self.column_high = self._bucket(np.searchsorted(sorted_x, x, side="right") - 1, n)
@@ -74,6 +75,16 @@ class PointIndex:
         table = np.zeros((self.rows + 1, self.columns + 1), dtype=np.int64)
         table[1:, 1:] = counts.reshape(self.rows, self.columns).cumsum(0).cumsum(1)
         self.table = table
+
+    def centroid_bucket(self, quads: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Bucket column and row of the float centroid of each quad's vertices."""
+        n = len(self.x)
+        columns = []
+        for values, ordered in ((self.x, self.sorted_x), (self.y, self.sorted_y)):
+            centre = np.take(values, quads).mean(axis=1)
+            rank = np.minimum(np.searchsorted(ordered, centre), n - 1)
+            columns.append(self._bucket(rank, n))
+        return columns[0], columns[1]
 
     def _bucket(self, rank: np.ndarray, n: int) -> np.ndarray:
         return rank * self.columns // max(n, 1)
@@ -142,9 +153,10 @@ def empty_mask(
     index = index or PointIndex(points)
     box = _float_boxes(points.floats, quads)
     buckets = index.quad_buckets(quads)
-    # Pass 1: the middle bucket of the box.  Quads holding points usually hold
-    # one there, which spares scanning their whole (often large) box.
-    column, row = (buckets[0] + buckets[1]) // 2, (buckets[2] + buckets[3]) // 2
+    # Pass 1: the bucket of the vertices' centroid (inside the quad).  Quads
+    # holding points usually hold one there, which spares scanning their
+    # whole (often large) box; which bucket is tried only affects the speed.
+    column, row = index.centroid_bucket(quads)
     empty = _empty_pass(points, index, quads, box, (column, column, row, row), empty)
     # Pass 2: every bucket the bounding box meets, for the quads still empty.
     todo = np.flatnonzero(empty)
