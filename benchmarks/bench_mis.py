@@ -149,7 +149,7 @@ def _kernel_program(csr: Any, kernel: Any, cliques: tuple[np.ndarray, np.ndarray
     return _program(rows, kernel.kernel.n)
 
 
-def exact_report(n: int, iterations: int, seconds: float) -> None:
+def exact_report(n: int, iterations: int, seconds: float, *, lp: bool = True) -> None:
     """Kernel sizes, LP bound and the exact solve on one cached quad graph."""
     from exactquads.mis._graph import CSRGraph
     from exactquads.mis.reduce import induced_subgraph, kernelize
@@ -173,20 +173,21 @@ def exact_report(n: int, iterations: int, seconds: float) -> None:
         )
     matrix = _kernel_program(csr, kernel, cliques)
     print(f"  kernel program: {matrix.shape[0]} clique rows, {matrix.nnz} nonzeros")
-    clock = time.perf_counter()
-    from scipy.optimize import linprog
+    if lp:
+        clock = time.perf_counter()
+        from scipy.optimize import linprog
 
-    lp = linprog(
-        -np.ones(matrix.shape[1]),
-        A_ub=matrix,
-        b_ub=np.ones(matrix.shape[0]),
-        bounds=(0, 1),
-        method="highs",
-    )
-    print(
-        f"  LP bound: kernel {-lp.fun:.2f} + taken {kernel.taken.size} = "
-        f"{-lp.fun + kernel.taken.size:.2f}  ({time.perf_counter() - clock:.1f} s)"
-    )
+        relaxation = linprog(
+            -np.ones(matrix.shape[1]),
+            A_ub=matrix,
+            b_ub=np.ones(matrix.shape[0]),
+            bounds=(0, 1),
+            method="highs",
+        )
+        print(
+            f"  LP bound: kernel {-relaxation.fun:.2f} + taken {kernel.taken.size} = "
+            f"{-relaxation.fun + kernel.taken.size:.2f}  ({time.perf_counter() - clock:.1f} s)"
+        )
     # The start a pipeline run hands on: the optimum over the first 20 liftings.
     first = data["first"]
     start = None
@@ -269,11 +270,14 @@ def main(argv: list[str] | None = None) -> None:
         help="comma-separated N:K quad graphs (e.g. 700:100,700:20): kernel, LP, exact only",
     )
     parser.add_argument("--exact-seconds", type=float, default=60.0)
+    parser.add_argument(
+        "--no-lp", action="store_true", help="skip the LP bound (over 15 min at 3,000 x 100)"
+    )
     args = parser.parse_args(argv)
     if args.exact_report:
         for case in args.exact_report.split(","):
             n, k = (int(v) for v in case.split(":"))
-            exact_report(n, k, args.exact_seconds)
+            exact_report(n, k, args.exact_seconds, lp=not args.no_lp)
         return
     local_seconds, exact_seconds = (2.0, 20.0) if args.quick else (10.0, 60.0)
 

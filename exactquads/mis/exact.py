@@ -35,7 +35,7 @@ each gets a share of the time budget proportional to its size, and unused time f
 to the next. A component that is not proven optimal in its time keeps the better of
 the solver's incumbent and the greedy set, with the least of HiGHS' dual bound, a
 Lagrangian bound of the clique rows (:mod:`exactquads.mis.bound`, computed first for
-programs of 2,000 columns or more, in at most a tenth of their time: 702 after 3 s on
+programs of 10,000 columns or more, in at most a tenth of their time: 702 after 3 s on
 the 700-point kernel, where the clique partition bound is about 2,600) and the
 partition bound as its upper bound; ``bound`` is
 the reductions' vertices plus the sum over components, capped by the caller's
@@ -70,7 +70,7 @@ __all__ = ["exact", "clique_cover"]
 _BATCH_COMPONENT = 64  # components with fewer vertices are batched together
 _BATCH_SIZE = 4096  # up to this many vertices per batch
 _REDUCE_SHARE = 0.25  # at most this share of the time limit on dominance reduction
-_LAGRANGE_MIN = 2000  # programs with this many columns get a Lagrangian bound first
+_LAGRANGE_MIN = 10_000  # programs with this many columns get a Lagrangian bound first
 _LAGRANGE_SHARE = 0.1  # of the program's time, at most
 _PRESOLVE_MAX = 5000  # larger programs are solved without HiGHS presolve (time limit)
 

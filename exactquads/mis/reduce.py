@@ -25,13 +25,16 @@ Reductions, applied in rounds until nothing changes (or the deadline passes):
   counts in its row) dominates all its neighbours, so it becomes isolated and is taken
   in the next round; the log counts the simplicial vertices found.
 
-Degree-2 folding is not implemented: on quad graphs no kernel vertex has degree 2
-(the minimum degree of the 700-point kernel is in the tens), so it would not change
-the kernel there.
+Degree-2 folding is not implemented: on quad graphs it would hardly apply (of the
+kernels of 700 uniform points, 1 of 11,005 vertices has degree 2 after 100 liftings,
+10 of 4,910 after 20; median degrees 65 and 22).
 
 Measured on the quad graph of 700 uniform points, 100 liftings (20,637 nodes, 1.63 M
-edges): see ``benchmarks/bench_mis.py``; one domination round (the sparse product,
-21.7 M nonzeros) takes about 1.5 s where the previous Python-set pass took 13 s.
+edges): seven rounds leave 11,005 nodes and 378 k edges in 5 s (the first domination
+round, a sparse product with 21.7 M nonzeros, deletes 8,917 nodes in about 2 s; the
+previous Python-set pass took 13 s for the same kernel size). 3,000 points, 100
+liftings (93,261 nodes, 7.5 M edges): 49,786 nodes and 1.75 M edges in 49 s.
+``benchmarks/bench_mis.py --exact-report`` prints every step.
 
 Examples
 --------
