@@ -52,6 +52,7 @@ from exactquads.validity import empty_mask
 
 __all__ = [
     "CANDIDATE_SOURCES",
+    "MAX_ALL_QUADS",
     "STAT_NAMES",
     "CandidateResult",
     "PairingCandidates",
@@ -63,7 +64,12 @@ __all__ = [
 ]
 
 #: Valid values of the ``candidates=`` option.
-CANDIDATE_SOURCES = ("tetra", "pairing", "both")
+CANDIDATE_SOURCES = ("tetra", "pairing", "both", "all")
+
+#: candidates="all" refuses sets with more valid quads: their intersection graph
+#: is dense (extreme(100): 9,587 quads, 15.6 M overlapping pairs; double_circle(40):
+#: 78,220 quads, far beyond memory).
+MAX_ALL_QUADS = 15_000
 
 #: Keys of each per-iteration statistics dict (counts, then seconds).
 STAT_NAMES = (
@@ -202,7 +208,8 @@ class CandidateResult:
         rows sorted lexicographically.
     first_iteration
         (m,) iteration (0-based) in which each quad first appeared as a
-        projected tetrahedron; -1 for quads found only by DT pairing.
+        projected tetrahedron; -1 for quads found only by DT pairing (or by
+        the exhaustive source "all").
     stats
         ``{"iterations": [per-iteration dict, keys STAT_NAMES], "totals":
         {...}, "timings": {stage: seconds}, "seed": ..., ...}``.
@@ -759,11 +766,14 @@ def candidate_quads(
     executor: Executor | None = None,
     progress: Callable[[int, int], None] | None = None,
 ) -> CandidateResult:
-    """Valid candidate quads from the named source: "tetra", "pairing" or "both".
+    """Valid candidate quads from the named source: "tetra", "pairing", "both" or "all".
 
     "tetra" is :func:`tetra_candidates`; "pairing" the DT pairs of
     :func:`pairing_candidates` (first_iteration -1, no iterations); "both"
-    their union (a quad found by both keeps its first iteration).
+    their union (a quad found by both keeps its first iteration); "all" every
+    valid quad (:func:`exactquads.allquads.all_valid_quads`, first_iteration -1;
+    at most 200 points and :data:`MAX_ALL_QUADS` quads), the candidate set no
+    lifting can improve on.
     """
     if candidates not in CANDIDATE_SOURCES:
         raise InputError(
@@ -773,23 +783,23 @@ def candidate_quads(
     ps = as_point_set(points)
     if candidates == "pairing":
         pairing = pairing_candidates(ps)
-        quads = _sorted_rows(pairing.quads, ps.n)
-        stats = {
-            "iterations": [],
-            "totals": {
-                "points": ps.n,
-                "candidates": len(quads),
-                "valid": len(quads),
-                "valid_per_point": len(quads) / max(ps.n, 1),
-            },
-            "timings": {
-                "cgal_2d": pairing.stats["seconds_cgal"],
-                "pairing": pairing.stats["seconds_exact"],
-            },
-            "pairing": pairing.stats,
+        timings = {
+            "cgal_2d": pairing.stats["seconds_cgal"],
+            "pairing": pairing.stats["seconds_exact"],
         }
-        first = np.full(len(quads), -1, dtype=np.int64)
-        return CandidateResult(quads=quads, first_iteration=first, stats=stats, pairing=pairing)
+        return _fixed_source(ps, _sorted_rows(pairing.quads, ps.n), timings, pairing)
+    if candidates == "all":
+        from exactquads.allquads import all_valid_quads
+
+        clock = time.perf_counter()
+        quads = all_valid_quads(ps)
+        if len(quads) > MAX_ALL_QUADS:
+            raise InputError(
+                f'candidates="all": these {ps.n} points have {len(quads)} valid quads, more '
+                f"than {MAX_ALL_QUADS} (their intersection graph would not fit in memory); "
+                'use "tetra" or "both"'
+            )
+        return _fixed_source(ps, quads, {"allquads": time.perf_counter() - clock})
     found = tetra_candidates(
         ps,
         iterations=iterations,
@@ -822,6 +832,26 @@ def candidate_quads(
     return CandidateResult(
         quads=union[order[keep]], first_iteration=first[order[keep]], stats=stats, pairing=pairing
     )
+
+
+def _fixed_source(
+    ps: PointSet, quads: np.ndarray, timings: dict[str, float], pairing=None
+) -> CandidateResult:
+    """The CandidateResult of a source without liftings (first_iteration -1)."""
+    stats = {
+        "iterations": [],
+        "totals": {
+            "points": ps.n,
+            "candidates": len(quads),
+            "valid": len(quads),
+            "valid_per_point": len(quads) / max(ps.n, 1),
+        },
+        "timings": timings,
+    }
+    if pairing is not None:
+        stats["pairing"] = pairing.stats
+    first = np.full(len(quads), -1, dtype=np.int64)
+    return CandidateResult(quads=quads, first_iteration=first, stats=stats, pairing=pairing)
 
 
 def _sorted_rows(quads: np.ndarray, n: int) -> np.ndarray:

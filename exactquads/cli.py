@@ -56,9 +56,9 @@ def _build_parser() -> argparse.ArgumentParser:
     )
     quadrangulate.add_argument(
         "--candidates",
-        choices=("tetra", "pairing", "both"),
+        choices=("tetra", "pairing", "both", "all"),
         default="tetra",
-        help="candidate quads (default tetra)",
+        help="candidate quads (default tetra; all = every valid quad, small sets only)",
     )
     quadrangulate.add_argument(
         "--time-limit",

@@ -307,14 +307,16 @@ def quadrangulate(
         search) or "exact" (HiGHS MILP, optimal within `time_limit`).
     candidates
         "tetra" (projected tetrahedra), "pairing" (unions of adjacent
-        Delaunay triangles) or "both".
+        Delaunay triangles), "both", or "all" (every valid quad: with
+        mis="exact" the largest partial quadrangulation there is; small sets
+        only, see :func:`exactquads.candidates.candidate_quads`).
     executor
         Optional :class:`concurrent.futures.Executor` for the liftings; the
         result is identical to the serial run for the same seed.
     """
     if mis not in MIS_SOLVERS:
         raise InputError(f"mis must be one of {', '.join(MIS_SOLVERS)}; got {mis!r}")
-    if iterations < 1 and candidates != "pairing":
+    if iterations < 1 and candidates not in ("pairing", "all"):
         raise InputError(f"iterations must be at least 1, got {iterations}")
     if seed is None:
         seed = int(np.random.SeedSequence().entropy % 2**63)

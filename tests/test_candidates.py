@@ -18,7 +18,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from exactquads import candidates, lifting
+from exactquads import candidates, lifting, pointsets
+from exactquads.allquads import all_valid_quads
 from exactquads.candidates import (
     CANDIDATE_SOURCES,
     STAT_NAMES,
@@ -359,7 +360,7 @@ def test_pairing_on_a_grid_and_dispatch():
     assert squares <= set(map(tuple, found.quads.tolist()))
     with pytest.raises(InputError, match="'tetra', 'pairing', 'both'"):
         candidate_quads(grid, candidates="pairs")
-    assert CANDIDATE_SOURCES == ("tetra", "pairing", "both")
+    assert CANDIDATE_SOURCES == ("tetra", "pairing", "both", "all")
     only = candidate_quads(grid, candidates="pairing")
     assert only.quads.tolist() == sorted(found.quads.tolist())
     assert (only.first_iteration == -1).all() and only.pairing is not None
@@ -370,3 +371,23 @@ def test_pairing_on_a_grid_and_dispatch():
     first = dict(zip(map(tuple, tetra.quads.tolist()), tetra.first_iteration.tolist(), strict=True))
     assert both.first_iteration.tolist() == [first.get(q, -1) for q in union]
     assert both.stats["totals"]["pairing_only"] == len(union) - len(tetra.quads)
+
+
+def test_all_source_is_every_valid_quad_and_a_superset_of_the_others():
+    points = pointsets.random_uniform(14, seed=6)
+    every = candidate_quads(points, candidates="all")
+    assert every.quads.tolist() == all_valid_quads(points).tolist()
+    assert (every.first_iteration == -1).all() and every.stats["iterations"] == []
+    assert every.stats["totals"]["valid"] == len(every.quads) > 0
+    both = candidate_quads(points, candidates="both", iterations=5, seed=1)
+    assert set(map(tuple, both.quads.tolist())) <= set(map(tuple, every.quads.tolist()))
+
+
+def test_all_source_refuses_sets_with_too_many_quads(monkeypatch):
+    import exactquads.candidates as module
+
+    monkeypatch.setattr(module, "MAX_ALL_QUADS", 10)
+    with pytest.raises(InputError, match='candidates="all": these 14 points have .* more than 10'):
+        candidate_quads(pointsets.random_uniform(14, seed=6), candidates="all")
+    with pytest.raises(InputError, match="limited to 200 points"):
+        candidate_quads(pointsets.random_uniform(201, seed=6), candidates="all")

@@ -165,3 +165,15 @@ def test_counting_bound_closes_the_status():
     assert (result.stats["mis_status"] == "optimal") == (
         len(result.quads) == result.stats["mis_bound"]
     )
+
+
+def test_all_candidates_with_exact_is_the_true_optimum():
+    points = FAMILIES["Random"].generate(16, seed=3)
+    best = quadrangulate(points, candidates="all", mis="exact", seed=1, time_limit=30)
+    assert best.stats["mis_status"] == "optimal" and best.stats["candidates"] == "all"
+    assert certify(points, best.quads).valid
+    for candidates in ("tetra", "both"):
+        other = quadrangulate(points, candidates=candidates, mis="exact", iterations=5, seed=1)
+        assert len(other.quads) <= len(best.quads) <= best.stats["mis_bound"]
+    with pytest.raises(InputError, match="limited to 200 points"):
+        quadrangulate(FAMILIES["Random"].generate(201, seed=3), candidates="all")
