@@ -462,26 +462,13 @@ def tetra_candidates(
     )
 
 
-class _DistinctQuads:
-    """The distinct quads seen so far, each with its first iteration and
-    validity, merged from batches of iterations (in iteration order).
-
-    Every quad has one int64 key (:func:`_quad_keys`, up to
-    :data:`_SET_KEY_POINTS` points; beyond, :class:`_LexDistinctQuads`); the distinct set is
-    kept sorted by key.  A batch is merged once it holds as many rows as the
-    distinct set (so memory stays about twice the distinct set, not K times an
-    iteration): the batch alone is sorted, its distinct keys are looked up in
-    the set by binary search, only the new ones are checked for validity
-    (once each, exactly) and inserted.  Rows and iterations are stored as int32
-    (point indices below 2**31): the distinct set, mostly invalid quads, is the
-    largest array of the stage.  ``result()`` gives the valid quads in
-    lexicographic row order.
-    """
+class _Distinct:
+    """What both distinct-quad sets share: the arrays, the pending batch and the
+    per-iteration tallies; subclasses merge a batch in ``flush``."""
 
     def __init__(self, ps: PointSet, iterations: int, executor: Executor | None) -> None:
         self.ps, self.executor = ps, executor
         self.dtype = np.int32 if ps.n < 2**31 else np.int64
-        self.keys = np.zeros(0, dtype=np.int64)
         self.quads = np.zeros((0, 4), dtype=self.dtype)
         self.first = np.zeros(0, dtype=np.int32)
         self.valid = np.zeros(0, dtype=bool)
@@ -498,6 +485,37 @@ class _DistinctQuads:
         self.pending_rows += len(quads)
         if self.pending_rows >= max(len(self.quads), _MERGE_ROWS):
             self.flush()
+
+    def flush(self) -> None:
+        raise NotImplementedError
+
+    def _tally(self, valid_labels, invalid_labels, new_labels) -> None:
+        """Count rows per iteration: valid, holding points, and first valid sightings."""
+        count = len(self.tallies["valid"])
+        self.tallies["valid"] += np.bincount(valid_labels, minlength=count)
+        self.tallies["quads_with_points"] += np.bincount(invalid_labels, minlength=count)
+        self.tallies["new_valid"] += np.bincount(new_labels, minlength=count)
+
+
+class _DistinctQuads(_Distinct):
+    """The distinct quads seen so far, each with its first iteration and
+    validity, merged from batches of iterations (in iteration order).
+
+    Every quad has one int64 key (:func:`_quad_keys`, up to
+    :data:`_SET_KEY_POINTS` points; beyond, :class:`_LexDistinctQuads`); the distinct set is
+    kept sorted by key.  A batch is merged once it holds as many rows as the
+    distinct set (so memory stays about twice the distinct set, not K times an
+    iteration): the batch alone is sorted, its distinct keys are looked up in
+    the set by binary search, only the new ones are checked for validity
+    (once each, exactly) and inserted.  Rows and iterations are stored as int32
+    (point indices below 2**31): the distinct set, mostly invalid quads, is the
+    largest array of the stage.  ``result()`` gives the valid quads in
+    lexicographic row order.
+    """
+
+    def __init__(self, ps: PointSet, iterations: int, executor: Executor | None) -> None:
+        super().__init__(ps, iterations, executor)
+        self.keys = np.zeros(0, dtype=np.int64)
 
     def flush(self) -> None:
         if not self.pending:
@@ -534,10 +552,7 @@ class _DistinctQuads:
 
         clock = time.perf_counter()
         row_valid = valid[group]
-        count = len(self.tallies["valid"])
-        self.tallies["valid"] += np.bincount(label[row_valid], minlength=count)
-        self.tallies["quads_with_points"] += np.bincount(label[~row_valid], minlength=count)
-        self.tallies["new_valid"] += np.bincount(label[earliest[fresh & valid]], minlength=count)
+        self._tally(label[row_valid], label[~row_valid], label[earliest[fresh & valid]])
         del row_valid, group
         where = at[fresh]  # sorted: the new keys are sorted and absent from the set
         pick = earliest[fresh]
@@ -605,7 +620,7 @@ def _binomials(n: int, k: int) -> np.ndarray:
 _BINOMIALS: dict[int, dict[int, np.ndarray]] = {}
 
 
-class _LexDistinctQuads:
+class _LexDistinctQuads(_Distinct):
     """:class:`_DistinctQuads` for point sets too large for an int64 quad key:
     the set is kept in lexicographic row order and re-sorted with each batch.
 
@@ -616,26 +631,6 @@ class _LexDistinctQuads:
     Rows and iterations are stored as int32 (point indices below 2**31): the
     distinct set, mostly invalid quads, is the largest array of the stage.
     """
-
-    def __init__(self, ps: PointSet, iterations: int, executor: Executor | None) -> None:
-        self.ps, self.executor = ps, executor
-        self.dtype = np.int32 if ps.n < 2**31 else np.int64
-        self.quads = np.zeros((0, 4), dtype=self.dtype)
-        self.first = np.zeros(0, dtype=np.int32)
-        self.valid = np.zeros(0, dtype=bool)
-        self.tallies = {
-            name: np.zeros(iterations, dtype=np.int64)
-            for name in ("valid", "quads_with_points", "new_valid")
-        }
-        self.pending: list[tuple[int, np.ndarray]] = []
-        self.pending_rows = 0
-        self.seconds_dedup = self.seconds_validity = 0.0
-
-    def add(self, iteration: int, quads: np.ndarray) -> None:
-        self.pending.append((iteration, quads.astype(self.dtype)))
-        self.pending_rows += len(quads)
-        if self.pending_rows >= max(len(self.quads), _MERGE_ROWS):
-            self.flush()
 
     def flush(self) -> None:
         if not self.pending:
@@ -670,10 +665,7 @@ class _LexDistinctQuads:
         row_valid = valid[group[batch]]
         row_label = label[order[batch]]
         row_new = head[batch] & row_valid  # first appearance (heads of new groups)
-        count = len(self.tallies["valid"])
-        self.tallies["valid"] += np.bincount(row_label[row_valid], minlength=count)
-        self.tallies["quads_with_points"] += np.bincount(row_label[~row_valid], minlength=count)
-        self.tallies["new_valid"] += np.bincount(row_label[row_new], minlength=count)
+        self._tally(row_label[row_valid], row_label[~row_valid], row_label[row_new])
         self.quads, self.first, self.valid = rows[heads], label[heads], valid
         self.seconds_dedup += time.perf_counter() - clock
 
