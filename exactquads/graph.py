@@ -482,15 +482,8 @@ def _angular_shared_keys(ps: PointSet, quads: np.ndarray) -> list[np.ndarray]:
         )
     del following, opposite, preceding, below
     keys = []
-    total = np.cumsum(size)
-    begin = 0
-    while begin < len(size):
-        done = int(total[begin - 1]) if begin else 0
-        end = max(begin + 1, int(np.searchsorted(total, done + _CHUNK, side="right")))
-        counts = size[begin:end]
-        shift = first[begin:end] - (np.cumsum(counts) - counts)
-        j = start_corner[np.arange(int(counts.sum()), dtype=np.int64) + np.repeat(shift, counts)]
-        i = np.repeat(owner[begin:end], counts)
+    for k, l in _ranges(first, size):
+        i, j = owner[k], start_corner[l]
         suspect = np.flatnonzero(mask[i] & mask[j])
         if len(suspect):
             si, sj = i[suspect], j[suspect]
@@ -504,7 +497,6 @@ def _angular_shared_keys(ps: PointSet, quads: np.ndarray) -> list[np.ndarray]:
                 keep[suspect[later]] = False
                 i, j = i[keep], j[keep]
         keys.append(_pair_keys(m, i // 4, j // 4))
-        begin = end
     return keys
 
 
