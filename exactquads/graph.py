@@ -243,15 +243,7 @@ def _after(ordered: np.ndarray) -> np.ndarray:
 def _runs(after: np.ndarray):
     """Yield chunks (k, l) of all position pairs k < l of a run of equal values
     (entry k pairs with k + 1 .. k + after[k]), about _CHUNK pairs a chunk."""
-    total = np.cumsum(after)
-    begin = 0
-    while begin < len(after):
-        base = int(total[begin - 1]) if begin else 0
-        end = max(begin + 1, int(np.searchsorted(total, base + _CHUNK, side="right")))
-        counts = after[begin:end]
-        which = np.repeat(np.arange(begin, end, dtype=np.int64), counts)
-        yield which, which + 1 + _block_ranks(counts)
-        begin = end
+    return _ranges(np.arange(1, len(after) + 1, dtype=np.int64), after)
 
 
 def _ranges(start: np.ndarray, count: np.ndarray):
