@@ -103,7 +103,7 @@ def test_too_few_points_and_bad_options():
     with pytest.raises(InputError, match="greedy"):
         quadrangulate([(0, 0), (1, 0), (0, 1), (1, 1)], mis="fast")
     with pytest.raises(InputError, match="tetra"):
-        quadrangulate([(0, 0), (1, 0), (0, 1), (1, 1)], candidates="all")
+        quadrangulate([(0, 0), (1, 0), (0, 1), (1, 1)], candidates="every")
 
 
 def test_duplicates_refer_to_caller_indices():
