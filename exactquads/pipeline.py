@@ -26,7 +26,7 @@ from exactquads.errors import CertificationError, InputError
 from exactquads.graph import diagonal_cliques, intersection_graph
 from exactquads.metrics import quad_count_bound
 from exactquads.mis._graph import CSRGraph
-from exactquads.mis.greedy import greedy_vertices
+from exactquads.mis.greedy import greedy_result, greedy_vertices
 from exactquads.mis.result import make_result
 from exactquads.pairing import _matching
 from exactquads.points import as_point_set
@@ -214,9 +214,10 @@ def _solve(
     reaches it is optimal, and no search is run.
     """
     info: dict[str, Any] = {}
-    if mis == "greedy":
-        return mis_solvers.greedy(graph), info
     clock = time.perf_counter()
+    if mis == "greedy":  # the graph is ours (intersection_graph): no invariant checks
+        csr = CSRGraph(indptr=np.asarray(graph.indptr, dtype=np.int64), indices=graph.indices)
+        return greedy_result(csr, started=clock), info
     csr = CSRGraph(
         indptr=np.asarray(graph.indptr, dtype=np.int64),
         indices=np.asarray(graph.indices, dtype=np.int64),

@@ -607,3 +607,16 @@ def test_lagrangian_bound_is_near_the_lp_on_a_geometric_graph():
     bound = lagrangian_bound(rows, lower=greedy(matrix).size, iterations=300)
     assert result.status == "optimal"
     assert result.size <= bound <= 1.1 * result.size
+
+
+@pytest.mark.parametrize(
+    "graph", [nx.petersen_graph(), nx.gnp_random_graph(40, 0.2, seed=3), nx.empty_graph(5)]
+)
+def test_greedy_result_on_a_normalised_graph_equals_greedy(graph):
+    from exactquads.mis.greedy import greedy_result
+
+    for seed in (None, 7):
+        trusted = greedy_result(to_csr_graph(graph), seed=seed)
+        checked = greedy(graph, seed=seed)
+        assert trusted.vertices.tolist() == checked.vertices.tolist()
+        assert (trusted.status, trusted.bound) == (checked.status, checked.bound)

@@ -23,7 +23,7 @@ import numpy as np
 from exactquads.mis._graph import CSRGraph, gather_rows, to_csr_graph
 from exactquads.mis.result import MISResult, make_result
 
-__all__ = ["greedy", "greedy_vertices"]
+__all__ = ["greedy", "greedy_result", "greedy_vertices"]
 
 
 def greedy_vertices(graph: CSRGraph, *, seed: int | None = None) -> np.ndarray:
@@ -171,17 +171,30 @@ def greedy(graph: Any, *, seed: int | None = None) -> MISResult:
     [0, 2, 4]
     """
     start = time.perf_counter()
-    csr = _normalised(graph)
-    vertices = greedy_vertices(csr, seed=seed)
-    seconds = time.perf_counter() - start
-    optimal = csr.m == 0
+    return greedy_result(_normalised(graph), seed=seed, started=start)
+
+
+def greedy_result(
+    graph: CSRGraph, *, seed: int | None = None, started: float | None = None
+) -> MISResult:
+    """:func:`greedy` on a graph already in normalised CSR form, not checked again.
+
+    For callers that built the graph themselves (the pipeline's intersection
+    graph): checking its invariants costs about as much as the greedy itself
+    (1.1 s of 2.8 s at 315k quads, 25M edges).  The result is still verified
+    independent in this graph.  `started` is the ``perf_counter`` time to count from.
+    """
+    started = time.perf_counter() if started is None else started
+    vertices = greedy_vertices(graph, seed=seed)
+    seconds = time.perf_counter() - started
+    optimal = graph.m == 0
     return make_result(
-        csr,
+        graph,
         vertices,
         solver="greedy",
         status="optimal" if optimal else "feasible",
-        bound=csr.n if optimal else None,
+        bound=graph.n if optimal else None,
         seconds=seconds,
         progress=[(seconds, int(vertices.size))],
-        stats={"n": csr.n, "m": csr.m, "seed": seed},
+        stats={"n": graph.n, "m": graph.m, "seed": seed},
     )
