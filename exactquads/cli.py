@@ -8,6 +8,7 @@ status 2; so does a usage error.  Output files are written atomically.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import sys
 from collections.abc import Sequence
@@ -66,6 +67,13 @@ def _build_parser() -> argparse.ArgumentParser:
         default=None,
         metavar="SECONDS",
         help="budget of the local or exact solver",
+    )
+    quadrangulate.add_argument(
+        "--workers",
+        type=int,
+        default=1,
+        metavar="N",
+        help="run the liftings in N processes (same result as 1; default 1)",
     )
     quadrangulate.add_argument("--quiet", "-q", action="store_true", help="no progress bar")
 
@@ -210,16 +218,25 @@ def _run_quadrangulate(args: argparse.Namespace) -> int:
 
     _check_output_suffixes(args)
     progress = None if args.quiet or args.json or not sys.stderr.isatty() else _progress_bar()
-    result = quadrangulate(
-        args.points,
-        iterations=args.iterations,
-        seed=args.seed,
-        mis=args.mis,
-        candidates=args.candidates,
-        time_limit=args.time_limit,
-        duplicates="error" if args.strict_duplicates else "merge",
-        progress=progress,
-    )
+    if args.workers < 1:
+        raise InputError(f"--workers must be at least 1, got {args.workers}")
+    with contextlib.ExitStack() as stack:
+        executor = None
+        if args.workers > 1:
+            from concurrent.futures import ProcessPoolExecutor
+
+            executor = stack.enter_context(ProcessPoolExecutor(args.workers))
+        result = quadrangulate(
+            args.points,
+            iterations=args.iterations,
+            seed=args.seed,
+            mis=args.mis,
+            candidates=args.candidates,
+            time_limit=args.time_limit,
+            duplicates="error" if args.strict_duplicates else "merge",
+            progress=progress,
+            executor=executor,
+        )
     return _finish(result, args)
 
 

@@ -2,6 +2,7 @@
 
 import json
 import os
+import random
 import subprocess
 import sys
 from pathlib import Path
@@ -159,3 +160,21 @@ def test_outputs_respect_the_umask(tmp_path, capsys):
     finally:
         os.umask(old)
     assert quads.stat().st_mode & 0o777 == 0o644
+
+
+def test_workers_give_the_serial_result(tmp_path, capsys):
+    points = tmp_path / "points.txt"
+    rng = random.Random(4)
+    points.write_text("".join(f"{rng.randrange(1000)} {rng.randrange(1000)}\n" for _ in range(60)))
+    outputs = []
+    for workers in ("1", "2"):
+        quads = tmp_path / f"quads-{workers}.txt"
+        status, _, _ = run(
+            ["quadrangulate", points, "-o", quads, "-k", "6", "--seed", "3", "--workers", workers],
+            capsys,
+        )
+        assert status == 0
+        outputs.append(quads.read_text())
+    assert outputs[0] == outputs[1] and outputs[0].strip()
+    status, _, err = run(["quadrangulate", points, "--workers", "0"], capsys)
+    assert status == 2 and err.strip() == "exactquads: error: --workers must be at least 1, got 0"
