@@ -808,22 +808,22 @@ def diagonal_cliques(points: Any, quads: Any, graph: QuadGraph, *, min_size: int
     q, p = np.concatenate([q, q]), np.concatenate([p, p])
     slot = np.repeat([0, 1], len(q) // 2)
     P = ps.ints if ps.int64_safe or ps.ints.dtype == object else ps.ints.astype(object)
+    X, Y = np.ascontiguousarray(P[:, 0]), np.ascontiguousarray(P[:, 1])
     n = ps.n
     keys, members = [], []
     for begin in range(0, len(q), 16 * _CHUNK):  # bounded memory
         cq, cp, cs = (v[begin : begin + 16 * _CHUNK] for v in (q, p, slot))
-        ends = quads[cq[:, None], np.stack([cs, cs + 2], axis=1)]  # the diagonal's ends
-        doubled = P[ends[:, 0]] + P[ends[:, 1]]  # 2 * midpoint, exact
-        inside = np.ones(len(cq), dtype=bool)
-        for e in range(4):
-            a, b = P[quads[cp, e]], P[quads[cp, (e + 1) % 4]]
-            det = (b[:, 0] - a[:, 0]) * (doubled[:, 1] - 2 * a[:, 1]) - (b[:, 1] - a[:, 1]) * (
-                doubled[:, 0] - 2 * a[:, 0]
-            )
-            inside &= det > 0
-        ends = np.sort(ends, axis=1)
-        keys.append((ends[:, 0] * n + ends[:, 1])[inside])
-        members.append(cp[inside])
+        first, second = quads[cq, cs], quads[cq, cs + 2]  # the diagonal's ends
+        mx, my = X[first] + X[second], Y[first] + Y[second]  # 2 * midpoint, exact
+        keep = np.arange(len(cq))
+        for e in range(4):  # strictly left of every edge of p; drop failures as we go
+            a, b = quads[cp[keep], e], quads[cp[keep], (e + 1) % 4]
+            ax, ay = X[a], Y[a]
+            det = (X[b] - ax) * (my[keep] - 2 * ay) - (Y[b] - ay) * (mx[keep] - 2 * ax)
+            keep = keep[det > 0]
+        low, high = np.minimum(first[keep], second[keep]), np.maximum(first[keep], second[keep])
+        keys.append(low * n + high)
+        members.append(cp[keep])
     diagonal_key, p = np.concatenate(keys), np.concatenate(members)
     order = np.lexsort((p, diagonal_key))
     diagonal_key, p = diagonal_key[order], p[order]
