@@ -202,15 +202,13 @@ def _one_line(error: Exception) -> str:
 def _check_output_suffixes(args: argparse.Namespace) -> None:
     """Refuse unknown picture or mesh formats before any work is done."""
     if args.plot is not None:
-        from exactquads.plot import PLOT_FORMATS
+        from exactquads.plot import _picture_format
 
-        if args.plot.suffix.lower() not in PLOT_FORMATS:
-            raise InputError(f"{args.plot}: unknown picture format; use {', '.join(PLOT_FORMATS)}")
+        _picture_format(args.plot)
     if args.mesh is not None:
-        from exactquads.mesh import MESH_FORMATS
+        from exactquads.mesh import _format_of
 
-        if args.mesh.suffix.lower() not in MESH_FORMATS:
-            raise InputError(f"{args.mesh}: unknown mesh format; use {', '.join(MESH_FORMATS)}")
+        _format_of(args.mesh)
 
 
 def _run_quadrangulate(args: argparse.Namespace) -> int:

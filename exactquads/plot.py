@@ -303,7 +303,8 @@ def _default_title(result, quads: int, added: int, triangles: int) -> str:
     return f"mesh: {quads} quads ({added} added by pairing), {triangles} triangles"
 
 
-def _finish(figure, axes, path: str | Path, title: str | None) -> None:
+def _picture_format(path: str | Path) -> str:
+    """The matplotlib format of `path` from its suffix; InputError if not in PLOT_FORMATS."""
     path = Path(path)
     suffix = path.suffix.lower()
     if suffix not in PLOT_FORMATS:
@@ -311,8 +312,13 @@ def _finish(figure, axes, path: str | Path, title: str | None) -> None:
             f"{path}: unknown picture format {path.suffix or '(no suffix)'!r}; "
             f"supported: {', '.join(PLOT_FORMATS)}"
         )
+    return suffix[1:]
+
+
+def _finish(figure, axes, path: str | Path, title: str | None) -> None:
+    kind = _picture_format(path)
     if title:  # at the figure's top edge, so it is never clipped (axes titles can be)
         figure.suptitle(title, fontsize=10, y=0.995, va="top")
     with atomic_path(path) as temporary:
-        figure.savefig(temporary, format=suffix[1:], dpi=_DPI)
+        figure.savefig(temporary, format=kind, dpi=_DPI)
     figure.clear()
