@@ -15,7 +15,7 @@ import numpy as np
 from exactquads.errors import InputError
 from exactquads.pairing import pair_triangles
 from exactquads.pipeline import quadrangulate
-from exactquads.points import as_point_set, load_points
+from exactquads.points import as_point_set
 from exactquads.pointsets import PAPER_FAMILIES
 
 __all__ = ["DEMO_POINTS", "bench", "demo", "demo_points", "figures", "format_table1", "table1"]
@@ -28,7 +28,7 @@ DEMO_POINTS = "paris-0001000.txt"
 def demo_points():
     """The embedded default point set as a PointSet."""
     with resources.as_file(resources.files("exactquads") / "data" / DEMO_POINTS) as path:
-        return as_point_set(load_points(path))
+        return as_point_set(path)
 
 
 def _row(name: str, result, seconds: float) -> str:
@@ -97,13 +97,6 @@ def bench(sizes: list[int], *, iterations: int = 10, seed: int = 0) -> str:
 
 
 # --------------------------------------------------------------------- Table 1
-
-#: Columns of the reproduced Table 1: (key, label, quadrangulate options).
-TABLE1_METHODS = {
-    "quads": ("QUADs (paper: greedy, tetra)", {"mis": "greedy", "candidates": "tetra"}),
-    "local_both": ("QUADs local search, tetra + pairs", {"mis": "local", "candidates": "both"}),
-}
-_METRIC_KEYS = ("rate", "f", "alpha", "beta", "e")
 
 
 def _measure(result) -> dict[str, Any]:
@@ -444,8 +437,6 @@ def figure9(out: Path, *, seed: int, samples: int) -> list[Path]:
 
 def figures(out: str | Path, *, seed: int = 0, quick: bool = False) -> list[Path]:
     """Write the data (JSON) and PNG plots of the paper's Figs. 5-9 into `out`."""
-    from exactquads.errors import InputError
-
     out = Path(out)
     try:
         out.mkdir(parents=True, exist_ok=True)
