@@ -215,13 +215,11 @@ def _solve(
     """
     info: dict[str, Any] = {}
     clock = time.perf_counter()
-    if mis == "greedy":  # the graph is ours (intersection_graph): no invariant checks
-        csr = CSRGraph(indptr=np.asarray(graph.indptr, dtype=np.int64), indices=graph.indices)
+    # The graph is ours (intersection_graph): no invariant checks, and its int32
+    # indices are what the solvers use (no int64 copy of the edge list).
+    csr = CSRGraph(indptr=np.asarray(graph.indptr, dtype=np.int64), indices=graph.indices)
+    if mis == "greedy":
         return greedy_result(csr, started=clock), info
-    csr = CSRGraph(
-        indptr=np.asarray(graph.indptr, dtype=np.int64),
-        indices=np.asarray(graph.indices, dtype=np.int64),
-    )
     plain = greedy_vertices(csr)
     paired = _pairing_start(found, points.n, graph, seed)
     start = _best(plain, paired)
