@@ -218,12 +218,13 @@ def _run_quadrangulate(args: argparse.Namespace) -> int:
     progress = None if args.quiet or args.json or not sys.stderr.isatty() else _progress_bar()
     if args.workers < 1:
         raise InputError(f"--workers must be at least 1, got {args.workers}")
-    with contextlib.ExitStack() as stack:
-        executor = None
-        if args.workers > 1:
-            from concurrent.futures import ProcessPoolExecutor
+    if args.workers > 1:
+        from concurrent.futures import ProcessPoolExecutor
 
-            executor = stack.enter_context(ProcessPoolExecutor(args.workers))
+        pool = ProcessPoolExecutor(args.workers)
+    else:
+        pool = contextlib.nullcontext()
+    with pool as executor:
         result = quadrangulate(
             args.points,
             iterations=args.iterations,
