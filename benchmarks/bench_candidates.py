@@ -27,7 +27,6 @@ Run: ``python3 benchmarks/bench_candidates.py [--sizes 10000 100000] [--iteratio
 from __future__ import annotations
 
 import argparse
-import math
 import sys
 import time
 from pathlib import Path
@@ -49,7 +48,7 @@ def stages(n: int, iterations: int, seed: int) -> dict[str, float]:
     from CGAL.CGAL_Triangulation_3 import Delaunay_triangulation_3
 
     ps = as_point_set(np.random.default_rng(seed).random((n, 2)))
-    c = math.sqrt(lifting.closest_pair_squared(ps.ints))
+    c = lifting.closest_pair_distance(ps.ints)
     seconds = dict.fromkeys(STAGES, 0.0)
     found, tetrahedra = [], 0
     for child in np.random.SeedSequence(seed).spawn(iterations):

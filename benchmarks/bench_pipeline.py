@@ -25,7 +25,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import os
 import resource
 import subprocess
@@ -57,7 +56,7 @@ def measure(n: int, iterations: int, seed: int, samples: int, workers: int = 1) 
     children = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss * 1024
 
     ps = as_point_set(points)
-    c = math.sqrt(lifting.closest_pair_squared(ps.ints))
+    c = lifting.closest_pair_distance(ps.ints)
     rng = np.random.default_rng(seed + 1)
     samples = max(1, min(samples, iterations))
     insert = []
