@@ -273,11 +273,7 @@ def _draw_density(figure, axes, ps: PointSet, xy: np.ndarray, quads: np.ndarray)
     columns = int(np.clip(width_px, 50, 1200))
     rows = int(np.clip(columns * span[1] / span[0], 1, 1200)) if span[0] > 0 else columns
     extent = (float(low[0]), float(high[0]), float(low[1]), float(high[1]))
-    counts = (
-        density_grid(xy, quads, extent, (rows, columns))
-        if len(quads)
-        else np.zeros((rows, columns), np.int32)
-    )
+    counts = density_grid(xy, quads, extent, (rows, columns))
     shown = np.ma.masked_equal(counts, 0)
     image = axes.imshow(
         shown,
