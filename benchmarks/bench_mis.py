@@ -109,8 +109,9 @@ def cached_quad_graph(n: int, iterations: int) -> dict[str, Any]:
 
     from exactquads import pointsets
     from exactquads.candidates import candidate_quads
-    from exactquads.certify import hull
+    from exactquads.certify import hull_boundary_count
     from exactquads.graph import diagonal_cliques, intersection_graph
+    from exactquads.metrics import full_quad_count
     from exactquads.points import as_point_set
 
     path = Path(f"/tmp/exactquads-bench-mis-{n}-{iterations}.npz")
@@ -130,7 +131,7 @@ def cached_quad_graph(n: int, iterations: int) -> dict[str, Any]:
             clique_ptr=clique_ptr,
             members=members,
             first=found.first_iteration,
-            q=points.n - len(hull(points)[1]) / 2 - 1,
+            q=full_quad_count(points.n, hull_boundary_count(points)),
         )
         print(f"  (built and cached {path} in {time.perf_counter() - clock:.1f} s)")
     data = np.load(path)
