@@ -17,7 +17,6 @@ from concurrent.futures import Executor
 from typing import Any
 
 import numpy as np
-import scipy.sparse as sp
 
 from exactquads import mis as mis_solvers
 from exactquads.candidates import _row_keys, candidate_quads
@@ -27,6 +26,7 @@ from exactquads.graph import diagonal_cliques, intersection_graph
 from exactquads.metrics import quad_count_bound
 from exactquads.mis._graph import CSRGraph
 from exactquads.mis.greedy import greedy_result, greedy_vertices
+from exactquads.mis.reduce import induced_subgraph
 from exactquads.mis.result import make_result
 from exactquads.pairing import _matching
 from exactquads.points import as_point_set
@@ -77,15 +77,7 @@ def _pairing_start(found, n: int, graph, seed: int | None) -> np.ndarray | None:
         chosen = rows[_matching(pairing.pairs, len(pairing.triangles), seed)]
         return np.unique(chosen[chosen >= 0])
     members = np.unique(rows[rows >= 0])
-    sub = _induced(graph, members)
-    return members[greedy_vertices(sub)]
-
-
-def _induced(graph, members: np.ndarray) -> CSRGraph:
-    """Subgraph on the sorted vertex array `members`, renumbered 0..len-1."""
-    matrix = sp.csr_array(graph.to_scipy()[members][:, members])
-    matrix.sort_indices()
-    return CSRGraph(indptr=matrix.indptr.astype(np.int64), indices=matrix.indices.astype(np.int64))
+    return members[greedy_vertices(induced_subgraph(graph, members))]
 
 
 def _restrict_cliques(cliques: list, members: np.ndarray, m: int) -> tuple:
@@ -150,7 +142,7 @@ def _layered_exact(
         remaining = deadline - time.perf_counter()
         if remaining <= 0:
             break
-        sub = _induced(graph, members)
+        sub = induced_subgraph(graph, members)
         position = np.full(m, -1, dtype=np.int64)
         position[members] = np.arange(members.size)
         sub_start = None
@@ -221,7 +213,7 @@ def _solve(
     if mis == "greedy":
         return greedy_result(csr, started=clock), info
     plain = greedy_vertices(csr)
-    paired = _pairing_start(found, points.n, graph, seed)
+    paired = _pairing_start(found, points.n, csr, seed)
     start = _best(plain, paired)
     info["start"] = {
         "greedy": int(plain.size),
@@ -245,7 +237,7 @@ def _solve(
             deadline += time.perf_counter() - clock
             sub_deadline = time.perf_counter() + _LOCAL_EXACT_SHARE * budget
             start, _, info["layers"] = _layered_exact(
-                graph,
+                csr,
                 found,
                 points.n,
                 cliques,
@@ -262,7 +254,7 @@ def _solve(
         budget = 60.0 if time_limit is None else time_limit
         cliques = diagonal_cliques(points, found.quads, graph)
         _, last, info["layers"] = _layered_exact(
-            graph,
+            csr,
             found,
             points.n,
             cliques,
