@@ -60,6 +60,7 @@ import scipy.sparse as sp
 from exactquads.errors import InputError
 from exactquads.points import PointSet, as_point_set, index_rows
 from exactquads.predicates import orient2d
+from exactquads.validity import _ranks_within
 
 __all__ = [
     "METHODS",
@@ -191,12 +192,6 @@ def _check_method(method: str) -> None:
 
 
 # ---------------------------------------------------------------- helpers
-
-
-def _block_ranks(counts: np.ndarray) -> np.ndarray:
-    """For blocks of the given sizes laid end to end: each slot's rank in its block."""
-    starts = np.cumsum(counts) - counts
-    return np.arange(int(counts.sum()), dtype=np.int64) - np.repeat(starts, counts)
 
 
 def _sort_by(values: np.ndarray, bound: int) -> tuple[np.ndarray, np.ndarray]:
@@ -531,7 +526,7 @@ def _edge_candidates(ps: PointSet, s: np.ndarray, t: np.ndarray):
     width = cy1 - cy0 + 1
     count = (cx1 - cx0 + 1) * width
     owner = np.repeat(np.arange(len(x0), dtype=np.int64), count)
-    offset = _block_ranks(count)
+    offset = _ranks_within(count)
     step = width[owner]
     cell = (cx0[owner] + offset // step) * span + cy0[owner] + offset % step
     del offset, step
