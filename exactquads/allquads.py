@@ -31,6 +31,7 @@ import numpy as np
 from exactquads.errors import InputError
 from exactquads.points import PointSet, as_point_set
 from exactquads.predicates import canonical_rotation, orient2d
+from exactquads.validity import _ranks_within
 
 __all__ = ["MAX_POINTS", "all_valid_quads", "empty_triangles"]
 
@@ -55,8 +56,7 @@ def _triples(n: int) -> np.ndarray:
     counts = n - 1 - pairs[:, 1]
     i = np.repeat(pairs[:, 0], counts)
     j = np.repeat(pairs[:, 1], counts)
-    starts = np.cumsum(counts) - counts
-    k = np.arange(counts.sum()) - np.repeat(starts, counts) + j + 1
+    k = _ranks_within(counts) + j + 1
     return np.stack([i, j, k], axis=1).astype(np.int64)
 
 
@@ -68,8 +68,7 @@ def _closed_empty(ps: PointSet, triangles: np.ndarray, order: np.ndarray, xs: np
     high = np.searchsorted(xs, x.max(axis=1), side="right")
     sizes = high - low
     which = np.repeat(np.arange(len(triangles)), sizes)
-    starts = np.cumsum(sizes) - sizes
-    point = order[np.arange(sizes.sum()) - np.repeat(starts - low, sizes)]
+    point = order[_ranks_within(sizes) + np.repeat(low, sizes)]
     py = ps.floats[point, 1]
     keep = (py >= y.min(axis=1)[which]) & (py <= y.max(axis=1)[which])
     rows = triangles[which]
@@ -140,7 +139,7 @@ def all_valid_quads(points: Any, *, max_points: int = MAX_POINTS) -> np.ndarray:
     size_up, size_dn = hi_up - lo_up, hi_dn - lo_dn
     pairs = size_up * size_dn
     group = np.repeat(np.arange(len(keys)), pairs)
-    rank = np.arange(pairs.sum()) - np.repeat(np.cumsum(pairs) - pairs, pairs)
+    rank = _ranks_within(pairs)
     left = apex_up[lo_up[group] + rank // size_dn[group]]
     right = apex_down[lo_dn[group] + rank % size_dn[group]]
     a, b = keys[group] // n, keys[group] % n
