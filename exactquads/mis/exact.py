@@ -241,7 +241,7 @@ def _run_milp(matrix: sp.csr_array, seconds: float) -> tuple[np.ndarray | None, 
 
 
 def _solve_part(
-    adjacency: sp.csr_array,
+    graph: CSRGraph,
     vertices: np.ndarray,
     position: np.ndarray,
     cliques: list[np.ndarray],
@@ -259,9 +259,7 @@ def _solve_part(
     best set already reaches it.
     """
     size = vertices.size
-    induced = sp.csr_array(adjacency[vertices][:, vertices])
-    induced.sort_indices()
-    sub = CSRGraph(indptr=induced.indptr.astype(np.int64), indices=induced.indices.astype(np.int64))
+    sub = induced_subgraph(graph, vertices)
     chosen = greedy_vertices(sub, seed=seed)
     if start.size > chosen.size:
         chosen = start
@@ -289,7 +287,7 @@ def _solve_part(
     x, dual, proven = _run_milp(matrix, seconds)
     if x is not None:
         incumbent = np.flatnonzero(x > 0.5)
-        if incumbent.size > chosen.size and not induced[incumbent][:, incumbent].nnz:
+        if incumbent.size > chosen.size and not sub.to_scipy()[incumbent][:, incumbent].nnz:
             chosen = incumbent
     if dual is not None and math.isfinite(dual):
         bound = min(bound, math.floor(dual + 1e-6))
@@ -494,7 +492,7 @@ def exact(
         if upper_bound is not None and index == len(groups) - 1:
             target = upper_bound - found_so_far
         found, upper, proven = _solve_part(
-            adjacency,
+            csr,
             group_vertices,
             position,
             group_cliques,
