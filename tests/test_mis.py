@@ -26,28 +26,34 @@ exact_module = importlib.import_module("exactquads.mis.exact")
 # ---------------------------------------------------------------- oracles (independent)
 
 
-def brute_force_alpha(n: int, edges: list[tuple[int, int]]) -> int:
-    """Independence number by bitmask enumeration of all 2**n subsets (n <= 20)."""
+def brute_force_set(n: int, edges: list[tuple[int, int]]) -> list[int]:
+    """A maximum independent set by branch and bound over bitmasks (n <= 20)."""
     neighbour_mask = [0] * n
     for u, v in edges:
         neighbour_mask[u] |= 1 << v
         neighbour_mask[v] |= 1 << u
     best = 0
 
-    def extend(candidates: int, size: int) -> None:
+    def extend(candidates: int, chosen: int) -> None:
         nonlocal best
         if candidates == 0:
-            best = max(best, size)
+            if chosen.bit_count() > best.bit_count():
+                best = chosen
             return
-        if size + bin(candidates).count("1") <= best:
+        if chosen.bit_count() + candidates.bit_count() <= best.bit_count():
             return
         v = candidates.bit_length() - 1
         bit = 1 << v
-        extend(candidates & ~bit & ~neighbour_mask[v], size + 1)  # take v
-        extend(candidates & ~bit, size)  # leave v
+        extend(candidates & ~bit & ~neighbour_mask[v], chosen | bit)
+        extend(candidates & ~bit, chosen)
 
     extend((1 << n) - 1, 0)
-    return best
+    return [v for v in range(n) if best >> v & 1]
+
+
+def brute_force_alpha(n: int, edges: list[tuple[int, int]]) -> int:
+    """Independence number: the size of :func:`brute_force_set`."""
+    return len(brute_force_set(n, edges))
 
 
 def naive_min_degree_greedy(n: int, edges: list[tuple[int, int]]) -> set[int]:
@@ -181,31 +187,6 @@ def test_greedy_seeded_is_independent_maximal_and_deterministic(graph, seed):
     chosen = set(first.vertices.tolist())
     blocked = chosen | {v for u, v in edges if u in chosen} | {u for u, v in edges if v in chosen}
     assert blocked == set(range(n))  # maximal
-
-
-def brute_force_set(n: int, edges: list[tuple[int, int]]) -> list[int]:
-    """A maximum independent set by branch and bound over bitmasks (n <= 20)."""
-    neighbour_mask = [0] * n
-    for u, v in edges:
-        neighbour_mask[u] |= 1 << v
-        neighbour_mask[v] |= 1 << u
-    best = 0
-
-    def extend(candidates: int, chosen: int) -> None:
-        nonlocal best
-        if candidates == 0:
-            if chosen.bit_count() > best.bit_count():
-                best = chosen
-            return
-        if chosen.bit_count() + candidates.bit_count() <= best.bit_count():
-            return
-        v = candidates.bit_length() - 1
-        bit = 1 << v
-        extend(candidates & ~bit & ~neighbour_mask[v], chosen | bit)
-        extend(candidates & ~bit, chosen)
-
-    extend((1 << n) - 1, 0)
-    return [v for v in range(n) if best >> v & 1]
 
 
 def test_greedy_medium_graph_matches_sequential_rule():
