@@ -285,6 +285,32 @@ def _shared_vertex_keys(ps: PointSet, quads: np.ndarray) -> list[np.ndarray]:
     return _pairwise_shared_keys(ps, quads)
 
 
+def _smaller_others(others: tuple[np.ndarray, ...], p: np.ndarray) -> list:
+    """Per corner at vertex p, each other vertex of its quad when smaller than p,
+    else -1 (as the first corner of a pair) or -2 (as the second): equal entries
+    mean a common vertex below p (see :func:`_common_below`)."""
+    smaller = []
+    for other in others:
+        below = other < p
+        smaller.append(
+            (
+                np.where(below, other, -1).astype(np.int32),
+                np.where(below, other, -2).astype(np.int32),
+            )
+        )
+    return smaller
+
+
+def _common_below(smaller: list, i: np.ndarray, j: np.ndarray) -> np.ndarray:
+    """Whether corners i[k] and j[k] (at one vertex p) have a common vertex below p."""
+    later = np.zeros(len(i), dtype=bool)
+    for lower, _ in smaller:
+        left = lower[i]
+        for _, upper in smaller:
+            later |= left == upper[j]
+    return later
+
+
 def _pairwise_shared_keys(ps: PointSet, quads: np.ndarray) -> list[np.ndarray]:
     """Keys of the overlapping quad pairs that share a vertex, each pair once,
     testing every pair of corners at every point.
@@ -311,12 +337,8 @@ def _pairwise_shared_keys(ps: PointSet, quads: np.ndarray) -> list[np.ndarray]:
     # -1 (first corner of a pair) or -2 (second): equal entries = a smaller
     # common vertex.  Both corners of a pair are in the same run of p: the
     # gathers below read nearby memory.
-    smaller = []
-    for other in (a, b, quads[q, (slot + 2) % 4]):
-        below = other < p
-        first = np.where(below, other, -1).astype(np.int32)
-        smaller.append((first, np.where(below, other, -2).astype(np.int32)))
-    del slot, below, first
+    smaller = _smaller_others((a, b, quads[q, (slot + 2) % 4]), p)
+    del slot
     keys = []
     if ps.int64_safe:  # |coordinate differences| < 2**30: products below 2**61
         here = ps.ints[p]
@@ -324,11 +346,7 @@ def _pairwise_shared_keys(ps: PointSet, quads: np.ndarray) -> list[np.ndarray]:
         vx, vy = (ps.ints[b] - here).T.copy()
         del here
     for i, j in _runs(_after(p)):
-        later = np.zeros(len(i), dtype=bool)  # the pair has a common vertex below p
-        for first, _ in smaller:
-            left = first[i]
-            for _, second in smaller:
-                later |= left == second[j]
+        later = _common_below(smaller, i, j)
         i, j = i[~later], j[~later]
         if ps.int64_safe:
             turn = ux[i] * uy[j] - uy[i] * ux[j]  # u_i x u_j
@@ -456,29 +474,18 @@ def _angular_shared_keys(ps: PointSet, quads: np.ndarray) -> list[np.ndarray]:
     # -1 (first corner of a pair) or -2 (second): equal entries = a smaller
     # common vertex.  A 64-bit mask of those vertices (bit v % 64) filters
     # first: disjoint masks have no smaller common vertex.
-    smaller = []
+    smaller = _smaller_others((following, opposite, preceding), vertex)
     mask = np.zeros(corners, dtype=np.uint64)
     for other in (following, opposite, preceding):
         below = other < vertex
         mask |= np.left_shift(below.astype(np.uint64), (other % 64).astype(np.uint64))
-        smaller.append(
-            (
-                np.where(below, other, -1).astype(np.int32),
-                np.where(below, other, -2).astype(np.int32),
-            )
-        )
     del following, opposite, preceding, below
     keys = []
     for k, l in _ranges(first, size):
         i, j = owner[k], start_corner[l]
         suspect = np.flatnonzero(mask[i] & mask[j])
         if len(suspect):
-            si, sj = i[suspect], j[suspect]
-            later = np.zeros(len(si), dtype=bool)  # a common vertex below p
-            for lower, _ in smaller:
-                left = lower[si]
-                for _, upper in smaller:
-                    later |= left == upper[sj]
+            later = _common_below(smaller, i[suspect], j[suspect])
             if later.any():
                 keep = np.ones(len(i), dtype=bool)
                 keep[suspect[later]] = False
