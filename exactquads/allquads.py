@@ -99,8 +99,8 @@ def empty_triangles(points: Any, *, max_points: int = MAX_POINTS) -> np.ndarray:
     for begin in range(0, len(triples), _TRIANGLES_PER_CHUNK):
         part = triples[begin : begin + _TRIANGLES_PER_CHUNK]
         turn = orient2d(ps, part[:, 0], part[:, 1], part[:, 2])
-        part = part[turn != 0]
-        part[turn[turn != 0] < 0] = part[turn[turn != 0] < 0][:, [0, 2, 1]]
+        part, clockwise = part[turn != 0], turn[turn != 0] < 0
+        part[clockwise] = part[clockwise][:, [0, 2, 1]]
         found.append(part[_closed_empty(ps, part, order, xs)])
     if not found:
         return np.zeros((0, 3), dtype=np.int64)
