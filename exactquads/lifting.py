@@ -28,6 +28,7 @@ import os
 import tempfile
 from collections.abc import Callable
 from numbers import Integral
+from typing import NamedTuple
 
 import numpy as np
 from scipy.spatial import cKDTree
@@ -254,8 +255,64 @@ def _parse_numbers(data: bytes, start: int, count: int, dtype: type) -> np.ndarr
     return out
 
 
-def _parse_tds3_file(data: bytes, dim: int) -> tuple[np.ndarray, np.ndarray]:
-    """Vertices ``(n, dim)`` and cells ``(m, dim + 1)`` of a Triangulation_3 file.
+class _VertexLines(NamedTuple):
+    """The vertex section of a triangulation file: ``n`` lines of ``dim``
+    numbers in ``data[start:stop]``, parsed on demand."""
+
+    data: bytes
+    start: int
+    stop: int
+    n: int
+    dim: int
+
+    def floats(self) -> np.ndarray:
+        """The vertices as an ``(n, dim)`` float64 array (17 digits: exact)."""
+        return _parse_numbers(self.data, self.start, self.n * self.dim, np.float64).reshape(
+            self.n, self.dim
+        )
+
+    def int_xy(self) -> np.ndarray | None:
+        """The first two coordinates as exact ``(n, 2)`` int64, or None.
+
+        Integer-valued doubles below 1e17 are printed as plain digits
+        (``%.17g``), so when every x and y token is an optional '-' and 1 to 10
+        digits this reads them exactly, without the costly float parse of the
+        rest of the line; anything else gives None (use :meth:`floats`).
+        """
+        if self.n == 0 or self.dim < 2:
+            return None
+        blk = np.frombuffer(
+            self.data, dtype=np.uint8, count=self.stop - self.start, offset=self.start
+        )
+        ends = np.flatnonzero(blk == 10)
+        spaces = np.flatnonzero(blk == 32)
+        if len(ends) != self.n or len(spaces) != (self.dim - 1) * self.n:
+            return None
+        spaces = spaces.reshape(self.n, self.dim - 1)
+        begins = np.concatenate([[0], ends[:-1] + 1])
+        stops = spaces[:, 0] if self.dim == 2 else spaces[:, 1]
+        if not ((spaces[:, 0] > begins).all() and (stops > spaces[:, 0] + 1).all()):
+            return None
+        first = np.concatenate([begins, spaces[:, 0] + 1])  # x tokens, then y tokens
+        last = np.concatenate([spaces[:, 0], stops])
+        negative = blk[first] == 45  # '-'
+        first = first + negative
+        width = 10
+        if ((last - first) < 1).any() or ((last - first) > width).any():
+            return None
+        at = last[:, None] - np.arange(width, 0, -1)
+        inside = at >= first[:, None]
+        digits = blk[np.where(inside, at, 0)].astype(np.int64) - 48
+        if not ((digits >= 0) & (digits <= 9) | ~inside).all():
+            return None
+        values = (np.where(inside, digits, 0) * 10 ** np.arange(width - 1, -1, -1)).sum(axis=1)
+        values[negative] *= -1
+        return values.reshape(2, self.n).T
+
+
+def _parse_tds3_file(data: bytes, dim: int) -> tuple[_VertexLines, np.ndarray]:
+    """Vertex lines (``n`` of ``dim`` numbers) and cells ``(m, dim + 1)`` of a
+    Triangulation_3 file.
 
     Layout: dimension, n, the n points (``finite_vertices()`` order), the
     number m of cells including infinite ones, m lines of dim+1 vertex indices
@@ -268,15 +325,15 @@ def _parse_tds3_file(data: bytes, dim: int) -> tuple[np.ndarray, np.ndarray]:
         raise ValueError("unexpected dimension in triangulation file")
     n = int(head[1])
     end = _line_end(buf, p, n, 32 * dim + 8)
-    pts = _parse_numbers(data, p, n * dim, np.float64).reshape(n, dim)
     p2 = _line_end(buf, end, 1, 64)
     m = int(data[end:p2])
     cells = _parse_numbers(data, p2, m * (dim + 1), np.int64).reshape(m, dim + 1)
-    return pts, cells
+    return _VertexLines(data, p, end, n, dim), cells
 
 
-def _parse_tds2_file(data: bytes) -> tuple[np.ndarray, np.ndarray, int]:
-    """Vertices ``(n, 2)``, faces ``(m, dim + 1)`` and dimension of a Triangulation_2 file.
+def _parse_tds2_file(data: bytes) -> tuple[_VertexLines, np.ndarray, int]:
+    """Vertex lines (``n`` of 2 numbers), faces ``(m, dim + 1)`` and dimension
+    of a Triangulation_2 file.
 
     Layout: "n+1 m dim" (n+1 counts the infinite vertex, index 0, not
     printed), the n points, m lines of dim+1 vertex indices (all faces,
@@ -288,10 +345,9 @@ def _parse_tds2_file(data: bytes) -> tuple[np.ndarray, np.ndarray, int]:
     nv, m, dim = (int(t) for t in data[:p].split())
     n = nv - 1 if nv > 0 else 0
     end = _line_end(buf, p, n, 72)
-    pts = _parse_numbers(data, p, 2 * n, np.float64).reshape(n, 2)
     k = dim + 1 if dim >= 0 else 1
     faces = _parse_numbers(data, end, m * k, np.int64).reshape(m, k)
-    return pts, faces, dim
+    return _VertexLines(data, p, end, n, 2), faces, dim
 
 
 def _rows_of_vertices(vertices: np.ndarray, coords: np.ndarray) -> np.ndarray:
@@ -364,24 +420,24 @@ class RowIndex:
         self.keys = keys[self.order]
         self.ok = bool((self.keys[1:] > self.keys[:-1]).all())
 
-    def rows_of(self, vertices: np.ndarray, coords: np.ndarray) -> np.ndarray:
-        """The row of every CGAL vertex (``(n, d)`` parsed coordinates) in
-        ``coords`` (the lifted rows, whose first two columns built the index);
-        a ``ValueError`` unless every vertex equals its row exactly and the
-        vertices are the rows one to one."""
-        xy = vertices[:, :2]
-        if (
-            not self.ok
-            or len(vertices) != len(self.keys)
-            or not (np.abs(xy) < 2**30).all()
-            or not (xy == np.round(xy)).all()
-        ):
+    def rows_of(self, xy: np.ndarray) -> np.ndarray:
+        """The row of every CGAL vertex from its exact integer ``(x, y)``
+        (``(n, 2)`` int64, :meth:`_VertexLines.int_xy`); a ``ValueError``
+        unless the vertices are the indexed rows one to one.
+
+        The heights need no check: the indexed ``(x, y)`` are distinct and
+        CGAL keeps every inserted point as given, so the vertex with row r's
+        ``(x, y)`` is row r's lifted point.
+        """
+        xy = np.asarray(xy, dtype=np.int64)
+        if not self.ok or xy.shape != (len(self.keys), 2) or (np.abs(xy) >= 2**30).any():
             raise ValueError("CGAL vertices do not match the input rows exactly")
-        at = np.searchsorted(self.keys, _planar_keys(xy))
+        keys = _planar_keys(xy)
+        at = np.searchsorted(self.keys, keys)
         at[at == len(self.keys)] = 0
-        rows = self.order[at]
-        if not np.array_equal(coords[rows], vertices):
+        if not np.array_equal(self.keys[at], keys):
             raise ValueError("CGAL vertices do not match the input rows exactly")
+        rows = self.order[at]
         if np.bincount(rows, minlength=len(rows)).max(initial=0) > 1:
             raise ValueError("CGAL vertices do not match the input rows exactly")
         return rows
@@ -391,6 +447,22 @@ def _planar_keys(xy: np.ndarray) -> np.ndarray:
     """Exact int64 keys of integer rows with |coordinates| < 2**30."""
     x = xy[:, 0].astype(np.int64) + 2**30
     return x * 2**31 + (xy[:, 1].astype(np.int64) + 2**30)
+
+
+def _point_constructor(d: int) -> Callable[..., object]:
+    """The fastest callable that makes a CGAL ``Point_d`` from d floats.
+
+    SWIG's proxy class (``Point_3(x, y, z)``) costs about 2 us per point, more
+    than CGAL's insertion of it; the bindings' raw constructor
+    (``_CGAL_Kernel.new_Point_3``) makes the same owned C++ point about 12x
+    faster, and every CGAL method taking points accepts it.  The proxy class is
+    the fallback when a binding release lacks the raw one.
+    """
+    from CGAL import CGAL_Kernel
+
+    name = f"Point_{d}"
+    raw = getattr(getattr(CGAL_Kernel, "_CGAL_Kernel", None), f"new_{name}", None)
+    return raw if callable(raw) else getattr(CGAL_Kernel, name)
 
 
 def _as_float_points(a: np.ndarray, d: int, what: str) -> np.ndarray:
@@ -407,20 +479,21 @@ def _as_float_points(a: np.ndarray, d: int, what: str) -> np.ndarray:
 
 def _extract(
     tri: object,
-    parse: Callable[[bytes], tuple[np.ndarray, np.ndarray]],
+    parse: Callable[[bytes], tuple[_VertexLines, np.ndarray]],
     coords: np.ndarray,
     index: RowIndex | None = None,
 ) -> np.ndarray:
     """Finite simplices of ``tri`` as input rows, through the file route."""
-    verts, cells = parse(_write_and_read(tri))
+    lines, cells = parse(_write_and_read(tri))
     rows = None
-    if index is not None and index.ok:
+    xy = lines.int_xy() if index is not None and index.ok else None
+    if xy is not None:
         try:
-            rows = index.rows_of(verts, coords)
+            rows = index.rows_of(xy)
         except ValueError:
             rows = None
     if rows is None:
-        rows = _rows_of_vertices(verts, coords)
+        rows = _rows_of_vertices(lines.floats(), coords)
     return _finite_simplices(cells, rows)
 
 
@@ -450,12 +523,10 @@ def _extract_by_iteration(tri: object, cells: object, k: int, coords: np.ndarray
 
 def _delaunay_3(xyz: np.ndarray) -> object:
     """CGAL ``Delaunay_triangulation_3`` of the rows of a float64 array (bulk insert)."""
-    from CGAL.CGAL_Kernel import Point_3
     from CGAL.CGAL_Triangulation_3 import Delaunay_triangulation_3
 
     t = Delaunay_triangulation_3()
-    pts = list(map(Point_3, xyz[:, 0].tolist(), xyz[:, 1].tolist(), xyz[:, 2].tolist()))
-    t.insert(pts)
+    t.insert(list(map(_point_constructor(3), *xyz.T.tolist())))
     return t
 
 
@@ -502,11 +573,10 @@ def delaunay_tetrahedra(xyz: np.ndarray, *, index: RowIndex | None = None) -> np
 
 def _delaunay_2(xy: np.ndarray) -> object:
     """CGAL ``Delaunay_triangulation_2`` of the rows of a float64 array (bulk insert)."""
-    from CGAL.CGAL_Kernel import Point_2
     from CGAL.CGAL_Triangulation_2 import Delaunay_triangulation_2
 
     t = Delaunay_triangulation_2()
-    t.insert(list(map(Point_2, xy[:, 0].tolist(), xy[:, 1].tolist())))
+    t.insert(list(map(_point_constructor(2), *xy.T.tolist())))
     return t
 
 
@@ -520,11 +590,11 @@ def _triangles_of(tri: object, xy: np.ndarray) -> np.ndarray:
     if tri.dimension() < 2:
         return np.empty((0, 3), dtype=np.int64)
 
-    def parse(data: bytes) -> tuple[np.ndarray, np.ndarray]:
-        pts, faces, dim = _parse_tds2_file(data)
+    def parse(data: bytes) -> tuple[_VertexLines, np.ndarray]:
+        lines, faces, dim = _parse_tds2_file(data)
         if dim != 2:
             raise ValueError("unexpected dimension in triangulation file")
-        return pts, faces
+        return lines, faces
 
     tris = _extract(tri, parse, xy)
     if len(tris) != tri.number_of_faces():
@@ -573,7 +643,6 @@ def constrained_triangles(xy_float: np.ndarray, constraints: np.ndarray) -> np.n
     >>> len(tris), int(((tris == 0).any(axis=1) & (tris == 2).any(axis=1)).sum())
     (4, 2)
     """
-    from CGAL.CGAL_Kernel import Point_2
     from CGAL.CGAL_Triangulation_2 import Constrained_Delaunay_triangulation_2
 
     arr = _as_float_points(xy_float, 2, "constrained_triangles")
@@ -583,7 +652,8 @@ def constrained_triangles(xy_float: np.ndarray, constraints: np.ndarray) -> np.n
     if len(arr) < 3:
         return np.empty((0, 3), dtype=np.int64)
     tri = Constrained_Delaunay_triangulation_2()
-    handles = [tri.insert(Point_2(x, y)) for x, y in arr.tolist()]
+    point = _point_constructor(2)
+    handles = [tri.insert(point(x, y)) for x, y in arr.tolist()]
     for a, b in constraints.tolist():
         if handles[a] != handles[b]:
             tri.insert_constraint(handles[a], handles[b])

@@ -204,12 +204,41 @@ def test_row_index_matches_the_sort_route(n, seed, shape):
     xyz = np.column_stack([xy, rng.random(len(xy))])
     tri = lifting._delaunay_3(xyz)
     if tri.dimension() == 3:
-        verts, _ = lifting._parse_tds3_file(lifting._write_and_read(tri), 3)
-        assert np.array_equal(index.rows_of(verts, xyz), lifting._rows_of_vertices(verts, xyz))
+        lines, _ = lifting._parse_tds3_file(lifting._write_and_read(tri), 3)
+        verts = lines.floats()
+        xy_int = lines.int_xy()  # the fast exact read of x and y
+        assert xy_int is not None and xy_int.dtype == np.int64
+        assert [[int(v) for v in r] for r in verts[:, :2]] == xy_int.tolist()
+        assert np.array_equal(index.rows_of(xy_int), lifting._rows_of_vertices(verts, xyz))
     fast = lifting.delaunay_tetrahedra(xyz, index=index)
     assert np.array_equal(fast, lifting._tetrahedra_of(tri, xyz)) or as_sorted(fast) == as_sorted(
         lifting.delaunay_tetrahedra(xyz)
     )
+
+
+@pytest.mark.parametrize(
+    "xy, exact",
+    [
+        ([[0, 0], [3, -7], [-(2**29), 5], [12, 2**29], [-1, -1]], True),
+        ([[-0.0, 0.0], [1, 0], [0, 1], [1, 1], [5, 3]], True),
+        ([[0.5, 0], [1, 0], [0, 1], [1, 1], [5, 3]], False),  # not an integer
+        ([[1e10, 0], [1, 0], [0, 1], [1, 1], [5, 3]], False),  # 11 digits
+        ([[1e17, 0], [1, 0], [0, 1], [1, 1], [5, 3]], False),  # printed as 1e+17
+    ],
+)
+def test_int_xy_reads_integer_coordinates_exactly_or_declines(xy, exact):
+    """_VertexLines.int_xy equals the float parse on integer coordinates and
+    returns None on anything it cannot read as plain digits."""
+    xyz = np.column_stack([np.array(xy, dtype=np.float64), [0.1, 0.7, 0.3, 0.9, 0.2]])
+    tri = lifting._delaunay_3(xyz)
+    lines, _ = lifting._parse_tds3_file(lifting._write_and_read(tri), 3)
+    got = lines.int_xy()
+    if exact:
+        assert got is not None
+        assert sorted(got.tolist()) == sorted([[int(a), int(b)] for a, b in xy])
+    else:
+        assert got is None
+    assert sorted(map(tuple, lines.floats().tolist())) == sorted(map(tuple, xyz.tolist()))
 
 
 def test_row_index_refuses_what_it_cannot_key_exactly():
@@ -218,11 +247,11 @@ def test_row_index_refuses_what_it_cannot_key_exactly():
     assert not lifting.RowIndex(np.array([[1.0, 2.0], [3.0, 4.0], [1.0, 2.0]])).ok  # duplicate
     assert not lifting.RowIndex(np.array([[np.nan, 0.0]])).ok
     index = lifting.RowIndex(np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]]))
-    xyz = np.array([[0.0, 0.0, 0.5], [1.0, 0.0, 0.25], [0.0, 1.0, 0.125]])
-    assert index.rows_of(xyz[[2, 0, 1]], xyz).tolist() == [2, 0, 1]
-    for bad in (xyz[[2, 0]], xyz[[2, 2, 1]], xyz[[2, 0, 1]] + [0, 0, 1e-9], xyz + [0.5, 0, 0]):
+    xy = np.array([[0, 0], [1, 0], [0, 1]])
+    assert index.rows_of(xy[[2, 0, 1]]).tolist() == [2, 0, 1]
+    for bad in (xy[[2, 0]], xy[[2, 2, 1]], xy + [1, 0], xy - [2**30, 0]):
         with pytest.raises(ValueError):
-            index.rows_of(bad, xyz)
+            index.rows_of(bad)
     # a refused match falls back to the sorting route: same tetrahedra
     pts = np.random.default_rng(1).integers(0, 50, (60, 2)).astype(np.float64)
     pts = np.unique(pts, axis=0)
