@@ -10,7 +10,9 @@ from __future__ import annotations
 import argparse
 import contextlib
 import json
+import os
 import sys
+import time
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -70,10 +72,11 @@ def _build_parser() -> argparse.ArgumentParser:
     )
     quadrangulate.add_argument(
         "--workers",
-        type=int,
-        default=1,
-        metavar="N",
-        help="run the liftings in N processes (same result as 1; default 1)",
+        type=_workers,
+        default=None,
+        metavar="N|auto",
+        help="run the liftings in N processes (same result as 1); default auto: "
+        f"one per usable CPU from {AUTO_WORKERS_FROM:,} point-liftings (n x K) on, else 1",
     )
     quadrangulate.add_argument("--quiet", "-q", action="store_true", help="no progress bar")
 
@@ -199,6 +202,36 @@ def _one_line(error: Exception) -> str:
 # ----------------------------------------------------------------------- commands
 
 
+#: ``--workers auto`` uses one process per usable CPU from this many
+#: point-liftings (n x K) on, one below: under it process start-up and
+#: pickling eat the gain (measured in docs/cli.md).
+AUTO_WORKERS_FROM = 100_000
+
+
+def _workers(text: str) -> int | None:
+    """argparse type of ``--workers``: a count of at least 1, or None for auto."""
+    if text == "auto":
+        return None
+    try:
+        count = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number or auto, got {text!r}") from None
+    if count < 1:
+        raise argparse.ArgumentTypeError(f"must be at least 1, got {count}")
+    return count
+
+
+def _auto_workers(n: int, iterations: int, candidates: str) -> int:
+    """How many processes ``--workers auto`` runs the liftings in."""
+    if candidates not in ("tetra", "both") or n * iterations < AUTO_WORKERS_FROM:
+        return 1
+    try:
+        cpus = len(os.sched_getaffinity(0))
+    except AttributeError:  # not Linux
+        cpus = os.cpu_count() or 1
+    return max(1, min(cpus, iterations))
+
+
 def _check_output_suffixes(args: argparse.Namespace) -> None:
     """Refuse unknown picture or mesh formats before any work is done."""
     if args.plot is not None:
@@ -213,29 +246,37 @@ def _check_output_suffixes(args: argparse.Namespace) -> None:
 
 def _run_quadrangulate(args: argparse.Namespace) -> int:
     from exactquads.pipeline import quadrangulate
+    from exactquads.points import as_point_set
 
     _check_output_suffixes(args)
     progress = None if args.quiet or args.json or not sys.stderr.isatty() else _progress_bar()
-    if args.workers < 1:
-        raise InputError(f"--workers must be at least 1, got {args.workers}")
-    if args.workers > 1:
+    duplicates = "error" if args.strict_duplicates else "merge"
+    clock = time.perf_counter()
+    points = as_point_set(args.points, duplicates=duplicates)
+    seconds_read = time.perf_counter() - clock
+    workers = args.workers
+    if workers is None:
+        workers = _auto_workers(points.n, args.iterations, args.candidates)
+    if workers > 1:
         from concurrent.futures import ProcessPoolExecutor
 
-        pool = ProcessPoolExecutor(args.workers)
+        pool = ProcessPoolExecutor(workers)
     else:
         pool = contextlib.nullcontext()
     with pool as executor:
         result = quadrangulate(
-            args.points,
+            points,
             iterations=args.iterations,
             seed=args.seed,
             mis=args.mis,
             candidates=args.candidates,
             time_limit=args.time_limit,
-            duplicates="error" if args.strict_duplicates else "merge",
+            duplicates=duplicates,
             progress=progress,
             executor=executor,
         )
+    result.stats["workers"] = workers
+    result.stats["timings"]["read"] = seconds_read
     return _finish(result, args)
 
 

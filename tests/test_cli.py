@@ -176,5 +176,23 @@ def test_workers_give_the_serial_result(tmp_path, capsys):
         assert status == 0
         outputs.append(quads.read_text())
     assert outputs[0] == outputs[1] and outputs[0].strip()
-    status, _, err = run(["quadrangulate", points, "--workers", "0"], capsys)
-    assert status == 2 and err.strip() == "exactquads: error: --workers must be at least 1, got 0"
+    for bad, why in (("0", "must be at least 1, got 0"), ("two", "expected a number or auto")):
+        status, _, err = run(["quadrangulate", points, "--workers", bad], capsys)
+        assert status == 2 and len(err.strip().splitlines()) == 1
+        assert err.startswith("exactquads: error: ") and "--workers" in err and why in err
+
+
+def test_auto_workers_only_for_large_lifting_jobs(monkeypatch, tmp_path, capsys):
+    from exactquads import cli
+
+    monkeypatch.setattr(cli.os, "sched_getaffinity", lambda pid: {0, 1, 2}, raising=False)
+    big = cli.AUTO_WORKERS_FROM
+    assert cli._auto_workers(big // 100, 100, "tetra") == 3
+    assert cli._auto_workers(big, 2, "both") == 2  # never more processes than liftings
+    assert cli._auto_workers(big // 100 - 1, 100, "tetra") == 1  # too small to pay
+    assert cli._auto_workers(big, 100, "pairing") == 1  # nothing to lift
+    points = tmp_path / "points.txt"
+    points.write_text("0 0\n5 0\n0 5\n5 5\n2 3\n")
+    status, out, _ = run(["quadrangulate", points, "-k", "3", "--json"], capsys)
+    summary = json.loads(out)
+    assert status == 0 and summary["workers"] == 1 and summary["timings"]["read"] >= 0
