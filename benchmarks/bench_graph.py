@@ -93,8 +93,8 @@ def stages(ps, quads) -> str:
     out["shared-vertex"], clock = time.process_time() - clock, time.process_time()
     crossing = graph._crossing_keys(ps, quads)
     out["crossings"], clock = time.process_time() - clock, time.process_time()
-    keys = graph._unique(np.concatenate(shared + crossing))
-    out["dedup"], clock = time.process_time() - clock, time.process_time()
+    keys = np.sort(np.concatenate(shared + crossing))  # disjoint, repeat-free lists
+    out["merge"], clock = time.process_time() - clock, time.process_time()
     graph.QuadGraph.from_keys(len(quads), keys)
     out["csr"] = time.process_time() - clock
     counts = f"{sum(map(len, shared))} + {sum(map(len, crossing))} keys"

@@ -18,11 +18,13 @@ proved equal by the tests, sharing only the exact predicates:
       coordinate replaced by its exact rank, so bucketing never rounds), the
       crossing is decided by exact orientations (int64 when
       ``PointSet.int64_safe``, else :func:`exactquads.predicates.orient2d`),
-      and each crossing edge pair is expanded to the quads through its edges.
+      and each crossing edge pair is expanded to the quads through its edges
+      on the one side of each that makes the crossing the lowest point of
+      the two quads' intersection (see ``_crossing_keys``).
 
     Each pair sharing a vertex is tested once, at its smallest common
-    vertex; crossings are kept only for pairs with no common vertex, so the
-    two lists are disjoint and only the (short) crossing list needs a dedup.
+    vertex; each pair with no common vertex once, at its lowest crossing;
+    so the two lists are disjoint and free of repeats: no dedup at all.
     The CSR arrays are filled from the sorted keys in chunks: the memory is
     about 16 bytes per edge (the int64 keys and the int32 CSR indices).
 
@@ -510,9 +512,32 @@ def _edge_table(quads: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray, np.n
     return distinct, entries, np.append(first, len(keys))
 
 
-def _edge_candidates(ps: PointSet, s: np.ndarray, t: np.ndarray):
+def _side_table(quads: np.ndarray, n: int) -> tuple:
+    """The distinct undirected quad edges and their quads, split by side.
+
+    Returns ``(s, t, entries, begin, split, end)``: the distinct edges ``s < t``
+    (in key order); the 4m (quad, slot) entries sorted by (edge, side), entry
+    ``4q + k`` being the edge from vertex k to k + 1 of quad q, side 0 when that
+    edge runs from s to t (the quad lies left of s -> t) and 1 when it runs from
+    t to s; and per distinct edge where its side-0 entries begin, its side-1
+    entries begin and its entries end.
+    """
+    a = quads.ravel()
+    b = np.roll(quads, -1, axis=1).ravel()
+    edge = np.minimum(a, b) * n + np.maximum(a, b)
+    entries, keys = _sort_by(edge * 2 + (a > b), 2 * n * n)
+    del a, b, edge
+    begin = np.flatnonzero(_starts(keys >> 1))
+    s, t = np.divmod(keys[begin] >> 1, n)
+    split = np.searchsorted(keys, (keys[begin] | 1), side="left")
+    end = np.append(begin[1:], len(keys))
+    return s, t, entries, begin, split, end
+
+
+def _edge_candidates(rx: np.ndarray, ry: np.ndarray, s: np.ndarray, t: np.ndarray):
     """Yield chunks (e, f) of the pairs of edges (s, t) with no common endpoint
-    whose closed bounding boxes intersect, each pair once.
+    whose closed bounding boxes intersect, each pair once (rx, ry: the exact
+    coordinate ranks of the points, see :func:`_ranks`).
 
     A bucket grid over the boxes in rank space, cells about as large as a
     typical box; a pair is tested only in the cell holding the low corner of
@@ -522,10 +547,8 @@ def _edge_candidates(ps: PointSet, s: np.ndarray, t: np.ndarray):
     before it ends.  All per-entry data is laid out in cell order, so the
     pair tests read nearby memory.
     """
-    rx, ry = _ranks(ps)
     x0, x1 = np.minimum(rx[s], rx[t]), np.maximum(rx[s], rx[t])
     y0, y1 = np.minimum(ry[s], ry[t]), np.maximum(ry[s], ry[t])
-    del rx, ry
     size_x = max(1, int(np.median(x1 - x0)))
     size_y = max(1, int(np.median(y1 - y0)))
     cx0, cx1, cy0, cy1 = x0 // size_x, x1 // size_x, y0 // size_y, y1 // size_y
@@ -563,49 +586,68 @@ def _edge_candidates(ps: PointSet, s: np.ndarray, t: np.ndarray):
 
 
 def _crossing_keys(ps: PointSet, quads: np.ndarray) -> list[np.ndarray]:
-    """Keys of the quad pairs with no common vertex and an edge of one properly
-    crossing an edge of the other (with repeats: a pair crossing at several
-    edge pairs).  A proper crossing makes interiors meet; for valid quads with
-    no common vertex it is also necessary (module notes).  Pairs with a common
-    vertex are left to the sector rule."""
+    """Keys of the overlapping quad pairs with no common vertex, each pair once
+    (pairs with a common vertex are left to the sector rule).
+
+    For valid quads P and Q with no common vertex and meeting interiors, the
+    closed intersection is a convex polygon whose vertices are all proper
+    crossings of an edge e of P with an edge f of Q (no vertex of one lies in
+    the other, closed).  Its lowest vertex X (least (y, x), exactly) is one
+    of them, on one edge of each; near X the intersection is the wedge of the
+    two half-planes (left of e as P runs it, left of f as Q runs it), and X
+    is the lowest point of that wedge iff both rays bounding it point up
+    (dy > 0, or dy = 0 and dx > 0).  Conversely a proper crossing with that
+    wedge means the interiors meet and X is their lowest common point.  Of the
+    four wedges at a crossing exactly one points up, so each crossing edge
+    pair (e, f) pairs the quads on one side of e (``side_e``) with those on
+    one side of f (``side_f``), and each overlapping pair comes from exactly
+    one crossing: no repeats, no dedup.  With d = t - s of each edge, "up"
+    its direction's exact test by coordinate ranks, and c = [d_e x d_f > 0]:
+    ``side_e = up_f != c`` and ``side_f = up_e == c`` (a quad on side 1 runs
+    the edge as -d).
+    """
     m = len(quads)
-    distinct, entries, first = _edge_table(quads, ps.n)
-    owner, degree, first = entries // 4, np.diff(first), first[:-1]
-    s, t = distinct[:, 0], distinct[:, 1]
-    # per entry (in edge order) the quad's two vertices off the edge, packed
-    slot = entries % 4
+    s, t, entries, begin, split, end = _side_table(quads, ps.n)
+    # per entry (in table order) the quad's two vertices off the edge
+    owner, slot = np.divmod(entries, 4)
     itype = np.int32 if ps.n < 2**31 else np.int64
     far = (quads[owner, (slot + 2) % 4].astype(itype), quads[owner, (slot + 3) % 4].astype(itype))
     del entries, slot
+    rx, ry = _ranks(ps)
+    up = (ry[t] > ry[s]) | ((ry[t] == ry[s]) & (rx[t] > rx[s]))
     if ps.int64_safe:  # orientation dx * (y - sy) - dy * (x - sx), terms < 2**60
         sx, sy = ps.ints[s].T.copy()
         dx, dy = (ps.ints[t] - ps.ints[s]).T.copy()
 
-        def straddle(e: np.ndarray, f: np.ndarray) -> np.ndarray:
-            """Endpoints of f strictly on both sides of the line of e."""
+        def straddle(e: np.ndarray, f: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+            """Endpoints of f strictly on both sides of the line of e; and
+            whether t_f is left of s_e -> t_e."""
             ox, oy = sx[f] - sx[e], sy[f] - sy[e]
             left = dx[e] * oy - dy[e] * ox
             right = left + dx[e] * dy[f] - dy[e] * dx[f]
-            return ((left > 0) & (right < 0)) | ((left < 0) & (right > 0))
+            return ((left > 0) & (right < 0)) | ((left < 0) & (right > 0)), right > 0
     else:
 
-        def straddle(e: np.ndarray, f: np.ndarray) -> np.ndarray:
+        def straddle(e: np.ndarray, f: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
             left = orient2d(ps, s[e], t[e], s[f])
             right = orient2d(ps, s[e], t[e], t[f])
-            return left * right < 0
+            return left * right < 0, right > 0
 
     keys = []
-    for e, f in _edge_candidates(ps, s, t):  # a common endpoint rules out a proper crossing
-        keep = straddle(e, f)
-        e, f = e[keep], f[keep]
-        keep = straddle(f, e)
-        e, f = e[keep], f[keep]
+    for e, f in _edge_candidates(rx, ry, s, t):  # a common endpoint rules out a proper crossing
+        keep, turn = straddle(e, f)
+        e, f, turn = e[keep], f[keep], turn[keep]
+        keep = straddle(f, e)[0]
+        e, f, turn = e[keep], f[keep], turn[keep]
+        # properly crossing: s_f -> t_f crosses the line of e from right to
+        # left iff t_f is left of it, so c = [d_e x d_f > 0] = turn
+        side_e, side_f = up[f] != turn, up[e] == turn
         # pairs with a common vertex are left to the sector rule.  e and f have
         # four distinct endpoints, so first drop the quads through e holding an
         # endpoint of f (and the other way round), then compare the vertices
         # off the edges of each remaining pair.
-        at_e, count_e = _quads_through(e, s[f], t[f], first, degree, far)
-        at_f, count_f = _quads_through(f, s[e], t[e], first, degree, far)
+        at_e, count_e = _quads_through(e, side_e, s[f], t[f], begin, split, end, far)
+        at_f, count_f = _quads_through(f, side_f, s[e], t[e], begin, split, end, far)
         count = count_e * count_f
         if not count.any():
             continue
@@ -620,13 +662,14 @@ def _crossing_keys(ps: PointSet, quads: np.ndarray) -> list[np.ndarray]:
     return keys
 
 
-def _quads_through(edge, a, b, first, degree, far):
-    """For each listed edge, the entries (positions in edge order) of its quads
-    whose two vertices off the edge are neither a nor b (per listed edge), in
-    edge-list order, and how many each edge keeps."""
-    counts = degree[edge]
+def _quads_through(edge, side, a, b, begin, split, end, far):
+    """For each listed edge, the entries (table positions) of its quads on the
+    listed side whose two vertices off the edge are neither a nor b (per
+    listed edge), in list order, and how many each edge keeps."""
+    first = np.where(side, split[edge], begin[edge])
+    counts = np.where(side, end[edge], split[edge]) - first
     item = np.repeat(np.arange(len(edge), dtype=np.int64), counts)
-    entry = np.repeat(first[edge] - (np.cumsum(counts) - counts), counts)
+    entry = np.repeat(first - (np.cumsum(counts) - counts), counts)
     entry += np.arange(len(entry), dtype=np.int64)
     x, y, a, b = far[0][entry], far[1][entry], a[item], b[item]
     keep = (x != a) & (x != b) & (y != a) & (y != b)
@@ -634,13 +677,10 @@ def _quads_through(edge, a, b, first, degree, far):
 
 
 def _vectorized_keys(ps: PointSet, quads: np.ndarray) -> np.ndarray:
-    """Sorted distinct keys: the sector rule's keys are distinct already and
-    disjoint from the crossing keys (no common vertex), deduplicated apart."""
-    crossing = _crossing_keys(ps, quads)
-    keys = _shared_vertex_keys(ps, quads)
-    if crossing:
-        keys.append(_unique(_concatenate(crossing)))
-    del crossing
+    """Sorted distinct keys: the sector rule's keys and the crossing rule's
+    keys are each distinct already, and disjoint (common vertex or not)."""
+    keys = _crossing_keys(ps, quads)
+    keys += _shared_vertex_keys(ps, quads)
     keys = _concatenate(keys)
     keys.sort()  # in place: no second copy of the largest array
     return keys

@@ -241,8 +241,7 @@ def test_shared_vertex_rule(points, first, second, meet, how):
 @given(small_sets, st.sampled_from(["plain", "wide", "stretched"]))
 def test_each_rule_alone_is_exact(points, how):
     """Pairs with a common vertex: the sector rule alone is exact; pairs without:
-    a proper edge crossing alone is.  (Crossings between pairs with a common
-    vertex are allowed: they always overlap.)"""
+    the crossing rule alone is, each pair once (the lowest-wedge crossing)."""
     from exactquads.graph import _crossing_keys, _shared_vertex_keys
 
     quads = valid_quads(points)
@@ -254,10 +253,10 @@ def test_each_rule_alone_is_exact(points, how):
     overlap = {a * m + b for a, b in brute_pairs(points, quads)}
     sharing = {a * m + b for a, b in combinations(range(m), 2) if set(quads[a]) & set(quads[b])}
     shared = set(np.concatenate(_shared_vertex_keys(ps, array) or [[]]).tolist())
-    crossed = set(np.concatenate(_crossing_keys(ps, array) or [[]]).tolist())
+    crossing = np.concatenate(_crossing_keys(ps, array) or [[]]).tolist()
     assert shared == overlap & sharing
-    assert crossed - sharing == overlap - sharing
-    assert crossed <= overlap
+    assert len(set(crossing)) == len(crossing)  # no repeats
+    assert set(crossing) == overlap - sharing
 
 
 @settings(max_examples=40)
