@@ -195,6 +195,22 @@ def test_greedy_medium_graph_matches_sequential_rule():
     assert set(greedy(matrix).vertices.tolist()) == naive_min_degree_greedy(300, edges)
 
 
+
+@pytest.mark.parametrize("batch", [1, 3, 50])
+def test_greedy_with_small_heap_batches_matches_sequential_rule(monkeypatch, batch):
+    # greedy_vertices keeps only the low-degree vertices in its heap and rebuilds
+    # it when no valid key is left; tiny batches force many rebuilds.
+    greedy_module = importlib.import_module("exactquads.mis.greedy")  # not the function
+
+    matrix = geometric_graph(300, 8, seed=2)
+    edges = [(int(u), int(v)) for u, v in zip(*sp.triu(matrix).nonzero(), strict=True)]
+    expected = {seed: greedy(matrix, seed=seed).vertices for seed in (None, 5)}
+    monkeypatch.setattr(greedy_module, "_HEAP_BATCH", batch)
+    assert set(greedy(matrix).vertices.tolist()) == naive_min_degree_greedy(300, edges)
+    for seed, vertices in expected.items():
+        assert np.array_equal(greedy(matrix, seed=seed).vertices, vertices)
+
+
 # ---------------------------------------------------------------- exact
 
 

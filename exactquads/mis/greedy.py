@@ -46,11 +46,28 @@ def greedy_vertices(graph: CSRGraph, *, seed: int | None = None) -> np.ndarray:
     picked: list[int] = []
     remaining = n - isolated.size
 
-    # The heap, initially sorted (a sorted list is a valid heap).
-    heap = np.sort(degree[alive] * n + rank[alive]).tolist()
+    # The heap holds the current key of every live vertex of degree below
+    # `threshold` (plus stale keys, skipped when popped); live vertices of
+    # higher degree have larger keys than all of those, so while a valid key
+    # is left it is the global minimum.  When none is left, the threshold is
+    # raised and the heap rebuilt from the live vertices below it.  Pushing
+    # only low-degree vertices spares most pushes (degrees drop by millions
+    # in all, but only tens of thousands of keys are ever popped).
+    heap: list[int] = []
+    threshold = 0
+    batch = _HEAP_BATCH
     push = heapq.heappush
     pop = heapq.heappop
-    while heap:
+    while remaining:
+        if not heap:
+            live = np.flatnonzero(alive)
+            live_degree = degree[live]
+            threshold = _threshold(live_degree, batch)
+            low = live_degree < threshold
+            # sorted, hence a valid heap
+            heap = np.sort(live_degree[low] * n + rank[live[low]]).tolist()
+            batch *= 2  # each rebuild is O(n): take more keys the next time
+            continue
         key = pop(heap)
         d, r = divmod(key, n)
         v = int(vertex_of_rank[r])
@@ -68,25 +85,37 @@ def greedy_vertices(graph: CSRGraph, *, seed: int | None = None) -> np.ndarray:
         second = second[alive[second]]
         if second.size == 0:
             continue
-        touched, counts = np.unique(second, return_counts=True)
-        new_degree = degree[touched] - counts
-        degree[touched] = new_degree
+        # degree decrements, repeated vertices counted once per deleted neighbour
+        np.subtract.at(degree, second, 1)
+        new_degree = degree[second]
         zero = new_degree == 0
         if zero.any():
-            now_isolated = touched[zero]
+            now_isolated = np.unique(second[zero])
             alive[now_isolated] = False
             chosen.append(now_isolated)
             remaining -= now_isolated.size
-            touched = touched[~zero]
-            new_degree = new_degree[~zero]
-        for k in (new_degree * n + rank[touched]).tolist():
-            push(heap, k)
+        low = (new_degree < threshold) & ~zero
+        if low.any():
+            # repeated vertices push equal keys: the first popped is taken (or
+            # skipped), the copies are then stale; the chosen set is unchanged
+            touched = np.unique(second[low])
+            for k in (degree[touched] * n + rank[touched]).tolist():
+                push(heap, k)
         if len(heap) > 4 * remaining + 1024:
-            # Too many stale keys: rebuild from the live vertices only.
-            live = np.flatnonzero(alive)
-            heap = np.sort(degree[live] * n + rank[live]).tolist()
+            heap = []  # too many stale keys: rebuilt from the live vertices
     chosen.append(np.asarray(picked, dtype=np.int64))
     return np.concatenate([c.astype(np.int64, copy=False) for c in chosen])
+
+
+#: Live vertices taken into the first heap of :func:`greedy_vertices` (doubling).
+_HEAP_BATCH = 4096
+
+
+def _threshold(live_degree: np.ndarray, batch: int) -> int:
+    """Smallest degree bound with at least `batch` live vertices below it (or all)."""
+    counts = np.bincount(live_degree)
+    below = np.cumsum(counts)  # below[d]: live vertices of degree <= d
+    return int(np.searchsorted(below, min(batch, len(live_degree)))) + 1
 
 
 def _normalised(graph: Any) -> CSRGraph:
