@@ -78,6 +78,9 @@ METHODS = ("vectorized", "sweep")
 _CHUNK = 65_536
 #: Keys per chunk when the CSR arrays are filled.
 _CSR_CHUNK = 1 << 21
+#: Points with at most this many distinct smaller neighbours get exact 64-bit
+#: vertex masks in the sector rule (at most 64; lower only to test the fallback).
+_EXACT_RANKS = 64
 
 
 class QuadGraph(NamedTuple):
@@ -472,28 +475,72 @@ def _angular_shared_keys(ps: PointSet, quads: np.ndarray) -> list[np.ndarray]:
     first = np.concatenate([low, block_begin[wrap]])
     size = np.concatenate([np.where(wrap, block_end, high) - low, high[wrap] - block_begin[wrap]])
     del low, high, wrap, block_begin, block_end
-    # the other three vertices of each corner's quad when smaller than p, else
-    # -1 (first corner of a pair) or -2 (second): equal entries = a smaller
-    # common vertex.  A 64-bit mask of those vertices (bit v % 64) filters
-    # first: disjoint masks have no smaller common vertex.
-    smaller = _smaller_others((following, opposite, preceding), vertex)
-    mask = np.zeros(corners, dtype=np.uint64)
-    for other in (following, opposite, preceding):
-        below = other < vertex
-        mask |= np.left_shift(below.astype(np.uint64), (other % 64).astype(np.uint64))
-    del following, opposite, preceding, below
+    # A pair is kept iff its corners' quads have no common vertex below p: a
+    # 64-bit mask per corner of its quad's other vertices below p, bit = that
+    # vertex's rank among the distinct vertices below p of the quads at p
+    # (exact: disjoint masks iff no common vertex below p), for every point p
+    # with at most 64 of them; at the others (none at 1e4 x 100 uniform, max
+    # 59) the masks only filter, and the vertices are compared.
+    others = (following, opposite, preceding)
+    mask, exact = _local_masks(vertex, others, n)
+    exact_range = exact[vertex[owner]]
+    smaller = _smaller_others(others, vertex) if not exact_range.all() else None
+    del following, opposite, preceding, others
+    # All of it is laid out twice, by range (k) and by start rank (l), so the
+    # loop reads runs of nearby memory, not one random gather per corner.
+    mask_l = mask[start_corner]
+    itype = np.int32 if m < 2**31 else np.int64
+    quad_l = (start_corner // 4).astype(itype)
     keys = []
-    for k, l in _ranges(first, size):
-        i, j = owner[k], start_corner[l]
-        suspect = np.flatnonzero(mask[i] & mask[j])
-        if len(suspect):
-            later = _common_below(smaller, i[suspect], j[suspect])
-            if later.any():
-                keep = np.ones(len(i), dtype=bool)
-                keep[suspect[later]] = False
-                i, j = i[keep], j[keep]
-        keys.append(_pair_keys(m, i // 4, j // 4))
+    for part in (exact_range, ~exact_range):
+        if not part.any():
+            continue
+        corner, begin, count = owner[part], first[part], size[part]
+        mask_k, quad_k = mask[corner], (corner // 4).astype(np.int64)
+        if part is not exact_range:
+            smaller_k = [lower[corner] for lower, _ in smaller]
+            smaller_l = [upper[start_corner] for _, upper in smaller]
+        for k, l in _ranges(begin, count):
+            keep = (mask_k[k] & mask_l[l]) == 0
+            if part is not exact_range:  # masks may collide: compare the vertices
+                suspect = np.flatnonzero(~keep)
+                ks, ls = k[suspect], l[suspect]
+                later = np.zeros(len(suspect), dtype=bool)
+                uppers = [upper[ls] for upper in smaller_l]
+                for lower in smaller_k:
+                    left = lower[ks]
+                    for upper in uppers:
+                        later |= left == upper
+                keep[suspect[~later]] = True
+            k, l = k[keep], l[keep]
+            keys.append(_pair_keys(m, quad_k[k], quad_l[l]))
     return keys
+
+
+def _local_masks(vertex: np.ndarray, others: tuple, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Per corner (at point ``vertex``), the uint64 mask of its quad's other
+    vertices w < p, bit = rank of w among the distinct such vertices of all
+    corners at p (mod 64); and per point whether all its ranks are below 64
+    (then two corners at p have a common vertex below p iff their masks meet)."""
+    corners = len(vertex)
+    where = [np.flatnonzero(other < vertex) for other in others]
+    base = np.concatenate([vertex[w] for w in where]).astype(np.int64)
+    key = base * n + np.concatenate([other[w] for other, w in zip(others, where, strict=True)])
+    order, key = _sort_by(key, n * n)
+    distinct = np.cumsum(_starts(key)) - 1
+    group = _starts(key // n)  # first entry of each point's run
+    # rank of the vertex inside its point's run of distinct vertices
+    rank = distinct - np.maximum.accumulate(np.where(group, distinct, 0))
+    exact = np.ones(n, dtype=bool)
+    exact[(key // n)[rank >= _EXACT_RANKS]] = False
+    bits = np.empty(len(key), dtype=np.uint64)
+    bits[order] = np.left_shift(np.uint64(1), (rank % 64).astype(np.uint64))
+    mask = np.zeros(corners, dtype=np.uint64)
+    at = 0
+    for w in where:
+        mask[w] |= bits[at : at + len(w)]  # one entry per corner per `others` column
+        at += len(w)
+    return mask, exact
 
 
 # ---------------------------------------------- pairs sharing no vertex

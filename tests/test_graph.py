@@ -377,3 +377,22 @@ def test_angular_and_pairwise_sector_rules_agree(points, how):
     pairwise = np.concatenate(_pairwise_shared_keys(ps, array) or [[]]).tolist()
     assert len(angular) == len(set(angular))
     assert sorted(angular) == sorted(pairwise)
+
+
+@pytest.mark.parametrize("limit", [0, 1, 5])
+def test_sector_rule_mask_fallback_gives_the_same_keys(monkeypatch, limit):
+    """Points with more distinct smaller neighbours than graph._EXACT_RANKS
+    compare vertices after the mask filter; forcing that path everywhere (or
+    at most points) lists the same keys."""
+    from exactquads import graph
+
+    rng = np.random.default_rng(3)
+    points = [tuple(p) for p in np.unique(rng.integers(0, 9, size=(22, 2)), axis=0).tolist()]
+    ps = as_point_set(points)
+    array = np.array(valid_quads(points), dtype=np.int64)
+    exact = sorted(np.concatenate(graph._angular_shared_keys(ps, array)).tolist())
+    monkeypatch.setattr(graph, "_EXACT_RANKS", limit)
+    fallback = np.concatenate(graph._angular_shared_keys(ps, array)).tolist()
+    assert len(fallback) == len(set(fallback))
+    assert sorted(fallback) == exact
+    assert exact == sorted(np.concatenate(graph._pairwise_shared_keys(ps, array)).tolist())
