@@ -2,17 +2,23 @@
 
 A quad is *valid* iff its four points are in strictly convex position and no
 other point of S lies in the closed quad (interior or boundary).  Emptiness is
-decided for all quads at once: the points are sorted into buckets of a grid in
-*rank space* (bucket boundaries at quantiles of x and of y, so clusters and
-lines do not overload a bucket), each quad visits the buckets its bounding box
-meets, and every (quad, point) pair that survives a proven float filter is
-decided exactly by :func:`exactquads.predicates.locate_in_convex`.
+decided for all quads at once: the points are sorted into a grid of cells in
+*rank space* (cell boundaries at quantiles of x and of y, so clusters and
+lines do not overload a cell), listed row by row and by x inside a row, so
+the points of one row of a quad's cell rectangle are one slice of that list.
+A first pass tries the points of one cell near each quad's centre (most quads
+holding a point hold one there); the second tries every point of the cell
+rectangle of the bounding box of each quad still empty.  Every (quad, point)
+pair is decided exactly, edge by edge (:meth:`_Edges._inside_fast`).
 
-Why the float filter is proven: rounding to float64 is monotone, so a point
-whose exact x lies in [min x, max x] of a quad has a rounded x in the rounded
-interval; bucket indices are monotone functions of the rounded coordinates.
-Dropping a pair on float evidence therefore never drops a point that could lie
-in the quad; only the kept pairs are decided, exactly.
+Why the cells are a proven filter: rounding to float64 is monotone, so a
+point whose exact x lies in [min x, max x] of a quad has a rounded x in the
+rounded interval, hence an x rank in the rank range of that interval (ranks
+are positions in the sorted rounded coordinates; equal values take all their
+ranks) and a column between the quad's extreme columns; likewise for y and
+rows.  Skipping the points outside a quad's cell rectangle (or, on the slower
+exact routes, outside its rounded bounding box) therefore never skips a point
+that could lie in the quad; only the pairs tried are decided, exactly.
 
 Examples
 --------
@@ -33,103 +39,130 @@ import numpy as np
 
 from exactquads.errors import InputError
 from exactquads.points import PointSet, as_point_set, index_rows
-from exactquads.predicates import Location, convex_quads, locate_in_convex, orient2d
+from exactquads.predicates import CCW_ERRBOUND_A, convex_quads, orient2d
 
 __all__ = ["PointIndex", "classify_quads", "empty_mask", "is_valid_quad", "valid_mask"]
 
 #: (quad, point) pairs decided per chunk: bounds the memory of one pass.
 PAIRS_PER_CHUNK = 1 << 21
+#: Quads per chunk of :func:`empty_mask` (their per-quad arrays stay in cache).
+QUADS_PER_CHUNK = 1 << 12
+#: Points per cell of the probe grid (the first pass tries one cell per quad).
+PROBE_CELL = 3.0
+#: Coordinates below this bound make every value of the edge tests an integer
+#: below 2**53 in magnitude, so float64 computes them exactly.
+FLOAT_EXACT_TESTS = 2**26
 
 
 class PointIndex:
-    """Points of a PointSet sorted into a rank-space bucket grid.
+    """Points of a PointSet in a rank-space grid of cells, listed row by row and
+    by x inside a row.
 
-    Bucket column of a point = its rank among the rounded x coordinates times
-    ``columns / n`` (likewise rows for y), so every column and every row holds
-    about the same number of points whatever the distribution.  Points are
-    stored sorted by bucket (row-major), with the start of every bucket.
+    Row (strip) of a point = its rank among the rounded y coordinates times
+    ``rows / n``, column = its x rank times ``columns / n``, so every row and
+    every column holds about the same number of points whatever the
+    distribution.  ``order`` lists the points row by row, by increasing x rank
+    inside a row (hence by column); ``start[row * columns + column]`` is where
+    the points of a cell begin in that list, so the points of one row and a
+    range of columns are one slice.  About sqrt(n) points per row and four
+    columns per row's worth of points: a quad's boxes then add few points at
+    their ends.  Per point, ``column_low``/``column_high`` and
+    ``row_low``/``row_high`` are the cells holding its rounded coordinate
+    values (equal values span several ranks).
     """
 
-    def __init__(self, points: PointSet, *, per_bucket: float = 3.0) -> None:
+    def __init__(self, points: PointSet, *, per_row: float | None = None) -> None:
         n = points.n
-        side = max(1, int(np.ceil(np.sqrt(n / per_bucket))))
-        self.columns = self.rows = side
+        per_row = float(np.sqrt(max(n, 1))) if per_row is None else max(per_row, 1.0)
+        self.n = n
+        self.rows = max(1, int(np.ceil(n / per_row)))
+        self.columns = max(1, 4 * self.rows if n >= 16 else self.rows)
         self.x = x = np.ascontiguousarray(points.floats[:, 0])
         self.y = y = np.ascontiguousarray(points.floats[:, 1])
-        self.sorted_x = sorted_x = np.sort(x)
-        self.sorted_y = sorted_y = np.sort(y)
-        # bucket ranges of each point's coordinate value (ties span buckets)
-        self.column_low = self._bucket(np.searchsorted(sorted_x, x, side="left"), n)
-        self.column_high = self._bucket(np.searchsorted(sorted_x, x, side="right") - 1, n)
-        self.row_low = self._bucket(np.searchsorted(sorted_y, y, side="left"), n)
-        self.row_high = self._bucket(np.searchsorted(sorted_y, y, side="right") - 1, n)
-        rank_x = np.empty(n, dtype=np.int64)
-        rank_y = np.empty(n, dtype=np.int64)
-        rank_x[np.argsort(x, kind="stable")] = np.arange(n)
-        rank_y[np.argsort(y, kind="stable")] = np.arange(n)
-        bucket = self._bucket(rank_y, n) * self.columns + self._bucket(rank_x, n)
-        self.order = np.argsort(bucket, kind="stable")
-        counts = np.bincount(bucket, minlength=self.columns * self.rows)
+        sorted_x, sorted_y = np.sort(x), np.sort(y)
+        self.column_low = self._cell(np.searchsorted(sorted_x, x, side="left"), self.columns)
+        self.column_high = self._cell(np.searchsorted(sorted_x, x, side="right") - 1, self.columns)
+        self.row_low = self._cell(np.searchsorted(sorted_y, y, side="left"), self.rows)
+        self.row_high = self._cell(np.searchsorted(sorted_y, y, side="right") - 1, self.rows)
+        self.rank_x = np.empty(n, dtype=np.int64)
+        self.rank_y = np.empty(n, dtype=np.int64)
+        self.rank_x[np.argsort(x, kind="stable")] = np.arange(n)
+        self.rank_y[np.argsort(y, kind="stable")] = np.arange(n)
+        row = self._cell(self.rank_y, self.rows)
+        cell = row * self.columns + self._cell(self.rank_x, self.columns)
+        self.order = np.argsort(row * n + self.rank_x)  # by row, then x rank
+        counts = np.bincount(cell, minlength=self.rows * self.columns)
         self.start = np.concatenate(([0], np.cumsum(counts)))
-        # summed-area table of bucket counts: points in any bucket rectangle in O(1)
-        table = np.zeros((self.rows + 1, self.columns + 1), dtype=np.int64)
-        table[1:, 1:] = counts.reshape(self.rows, self.columns).cumsum(0).cumsum(1)
-        self.table = table
+        # a square rank-space grid of about PROBE_CELL points per cell, for the probes
+        self.probe_side = side = max(1, int(np.ceil(np.sqrt(n / PROBE_CELL))))
+        probe_cell = self._cell(self.rank_y, side) * side + self._cell(self.rank_x, side)
+        position = np.empty(n, dtype=np.int64)
+        position[self.order] = np.arange(n)
+        self.probe_listed = position[np.argsort(probe_cell, kind="stable")]
+        probe_counts = np.bincount(probe_cell, minlength=side * side)
+        self.probe_start = np.concatenate(([0], np.cumsum(probe_counts)))
+        # coordinates in listed order, for the filters and the exact tests
+        self.listed_floats = (x[self.order], y[self.order])
+        self.small = bool(
+            points.int64_safe and (n == 0 or int(points.ints.max()) < FLOAT_EXACT_TESTS)
+        )
+        if points.int64_safe:
+            ints = points.ints[self.order].astype(np.int64)
+            self.listed_ints = (np.ascontiguousarray(ints[:, 0]), np.ascontiguousarray(ints[:, 1]))
+        else:
+            self.listed_ints = None
 
-    def centroid_bucket(self, quads: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Bucket column and row of the float centroid of each quad's vertices."""
-        n = len(self.x)
-        columns = []
-        for values, ordered in ((self.x, self.sorted_x), (self.y, self.sorted_y)):
-            centre = np.take(values, quads).mean(axis=1)
-            rank = np.minimum(np.searchsorted(ordered, centre), n - 1)
-            columns.append(self._bucket(rank, n))
-        return columns[0], columns[1]
+    def _cell(self, rank: np.ndarray, cells: int) -> np.ndarray:
+        return rank * cells // max(self.n, 1)
 
-    def _bucket(self, rank: np.ndarray, n: int) -> np.ndarray:
-        return rank * self.columns // max(n, 1)
-
-    def quad_buckets(self, quads: np.ndarray) -> tuple[np.ndarray, ...]:
-        """Bucket rectangles (c0, c1, r0, r1), inclusive, holding every point whose
-        rounded coordinates lie in the rounded bounding box of each quad."""
-
-        def low(values):
-            return np.minimum(
-                np.minimum(values[:, 0], values[:, 1]), np.minimum(values[:, 2], values[:, 3])
-            )
-
-        def high(values):
-            return np.maximum(
-                np.maximum(values[:, 0], values[:, 1]), np.maximum(values[:, 2], values[:, 3])
-            )
-
+    def quad_cells(self, quads: np.ndarray) -> tuple[np.ndarray, ...]:
+        """Cell rectangles (c0, c1, r0, r1), inclusive, holding every point whose
+        rounded coordinates lie in the rounded bounding box of each quad
+        (`quads` given as (4, m) columns of point indices)."""
         return (
-            low(self.column_low[quads]),
-            high(self.column_high[quads]),
-            low(self.row_low[quads]),
-            high(self.row_high[quads]),
+            _least(self.column_low, quads),
+            _most(self.column_high, quads),
+            _least(self.row_low, quads),
+            _most(self.row_high, quads),
         )
 
-    def count(self, c0, c1, r0, r1) -> np.ndarray:
-        """Number of points in each bucket rectangle (0 for empty rectangles)."""
-        good = (c1 >= c0) & (r1 >= r0)
-        c1, r1 = np.where(good, c1, c0 - 1), np.where(good, r1, r0 - 1)
-        t = self.table
-        total = t[r1 + 1, c1 + 1] - t[r0, c1 + 1] - t[r1 + 1, c0] + t[r0, c0]
-        return np.where(good, total, 0)
+    def segments(self, c0, c1, r0, r1) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Slices of ``order``: (box, first, end) for every row of every cell
+        rectangle, its points in columns c0 .. c1."""
+        rows = r1 - r0 + 1
+        box = np.repeat(np.arange(len(c0)), rows)
+        base = (r0[box] + _ranks_within(rows)) * self.columns
+        return box, self.start[base + c0[box]], self.start[base + c1[box] + 1]
 
     def pairs(self, c0, c1, r0, r1) -> tuple[np.ndarray, np.ndarray]:
-        """All (box, point) pairs with the point in the box's bucket rectangle,
+        """All (box, point) pairs with the point in the box's cell rectangle,
         as two index arrays (box row, distinct point index)."""
-        rows = np.maximum(r1 - r0 + 1, 0) * (c1 >= c0)
-        box = np.repeat(np.arange(len(c0)), rows)
-        row = r0[box] + _ranks_within(rows)
-        first = self.start[row * self.columns + c0[box]]
-        last = self.start[row * self.columns + c1[box] + 1]
-        sizes = last - first
-        which = np.repeat(box, sizes)
-        position = np.repeat(first, sizes) + _ranks_within(sizes)
-        return which, self.order[position]
+        box, first, end = self.segments(c0, c1, r0, r1)
+        sizes = end - first
+        return np.repeat(box, sizes), self.order[np.repeat(first, sizes) + _ranks_within(sizes)]
+
+    def probes(self, quads: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(quad, listed position) pairs: the points of the probe cell of the mean
+        ranks of each quad's vertices (a guess at a point inside, for speed
+        only; `quads` as (4, m) columns)."""
+        side = self.probe_side
+        mean_x = np.take(self.rank_x, quads).sum(axis=0) // 4
+        mean_y = np.take(self.rank_y, quads).sum(axis=0) // 4
+        cell = self._cell(mean_y, side) * side + self._cell(mean_x, side)
+        first = self.probe_start[cell]
+        sizes = self.probe_start[cell + 1] - first
+        which = np.repeat(np.arange(quads.shape[1]), sizes)
+        return which, self.probe_listed[np.repeat(first, sizes) + _ranks_within(sizes)]
+
+
+def _least(values: np.ndarray, quads: np.ndarray) -> np.ndarray:
+    v = np.take(values, quads)
+    return np.minimum(np.minimum(v[0], v[1]), np.minimum(v[2], v[3]))
+
+
+def _most(values: np.ndarray, quads: np.ndarray) -> np.ndarray:
+    v = np.take(values, quads)
+    return np.maximum(np.maximum(v[0], v[1]), np.maximum(v[2], v[3]))
 
 
 def _ranks_within(sizes: np.ndarray) -> np.ndarray:
@@ -151,65 +184,147 @@ def empty_mask(
     if len(quads) == 0:
         return empty
     index = index or PointIndex(points)
-    box = _float_boxes(points.floats, quads)
-    buckets = index.quad_buckets(quads)
-    # Pass 1: the bucket of the vertices' centroid (inside the quad).  Quads
-    # holding points usually hold one there, which spares scanning their
-    # whole (often large) box; which bucket is tried only affects the speed.
-    column, row = index.centroid_bucket(quads)
-    empty = _empty_pass(points, index, quads, box, (column, column, row, row), empty)
-    # Pass 2: every bucket the bounding box meets, for the quads still empty.
+    for begin in range(0, len(quads), QUADS_PER_CHUNK):
+        part = slice(begin, begin + QUADS_PER_CHUNK)
+        empty[part] = _empty_part(points, index, np.ascontiguousarray(quads[part].T))
+    return empty
+
+
+def _empty_part(points: PointSet, index: PointIndex, quads: np.ndarray) -> np.ndarray:
+    """Emptiness of the quads given as (4, m) columns of point indices."""
+    edges = _Edges(points, index, quads)
+    empty = np.ones(quads.shape[1], dtype=bool)
+    # Pass 1: the points of the probe cell of the vertices' mean ranks (often
+    # inside the quad).  Quads holding points usually hold one there,
+    # which spares scanning their whole box; which points are tried only
+    # affects the speed.
+    which, position = index.probes(quads)
+    empty[which[edges.inside(which, position)]] = False
+    # Pass 2: every point of the cell rectangle of the bounding box, for the
+    # quads still empty, in chunks of about PAIRS_PER_CHUNK pairs.
     todo = np.flatnonzero(empty)
-    box = tuple(side[todo] for side in box)
-    buckets = tuple(side[todo] for side in buckets)
-    empty[todo] = _empty_pass(points, index, quads[todo], box, buckets, empty[todo])
-    return empty
-
-
-def _float_boxes(floats: np.ndarray, quads: np.ndarray) -> tuple[np.ndarray, ...]:
-    """Rounded bounding boxes (x low, x high, y low, y high) of the quads."""
-    x, y = floats[quads, 0], floats[quads, 1]
-    return (
-        np.minimum(np.minimum(x[:, 0], x[:, 1]), np.minimum(x[:, 2], x[:, 3])),
-        np.maximum(np.maximum(x[:, 0], x[:, 1]), np.maximum(x[:, 2], x[:, 3])),
-        np.minimum(np.minimum(y[:, 0], y[:, 1]), np.minimum(y[:, 2], y[:, 3])),
-        np.maximum(np.maximum(y[:, 0], y[:, 1]), np.maximum(y[:, 2], y[:, 3])),
-    )
-
-
-def _empty_pass(points: PointSet, index: PointIndex, quads, box, buckets, empty) -> np.ndarray:
-    """Copy of `empty`, cleared for the quads with a point in their bucket
-    rectangles, in chunks of at most about PAIRS_PER_CHUNK candidate pairs."""
-    empty = empty.copy()
-    cumulative = np.cumsum(index.count(*buckets))
+    if len(todo) == 0:
+        return empty
+    box, first, end = index.segments(*index.quad_cells(quads[:, todo]))
+    box = todo[box]
+    cumulative = np.cumsum(end - first)
+    x, y = index.listed_floats
     begin = 0
-    while begin < len(quads):
+    while begin < len(box):
         done = int(cumulative[begin - 1]) if begin else 0
-        end = int(np.searchsorted(cumulative, done + PAIRS_PER_CHUNK, side="right"))
-        end = max(begin + 1, end)
-        part = slice(begin, end)
-        empty[part] &= _empty_chunk(
-            points, index, quads[part], [b[part] for b in box], [b[part] for b in buckets]
-        )
-        begin = end
+        stop = int(np.searchsorted(cumulative, done + PAIRS_PER_CHUNK, side="right"))
+        stop = max(begin + 1, stop)
+        sizes = end[begin:stop] - first[begin:stop]
+        which = np.repeat(box[begin:stop], sizes)
+        position = np.repeat(first[begin:stop], sizes) + _ranks_within(sizes)
+        if edges.route in ("float", "general"):  # their exact tests cost more
+            # proven float filter on the closed bounding box (rounding is monotone)
+            px, py = x[position], y[position]
+            keep = (px >= edges.xlow[which]) & (px <= edges.xhigh[which])
+            keep &= (py >= edges.ylow[which]) & (py <= edges.yhigh[which])
+            which, position = which[keep], position[keep]
+        empty[which[edges.inside(which, position)]] = False
+        begin = stop
     return empty
 
 
-def _empty_chunk(points: PointSet, index: PointIndex, quads, box, buckets) -> np.ndarray:
-    which, point = index.pairs(*buckets)
-    # proven float filter on the closed bounding box (rounding is monotone)
-    x, y = index.x[point], index.y[point]
-    keep = (x >= box[0][which]) & (x <= box[1][which])
-    keep &= (y >= box[2][which]) & (y <= box[3][which])
-    which, point = which[keep], point[keep]
-    rows = quads[which]
-    keep = (rows[:, 0] != point) & (rows[:, 1] != point)
-    keep &= (rows[:, 2] != point) & (rows[:, 3] != point)
-    which, point = which[keep], point[keep]
-    location = locate_in_convex(points, quads, which, point)
-    empty = np.ones(len(quads), dtype=bool)
-    empty[which[location >= Location.BOUNDARY]] = False
-    return empty
+class _Edges:
+    """The four directed edges of each quad of a chunk, for exact point tests."""
+
+    def __init__(self, points: PointSet, index: PointIndex, quads: np.ndarray) -> None:
+        self.points, self.index, self.quads = points, index, quads
+        if not index.small and not points.int64_safe:  # bounding boxes, for the filter
+            self.xlow, self.xhigh = _least(index.x, quads), _most(index.x, quads)
+            self.ylow, self.yhigh = _least(index.y, quads), _most(index.y, quads)
+        if index.small:
+            self.route = "small"
+            vx, vy = np.take(index.x, quads), np.take(index.y, quads)
+        elif points.int64_safe:
+            self.route = "int64"
+            ints = points.ints
+            vx = np.take(np.ascontiguousarray(ints[:, 0], dtype=np.int64), quads)
+            vy = np.take(np.ascontiguousarray(ints[:, 1], dtype=np.int64), quads)
+        elif points.float_exact:
+            self.route = "float"
+            vx, vy = np.take(index.x, quads), np.take(index.y, quads)
+        else:
+            self.route = "general"
+            return
+        # vertex i and edge vector i -> i + 1 (rows of (4, m) arrays)
+        self.vx, self.vy = vx, vy
+        self.ex, self.ey = np.roll(vx, -1, axis=0) - vx, np.roll(vy, -1, axis=0) - vy
+        if self.route != "float":
+            # edge i keeps p iff ex py - ey px >= ex vy - ey vx (= c), integers
+            self.c = self.ex * vy - self.ey * vx
+
+    def inside(self, which: np.ndarray, position: np.ndarray) -> np.ndarray:
+        """Mask of the pairs (quad ``which[k]``, listed point ``position[k]``)
+        whose point lies in the closed quad and is not one of its vertices."""
+        quads = self.quads
+        if self.route == "general":
+            keep = np.arange(len(which))
+            point = self.index.order[position]
+            for i in range(4):
+                a, b = quads[i][which[keep]], quads[(i + 1) % 4][which[keep]]
+                keep = keep[orient2d(self.points, a, b, point[keep]) >= 0]
+        else:
+            keep = self._inside_fast(which, position)
+        point = self.index.order[position[keep]]
+        w = which[keep]
+        vertex = (quads[0][w] == point) | (quads[1][w] == point)
+        vertex |= (quads[2][w] == point) | (quads[3][w] == point)
+        mask = np.zeros(len(which), dtype=bool)
+        mask[keep[~vertex]] = True
+        return mask
+
+    def _inside_fast(self, which: np.ndarray, position: np.ndarray) -> np.ndarray:
+        """Positions k of the pairs with the point in the closed quad, exactly:
+        edge i keeps the points with (v_i+1 - v_i) x (p - v_i) >= 0.
+
+        small route (coordinates in [0, 2**26)): ex py - ey px >= c with
+        ex, ey, c = ex vy - ey vx per edge, in float64: every operand and
+        result is an integer below 2**53 in magnitude (differences below
+        2**26, products below 2**52, their difference below 2**53), so each
+        operation is exact.  int64 route (coordinates in [0, 2**30)): the
+        same in int64, products below 2**60, sums below 2**62: exact.  float
+        route (coordinates exact in float64): the floating-point expression of
+        :func:`exactquads.predicates.orient2d` (v_i, v_i+1, p), certified by
+        Shewchuk's static bound; undecided pairs go to :func:`orient2d`.
+        Edges 0 and 2 are tested first, then the pairs left are compacted.
+        """
+        if self.route == "float":
+            return self._inside_filtered(which, position)
+        listed = self.index.listed_ints if self.route == "int64" else self.index.listed_floats
+        ex, ey, c = self.ex, self.ey, self.c
+        px, py = listed[0][position], listed[1][position]
+        good = ex[0][which] * py - ey[0][which] * px >= c[0][which]
+        good &= ex[2][which] * py - ey[2][which] * px >= c[2][which]
+        keep = np.flatnonzero(good)
+        w, px, py = which[keep], px[keep], py[keep]
+        good = ex[1][w] * py - ey[1][w] * px >= c[1][w]
+        good &= ex[3][w] * py - ey[3][w] * px >= c[3][w]
+        return keep[good]
+
+    def _inside_filtered(self, which: np.ndarray, position: np.ndarray) -> np.ndarray:
+        """:meth:`_inside_fast` for the float route, one edge at a time."""
+        listed = self.index.listed_floats
+        keep = np.arange(len(which))
+        w = which
+        px, py = listed[0][position], listed[1][position]
+        for i in range(4):
+            left = self.ex[i][w] * (py - self.vy[i][w])
+            right = self.ey[i][w] * (px - self.vx[i][w])
+            det = left - right
+            bound = CCW_ERRBOUND_A * (np.abs(left) + np.abs(right))
+            good = det > bound
+            unsure = np.flatnonzero(~good & (det >= -bound))
+            if len(unsure):
+                a = self.quads[i][w[unsure]]
+                b = self.quads[(i + 1) % 4][w[unsure]]
+                p = self.index.order[position[keep[unsure]]]
+                good[unsure] = orient2d(self.points, a, b, p) >= 0
+            keep, w, px, py = keep[good], w[good], px[good], py[good]
+        return keep
 
 
 def valid_mask(points: Any, quads: Any) -> np.ndarray:

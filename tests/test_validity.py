@@ -181,21 +181,71 @@ def test_chunking_does_not_change_the_answer(monkeypatch):
     assert 0 < valid.sum() < convex.sum()
 
 
-def test_point_index_buckets_cover_their_boxes():
+def test_point_index_cells_cover_their_boxes():
     """Every point inside a quad's bounding box is among its candidate pairs."""
     rng = np.random.default_rng(3)
     points = np.concatenate([rng.integers(0, 5, (200, 2)), rng.integers(0, 10**6, (200, 2))])
     ps = as_point_set(points)
-    index = PointIndex(ps, per_bucket=1.0)
-    quads = rng.integers(0, ps.n, (300, 4))
-    which, point = index.pairs(*index.quad_buckets(quads))
-    found = set(zip(which.tolist(), point.tolist(), strict=True))
-    x, y = ps.ints[:, 0], ps.ints[:, 1]
-    for q, row in enumerate(quads):
-        inside = np.flatnonzero(
-            (x >= x[row].min()) & (x <= x[row].max()) & (y >= y[row].min()) & (y <= y[row].max())
-        )
-        assert {(q, int(k)) for k in inside} <= found
+    for per_row in (1.0, 7.0, None):
+        index = PointIndex(ps, per_row=per_row)
+        quads = rng.integers(0, ps.n, (300, 4))
+        which, point = index.pairs(*index.quad_cells(np.ascontiguousarray(quads.T)))
+        found = set(zip(which.tolist(), point.tolist(), strict=True))
+        x, y = ps.ints[:, 0], ps.ints[:, 1]
+        for q, row in enumerate(quads):
+            inside = np.flatnonzero(
+                (x >= x[row].min())
+                & (x <= x[row].max())
+                & (y >= y[row].min())
+                & (y <= y[row].max())
+            )
+            assert {(q, int(k)) for k in inside} <= found
+
+
+def _anchored(points, bits: int):
+    """`points` plus two anchors 2**bits grid units to the left (as in_route)."""
+    values = [(Fraction(x), Fraction(y)) for x, y in points]
+    step = Fraction(1, math.lcm(*(v.denominator for p in values for v in p)))
+    x0 = min(x for x, _ in values) - 2**bits * step
+    y0 = min(y for _, y in values)
+    return [*points, (x0, y0), (x0 + step, y0 - step)]
+
+
+@settings(max_examples=60)
+@given(small_sets, st.sampled_from([24, 28]))
+def test_small_and_int64_routes_match_brute_force(points, bits):
+    # coordinates below 2**26 take the float64 edge tests, below 2**30 the int64 ones
+    points = _anchored(points, bits)
+    ps = as_point_set(points)
+    route = validity._Edges(ps, PointIndex(ps), np.zeros((4, 1), dtype=np.int64)).route
+    top = int(ps.ints.max())
+    if top < 2**30:  # (spans of more than 2**50 units leave both routes)
+        assert route == ("small" if top < 2**26 else "int64")
+    P = distinct_coordinates(points, ps)
+    quads = all_quads(ps.n)
+    convex, ordered, valid = classify_quads(ps, quads)
+    for q, ok in zip(quads.tolist(), valid.tolist(), strict=True):
+        assert ok == brute_valid(P, tuple(q))
+
+
+@pytest.mark.parametrize("top", [2**26 - 1, 2**30 - 1, 2**40])
+def test_near_degenerate_quads_at_the_route_limits(top):
+    # nearly collinear points spanning [0, top]: products near the routes' bounds
+    rng = np.random.default_rng(top % 1000)
+    t = rng.integers(0, 2**20, 14)
+    points = [(0, 0), (top, top), (0, top), (top, 0)]
+    points += [
+        (int(top * k // 2**20), int(top * k // 2**20) + int(d))
+        for k, d in zip(t.tolist(), rng.integers(-2, 3, 14).tolist(), strict=True)
+    ]
+    points = [(x, min(max(y, 0), top)) for x, y in points]
+    ps = as_point_set(points)
+    assert int(ps.ints.max()) == top
+    P = distinct_coordinates(points, ps)
+    quads = all_quads(ps.n)
+    _, _, valid = classify_quads(ps, quads)
+    for q, ok in zip(quads.tolist(), valid.tolist(), strict=True):
+        assert ok == brute_valid(P, tuple(q))
 
 
 def test_is_valid_quad_any_order():
