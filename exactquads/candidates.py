@@ -47,7 +47,7 @@ import numpy as np
 from exactquads import lifting
 from exactquads.errors import InputError
 from exactquads.points import PointSet, as_point_set, index_rows
-from exactquads.predicates import canonical_rotation, convex_quads, orient2d
+from exactquads.predicates import convex_quads, orient2d
 from exactquads.validity import empty_mask
 
 __all__ = [
@@ -124,23 +124,89 @@ def project_tetrahedra(points: Any, tetrahedra: Any) -> tuple[np.ndarray, np.nda
     """
     ps = as_point_set(points)
     tetra = index_rows(tetrahedra, 4, count=ps.n, what="tetrahedra row")
-    # the four orientations decide everything (as in predicates.convex_quads):
-    # 4 points are strictly convex iff exactly one of the three ways to pair
-    # them into two segments crosses properly; that pair is the diagonals.
-    s012, s013, s023, s123 = _tetra_orientations(ps, tetra)
-    general = (s012 != 0) & (s013 != 0) & (s023 != 0) & (s123 != 0)
-    cycle_0123 = general & (s012 * s023 > 0) & (s013 * s123 > 0)  # diagonals 02, 13
-    cycle_0213 = general & (s012 * s013 < 0) & (s023 * s123 < 0)  # diagonals 01, 23
-    cycle_0132 = general & (s013 * s023 < 0) & (s012 * s123 < 0)  # diagonals 03, 12
-    convex = cycle_0123 | cycle_0213 | cycle_0132
-    kinds = np.where(general, Projection.TRIANGLE, Projection.DEGENERATE).astype(np.int8)
+    kinds, quads = _project(ps, tetra)
+    return kinds, quads.astype(np.int64)
+
+
+def _project(ps: PointSet, tetra: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`project_tetrahedra` on checked rows; quads as int32 when n < 2**31.
+
+    The four orientations decide everything (as in predicates.convex_quads):
+    4 points are strictly convex iff exactly one of the three ways to pair
+    them into two segments crosses properly; that pair is the diagonals.  The
+    signs of the triples 012, 013, 023, 123 (all nonzero, else DEGENERATE)
+    make a 4-bit code; :data:`_CODE_CASE` maps it to the cycle and its turn
+    (or to TRIANGLE), and :data:`_ROTATIONS` maps (case, column of the
+    smallest index) to the columns of the canonical row.
+    """
+    m = len(tetra)
+    if m == 0:
+        return np.zeros(0, dtype=np.int8), np.zeros((0, 4), dtype=_index_dtype(ps.n))
+    columns = np.ascontiguousarray(tetra.T)  # (4, m): each vertex slot contiguous
+    d012, d013, d023, d123 = _tetra_determinants(ps, columns)
+    general = (d012 != 0) & (d013 != 0) & (d023 != 0) & (d123 != 0)
+    code = (d012 > 0).view(np.uint8)
+    code |= (d013 > 0).view(np.uint8) << 1
+    code |= (d023 > 0).view(np.uint8) << 2
+    code |= (d123 > 0).view(np.uint8) << 3
+    del d012, d013, d023, d123
+    case = _CODE_CASE[code]
+    convex = general & (case >= 0)
+    kinds = np.where(general, np.int8(Projection.TRIANGLE), np.int8(Projection.DEGENERATE))
     kinds[convex] = Projection.QUAD
-    # the cycle, reversed when it turns clockwise (sign of its first turn)
-    clockwise = (cycle_0123 & (s012 < 0)) | (cycle_0213 & (s012 > 0))
-    clockwise |= cycle_0132 & (s013 < 0)
-    case = np.where(cycle_0213, 2, np.where(cycle_0132, 4, 0)) + clockwise
-    columns = _CYCLES[case[convex]]
-    return kinds, canonical_rotation(np.take_along_axis(tetra[convex], columns, axis=1))
+    rows = np.flatnonzero(convex)
+    t = columns[:, rows].astype(_index_dtype(ps.n))
+    # column of the smallest index (the four are distinct in a general row)
+    low01 = np.where(t[1] < t[0], 1, 0).astype(np.int8)
+    low23 = np.where(t[3] < t[2], 3, 2).astype(np.int8)
+    v01 = np.minimum(t[0], t[1])
+    v23 = np.minimum(t[2], t[3])
+    smallest = np.where(v23 < v01, low23, low01)
+    pick = _ROTATIONS[case[rows].astype(np.intp) * 4 + smallest]  # (k, 4) columns
+    flat = t.T.ravel()  # row-major (k, 4)
+    offsets = np.arange(len(rows), dtype=np.intp)[:, None] * 4
+    return kinds, flat[offsets + pick]
+
+
+def _trusted_rows(rows: np.ndarray, n: int) -> np.ndarray:
+    """Rows from :mod:`exactquads.lifting`, checked in two reductions (no copy);
+    anything unexpected goes through :func:`index_rows`, which names it."""
+    if (
+        isinstance(rows, np.ndarray)
+        and rows.ndim == 2
+        and rows.shape[1] == 4
+        and rows.dtype.kind == "i"
+        and (rows.size == 0 or (rows.min() >= 0 and rows.max() < n))
+    ):
+        return rows
+    return index_rows(rows, 4, count=n, what="tetrahedra row")
+
+
+def _index_dtype(n: int):
+    return np.int32 if n < 2**31 else np.int64
+
+
+def _sign_table() -> tuple[np.ndarray, np.ndarray]:
+    """The 4-bit code of the signs of (012, 013, 023, 123) -> case of
+    :data:`_CYCLES` (-1: the projection is a triangle), computed from the
+    sign rules; and (case, column of the smallest index) -> output columns."""
+    case = np.full(16, -1, dtype=np.int8)
+    for code in range(16):
+        s012, s013, s023, s123 = (1 if code >> bit & 1 else -1 for bit in range(4))
+        cycle_0123 = s012 * s023 > 0 and s013 * s123 > 0  # diagonals 02, 13
+        cycle_0213 = s012 * s013 < 0 and s023 * s123 < 0  # diagonals 01, 23
+        cycle_0132 = s013 * s023 < 0 and s012 * s123 < 0  # diagonals 03, 12
+        if cycle_0123 or cycle_0213 or cycle_0132:  # as the vectorised rule had it
+            clockwise = (
+                (cycle_0123 and s012 < 0) or (cycle_0213 and s012 > 0) or (cycle_0132 and s013 < 0)
+            )
+            case[code] = (2 if cycle_0213 else 4 if cycle_0132 else 0) + clockwise
+    rotations = np.zeros((len(_CYCLES) * 4, 4), dtype=np.intp)
+    for k, cycle in enumerate(_CYCLES.tolist()):
+        for smallest in range(4):
+            start = cycle.index(smallest)
+            rotations[k * 4 + smallest] = [cycle[(start + j) % 4] for j in range(4)]
+    return case, rotations
 
 
 #: Columns of the tetrahedron row for each (cycle, clockwise) case.
@@ -148,29 +214,46 @@ _CYCLES = np.array(
     [[0, 1, 2, 3], [3, 2, 1, 0], [0, 2, 1, 3], [3, 1, 2, 0], [0, 1, 3, 2], [2, 3, 1, 0]],
     dtype=np.int64,
 )
+_CODE_CASE, _ROTATIONS = _sign_table()
 
 
-def _tetra_orientations(ps: PointSet, tetra: np.ndarray) -> tuple[np.ndarray, ...]:
-    """Exact signs (int16) of the triples 012, 013, 023, 123 of every row."""
+def _tetra_determinants(ps: PointSet, columns: np.ndarray) -> tuple[np.ndarray, ...]:
+    """Exact orientation determinants of the triples 012, 013, 023, 123 of the
+    (4, m) index columns, or for coordinates beyond 2**30 their exact signs.
+
+    With differences from vertex 0, d012, d013, d023 are 2x2 determinants and
+    d123 = d023 - d013 + d012 (the signed area of 123 split at vertex 0).
+    Coordinates in [0, 2**25): float64, exact (differences below 2**25,
+    products below 2**50, determinants below 2**51, the sum for d123 below
+    2**53: every value an integer float64 holds).  Below 2**30: int64
+    (products below 2**60, sums below 2**63).  Beyond:
+    :func:`exactquads.predicates.orient2d` (filtered floats, exact fallback).
+    """
     if not ps.int64_safe:
-        t0, t1, t2, t3 = tetra.T
+        t0, t1, t2, t3 = columns
         triples = ((t0, t1, t2), (t0, t1, t3), (t0, t2, t3), (t1, t2, t3))
-        return tuple(orient2d(ps, *triple).astype(np.int16) for triple in triples)
-    # int64 is exact: coordinate differences below 2**31, products below 2**62
-    columns = np.ascontiguousarray(tetra.T)  # (4, m): each vertex slot contiguous
-    x = np.take(np.ascontiguousarray(ps.ints[:, 0], dtype=np.int64), columns)
-    y = np.take(np.ascontiguousarray(ps.ints[:, 1], dtype=np.int64), columns)
-    x1, x2, x3 = x[1] - x[0], x[2] - x[0], x[3] - x[0]  # from vertex 0 to 1, 2, 3
-    y1, y2, y3 = y[1] - y[0], y[2] - y[0], y[3] - y[0]
+        return tuple(orient2d(ps, *triple) for triple in triples)
+    if int(ps.ints.max()) < _FLOAT_EXACT_DETERMINANTS:
+        x = np.take(np.ascontiguousarray(ps.floats[:, 0]), columns)
+        y = np.take(np.ascontiguousarray(ps.floats[:, 1]), columns)
+    else:
+        x = np.take(np.ascontiguousarray(ps.ints[:, 0], dtype=np.int64), columns)
+        y = np.take(np.ascontiguousarray(ps.ints[:, 1], dtype=np.int64), columns)
+    x[1:] -= x[0]  # from vertex 0 to 1, 2, 3 (in place: fewer temporaries)
+    y[1:] -= y[0]
+    d012 = x[1] * y[2]
+    d012 -= y[1] * x[2]
+    d013 = x[1] * y[3]
+    d013 -= y[1] * x[3]
+    d023 = x[2] * y[3]
+    d023 -= y[2] * x[3]
+    d123 = d023 - d013
+    d123 += d012
+    return d012, d013, d023, d123
 
-    def sign(value: np.ndarray) -> np.ndarray:
-        return np.sign(value).astype(np.int16)
 
-    s012 = sign(x1 * y2 - y1 * x2)
-    s013 = sign(x1 * y3 - y1 * x3)
-    s023 = sign(x2 * y3 - y2 * x3)
-    s123 = sign((x2 - x1) * (y3 - y1) - (y2 - y1) * (x3 - x1))
-    return s012, s013, s023, s123
+#: Coordinates below this bound make the determinants exact in float64.
+_FLOAT_EXACT_DETERMINANTS = 2**25
 
 
 @dataclass(frozen=True, eq=False)
@@ -263,7 +346,7 @@ def _lift_and_project(task: tuple) -> dict[str, Any]:
     lifted = time.perf_counter()
     tetrahedra = lifting.delaunay_tetrahedra(xyz, index=index)
     built = time.perf_counter()
-    kinds, quads = project_tetrahedra(ps, tetrahedra)
+    kinds, quads = _project(ps, _trusted_rows(tetrahedra, ps.n))
     counts = np.bincount(kinds, minlength=3)
     done = time.perf_counter()
     return {
@@ -481,7 +564,7 @@ class _Distinct:
         self.seconds_dedup = self.seconds_validity = 0.0
 
     def add(self, iteration: int, quads: np.ndarray) -> None:
-        self.pending.append((iteration, quads.astype(self.dtype)))
+        self.pending.append((iteration, quads.astype(self.dtype, copy=False)))
         self.pending_rows += len(quads)
         if self.pending_rows >= max(len(self.quads), _MERGE_ROWS):
             self.flush()
@@ -502,20 +585,23 @@ class _DistinctQuads(_Distinct):
     validity, merged from batches of iterations (in iteration order).
 
     Every quad has one int64 key (:func:`_quad_keys`, up to
-    :data:`_SET_KEY_POINTS` points; beyond, :class:`_LexDistinctQuads`); the distinct set is
-    kept sorted by key.  A batch is merged once it holds as many rows as the
-    distinct set (so memory stays about twice the distinct set, not K times an
-    iteration): the batch alone is sorted, its distinct keys are looked up in
-    the set by binary search, only the new ones are checked for validity
-    (once each, exactly) and inserted.  Rows and iterations are stored as int32
-    (point indices below 2**31): the distinct set, mostly invalid quads, is the
-    largest array of the stage.  ``result()`` gives the valid quads in
-    lexicographic row order.
+    :data:`_SET_KEY_POINTS` points; beyond, :class:`_LexDistinctQuads`).  The
+    rows, first iterations and validity are stored in order of discovery
+    (appended); ``keys`` is kept sorted, with ``slot[i]`` the stored row of
+    ``keys[i]``, so a merge inserts 12 bytes per new quad, not its row.  A
+    batch is merged once it holds as many rows as the distinct set (so memory
+    stays about twice the distinct set, not K times an iteration): the batch
+    alone is sorted, its distinct keys are looked up in the set by binary
+    search, only the new ones are checked for validity (once each, exactly)
+    and stored.  Rows and iterations are stored as int32 (point indices below
+    2**31): the distinct set, mostly invalid quads, is the largest array of
+    the stage.  ``result()`` gives the valid quads in lexicographic row order.
     """
 
     def __init__(self, ps: PointSet, iterations: int, executor: Executor | None) -> None:
         super().__init__(ps, iterations, executor)
         self.keys = np.zeros(0, dtype=np.int64)
+        self.slot = np.zeros(0, dtype=np.int64)
 
     def flush(self) -> None:
         if not self.pending:
@@ -531,12 +617,12 @@ class _DistinctQuads(_Distinct):
         head = np.ones(len(order), dtype=bool)
         np.not_equal(ordered[1:], ordered[:-1], out=head[1:])
         starts = np.flatnonzero(head)
-        group = np.empty(len(order), dtype=np.int64)  # group (distinct key) of every row
-        group[order] = np.cumsum(head) - 1
+        del head
+        sizes = np.diff(starts, append=len(order))  # rows of each distinct key
         # earliest row of each group: rows are in iteration order
         earliest = np.minimum.reduceat(order, starts) if len(order) else order
         distinct = ordered[starts]
-        del ordered, head, starts
+        del ordered, starts
         at = np.searchsorted(self.keys, distinct)
         known = np.zeros(len(distinct), dtype=bool)
         inside = at < len(self.keys)
@@ -545,33 +631,62 @@ class _DistinctQuads(_Distinct):
 
         clock = time.perf_counter()
         valid = np.empty(len(distinct), dtype=bool)
-        valid[known] = self.valid[at[known]]
+        valid[known] = self.valid[self.slot[at[known]]]
         fresh = ~known
-        valid[fresh] = _empty_all(self.ps, rows[earliest[fresh]], self.executor)
+        pick = earliest[fresh]
+        valid[fresh] = _empty_all(self.ps, rows[pick], self.executor)
         self.seconds_validity += time.perf_counter() - clock
 
         clock = time.perf_counter()
-        row_valid = valid[group]
-        self._tally(label[row_valid], label[~row_valid], label[earliest[fresh & valid]])
-        del row_valid, group
+        sorted_label = label[order]  # labels in key order, as the groups
+        del order
+        row_valid = np.repeat(valid, sizes)
+        self._tally(
+            sorted_label[row_valid], sorted_label[~row_valid], label[earliest[fresh & valid]]
+        )
+        del row_valid, sorted_label
         where = at[fresh]  # sorted: the new keys are sorted and absent from the set
-        pick = earliest[fresh]
-        self.keys = np.insert(self.keys, where, distinct[fresh])
-        self.quads = np.insert(self.quads, where, rows[pick], axis=0)
-        self.first = np.insert(self.first, where, label[pick])
-        self.valid = np.insert(self.valid, where, valid[fresh])
+        stored = len(self.quads)
+        new_slots = np.arange(stored, stored + len(where), dtype=np.int64)
+        self.keys, self.slot = _merge_sorted(
+            (self.keys, self.slot), where, (distinct[fresh], new_slots)
+        )
+        self.quads = np.concatenate([self.quads, rows[pick]])
+        self.first = np.concatenate([self.first, label[pick]])
+        self.valid = np.concatenate([self.valid, valid[fresh]])
         self.seconds_dedup += time.perf_counter() - clock
 
     def result(self) -> tuple[np.ndarray, np.ndarray]:
         """The valid quads (int64, rows in lexicographic order) and their first
         iterations."""
-        quads = self.quads[self.valid].astype(np.int64)
-        first = self.first[self.valid].astype(np.int64)
+        slot = self.slot[self.valid[self.slot]]  # valid ones, in key order
+        quads = self.quads[slot].astype(np.int64)
+        first = self.first[slot].astype(np.int64)
         if self.ps.n > _LEX_KEY_POINTS:  # set keys: not in row order
             hi, lo = _row_keys(quads, self.ps.n)
             order = np.lexsort((lo, hi))
             quads, first = quads[order], first[order]
         return quads, first
+
+
+def _merge_sorted(
+    arrays: tuple[np.ndarray, ...], where: np.ndarray, values: tuple[np.ndarray, ...]
+) -> tuple[np.ndarray, ...]:
+    """``np.insert(array, where, value)`` for aligned arrays, positions computed once
+    (`where` sorted, as from ``searchsorted``)."""
+    old = len(arrays[0])
+    total = old + len(where)
+    new_positions = where + np.arange(len(where), dtype=np.int64)
+    is_new = np.zeros(total, dtype=bool)
+    is_new[new_positions] = True
+    is_old = ~is_new
+    merged = []
+    for array, value in zip(arrays, values, strict=True):
+        out = np.empty(total, dtype=array.dtype)
+        out[new_positions] = value
+        out[is_old] = array
+        merged.append(out)
+    return tuple(merged)
 
 
 #: Largest n for which ``((a n + b) n + c) n + d`` fits in int64 (n**4 < 2**63).

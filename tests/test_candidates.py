@@ -104,6 +104,27 @@ def test_projection_matches_brute_force(points, route, shuffle):
     assert_canonical_ccw(P, quads)
 
 
+@pytest.mark.parametrize("top", [2**25 - 1, 2**25, 2**30 - 1])
+def test_projection_near_degenerate_at_the_route_limits(top):
+    # nearly collinear points spanning [0, top]: float64 determinants below
+    # 2**25, int64 below 2**30 (the largest values the bounds allow)
+    rng = np.random.default_rng(top % 997)
+    k = rng.integers(0, 2**20, 12).tolist()
+    d = rng.integers(-2, 3, 12).tolist()
+    points = [(0, 0), (top, top), (0, top), (top, 0)]
+    points += [
+        (top * a // 2**20, min(max(top * a // 2**20 + b, 0), top))
+        for a, b in zip(k, d, strict=True)
+    ]
+    ps = as_point_set(points)
+    assert int(ps.ints.max()) == top
+    P = distinct_coordinates(points, ps)
+    rows = np.random.default_rng(1).permuted(all_quads(ps.n), axis=1)
+    kinds, quads = project_tetrahedra(ps, rows)
+    assert kinds.tolist() == [int(brute_kind(P, tuple(r))) for r in rows.tolist()]
+    assert_canonical_ccw(P, quads)
+
+
 def test_projection_examples_and_errors():
     ps = as_point_set([(0, 0), (4, 0), (4, 4), (0, 4), (3, 1), (2, 0), (6, 0)])
     kinds, quads = project_tetrahedra(ps, [[3, 2, 1, 0], [0, 1, 2, 4], [0, 1, 2, 5], [0, 5, 1, 6]])
