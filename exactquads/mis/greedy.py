@@ -5,11 +5,13 @@ or a random but fixed vertex order when a seed is given), add it, delete it and 
 neighbours, and update the degrees of the vertices next to the deleted ones.
 
 Implementation: the exact sequential rule, with a binary heap of keys
-``degree * n + rank`` as the bucket queue (stale keys are skipped when popped), and
+``degree * n + rank`` as the bucket queue (stale keys are skipped when popped; only
+vertices below a degree threshold are kept in it, see :func:`greedy_vertices`), and
 numpy for all per-edge work of one step (gathering the neighbour lists of the deleted
-vertices, counting degree decrements). Vertices that become isolated are taken at
-once: the sequential rule would pick them next anyway, and taking an isolated vertex
-changes no other degree, so the resulting set is the same.
+vertices, counting degree decrements; deleted vertices get a huge degree instead of
+being filtered out). Vertices that become isolated are taken at once: the sequential
+rule would pick them next anyway, and taking an isolated vertex changes no other
+degree, so the resulting set is the same.
 """
 
 from __future__ import annotations
@@ -20,7 +22,7 @@ from typing import Any
 
 import numpy as np
 
-from exactquads.mis._graph import CSRGraph, gather_rows, to_csr_graph
+from exactquads.mis._graph import CSRGraph, to_csr_graph
 from exactquads.mis.result import MISResult, make_result
 
 __all__ = ["greedy", "greedy_result", "greedy_vertices"]
@@ -30,7 +32,8 @@ def greedy_vertices(graph: CSRGraph, *, seed: int | None = None) -> np.ndarray:
     """The min-degree greedy independent set of a normalised graph (unsorted, unchecked)."""
     n = graph.n
     indptr, indices = graph.indptr, graph.indices
-    degree = np.diff(indptr)
+    length = np.diff(indptr)
+    degree = length.copy()  # current degrees of live vertices
     if seed is None:
         rank = np.arange(n, dtype=np.int64)
         vertex_of_rank = rank
@@ -78,34 +81,46 @@ def greedy_vertices(graph: CSRGraph, *, seed: int | None = None) -> np.ndarray:
         neighbours = neighbours[alive[neighbours]]
         alive[v] = False
         alive[neighbours] = False
+        degree[v] = _DELETED
+        degree[neighbours] = _DELETED
         remaining -= 1 + neighbours.size
         if remaining == 0:
             break
-        second = gather_rows(indptr, indices, neighbours)
-        second = second[alive[second]]
-        if second.size == 0:
+        # Degree decrements over the neighbour lists of the deleted vertices,
+        # deleted entries included: their degrees start at _DELETED, so they
+        # never fall below the threshold (and are never read as degrees).
+        starts = indptr[neighbours]
+        lengths = length[neighbours]
+        ends = np.cumsum(lengths)
+        if ends.size == 0 or ends[-1] == 0:
             continue
-        # degree decrements, repeated vertices counted once per deleted neighbour
+        second = indices[np.repeat(starts - ends + lengths, lengths) + np.arange(ends[-1])]
         np.subtract.at(degree, second, 1)
-        new_degree = degree[second]
-        zero = new_degree == 0
+        low = degree[second] < threshold
+        if not low.any():
+            continue
+        touched = np.unique(second[low])  # live: deleted ones are far above
+        new_degree = degree[touched]
+        zero = new_degree == 0  # (the threshold is at least 1)
         if zero.any():
-            now_isolated = np.unique(second[zero])
+            now_isolated = touched[zero]
             alive[now_isolated] = False
+            degree[now_isolated] = _DELETED
             chosen.append(now_isolated)
             remaining -= now_isolated.size
-        low = (new_degree < threshold) & ~zero
-        if low.any():
-            # repeated vertices push equal keys: the first popped is taken (or
-            # skipped), the copies are then stale; the chosen set is unchanged
-            touched = np.unique(second[low])
-            for k in (degree[touched] * n + rank[touched]).tolist():
-                push(heap, k)
+            touched, new_degree = touched[~zero], new_degree[~zero]
+        # repeated vertices were counted once per deleted neighbour above
+        for k in (new_degree * n + rank[touched]).tolist():
+            push(heap, k)
         if len(heap) > 4 * remaining + 1024:
             heap = []  # too many stale keys: rebuilt from the live vertices
     chosen.append(np.asarray(picked, dtype=np.int64))
     return np.concatenate([c.astype(np.int64, copy=False) for c in chosen])
 
+
+#: Degree given to deleted vertices: decrements (at most 2m) never bring it
+#: below any threshold, so deleted entries need no filtering.
+_DELETED = 2**62
 
 #: Live vertices taken into the first heap of :func:`greedy_vertices` (doubling).
 _HEAP_BATCH = 4096
