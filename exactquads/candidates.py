@@ -602,9 +602,15 @@ class _DistinctQuads(_Distinct):
         super().__init__(ps, iterations, executor)
         self.keys = np.zeros(0, dtype=np.int64)
         self.slot = np.zeros(0, dtype=np.int64)
+        self.iterations = iterations
+        # key * K + iteration fits in int64: one plain sort does the batch
+        self.packed = ps.n <= _LEX_KEY_POINTS and ps.n**4 * max(iterations, 1) < _PACKED_LIMIT
 
     def flush(self) -> None:
         if not self.pending:
+            return
+        if self.packed:
+            self._flush_packed()
             return
         clock = time.perf_counter()
         rows = np.concatenate([q for _, q in self.pending])
@@ -656,6 +662,61 @@ class _DistinctQuads(_Distinct):
         self.valid = np.concatenate([self.valid, valid[fresh]])
         self.seconds_dedup += time.perf_counter() - clock
 
+    def _flush_packed(self) -> None:
+        """:meth:`flush` when ``key * K + iteration`` fits in int64 (lexicographic
+        keys, n**4 K < 2**63): the batch is one sorted int64 array, without an
+        argsort or gathers.  A canonical row is a function of its vertex set
+        (one strictly convex cyclic order), so a quad seen in several
+        iterations has the same key each time, its smallest packed value holds
+        its first iteration, and its row is decoded from the key."""
+        clock = time.perf_counter()
+        count, n = self.iterations, self.ps.n
+        packed = np.concatenate(
+            [_quad_keys(q, n) * count + i for i, q in self.pending if len(q)]
+            or [np.zeros(0, dtype=np.int64)]
+        )
+        self.pending, self.pending_rows = [], 0
+        packed.sort()
+        keys = packed // count
+        label = (packed - keys * count).astype(np.int32)  # iterations, in key order
+        del packed
+        head = np.ones(len(keys), dtype=bool)
+        np.not_equal(keys[1:], keys[:-1], out=head[1:])
+        starts = np.flatnonzero(head)
+        del head
+        sizes = np.diff(starts, append=len(keys))  # rows of each distinct key
+        distinct = keys[starts]
+        earliest = label[starts]  # first iteration of each distinct key
+        del keys, starts
+        at = np.searchsorted(self.keys, distinct)
+        known = np.zeros(len(distinct), dtype=bool)
+        inside = at < len(self.keys)
+        known[inside] = self.keys[at[inside]] == distinct[inside]
+        fresh = ~known
+        rows = _lex_rows(distinct[fresh], n, self.dtype)
+        self.seconds_dedup += time.perf_counter() - clock
+
+        clock = time.perf_counter()
+        valid = np.empty(len(distinct), dtype=bool)
+        valid[known] = self.valid[self.slot[at[known]]]
+        valid[fresh] = _empty_all(self.ps, rows, self.executor)
+        self.seconds_validity += time.perf_counter() - clock
+
+        clock = time.perf_counter()
+        row_valid = np.repeat(valid, sizes)
+        self._tally(label[row_valid], label[~row_valid], earliest[fresh & valid])
+        del row_valid, label
+        where = at[fresh]  # sorted: the new keys are sorted and absent from the set
+        stored = len(self.quads)
+        new_slots = np.arange(stored, stored + len(where), dtype=np.int64)
+        self.keys, self.slot = _merge_sorted(
+            (self.keys, self.slot), where, (distinct[fresh], new_slots)
+        )
+        self.quads = np.concatenate([self.quads, rows])
+        self.first = np.concatenate([self.first, earliest[fresh]])
+        self.valid = np.concatenate([self.valid, valid[fresh]])
+        self.seconds_dedup += time.perf_counter() - clock
+
     def result(self) -> tuple[np.ndarray, np.ndarray]:
         """The valid quads (int64, rows in lexicographic order) and their first
         iterations."""
@@ -691,6 +752,8 @@ def _merge_sorted(
 
 #: Largest n for which ``((a n + b) n + c) n + d`` fits in int64 (n**4 < 2**63).
 _LEX_KEY_POINTS = 55_108
+#: Bound on ``n**4 * K`` for packing the iteration into the key (int64 range).
+_PACKED_LIMIT = 2**63
 #: Largest n for which the combinatorial key of a 4-set fits (C(n, 4) < 2**63).
 _SET_KEY_POINTS = 121_977
 
@@ -719,6 +782,16 @@ def _quad_keys(rows: np.ndarray, n: int) -> np.ndarray:
     x, rest = np.minimum(low, d), np.maximum(low, d)
     y, z = np.minimum(high, rest), np.maximum(high, rest)
     return _binomials(n, 4)[z] + _binomials(n, 3)[y] + _binomials(n, 2)[x] + w
+
+
+def _lex_rows(keys: np.ndarray, n: int, dtype) -> np.ndarray:
+    """The rows (a, b, c, d) of lexicographic keys ``((a n + b) n + c) n + d``."""
+    rows = np.empty((len(keys), 4), dtype=dtype)
+    rest = keys.copy()
+    for column in (3, 2, 1):
+        rest, rows[:, column] = np.divmod(rest, n)
+    rows[:, 0] = rest
+    return rows
 
 
 def _binomials(n: int, k: int) -> np.ndarray:

@@ -261,20 +261,29 @@ class _Edges:
         """Mask of the pairs (quad ``which[k]``, listed point ``position[k]``)
         whose point lies in the closed quad and is not one of its vertices."""
         quads = self.quads
-        if self.route == "general":
-            keep = np.arange(len(which))
-            point = self.index.order[position]
+        if self.route in ("small", "int64"):
+            # exact tests first (cheap), then drop the vertices among the few kept
+            keep = self._inside_fast(which, position)
+            point = self.index.order[position[keep]]
+            w = which[keep]
+            vertex = (quads[0][w] == point) | (quads[1][w] == point)
+            vertex |= (quads[2][w] == point) | (quads[3][w] == point)
+            mask = np.zeros(len(which), dtype=bool)
+            mask[keep[~vertex]] = True
+            return mask
+        # vertices first: their zero determinants would go to exact arithmetic
+        point = self.index.order[position]
+        vertex = (quads[0][which] == point) | (quads[1][which] == point)
+        vertex |= (quads[2][which] == point) | (quads[3][which] == point)
+        keep = np.flatnonzero(~vertex)
+        if self.route == "float":
+            keep = keep[self._inside_filtered(which[keep], position[keep])]
+        else:
             for i in range(4):
                 a, b = quads[i][which[keep]], quads[(i + 1) % 4][which[keep]]
                 keep = keep[orient2d(self.points, a, b, point[keep]) >= 0]
-        else:
-            keep = self._inside_fast(which, position)
-        point = self.index.order[position[keep]]
-        w = which[keep]
-        vertex = (quads[0][w] == point) | (quads[1][w] == point)
-        vertex |= (quads[2][w] == point) | (quads[3][w] == point)
         mask = np.zeros(len(which), dtype=bool)
-        mask[keep[~vertex]] = True
+        mask[keep] = True
         return mask
 
     def _inside_fast(self, which: np.ndarray, position: np.ndarray) -> np.ndarray:
@@ -286,14 +295,9 @@ class _Edges:
         result is an integer below 2**53 in magnitude (differences below
         2**26, products below 2**52, their difference below 2**53), so each
         operation is exact.  int64 route (coordinates in [0, 2**30)): the
-        same in int64, products below 2**60, sums below 2**62: exact.  float
-        route (coordinates exact in float64): the floating-point expression of
-        :func:`exactquads.predicates.orient2d` (v_i, v_i+1, p), certified by
-        Shewchuk's static bound; undecided pairs go to :func:`orient2d`.
-        Edges 0 and 2 are tested first, then the pairs left are compacted.
+        same in int64, products below 2**60, sums below 2**62: exact.  Edges 0
+        and 2 are tested first, then the pairs left are compacted.
         """
-        if self.route == "float":
-            return self._inside_filtered(which, position)
         listed = self.index.listed_ints if self.route == "int64" else self.index.listed_floats
         ex, ey, c = self.ex, self.ey, self.c
         px, py = listed[0][position], listed[1][position]
@@ -306,7 +310,10 @@ class _Edges:
         return keep[good]
 
     def _inside_filtered(self, which: np.ndarray, position: np.ndarray) -> np.ndarray:
-        """:meth:`_inside_fast` for the float route, one edge at a time."""
+        """:meth:`_inside_fast` for the float route (coordinates exact in
+        float64), one edge at a time: the floating-point expression of
+        :func:`exactquads.predicates.orient2d` (v_i, v_i+1, p), certified by
+        Shewchuk's static bound; undecided pairs go to :func:`orient2d`."""
         listed = self.index.listed_floats
         keep = np.arange(len(which))
         w = which

@@ -231,16 +231,19 @@ def test_batched_merging_does_not_change_the_output(monkeypatch):
     assert sum(r["new_valid"] for r in whole.per_iteration[1:]) > 0
 
 
-@pytest.mark.parametrize("route", ["set key", "lexicographic"])
+@pytest.mark.parametrize("route", ["set key", "lexicographic", "row key, unpacked"])
 @pytest.mark.parametrize("merge_rows", [50, 1 << 20])
 def test_every_dedup_route_gives_the_same_output(monkeypatch, route, merge_rows):
-    """The keyed set (row key up to 55,108 points, 4-set rank up to 121,977) and
-    the lexicographic re-sort (beyond) agree, merged once or per iteration."""
+    """The keyed set (row key up to 55,108 points, packed with the iteration
+    while n**4 K < 2**63; 4-set rank up to 121,977) and the lexicographic
+    re-sort (beyond) agree, merged once or per iteration."""
     points = np.random.default_rng(6).integers(0, 12, (150, 2))  # duplicates, collinear
     whole = tetra_candidates(points, iterations=5, seed=2)
     monkeypatch.setattr(candidates, "_MERGE_ROWS", merge_rows)
     if route == "set key":
         monkeypatch.setattr(candidates, "_LEX_KEY_POINTS", 0)
+    elif route == "row key, unpacked":  # the default packs key * K + iteration
+        monkeypatch.setattr(candidates, "_PACKED_LIMIT", 0)
     else:
         monkeypatch.setattr(candidates, "_SET_KEY_POINTS", 0)
     other = tetra_candidates(points, iterations=5, seed=2)
