@@ -22,6 +22,10 @@ proved equal by the tests, sharing only the exact predicates:
       on the one side of each that makes the crossing the lowest point of
       the two quads' intersection (see ``_crossing_keys``).
 
+    Both rules run on the points renumbered along a Z-order curve and the
+    quads relabelled to match (``_spatial_order``): nearby data gets nearby
+    numbers, so the gathers hit the cache (1e5 points: about 0.75x).
+
     Each pair sharing a vertex is tested once, at its smallest common
     vertex; each pair with no common vertex once, at its lowest crossing;
     so the two lists are disjoint and free of repeats: no dedup at all.
@@ -54,6 +58,8 @@ Examples
 
 from __future__ import annotations
 
+from concurrent.futures import Executor
+from dataclasses import replace
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -261,6 +267,11 @@ def _ranges(start: np.ndarray, count: np.ndarray):
         begin = end
 
 
+def _labels(quad: np.ndarray, label: np.ndarray | None, dtype: Any) -> np.ndarray:
+    """``label[quad]`` (or `quad` itself without a relabelling) as `dtype`."""
+    return (quad if label is None else label[quad]).astype(dtype, copy=False)
+
+
 def _pair_keys(m: int, i: np.ndarray, j: np.ndarray) -> np.ndarray:
     """Key ``min * m + max`` of every quad pair."""
     return np.minimum(i, j) * m + np.maximum(i, j)
@@ -281,13 +292,15 @@ def _ranks(ps: PointSet) -> tuple[np.ndarray, np.ndarray]:
 # ------------------------------------------------- pairs sharing a vertex
 
 
-def _shared_vertex_keys(ps: PointSet, quads: np.ndarray) -> list[np.ndarray]:
+def _shared_vertex_keys(
+    ps: PointSet, quads: np.ndarray, label: np.ndarray | None = None
+) -> list[np.ndarray]:
     """Keys of the overlapping quad pairs that share a vertex, each pair once:
     :func:`_angular_shared_keys` when int64 arithmetic is exact, else
     :func:`_pairwise_shared_keys` (same rule, same keys)."""
     if ps.int64_safe:
-        return _angular_shared_keys(ps, quads)
-    return _pairwise_shared_keys(ps, quads)
+        return _angular_shared_keys(ps, quads, label)
+    return _pairwise_shared_keys(ps, quads, label)
 
 
 def _smaller_others(others: tuple[np.ndarray, ...], p: np.ndarray) -> list:
@@ -316,7 +329,9 @@ def _common_below(smaller: list, i: np.ndarray, j: np.ndarray) -> np.ndarray:
     return later
 
 
-def _pairwise_shared_keys(ps: PointSet, quads: np.ndarray) -> list[np.ndarray]:
+def _pairwise_shared_keys(
+    ps: PointSet, quads: np.ndarray, label: np.ndarray | None = None
+) -> list[np.ndarray]:
     """Keys of the overlapping quad pairs that share a vertex, each pair once,
     testing every pair of corners at every point.
 
@@ -337,6 +352,7 @@ def _pairwise_shared_keys(ps: PointSet, quads: np.ndarray) -> list[np.ndarray]:
     order, p = _sort_by(quads.ravel(), ps.n)
     q, slot = np.divmod(order, 4)
     del order
+    row = q if label is None else label[q]  # the caller's quad numbers, for the keys
     a, b = quads[q, (slot + 1) % 4], quads[q, (slot + 3) % 4]
     # the other three vertices of each corner's quad when smaller than p, else
     # -1 (first corner of a pair) or -2 (second): equal entries = a smaller
@@ -362,7 +378,7 @@ def _pairwise_shared_keys(ps: PointSet, quads: np.ndarray) -> list[np.ndarray]:
             j_in_i = (turn > 0) & (orient2d(ps, p[i], a[j], b[i]) > 0)
             i_in_j = (turn < 0) & (orient2d(ps, p[i], a[i], b[j]) > 0)
         meet = (a[i] == a[j]) | j_in_i | i_in_j
-        keys.append(_pair_keys(m, q[i[meet]], q[j[meet]]))
+        keys.append(_pair_keys(m, row[i[meet]], row[j[meet]]))
     return keys
 
 
@@ -413,7 +429,9 @@ def _exact_runs(order, tied, bad, dx, dy) -> None:
         order[k:end] = sorted(order[k:end].tolist(), key=cmp_to_key(compare))
 
 
-def _angular_shared_keys(ps: PointSet, quads: np.ndarray) -> list[np.ndarray]:
+def _angular_shared_keys(
+    ps: PointSet, quads: np.ndarray, label: np.ndarray | None = None
+) -> list[np.ndarray]:
     """The sector rule of :func:`_pairwise_shared_keys`, output-sensitive.
 
     At each point p the corners' start directions u (to the next vertex) and
@@ -490,13 +508,13 @@ def _angular_shared_keys(ps: PointSet, quads: np.ndarray) -> list[np.ndarray]:
     # loop reads runs of nearby memory, not one random gather per corner.
     mask_l = mask[start_corner]
     itype = np.int32 if m < 2**31 else np.int64
-    quad_l = (start_corner // 4).astype(itype)
+    quad_l = _labels(start_corner // 4, label, itype)
     keys = []
     for part in (exact_range, ~exact_range):
         if not part.any():
             continue
         corner, begin, count = owner[part], first[part], size[part]
-        mask_k, quad_k = mask[corner], (corner // 4).astype(np.int64)
+        mask_k, quad_k = mask[corner], _labels(corner // 4, label, np.int64)
         if part is not exact_range:
             smaller_k = [lower[corner] for lower, _ in smaller]
             smaller_l = [upper[start_corner] for _, upper in smaller]
@@ -632,7 +650,9 @@ def _edge_candidates(rx: np.ndarray, ry: np.ndarray, s: np.ndarray, t: np.ndarra
         yield owner[k[keep]], owner[l[keep]]
 
 
-def _crossing_keys(ps: PointSet, quads: np.ndarray) -> list[np.ndarray]:
+def _crossing_keys(
+    ps: PointSet, quads: np.ndarray, label: np.ndarray | None = None
+) -> list[np.ndarray]:
     """Keys of the overlapping quad pairs with no common vertex, each pair once
     (pairs with a common vertex are left to the sector rule).
 
@@ -660,6 +680,7 @@ def _crossing_keys(ps: PointSet, quads: np.ndarray) -> list[np.ndarray]:
     itype = np.int32 if ps.n < 2**31 else np.int64
     far = (quads[owner, (slot + 2) % 4].astype(itype), quads[owner, (slot + 3) % 4].astype(itype))
     del entries, slot
+    owner = _labels(owner, label, np.int64)  # the caller's quad numbers, for the keys
     rx, ry = _ranks(ps)
     up = (ry[t] > ry[s]) | ((ry[t] == ry[s]) & (rx[t] > rx[s]))
     if ps.int64_safe:  # orientation dx * (y - sy) - dy * (x - sx), terms < 2**60
@@ -723,11 +744,59 @@ def _quads_through(edge, side, a, b, begin, split, end, far):
     return entry[keep], np.bincount(item[keep], minlength=len(edge))
 
 
-def _vectorized_keys(ps: PointSet, quads: np.ndarray) -> np.ndarray:
+def _crossing_array(ps: PointSet, quads: np.ndarray, label: np.ndarray) -> np.ndarray:
+    """:func:`_crossing_keys` as one array (what an executor's worker returns;
+    the quads and labels travel as int32 when the indices allow)."""
+    return _concatenate(_crossing_keys(ps, quads.astype(np.int64, copy=False), label))
+
+
+def _spread_bits(v: np.ndarray) -> np.ndarray:
+    """The 32 low bits of v moved to the even bit positions of a uint64."""
+    v = v.astype(np.uint64) & np.uint64(0xFFFFFFFF)
+    for shift, magic in (
+        (16, 0x0000FFFF0000FFFF),
+        (8, 0x00FF00FF00FF00FF),
+        (4, 0x0F0F0F0F0F0F0F0F),
+        (2, 0x3333333333333333),
+        (1, 0x5555555555555555),
+    ):
+        v = (v | (v << np.uint64(shift))) & np.uint64(magic)
+    return v
+
+
+def _spatial_order(ps: PointSet, quads: np.ndarray) -> tuple[PointSet, np.ndarray, np.ndarray]:
+    """``(ps2, quads2, label)``: the points renumbered along a Z-order curve of
+    their exact coordinate ranks, the quads relabelled (same rows, same vertex
+    order) and sorted by their first vertex, and ``label[k]`` the caller's row
+    of quad k.  Only memory order changes (nearby points, quads, edges and
+    corners get nearby numbers, so the gathers of the rules hit the cache):
+    the rules decide every pair as before, and their keys use `label`."""
+    rx, ry = _ranks(ps)
+    code = _spread_bits(rx) | (_spread_bits(ry) << np.uint64(1))
+    perm = np.argsort(code, kind="stable")  # new point -> old point
+    new = np.empty(ps.n, dtype=np.int64)
+    new[perm] = np.arange(ps.n, dtype=np.int64)
+    ps2 = replace(ps, ints=ps.ints[perm], floats=ps.floats[perm])
+    relabelled = new[quads]
+    label = _sort_by(relabelled[:, 0], ps.n)[0]
+    itype = np.int32 if len(quads) < 2**31 else np.int64
+    return ps2, relabelled[label], label.astype(itype)
+
+
+def _vectorized_keys(ps: PointSet, quads: np.ndarray, executor: Any = None) -> np.ndarray:
     """Sorted distinct keys: the sector rule's keys and the crossing rule's
-    keys are each distinct already, and disjoint (common vertex or not)."""
-    keys = _crossing_keys(ps, quads)
-    keys += _shared_vertex_keys(ps, quads)
+    keys are each distinct already, and disjoint (common vertex or not).  With
+    an executor the crossing rule runs there while the sector rule runs here."""
+    ps, quads, label = _spatial_order(ps, quads)
+    if executor is not None:
+        small = quads.astype(np.int32) if ps.n < 2**31 else quads
+        future = executor.submit(_crossing_array, ps, small, label)
+        del small
+        keys = _shared_vertex_keys(ps, quads, label)
+        keys.append(future.result())
+    else:
+        keys = _crossing_keys(ps, quads, label)
+        keys += _shared_vertex_keys(ps, quads, label)
     keys = _concatenate(keys)
     keys.sort()  # in place: no second copy of the largest array
     return keys
@@ -795,7 +864,9 @@ def _sweep_pairs(ps: PointSet, quads: np.ndarray) -> np.ndarray:
 # ----------------------------------------------------------------- public
 
 
-def _overlap_keys(points: Any, quads: Any, method: str) -> tuple[int, np.ndarray]:
+def _overlap_keys(
+    points: Any, quads: Any, method: str, executor: Any = None
+) -> tuple[int, np.ndarray]:
     """(m, sorted distinct keys ``i * m + j``, i < j, of the overlapping pairs)."""
     _check_method(method)
     ps, quads = _prepare(points, quads)
@@ -803,7 +874,7 @@ def _overlap_keys(points: Any, quads: Any, method: str) -> tuple[int, np.ndarray
     if m < 2:
         return m, np.zeros(0, dtype=np.int64)
     if method == "vectorized":
-        return m, _vectorized_keys(ps, quads)
+        return m, _vectorized_keys(ps, quads, executor)
     pairs = _sweep_pairs(ps, quads)
     return m, _unique(_pair_keys(m, pairs[:, 0], pairs[:, 1]))
 
@@ -827,7 +898,9 @@ def overlap_pairs(points: Any, quads: Any, *, method: str = "vectorized") -> np.
     return np.stack(np.divmod(keys, max(m, 1)), axis=1)
 
 
-def intersection_graph(points: Any, quads: Any, *, method: str = "vectorized") -> QuadGraph:
+def intersection_graph(
+    points: Any, quads: Any, *, method: str = "vectorized", executor: Executor | None = None
+) -> QuadGraph:
     """Intersection graph of valid quads: an edge iff their interiors intersect.
 
     Parameters
@@ -845,6 +918,11 @@ def intersection_graph(points: Any, quads: Any, *, method: str = "vectorized") -
         ``"vectorized"`` (shared-vertex sector rule + grid broad phase over the
         distinct edges with exact crossing tests) or ``"sweep"`` (exact
         Bentley–Ottmann over the quad edges); see the module notes.
+    executor
+        Optional :class:`concurrent.futures.Executor` (vectorized path only):
+        the crossing rule runs there (one task; the points, the quads as
+        int32 and the result keys are pickled for a process pool) while the
+        sector rule runs in the caller.  Same graph as without it.
 
     Returns
     -------
@@ -863,7 +941,7 @@ def intersection_graph(points: Any, quads: Any, *, method: str = "vectorized") -
     at point ``p`` (3 exact signs per corner pair), ``c`` pairs of edge boxes
     sharing a grid cell (4 signs each), and ``k`` pair keys sorted once.
     """
-    m, keys = _overlap_keys(points, quads, method)
+    m, keys = _overlap_keys(points, quads, method, executor)
     holder = [keys]
     del keys  # freed inside once the upper triangle is built
     return _csr_from_keys(m, holder)

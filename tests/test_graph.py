@@ -396,3 +396,24 @@ def test_sector_rule_mask_fallback_gives_the_same_keys(monkeypatch, limit):
     assert len(fallback) == len(set(fallback))
     assert sorted(fallback) == exact
     assert exact == sorted(np.concatenate(graph._pairwise_shared_keys(ps, array)).tolist())
+
+
+@pytest.mark.parametrize("kind", ["thread", "process"])
+def test_executor_gives_the_serial_graph(kind):
+    """intersection_graph(executor=...) runs the crossing rule in the executor:
+    same CSR arrays as the serial run (int64, float64 and Python-int routes)."""
+    from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
+
+    rng = np.random.default_rng(11)
+    points = [tuple(p) for p in np.unique(rng.integers(0, 10, size=(24, 2)), axis=0).tolist()]
+    quads = np.array(valid_quads(points), dtype=np.int64)
+    pool = ThreadPoolExecutor(1) if kind == "thread" else ProcessPoolExecutor(1)
+    with pool:
+        for how in ("plain", "wide", "stretched"):
+            ps = as_point_set(scaled(points, how))
+            serial = intersection_graph(ps, quads)
+            parallel = intersection_graph(ps, quads, executor=pool)
+            assert serial.m > 50
+            assert np.array_equal(serial.indptr, parallel.indptr)
+            assert np.array_equal(serial.indices, parallel.indices)
+            assert serial.indices.dtype == parallel.indices.dtype
