@@ -77,7 +77,9 @@ def greedy_vertices(graph: CSRGraph, *, seed: int | None = None) -> np.ndarray:
         if not alive[v] or degree[v] != d:
             continue  # stale key: v was deleted or its degree dropped since the push
         picked.append(v)
-        neighbours = indices[indptr[v] : indptr[v + 1]]
+        # intp index arrays: numpy's fancy indexing and ufunc.at are several
+        # times faster with them than with the int32 of the graph
+        neighbours = indices[indptr[v] : indptr[v + 1]].astype(np.intp)
         neighbours = neighbours[alive[neighbours]]
         alive[v] = False
         alive[neighbours] = False
@@ -95,11 +97,12 @@ def greedy_vertices(graph: CSRGraph, *, seed: int | None = None) -> np.ndarray:
         if ends.size == 0 or ends[-1] == 0:
             continue
         second = indices[np.repeat(starts - ends + lengths, lengths) + np.arange(ends[-1])]
+        second = second.astype(np.intp, copy=False)
         np.subtract.at(degree, second, 1)
         low = degree[second] < threshold
         if not low.any():
             continue
-        touched = np.unique(second[low])  # live: deleted ones are far above
+        touched = _distinct(second[low])  # live: deleted ones are far above
         new_degree = degree[touched]
         zero = new_degree == 0  # (the threshold is at least 1)
         if zero.any():
@@ -124,6 +127,14 @@ _DELETED = 2**62
 
 #: Live vertices taken into the first heap of :func:`greedy_vertices` (doubling).
 _HEAP_BATCH = 4096
+
+
+def _distinct(values: np.ndarray) -> np.ndarray:
+    """The sorted distinct values (np.unique without its overhead on small arrays)."""
+    values = np.sort(values)
+    keep = np.ones(values.size, dtype=bool)
+    np.not_equal(values[1:], values[:-1], out=keep[1:])
+    return values[keep]
 
 
 def _threshold(live_degree: np.ndarray, batch: int) -> int:
