@@ -155,17 +155,17 @@ def _project(ps: PointSet, tetra: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     kinds = np.where(general, np.int8(Projection.TRIANGLE), np.int8(Projection.DEGENERATE))
     kinds[convex] = Projection.QUAD
     rows = np.flatnonzero(convex)
-    t = columns[:, rows].astype(_index_dtype(ps.n))
+    t = columns[:, rows]
     # column of the smallest index (the four are distinct in a general row)
-    low01 = np.where(t[1] < t[0], 1, 0).astype(np.int8)
-    low23 = np.where(t[3] < t[2], 3, 2).astype(np.int8)
-    v01 = np.minimum(t[0], t[1])
-    v23 = np.minimum(t[2], t[3])
-    smallest = np.where(v23 < v01, low23, low01)
-    pick = _ROTATIONS[case[rows].astype(np.intp) * 4 + smallest]  # (k, 4) columns
-    flat = t.T.ravel()  # row-major (k, 4)
-    offsets = np.arange(len(rows), dtype=np.intp)[:, None] * 4
-    return kinds, flat[offsets + pick]
+    upper = np.minimum(t[2], t[3]) < np.minimum(t[0], t[1])
+    smallest = np.where(upper, (t[3] < t[2]).view(np.int8) + 2, (t[1] < t[0]).view(np.int8))
+    combo = case[rows].astype(np.intp) * 4 + smallest  # row of _ROTATIONS
+    flat = tetra[rows].astype(_index_dtype(ps.n)).ravel()  # the rows, row-major
+    base = np.arange(0, flat.size, 4, dtype=np.intp)
+    quads = np.empty((len(rows), 4), dtype=flat.dtype)
+    for j in range(4):
+        quads[:, j] = flat[base + _ROTATIONS[:, j][combo]]
+    return kinds, quads
 
 
 def _trusted_rows(rows: np.ndarray, n: int) -> np.ndarray:
