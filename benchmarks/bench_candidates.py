@@ -10,8 +10,10 @@ threaded), each as a ratio to CGAL's own bulk insertion:
 - points: building that list of ``Point_3`` from numpy;
 - extract: finite cells to an (m, 4) index array (``lifting._tetrahedra_of``);
 - project: exact classification and CCW ordering (``project_tetrahedra``);
-- dedup: distinct quads over the K iterations (two int64 keys, one lexsort);
-- validity: exact emptiness, once per distinct quad (``validity.empty_mask``).
+- dedup: distinct quads over the K iterations (the library's distinct set,
+  ``candidates._DistinctQuads``: one int64 key per quad, batched merges);
+- validity: exact emptiness, once per distinct quad (``validity.empty_mask``,
+  timed inside the distinct set's merges).
 
 Then the whole ``tetra_candidates`` call (must find the same quads) and the
 number of valid quads per point.  The paper (section 4, Random, n = 700) says
@@ -34,8 +36,8 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # run from a checkout
-from exactquads import lifting  # noqa: E402
-from exactquads.candidates import _row_keys, project_tetrahedra, tetra_candidates  # noqa: E402
+from exactquads import candidates, lifting  # noqa: E402
+from exactquads.candidates import project_tetrahedra, tetra_candidates  # noqa: E402
 from exactquads.points import as_point_set  # noqa: E402
 from exactquads.validity import empty_mask  # noqa: E402
 
@@ -71,31 +73,45 @@ def stages(n: int, iterations: int, seed: int) -> dict[str, float]:
         tetrahedra += len(tetra)
         found.append(quads)
         del tri, points
+    # the library's distinct set (batched merges, validity of new quads only);
+    # validity CPU is timed inside candidates._empty_all, dedup is the rest
+    validity_seconds = [0.0]
+
+    def timed_empty_all(points, quads, executor):
+        start = time.process_time()
+        mask = empty_mask(points, quads)
+        validity_seconds[0] += time.process_time() - start
+        return mask
+
     t0 = time.process_time()
-    everything = np.concatenate(found)
-    hi, lo = _row_keys(everything, ps.n)
-    order = np.lexsort((lo, hi))
-    first = np.ones(len(order), dtype=bool)
-    first[1:] = (np.diff(hi[order]) != 0) | (np.diff(lo[order]) != 0)
-    distinct = everything[order[first]]
+    saved, candidates._empty_all = candidates._empty_all, timed_empty_all
+    try:
+        keyed = candidates._keyed(ps.n)
+        distinct_set = (candidates._DistinctQuads if keyed else candidates._LexDistinctQuads)(
+            ps, iterations, None
+        )
+        for i, quads in enumerate(found):
+            distinct_set.add(i, quads)
+        distinct_set.flush()
+    finally:
+        candidates._empty_all = saved
     t1 = time.process_time()
-    valid = empty_mask(ps, distinct)
-    t2 = time.process_time()
-    seconds["dedup"] = t1 - t0
-    seconds["validity"] = t2 - t1
+    valid_quads, _ = distinct_set.result()
+    seconds["dedup"] = t1 - t0 - validity_seconds[0]
+    seconds["validity"] = validity_seconds[0]
     t0, w0 = time.process_time(), time.perf_counter()
     result = tetra_candidates(ps, iterations=iterations, seed=seed)
     seconds["call"] = time.process_time() - t0
     seconds["call_wall"] = time.perf_counter() - w0
-    if not np.array_equal(result.quads, distinct[valid]):
+    if not np.array_equal(result.quads, valid_quads):
         raise AssertionError("tetra_candidates disagrees with the staged run")
     return {
         **seconds,
         "n": ps.n,
         "tetrahedra": tetrahedra,
-        "candidates": len(distinct),
-        "valid": int(valid.sum()),
-        "per_point": valid.sum() / ps.n,
+        "candidates": len(distinct_set.quads),
+        "valid": len(valid_quads),
+        "per_point": len(valid_quads) / ps.n,
     }
 
 
