@@ -15,9 +15,11 @@ Run: ``python3 benchmarks/bench_graph.py [--sizes 10000 100000] [--iterations 10
 from __future__ import annotations
 
 import argparse
+import functools
 import subprocess
 import time
 import types
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
@@ -89,9 +91,11 @@ def timed(function, *args, repeat: int = 1):
 def stages(ps, quads) -> str:
     """CPU seconds of the vectorized path's stages (one run)."""
     out, clock = {}, time.process_time()
-    shared = graph._shared_vertex_keys(ps, quads)
+    ps, quads, label = graph._spatial_order(ps, quads)
+    out["spatial-order"], clock = time.process_time() - clock, time.process_time()
+    shared = graph._shared_vertex_keys(ps, quads, label)
     out["shared-vertex"], clock = time.process_time() - clock, time.process_time()
-    crossing = graph._crossing_keys(ps, quads)
+    crossing = graph._crossing_keys(ps, quads, label)
     out["crossings"], clock = time.process_time() - clock, time.process_time()
     keys = np.sort(np.concatenate(shared + crossing))  # disjoint, repeat-free lists
     out["merge"], clock = time.process_time() - clock, time.process_time()
@@ -109,6 +113,9 @@ def main() -> None:
     parser.add_argument("--repeat", type=int, default=3, help="best of this many runs")
     parser.add_argument("--baseline", metavar="REV", help="also time graph.py at git REV")
     parser.add_argument("--no-sweep", action="store_true", help="skip the n=1000 sweep check")
+    parser.add_argument(
+        "--workers", type=int, default=0, help="also time executor= with N processes"
+    )
     args = parser.parse_args()
     baseline = load_baseline(args.baseline) if args.baseline else None
     for n in args.sizes:
@@ -123,6 +130,17 @@ def main() -> None:
             flush=True,
         )
         print(f"  stages: {stages(ps, quads)}", flush=True)
+        if args.workers:
+            with ProcessPoolExecutor(args.workers) as pool:
+                graph.intersection_graph(ps, quads[:2], executor=pool)  # start the workers
+                run = functools.partial(graph.intersection_graph, executor=pool)
+                pg, p_wall, p_cpu = timed(run, ps, quads, repeat=args.repeat)
+            same = np.array_equal(pg.indptr, g.indptr) and np.array_equal(pg.indices, g.indices)
+            print(
+                f"  executor ({args.workers} processes): {p_wall:.2f} s wall, {p_cpu:.2f} s CPU "
+                f"here; speed-up {wall / p_wall:.2f}x wall; identical graphs: {same}",
+                flush=True,
+            )
         if baseline is not None:
             old, old_wall, old_cpu = timed(baseline.intersection_graph, ps, quads)
             same = np.array_equal(old.indptr, g.indptr) and np.array_equal(old.indices, g.indices)
