@@ -255,6 +255,13 @@ def _runs(after: np.ndarray):
 def _ranges(start: np.ndarray, count: np.ndarray):
     """Yield chunks (k, l) of the pairs k, l with start[k] <= l < start[k] +
     count[k], about _CHUNK pairs a chunk."""
+    for rows, counts, l in _range_blocks(start, count):
+        yield np.repeat(np.arange(rows.start, rows.stop, dtype=np.int64), counts), l
+
+
+def _range_blocks(start: np.ndarray, count: np.ndarray):
+    """:func:`_ranges` as (slice of k, count[k] over it, l): k itself is
+    ``np.repeat(arange(slice), counts)``, for callers that repeat per-k data."""
     total = np.cumsum(count)
     begin = 0
     while begin < len(count):
@@ -262,8 +269,8 @@ def _ranges(start: np.ndarray, count: np.ndarray):
         end = max(begin + 1, int(np.searchsorted(total, base + _CHUNK, side="right")))
         counts = count[begin:end]
         shift = start[begin:end] - (np.cumsum(counts) - counts)
-        k = np.repeat(np.arange(begin, end, dtype=np.int64), counts)
-        yield k, np.arange(len(k), dtype=np.int64) + np.repeat(shift, counts)
+        size = int(total[end - 1]) - base
+        yield slice(begin, end), counts, np.arange(size, dtype=np.int64) + np.repeat(shift, counts)
         begin = end
 
 
@@ -518,6 +525,12 @@ def _angular_shared_keys(
         if part is not exact_range:
             smaller_k = [lower[corner] for lower, _ in smaller]
             smaller_l = [upper[start_corner] for _, upper in smaller]
+        if part is exact_range:
+            for rows, repeats, l in _range_blocks(begin, count):
+                # the range side repeated from its (contiguous) rows: no gathers
+                keep = (np.repeat(mask_k[rows], repeats) & mask_l[l]) == 0
+                keys.append(_pair_keys(m, np.repeat(quad_k[rows], repeats)[keep], quad_l[l[keep]]))
+            continue
         for k, l in _ranges(begin, count):
             keep = (mask_k[k] & mask_l[l]) == 0
             if part is not exact_range:  # masks may collide: compare the vertices
