@@ -783,7 +783,9 @@ def _spatial_order(ps: PointSet, quads: np.ndarray) -> tuple[PointSet, np.ndarra
     order) and sorted by their first vertex, and ``label[k]`` the caller's row
     of quad k.  Only memory order changes (nearby points, quads, edges and
     corners get nearby numbers, so the gathers of the rules hit the cache):
-    the rules decide every pair as before, and their keys use `label`."""
+    the rules decide every pair as before, and their keys use `label`.  Only
+    ``ints`` and ``floats`` of `ps2` are permuted: the predicates read nothing
+    else but the permutation-invariant flags."""
     rx, ry = _ranks(ps)
     code = _spread_bits(rx) | (_spread_bits(ry) << np.uint64(1))
     perm = np.argsort(code, kind="stable")  # new point -> old point
