@@ -22,6 +22,7 @@ from exactquads.mis.bound import lagrangian_bound
 from exactquads.mis.reduce import _dominated, common_neighbours, induced_subgraph, kernelize
 
 exact_module = importlib.import_module("exactquads.mis.exact")
+BACKENDS = exact_module.BACKENDS
 
 # ---------------------------------------------------------------- oracles (independent)
 
@@ -195,7 +196,6 @@ def test_greedy_medium_graph_matches_sequential_rule():
     assert set(greedy(matrix).vertices.tolist()) == naive_min_degree_greedy(300, edges)
 
 
-
 @pytest.mark.parametrize("batch", [1, 3, 50])
 def test_greedy_with_small_heap_batches_matches_sequential_rule(monkeypatch, batch):
     # greedy_vertices keeps only the low-degree vertices in its heap and rebuilds
@@ -214,14 +214,45 @@ def test_greedy_with_small_heap_batches_matches_sequential_rule(monkeypatch, bat
 # ---------------------------------------------------------------- exact
 
 
-@settings(max_examples=80)
+@pytest.mark.parametrize("backend", sorted(BACKENDS))
+@settings(max_examples=60)
 @given(small_graphs(max_n=20))
-def test_exact_matches_brute_force(graph):
+def test_exact_matches_brute_force(backend, graph):
     n, edges = graph
-    result = exact(csr_of(n, edges), time_limit=30)
-    assert result.status == "optimal"
+    result = exact(csr_of(n, edges), time_limit=30, backend=backend)
+    assert result.status == "optimal" and result.stats["backend"] == backend
     assert result.size == brute_force_alpha(n, edges) == result.bound
     assert is_independent(edges, result.vertices)
+
+
+@pytest.mark.parametrize("backend", sorted(BACKENDS))
+def test_each_backend_solves_irreducible_programs(backend):
+    """Cycles, the Petersen graph and a random cubic graph survive the reductions,
+    so the MILP itself decides; a start set goes in as a first solution."""
+    graphs = [nx.cycle_graph(9), nx.petersen_graph(), nx.random_regular_graph(3, 18, seed=5)]
+    union = nx.disjoint_union_all(graphs)
+    edges = list(union.edges())
+    n = union.number_of_nodes()
+    alpha = sum(brute_force_alpha(g.number_of_nodes(), list(g.edges())) for g in graphs)
+    start = np.array([0, 2, 4])  # independent in the 9-cycle
+    result = exact(union, time_limit=30, backend=backend, start=start)
+    assert result.stats["programs"] >= 1 and result.stats["kernel_n"] > 0
+    assert result.status == "optimal" and result.size == alpha == result.bound
+    assert is_independent(edges, result.vertices) and n == union.number_of_nodes()
+
+
+def test_unknown_or_missing_backend_is_refused(monkeypatch):
+    with pytest.raises(InputError, match="backend must be one of"):
+        exact(nx.path_graph(3), backend="cplex")
+    real = exact_module.importlib.util.find_spec
+    monkeypatch.setattr(
+        exact_module.importlib.util,
+        "find_spec",
+        lambda name, *a: None if name == "pyscipopt" else real(name, *a),
+    )
+    with pytest.raises(InputError, match=r"exactquads\[scip\]"):
+        exact(nx.path_graph(3), backend="scip")
+    assert exact(nx.path_graph(3)).stats["backend"] == "highs"  # the default needs no extra
 
 
 @settings(max_examples=40)

@@ -1,4 +1,4 @@
-"""Maximum independent sets on any graph: greedy, local search, exact (HiGHS).
+"""Maximum independent sets on any graph: greedy, local search, exact (HiGHS or SCIP).
 
 Graphs are CSR arrays ``(indptr, indices)``, ``scipy.sparse`` matrices or networkx
 graphs on vertices ``0..n-1``. Every solver returns a :class:`MISResult` whose set was

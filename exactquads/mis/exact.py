@@ -1,27 +1,34 @@
-"""Exact maximum independent set by integer programming with HiGHS (``scipy.optimize.milp``).
+"""Exact maximum independent set by integer programming: HiGHS (default) or SCIP.
 
-Why HiGHS: measured on quad graphs of 700 random points (about 5,000 nodes and
-60,000 edges), HiGHS through ``scipy.optimize.milp`` proved the optimum in 11-19 s
-while OR-Tools CP-SAT had not closed its gap after 120 s; at 3,000 points (23,000
-nodes) HiGHS with clique constraints proved it in 57 s (see FACTS.md). It also ships
-with scipy, so no extra dependency. ``highspy`` (HiGHS' own bindings: warm start,
-interrupt callback) was measured too and not adopted: on the quad graphs of
-``random_uniform(700, seed=0)`` it gave the same sizes and bounds in the same time
-(20 liftings: both proved 678, in 15.2 s vs 12.4 s; 100 liftings: both 678 with bound
-682 at 60 s), so a warm start buys nothing where the root gap is the problem.
+Why HiGHS by default: it ships with scipy (``scipy.optimize.milp``) and, in the
+pipeline's layered solve (:func:`exactquads.pipeline.quadrangulate`, 60 s), it does
+best. Measured on the quad graphs of ``random_uniform(700, seed=0)``, 100 liftings,
+candidate seed 0 (one session, load 0.6-4 on 2 cores): HiGHS proves 678 on the
+pairs of the first 20 liftings in 17 s and ends at 678 (bound 687 = the counting
+bound) where SCIP, from the 653-quad set of the 5-lifting layer, ends that layer
+unproven at 672 after 44 s.
+
+Why SCIP (PySCIPOpt, ``backend="scip"``, the extra ``exactquads[scip]``) is offered:
+it takes a start set as its first solution and does real branch and bound where
+HiGHS stays at the root separating cuts, so with a good start and minutes it proves
+what HiGHS does not. First 20 liftings from the 678 set: proven in 1.1 s (40.9 s
+without a start; HiGHS 68.6 s on the bare program). First 40 liftings (13,651
+quads, kernel 7,174): SCIP found and proved 681 in 140 s (498 nodes); HiGHS ended
+150 s at 678 with bound 681 and 0 nodes. So 678 is *not* the optimum of the
+100-lifting graph (20,637 quads, kernel 11,005, LP bound 682.25): it is 681 or 682,
+and neither solver proves which in 60 s (SCIP's root LP alone takes 40-90 s).
+OR-Tools CP-SAT was measured and not adopted: from the 678 start it stayed at 678
+with bounds 699-714 after 60 s (its LP is far weaker here). Stronger rows did not
+help: point (stabbing) cliques move the LP bound from 682.25 to 682.0, and local
+Euler counting rows on k-nearest point sets (k = 5-40) are never violated by the LP
+optimum. ``highspy`` (warm start) gave scipy's sizes and bounds in the same time.
 
 Before the program, :func:`exactquads.mis.reduce.kernelize` applies the degree-0,
 degree-1 and domination (with simplicial) reductions, vectorised (the independence
-number is kept; the kernel's solution is lifted back). On the quad graph of 700
-uniform points after 100 liftings (20,637 nodes, 1.63 M edges) the kernel has 11,005
-nodes and 378 k edges after 5 s (the previous Python-set dominance pass took 13 s for
-the same reduction). The LP bound of the clique program (diagonal cliques plus a
-greedy cover) on that kernel is 682.25 (point cliques: 682.0; adding one angle-sum row
-per point, sum of the corner angles at p <= the angle available at p, gave 682.0 with
-an LP 20 times slower), while the best set known has 678 quads: HiGHS ends its 60 s
-at the root (bound 682) and does not prove the optimum. With 20 liftings (9,724
-nodes, kernel 4,910) the LP bound is 678.5 and 678 is proven in 12-50 s (HiGHS' time
-varies a lot from run to run with the row order).
+number is kept; the kernel's solution is lifted back). On the 100-lifting graph above
+(20,637 nodes, 1.63 M edges) the kernel has 11,005 nodes and 378 k edges after 5 s.
+The known start set is handed to SCIP as its first solution (``scipy.optimize.milp``
+takes none).
 
 Formulation: one binary ``x_v`` per vertex, maximise ``sum x_v`` subject to
 ``sum_{v in K} x_v <= 1`` for every clique ``K`` of a clique cover of the edges.
@@ -33,21 +40,22 @@ they leave uncovered is covered by a greedy clique grown from it.
 The graph is split into connected components (small ones batched into one program);
 each gets a share of the time budget proportional to its size, and unused time flows
 to the next. A component that is not proven optimal in its time keeps the better of
-the solver's incumbent and the greedy set, with the least of HiGHS' dual bound, a
+the solver's incumbent and the greedy set, with the least of the solver's dual bound, a
 Lagrangian bound of the clique rows (:mod:`exactquads.mis.bound`, computed first for
 programs of 10,000 columns or more, in at most a tenth of their time: 702 after 3 s on
 the 700-point kernel, where the clique partition bound is about 2,600) and the
 partition bound as its upper bound; ``bound`` is
 the reductions' vertices plus the sum over components, capped by the caller's
 ``upper_bound``, so the result degrades to a bounded best-found answer instead of
-running forever. HiGHS
-checks its time limit only between phases, so a run may overshoot by the length of
-one presolve or root-LP phase (measured: 20 s asked, 37 s taken on a 5,000-node
-geometric graph).
+running forever. Both solvers
+check their time limit only between phases, so a run may overshoot by the length of
+one presolve or root-LP phase (measured with HiGHS: 20 s asked, 37 s taken on a
+5,000-node geometric graph).
 """
 
 from __future__ import annotations
 
+import importlib.util
 import math
 import time
 from typing import Any
@@ -65,7 +73,7 @@ from exactquads.mis.local import _start_set
 from exactquads.mis.reduce import Kernel, induced_subgraph, kernelize
 from exactquads.mis.result import MISResult, make_result
 
-__all__ = ["exact", "clique_cover"]
+__all__ = ["BACKENDS", "exact", "clique_cover"]
 
 _BATCH_COMPONENT = 64  # components with fewer vertices are batched together
 _BATCH_SIZE = 4096  # up to this many vertices per batch
@@ -220,8 +228,11 @@ def _program(rows: list[np.ndarray], size: int) -> sp.csr_array:
     )
 
 
-def _run_milp(matrix: sp.csr_array, seconds: float) -> tuple[np.ndarray | None, float | None, bool]:
-    """Solve with ``scipy.optimize.milp``. Returns (x, upper bound or None, proven)."""
+def _run_highs(
+    matrix: sp.csr_array, seconds: float, start: np.ndarray
+) -> tuple[np.ndarray | None, float | None, bool]:
+    """Solve with HiGHS (``scipy.optimize.milp``, which takes no start: ``start``
+    is unused). Returns (x, upper bound or None, proven)."""
     size = matrix.shape[1]
     result = milp(
         c=-np.ones(size),
@@ -240,6 +251,43 @@ def _run_milp(matrix: sp.csr_array, seconds: float) -> tuple[np.ndarray | None, 
     return result.x, None if dual is None else -dual, result.status == 0
 
 
+def _run_scip(
+    matrix: sp.csr_array, seconds: float, start: np.ndarray
+) -> tuple[np.ndarray | None, float | None, bool]:
+    """Solve with SCIP (PySCIPOpt): one set-packing row per clique, ``start`` (an
+    independent set, column indices) given as a first solution. Returns (x,
+    upper bound or None, proven)."""
+    from pyscipopt import Model, quicksum
+
+    size = matrix.shape[1]
+    model = Model()
+    model.hideOutput()
+    model.setParam("limits/time", max(seconds, 0.01))
+    model.setParam("limits/absgap", 0.999)  # integral objective: a gap below 1 is closed
+    xs = [model.addVar(vtype="B", obj=1.0) for _ in range(size)]
+    model.setMaximize()
+    columns = matrix.indices.tolist()
+    bounds = matrix.indptr.tolist()
+    for a, b in zip(bounds[:-1], bounds[1:], strict=True):
+        model.addCons(quicksum(xs[j] for j in columns[a:b]) <= 1)  # presolve: set packing
+    if start.size:
+        solution = model.createSol()
+        for j in start.tolist():
+            model.setSolVal(solution, xs[j], 1.0)
+        model.addSol(solution, free=True)
+    model.optimize()
+    x = None
+    if model.getNSols():
+        best = model.getBestSol()
+        x = np.array([model.getSolVal(best, v) for v in xs])
+    proven = model.getStatus() in ("optimal", "gaplimit")
+    return x, model.getDualbound(), proven
+
+
+#: MILP solvers ``exact`` can use, by name.
+BACKENDS = {"highs": _run_highs, "scip": _run_scip}
+
+
 def _solve_part(
     graph: CSRGraph,
     vertices: np.ndarray,
@@ -250,6 +298,7 @@ def _solve_part(
     seconds: float,
     seed: int | None,
     target: int | None,
+    backend: str,
 ) -> tuple[np.ndarray, int, bool]:
     """Solve one group of components; returns (chosen, upper bound, proven).
 
@@ -284,7 +333,7 @@ def _solve_part(
         seconds -= time.perf_counter() - clock
         if chosen.size >= bound:
             return vertices[chosen], bound, True
-    x, dual, proven = _run_milp(matrix, seconds)
+    x, dual, proven = BACKENDS[backend](matrix, seconds, chosen)
     if x is not None:
         incumbent = np.flatnonzero(x > 0.5)
         if incumbent.size > chosen.size and not sub.to_scipy()[incumbent][:, incumbent].nnz:
@@ -322,8 +371,9 @@ def exact(
     seed: int | None = None,
     start: Any = None,
     upper_bound: int | None = None,
+    backend: str = "highs",
 ) -> MISResult:
-    """Maximum independent set: kernelization, then MILP (HiGHS) per connected component.
+    """Maximum independent set: kernelization, then a MILP per connected component.
 
     Parameters
     ----------
@@ -351,6 +401,10 @@ def exact(
         below the true optimum that the search happens to reach yields a wrong
         ``"optimal"``, so pass only bounds you have proven. A bound below a set the
         solver holds is detectably wrong and raises :class:`InputError`.
+    backend : "highs" or "scip"
+        The MILP solver: HiGHS (``scipy.optimize.milp``, default) or SCIP
+        (PySCIPOpt, ``pip install 'exactquads[scip]'``); the module docstring says
+        when each is better. Reported in ``stats["backend"]``.
 
     Returns
     -------
@@ -358,7 +412,7 @@ def exact(
         ``solver="exact"``; ``status="optimal"`` when every component was proven (or
         the caller's bound was reached), else ``"feasible"`` with ``bound`` the
         vertices taken by the reductions plus the sum of the components' upper
-        bounds (HiGHS' dual bound where it has one, else a clique partition bound).
+        bounds (the solver's dual bound where it has one, else a clique partition bound).
 
     Examples
     --------
@@ -368,6 +422,10 @@ def exact(
     (3, 'optimal', 3)
     """
     clock = time.perf_counter()
+    if backend not in BACKENDS:
+        raise InputError(f"backend must be one of {', '.join(BACKENDS)}; got {backend!r}")
+    if backend == "scip" and importlib.util.find_spec("pyscipopt") is None:
+        raise InputError("backend 'scip' needs PySCIPOpt: pip install 'exactquads[scip]'")
     if time_limit is not None and not time_limit >= 0:
         raise InputError(f"time_limit must be >= 0 seconds, got {time_limit}")
     if upper_bound is not None:
@@ -382,7 +440,7 @@ def exact(
             f"upper_bound {upper_bound} is below the size {incumbent.size} of the start set"
         )
     given = None if cliques is None else _checked_cliques(original, cliques)
-    stats: dict[str, Any] = {"n": original.n, "m": original.m}
+    stats: dict[str, Any] = {"n": original.n, "m": original.m, "backend": backend}
 
     def finish(vertices: np.ndarray, bound: int, proof: str | None) -> MISResult:
         if upper_bound is not None:
@@ -501,6 +559,7 @@ def exact(
             budget,
             seed,
             target,
+            backend,
         )
         chosen.append(found)
         found_so_far += int(found.size)
