@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from concurrent.futures import Executor
+from concurrent.futures import Executor, ThreadPoolExecutor
 from typing import Any
 
 import numpy as np
@@ -302,7 +302,8 @@ def quadrangulate(
         mis="exact" the largest partial quadrangulation there is; small sets
         only, see :func:`exactquads.candidates.candidate_quads`).
     executor
-        Optional :class:`concurrent.futures.Executor` for the liftings; the
+        Optional :class:`concurrent.futures.Executor` for the liftings (and, when
+        given, the graph's crossing rule runs in a thread of its own); the
         result is identical to the serial run for the same seed.
     """
     if mis not in MIS_SOLVERS:
@@ -330,7 +331,13 @@ def quadrangulate(
     timings.update(found.timings)
 
     clock = time.perf_counter()
-    graph = intersection_graph(points, found.quads)
+    if executor is None:
+        graph = intersection_graph(points, found.quads)
+    else:
+        # The crossing rule in a thread beside the shared-vertex rule (numpy releases
+        # the GIL); through a process pool its keys would be pickled back (slower).
+        with ThreadPoolExecutor(1) as threads:
+            graph = intersection_graph(points, found.quads, executor=threads)
     timings["graph"] = time.perf_counter() - clock
 
     clock = time.perf_counter()
