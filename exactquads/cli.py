@@ -205,7 +205,7 @@ def _one_line(error: Exception) -> str:
 #: ``--workers auto`` uses one process per usable CPU from this many
 #: point-liftings (n x K) on, one below: under it process start-up and
 #: pickling eat the gain (measured in docs/cli.md).
-AUTO_WORKERS_FROM = 100_000
+AUTO_WORKERS_FROM = 30_000
 
 
 def _workers(text: str) -> int | None:
