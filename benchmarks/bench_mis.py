@@ -6,6 +6,8 @@ table: graph, n, m, sizes of the three solvers, the exact status and bound, the 
 of greedy and local search to the optimum (or to the bound when exact did not prove
 it), and the times.
 
+``--backend scip`` runs ``exact`` with SCIP instead of HiGHS.
+
 ``--exact-report 700:100,700:20`` instead prints, for the quad graph of
 ``pointsets.random_uniform(n, seed=0)`` after K liftings (cached in ``/tmp``), what
 the exact solver does: the kernel after each reduction (size, time), the LP bound of
@@ -63,6 +65,7 @@ def compare(
     local_seconds: float = 10.0,
     exact_seconds: float = 60.0,
     seed: int = 0,
+    backend: str = "highs",
 ) -> dict[str, Any]:
     """Run the three solvers on one graph and return one table row."""
     csr = to_csr_graph(graph)
@@ -73,7 +76,7 @@ def compare(
     row.update(local=improved.size, local_s=improved.seconds)
     row["local_iters"] = improved.stats["iterations"]
     if exact_seconds > 0:
-        solved = exact(csr, time_limit=exact_seconds, cliques=cliques, seed=seed)
+        solved = exact(csr, time_limit=exact_seconds, cliques=cliques, seed=seed, backend=backend)
         reference = solved.size if solved.status == "optimal" else solved.bound
         row.update(
             exact=solved.size,
@@ -150,8 +153,10 @@ def _kernel_program(csr: Any, kernel: Any, cliques: tuple[np.ndarray, np.ndarray
     return _program(rows, kernel.kernel.n)
 
 
-def exact_report(n: int, iterations: int, seconds: float, *, lp: bool = True) -> None:
-    """Kernel sizes, LP bound and the exact solve on one cached quad graph."""
+def exact_report(
+    n: int, iterations: int, seconds: float, *, lp: bool = True, backend: str = "highs"
+) -> None:
+    """Kernel sizes, LP bound and the exact solve (with `backend`) on one cached quad graph."""
     from exactquads.mis._graph import CSRGraph
     from exactquads.mis.reduce import induced_subgraph, kernelize
 
@@ -195,6 +200,7 @@ def exact_report(n: int, iterations: int, seconds: float, *, lp: bool = True) ->
     if iterations > 20:
         members = np.flatnonzero(first < 20)
         sub_cliques = _restrict(cliques, members, csr.n)
+        # HiGHS, as the pipeline's layered solve (it finds this start fastest).
         sub = exact(induced_subgraph(csr, members), time_limit=seconds, cliques=sub_cliques)
         start = members[sub.vertices]
         print(
@@ -202,7 +208,13 @@ def exact_report(n: int, iterations: int, seconds: float, *, lp: bool = True) ->
             f"bound {sub.bound} in {sub.seconds:.1f} s"
         )
     result = exact(
-        csr, time_limit=seconds, cliques=cliques, start=start, upper_bound=bound_q, seed=0
+        csr,
+        time_limit=seconds,
+        cliques=cliques,
+        start=start,
+        upper_bound=bound_q,
+        seed=0,
+        backend=backend,
     )
     print(
         f"  exact {seconds:.0f} s budget: size {result.size} {result.status} "
@@ -272,13 +284,16 @@ def main(argv: list[str] | None = None) -> None:
     )
     parser.add_argument("--exact-seconds", type=float, default=60.0)
     parser.add_argument(
+        "--backend", choices=("highs", "scip"), default="highs", help="MILP solver of exact"
+    )
+    parser.add_argument(
         "--no-lp", action="store_true", help="skip the LP bound (over 15 min at 3,000 x 100)"
     )
     args = parser.parse_args(argv)
     if args.exact_report:
         for case in args.exact_report.split(","):
             n, k = (int(v) for v in case.split(":"))
-            exact_report(n, k, args.exact_seconds, lp=not args.no_lp)
+            exact_report(n, k, args.exact_seconds, lp=not args.no_lp, backend=args.backend)
         return
     local_seconds, exact_seconds = (2.0, 20.0) if args.quick else (10.0, 60.0)
 
@@ -296,7 +311,12 @@ def main(argv: list[str] | None = None) -> None:
     for name, graph, cliques, seconds in cases:
         print_row(
             compare(
-                name, graph, cliques=cliques, local_seconds=local_seconds, exact_seconds=seconds
+                name,
+                graph,
+                cliques=cliques,
+                local_seconds=local_seconds,
+                exact_seconds=seconds,
+                backend=args.backend,
             )
         )
     if not args.no_quads:
@@ -307,7 +327,12 @@ def main(argv: list[str] | None = None) -> None:
             seconds = exact_seconds if graph.n < 20_000 else 5 * exact_seconds
             print_row(
                 compare(
-                    name, graph, cliques=cliques, local_seconds=local_seconds, exact_seconds=seconds
+                    name,
+                    graph,
+                    cliques=cliques,
+                    local_seconds=local_seconds,
+                    exact_seconds=seconds,
+                    backend=args.backend,
                 )
             )
     if not args.no_big:
