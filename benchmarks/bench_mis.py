@@ -308,7 +308,8 @@ def main(argv: list[str] | None = None) -> None:
         cases = cases[:2]
     if args.no_geometric:
         cases = []
-    for name, graph, cliques, seconds in cases:
+
+    def run(name: str, graph: Any, cliques: Any, seconds: float) -> None:
         print_row(
             compare(
                 name,
@@ -319,22 +320,15 @@ def main(argv: list[str] | None = None) -> None:
                 backend=args.backend,
             )
         )
+
+    for name, graph, cliques, seconds in cases:
+        run(name, graph, cliques, seconds)
     if not args.no_quads:
         sizes = [700] if args.quick else [700, 10_000]
         if args.quad_sizes:
             sizes = [int(float(size)) for size in args.quad_sizes.split(",")]
         for name, graph, cliques in quad_graphs(sizes):
-            seconds = exact_seconds if graph.n < 20_000 else 5 * exact_seconds
-            print_row(
-                compare(
-                    name,
-                    graph,
-                    cliques=cliques,
-                    local_seconds=local_seconds,
-                    exact_seconds=seconds,
-                    backend=args.backend,
-                )
-            )
+            run(name, graph, cliques, exact_seconds if graph.n < 20_000 else 5 * exact_seconds)
     if not args.no_big:
         for name, build in [
             ("random 1.4e6/1.4e7", lambda: random_graph(1_400_000, 14_000_000, seed=5)),

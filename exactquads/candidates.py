@@ -545,6 +545,14 @@ def tetra_candidates(
     )
 
 
+def _runs(ordered: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Start and length of each run of equal values in a sorted array."""
+    head = np.ones(len(ordered), dtype=bool)
+    np.not_equal(ordered[1:], ordered[:-1], out=head[1:])
+    starts = np.flatnonzero(head)
+    return starts, np.diff(starts, append=len(ordered))
+
+
 class _Distinct:
     """What both distinct-quad sets share: the arrays, the pending batch and the
     per-iteration tallies; subclasses merge a batch in ``flush``."""
@@ -620,47 +628,18 @@ class _DistinctQuads(_Distinct):
         order = np.argsort(keys)
         ordered = keys[order]
         del keys
-        head = np.ones(len(order), dtype=bool)
-        np.not_equal(ordered[1:], ordered[:-1], out=head[1:])
-        starts = np.flatnonzero(head)
-        del head
-        sizes = np.diff(starts, append=len(order))  # rows of each distinct key
+        starts, sizes = _runs(ordered)
         # earliest row of each group: rows are in iteration order
         earliest = np.minimum.reduceat(order, starts) if len(order) else order
         distinct = ordered[starts]
         del ordered, starts
-        at = np.searchsorted(self.keys, distinct)
-        known = np.zeros(len(distinct), dtype=bool)
-        inside = at < len(self.keys)
-        known[inside] = self.keys[at[inside]] == distinct[inside]
-        self.seconds_dedup += time.perf_counter() - clock
-
-        clock = time.perf_counter()
-        valid = np.empty(len(distinct), dtype=bool)
-        valid[known] = self.valid[self.slot[at[known]]]
-        fresh = ~known
-        pick = earliest[fresh]
-        valid[fresh] = _empty_all(self.ps, rows[pick], self.executor)
-        self.seconds_validity += time.perf_counter() - clock
-
-        clock = time.perf_counter()
         sorted_label = label[order]  # labels in key order, as the groups
         del order
-        row_valid = np.repeat(valid, sizes)
-        self._tally(
-            sorted_label[row_valid], sorted_label[~row_valid], label[earliest[fresh & valid]]
-        )
-        del row_valid, sorted_label
-        where = at[fresh]  # sorted: the new keys are sorted and absent from the set
-        stored = len(self.quads)
-        new_slots = np.arange(stored, stored + len(where), dtype=np.int64)
-        self.keys, self.slot = _merge_sorted(
-            (self.keys, self.slot), where, (distinct[fresh], new_slots)
-        )
-        self.quads = np.concatenate([self.quads, rows[pick]])
-        self.first = np.concatenate([self.first, label[pick]])
-        self.valid = np.concatenate([self.valid, valid[fresh]])
+        at, known = self._lookup(distinct)
         self.seconds_dedup += time.perf_counter() - clock
+        self._store(
+            distinct, at, known, sizes, sorted_label, label[earliest], rows[earliest[~known]]
+        )
 
     def _flush_packed(self) -> None:
         """:meth:`flush` when ``key * K + iteration`` fits in int64 (lexicographic
@@ -680,23 +659,39 @@ class _DistinctQuads(_Distinct):
         keys = packed // count
         label = (packed - keys * count).astype(np.int32)  # iterations, in key order
         del packed
-        head = np.ones(len(keys), dtype=bool)
-        np.not_equal(keys[1:], keys[:-1], out=head[1:])
-        starts = np.flatnonzero(head)
-        del head
-        sizes = np.diff(starts, append=len(keys))  # rows of each distinct key
+        starts, sizes = _runs(keys)
         distinct = keys[starts]
         earliest = label[starts]  # first iteration of each distinct key
         del keys, starts
+        at, known = self._lookup(distinct)
+        rows = _lex_rows(distinct[~known], n, self.dtype)
+        self.seconds_dedup += time.perf_counter() - clock
+        self._store(distinct, at, known, sizes, label, earliest, rows)
+
+    def _lookup(self, distinct: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Where the sorted distinct batch keys go in ``keys``, and which are there."""
         at = np.searchsorted(self.keys, distinct)
         known = np.zeros(len(distinct), dtype=bool)
         inside = at < len(self.keys)
         known[inside] = self.keys[at[inside]] == distinct[inside]
-        fresh = ~known
-        rows = _lex_rows(distinct[fresh], n, self.dtype)
-        self.seconds_dedup += time.perf_counter() - clock
+        return at, known
 
+    def _store(
+        self,
+        distinct: np.ndarray,
+        at: np.ndarray,
+        known: np.ndarray,
+        sizes: np.ndarray,
+        key_label: np.ndarray,
+        first: np.ndarray,
+        rows: np.ndarray,
+    ) -> None:
+        """Merge a batch of distinct keys: validity of the new ones (``rows``,
+        exactly), tallies and storage.  ``sizes``: batch rows per distinct key;
+        ``key_label``: the iteration of every batch row, in key order;
+        ``first``: the first iteration of each distinct key."""
         clock = time.perf_counter()
+        fresh = ~known
         valid = np.empty(len(distinct), dtype=bool)
         valid[known] = self.valid[self.slot[at[known]]]
         valid[fresh] = _empty_all(self.ps, rows, self.executor)
@@ -704,8 +699,8 @@ class _DistinctQuads(_Distinct):
 
         clock = time.perf_counter()
         row_valid = np.repeat(valid, sizes)
-        self._tally(label[row_valid], label[~row_valid], earliest[fresh & valid])
-        del row_valid, label
+        self._tally(key_label[row_valid], key_label[~row_valid], first[fresh & valid])
+        del row_valid
         where = at[fresh]  # sorted: the new keys are sorted and absent from the set
         stored = len(self.quads)
         new_slots = np.arange(stored, stored + len(where), dtype=np.int64)
@@ -713,7 +708,7 @@ class _DistinctQuads(_Distinct):
             (self.keys, self.slot), where, (distinct[fresh], new_slots)
         )
         self.quads = np.concatenate([self.quads, rows])
-        self.first = np.concatenate([self.first, earliest[fresh]])
+        self.first = np.concatenate([self.first, first[fresh]])
         self.valid = np.concatenate([self.valid, valid[fresh]])
         self.seconds_dedup += time.perf_counter() - clock
 
