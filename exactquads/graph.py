@@ -613,17 +613,20 @@ def _side_table(quads: np.ndarray, n: int) -> tuple:
 
 
 def _edge_candidates(rx: np.ndarray, ry: np.ndarray, s: np.ndarray, t: np.ndarray):
-    """Yield chunks (e, f) of the pairs of edges (s, t) with no common endpoint
-    whose closed bounding boxes intersect, each pair once (rx, ry: the exact
-    coordinate ranks of the points, see :func:`_ranks`).
+    """Yield chunks (e, f) of the pairs of edges (s, t) whose closed bounding
+    boxes intersect, each pair once (rx, ry: the exact coordinate ranks of the
+    points, see :func:`_ranks`).  Pairs with a common endpoint are included
+    (no proper crossing: the exact straddle tests reject them).
 
     A bucket grid over the boxes in rank space, cells about as large as a
     typical box; a pair is tested only in the cell holding the low corner of
     the two boxes' intersection (where the lower-left box corners of both
     lie in the cell's row or column).  Inside a cell the boxes are sorted by
-    low x, so each box is paired only with the boxes after it that start
-    before it ends.  All per-entry data is laid out in cell order, so the
-    pair tests read nearby memory.
+    low x, so each box is paired only with the boxes after it that start in
+    the cell's column before it ends: one contiguous run, or, for a box not
+    starting in the cell's row, the boxes of that run that do (a contiguous
+    run of a second list of just those entries).  All per-entry data is laid
+    out in cell order, so the pair tests read nearby memory.
     """
     x0, x1 = np.minimum(rx[s], rx[t]), np.maximum(rx[s], rx[t])
     y0, y1 = np.minimum(ry[s], ry[t]), np.maximum(ry[s], ry[t])
@@ -641,26 +644,30 @@ def _edge_candidates(rx: np.ndarray, ry: np.ndarray, s: np.ndarray, t: np.ndarra
     # entries by (cell, box low x).  A pair is kept only in the column of the
     # later low x (first_column of its second entry), so entry k is paired with
     # the entries after it in its cell whose box starts in the cell's column
-    # and before k's box ends: one contiguous run.
+    # and before k's box ends: positions [begin, end).
     scale = int(x1.max()) + 1
     order, key = _sort_by(cell * scale + x0[owner], (int(cx1.max()) + 1) * span * scale)
     owner, cell = owner[order], cell[order]
     del order
     column, row = np.divmod(cell, span)
-    bx1, by0, by1 = x1[owner], y0[owner], y1[owner]
     begin = np.searchsorted(key, cell * scale + column * size_x, side="left")
     np.maximum(begin, np.arange(1, len(key) + 1, dtype=np.int64), out=begin)
-    end = np.searchsorted(key, cell * scale + bx1, side="right")
-    del key
-    first_row = cy0[owner] == row
-    del column, row, cell
-    es, et = s[owner], t[owner]
-    for k, l in _ranges(begin, np.maximum(end - begin, 0)):
-        keep = first_row[k] | first_row[l]
-        k, l = k[keep], l[keep]
-        keep = (by0[k] <= by1[l]) & (by0[l] <= by1[k])
-        keep &= (es[k] != es[l]) & (es[k] != et[l]) & (et[k] != es[l]) & (et[k] != et[l])
-        yield owner[k[keep]], owner[l[keep]]
+    end = np.searchsorted(key, cell * scale + x1[owner], side="right")
+    del key, column
+    # ... and only in the row of one of the two low y: an entry starting in its
+    # cell's row takes all of [begin, end); any other one only the entries of
+    # it that do, listed again after all entries (position len + their rank).
+    first_row = np.flatnonzero(cy0[owner] == row)
+    del row, cell
+    again = len(owner) + np.searchsorted(first_row, np.stack([begin, end]))
+    again[:, first_row] = begin[first_row], end[first_row]
+    owner = np.concatenate([owner, owner[first_row]])
+    del begin, end, first_row
+    by0, by1 = y0[owner], y1[owner]
+    for rows, counts, l in _range_blocks(again[0], np.maximum(again[1] - again[0], 0)):
+        k0, k1 = np.repeat(by0[rows], counts), np.repeat(by1[rows], counts)
+        keep = np.flatnonzero((k0 <= by1[l]) & (by0[l] <= k1))
+        yield np.repeat(owner[rows], counts)[keep], owner[l[keep]]
 
 
 def _crossing_keys(
@@ -696,49 +703,64 @@ def _crossing_keys(
     owner = _labels(owner, label, np.int64)  # the caller's quad numbers, for the keys
     rx, ry = _ranks(ps)
     up = (ry[t] > ry[s]) | ((ry[t] == ry[s]) & (rx[t] > rx[s]))
-    if ps.int64_safe:  # orientation dx * (y - sy) - dy * (x - sx), terms < 2**60
+    if ps.int64_safe:  # orientations d x (point - s), terms < 2**60, sums < 2**62
         sx, sy = ps.ints[s].T.copy()
         dx, dy = (ps.ints[t] - ps.ints[s]).T.copy()
 
-        def straddle(e: np.ndarray, f: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-            """Endpoints of f strictly on both sides of the line of e; and
-            whether t_f is left of s_e -> t_e."""
+        def crossing(e: np.ndarray, f: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+            """Whether e and f cross properly (each has its endpoints strictly
+            on both sides of the other's line); and whether t_f is left of
+            s_e -> t_e."""
+            dxe, dye, dxf, dyf = dx[e], dy[e], dx[f], dy[f]
             ox, oy = sx[f] - sx[e], sy[f] - sy[e]
-            left = dx[e] * oy - dy[e] * ox
-            right = left + dx[e] * dy[f] - dy[e] * dx[f]
-            return ((left > 0) & (right < 0)) | ((left < 0) & (right > 0)), right > 0
+            left = dxe * oy - dye * ox  # s_f against e
+            c = dxe * dyf - dye * dxf
+            right = left + c  # t_f against e
+            back = dyf * ox - dxf * oy  # s_e against f
+            front = back - c  # t_e against f
+            keep = ((left > 0) & (right < 0)) | ((left < 0) & (right > 0))
+            keep &= ((back > 0) & (front < 0)) | ((back < 0) & (front > 0))
+            return keep, right > 0
     else:
 
-        def straddle(e: np.ndarray, f: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-            left = orient2d(ps, s[e], t[e], s[f])
-            right = orient2d(ps, s[e], t[e], t[f])
-            return left * right < 0, right > 0
+        def crossing(e: np.ndarray, f: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+            keep = (s[e] != s[f]) & (s[e] != t[f]) & (t[e] != s[f]) & (t[e] != t[f])
+            right = np.zeros(len(e), dtype=np.int8)
+            at = np.flatnonzero(keep)
+            a, b = e[at], f[at]
+            right[at] = orient2d(ps, s[a], t[a], t[b])
+            keep[at] = orient2d(ps, s[a], t[a], s[b]) * right[at] < 0
+            at = np.flatnonzero(keep)
+            a, b = e[at], f[at]
+            keep[at] = orient2d(ps, s[b], t[b], s[a]) * orient2d(ps, s[b], t[b], t[a]) < 0
+            return keep, right > 0
 
     keys = []
-    for e, f in _edge_candidates(rx, ry, s, t):  # a common endpoint rules out a proper crossing
-        keep, turn = straddle(e, f)
-        e, f, turn = e[keep], f[keep], turn[keep]
-        keep = straddle(f, e)[0]
+    for e, f in _edge_candidates(rx, ry, s, t):
+        keep, turn = crossing(e, f)
+        keep = np.flatnonzero(keep)
         e, f, turn = e[keep], f[keep], turn[keep]
         # properly crossing: s_f -> t_f crosses the line of e from right to
         # left iff t_f is left of it, so c = [d_e x d_f > 0] = turn
         side_e, side_f = up[f] != turn, up[e] == turn
         # pairs with a common vertex are left to the sector rule.  e and f have
         # four distinct endpoints, so first drop the quads through e holding an
-        # endpoint of f (and the other way round), then compare the vertices
-        # off the edges of each remaining pair.
+        # endpoint of f (and the other way round; only for the crossings that
+        # keep a quad through e), then compare the vertices off the edges of
+        # each remaining pair.
         at_e, count_e = _quads_through(e, side_e, s[f], t[f], begin, split, end, far)
-        at_f, count_f = _quads_through(f, side_f, s[e], t[e], begin, split, end, far)
-        count = count_e * count_f
-        if not count.any():
+        keep = np.flatnonzero(count_e)
+        if not len(keep):
             continue
+        e, f, side_f, count_e = e[keep], f[keep], side_f[keep], count_e[keep]
+        at_f, count_f = _quads_through(f, side_f, s[e], t[e], begin, split, end, far)
         # every remaining quad through e against every remaining one through f
         block = np.repeat(count_f, count_e)  # per kept quad through e: its partners
         pe = np.repeat(at_e, block)
         shift = np.repeat(np.cumsum(count_f) - count_f, count_e) - (np.cumsum(block) - block)
         pf = at_f[np.arange(len(pe), dtype=np.int64) + np.repeat(shift, block)]
         xe, ye, xf, yf = far[0][pe], far[1][pe], far[0][pf], far[1][pf]
-        apart = (xe != xf) & (xe != yf) & (ye != xf) & (ye != yf)
+        apart = np.flatnonzero((xe != xf) & (xe != yf) & (ye != xf) & (ye != yf))
         keys.append(_pair_keys(m, owner[pe[apart]], owner[pf[apart]]))
     return keys
 
@@ -749,12 +771,14 @@ def _quads_through(edge, side, a, b, begin, split, end, far):
     listed edge), in list order, and how many each edge keeps."""
     first = np.where(side, split[edge], begin[edge])
     counts = np.where(side, end[edge], split[edge]) - first
-    item = np.repeat(np.arange(len(edge), dtype=np.int64), counts)
-    entry = np.repeat(first - (np.cumsum(counts) - counts), counts)
+    total = np.cumsum(counts)
+    entry = np.repeat(first - (total - counts), counts)
     entry += np.arange(len(entry), dtype=np.int64)
-    x, y, a, b = far[0][entry], far[1][entry], a[item], b[item]
+    x, y, a, b = far[0][entry], far[1][entry], np.repeat(a, counts), np.repeat(b, counts)
     keep = (x != a) & (x != b) & (y != a) & (y != b)
-    return entry[keep], np.bincount(item[keep], minlength=len(edge))
+    kept = np.zeros(len(keep) + 1, dtype=np.int64)
+    np.cumsum(keep, out=kept[1:])
+    return entry[np.flatnonzero(keep)], kept[total] - kept[total - counts]
 
 
 def _crossing_array(ps: PointSet, quads: np.ndarray, label: np.ndarray) -> np.ndarray:
