@@ -255,15 +255,20 @@ def _parse_numbers(data: bytes, start: int, count: int, dtype: type) -> np.ndarr
     return out
 
 
+_TOKEN_MAX = 24  # longest %.17g double: "-2.2250738585072014e-308"
+
+
 class _VertexLines(NamedTuple):
     """The vertex section of a triangulation file: ``n`` lines of ``dim``
-    numbers in ``data[start:stop]``, parsed on demand."""
+    numbers in ``data[start:stop]``; ``ends[i, j]`` is the offset from
+    ``start`` of the separator after number j of line i.  Parsed on demand."""
 
     data: bytes
     start: int
     stop: int
     n: int
     dim: int
+    ends: np.ndarray
 
     def floats(self) -> np.ndarray:
         """The vertices as an ``(n, dim)`` float64 array (17 digits: exact)."""
@@ -284,30 +289,56 @@ class _VertexLines(NamedTuple):
         blk = np.frombuffer(
             self.data, dtype=np.uint8, count=self.stop - self.start, offset=self.start
         )
-        ends = np.flatnonzero(blk == 10)
-        spaces = np.flatnonzero(blk == 32)
-        if len(ends) != self.n or len(spaces) != (self.dim - 1) * self.n:
-            return None
-        spaces = spaces.reshape(self.n, self.dim - 1)
-        begins = np.concatenate([[0], ends[:-1] + 1])
-        stops = spaces[:, 0] if self.dim == 2 else spaces[:, 1]
-        if not ((spaces[:, 0] > begins).all() and (stops > spaces[:, 0] + 1).all()):
-            return None
-        first = np.concatenate([begins, spaces[:, 0] + 1])  # x tokens, then y tokens
-        last = np.concatenate([spaces[:, 0], stops])
+        last = self.ends[:, :2].ravel()  # token ends: x0, y0, x1, y1, ...
+        first = np.empty_like(last)
+        first[0] = 0
+        first[2::2] = self.ends[:-1, -1] + 1  # line starts
+        first[1::2] = last[::2] + 1
         negative = blk[first] == 45  # '-'
-        first = first + negative
-        width = 10
-        if ((last - first) < 1).any() or ((last - first) > width).any():
+        first += negative
+        lengths = last - first
+        if lengths.min() < 1 or lengths.max() > 10:
             return None
-        at = last[:, None] - np.arange(width, 0, -1)
-        inside = at >= first[:, None]
-        digits = blk[np.where(inside, at, 0)].astype(np.int64) - 48
-        if not ((digits >= 0) & (digits <= 9) | ~inside).all():
+        back = np.arange(lengths.max(), 0, -1)[:, None]
+        digits = blk.take(last - back, mode="clip") - np.uint8(48)  # right-aligned digit rows
+        outside = back > lengths
+        if not ((digits <= 9) | outside).all():
             return None
-        values = (np.where(inside, digits, 0) * 10 ** np.arange(width - 1, -1, -1)).sum(axis=1)
+        digits[outside] = 0
+        values = digits[0].astype(np.int64)
+        for row in digits[1:]:  # Horner, most significant digit first
+            values *= 10
+            values += row
         values[negative] *= -1
-        return values.reshape(2, self.n).T
+        return values.reshape(self.n, 2)
+
+
+def _vertex_lines(data: bytes, buf: np.ndarray, start: int, n: int, dim: int) -> _VertexLines:
+    """Locate ``n`` vertex lines of ``dim`` numbers at ``data[start:]``.
+
+    One scan for separators finds the lines and every number's end (which
+    :meth:`_VertexLines.int_xy` reuses).  CGAL separates the numbers by one
+    space and ends each line with a newline; any other layout (an empty
+    number, another whitespace byte) raises ``ValueError``.  Room for typical
+    lines is scanned first, for the longest possible ones only if that falls
+    short.
+    """
+    count = n * dim
+    for size in (n * (12 * dim + 8), n * dim * (_TOKEN_MAX + 1)):
+        ends = np.flatnonzero(buf[start : start + size] <= 32)
+        if len(ends) >= count:
+            break
+    else:
+        raise ValueError("truncated triangulation file")
+    ends = ends[:count]
+    layout = np.full(dim, 32, dtype=np.uint8)
+    layout[-1] = 10
+    empty = np.diff(ends, prepend=-1) < 2  # two separators in a row
+    ends = ends.reshape(n, dim)
+    if empty.any() or not (buf[start + ends] == layout).all():
+        raise ValueError("unexpected vertex line in triangulation file")
+    stop = start + int(ends[-1, -1]) + 1 if n else start
+    return _VertexLines(data, start, stop, n, dim, ends)
 
 
 def _parse_tds3_file(data: bytes, dim: int) -> tuple[_VertexLines, np.ndarray]:
@@ -323,12 +354,11 @@ def _parse_tds3_file(data: bytes, dim: int) -> tuple[_VertexLines, np.ndarray]:
     head = data[:p].split()
     if int(head[0]) != dim:
         raise ValueError("unexpected dimension in triangulation file")
-    n = int(head[1])
-    end = _line_end(buf, p, n, 32 * dim + 8)
-    p2 = _line_end(buf, end, 1, 64)
-    m = int(data[end:p2])
+    lines = _vertex_lines(data, buf, p, int(head[1]), dim)
+    p2 = _line_end(buf, lines.stop, 1, 64)
+    m = int(data[lines.stop : p2])
     cells = _parse_numbers(data, p2, m * (dim + 1), np.int64).reshape(m, dim + 1)
-    return _VertexLines(data, p, end, n, dim), cells
+    return lines, cells
 
 
 def _parse_tds2_file(data: bytes) -> tuple[_VertexLines, np.ndarray, int]:
@@ -344,10 +374,10 @@ def _parse_tds2_file(data: bytes) -> tuple[_VertexLines, np.ndarray, int]:
     p = _line_end(buf, 0, 1, 64)
     nv, m, dim = (int(t) for t in data[:p].split())
     n = nv - 1 if nv > 0 else 0
-    end = _line_end(buf, p, n, 72)
+    lines = _vertex_lines(data, buf, p, n, 2)
     k = dim + 1 if dim >= 0 else 1
-    faces = _parse_numbers(data, end, m * k, np.int64).reshape(m, k)
-    return _VertexLines(data, p, end, n, 2), faces, dim
+    faces = _parse_numbers(data, lines.stop, m * k, np.int64).reshape(m, k)
+    return lines, faces, dim
 
 
 def _rows_of_vertices(vertices: np.ndarray, coords: np.ndarray) -> np.ndarray:
@@ -384,13 +414,12 @@ def _rows_of_vertices(vertices: np.ndarray, coords: np.ndarray) -> np.ndarray:
 
 def _finite_simplices(cells: np.ndarray, vertex_rows: np.ndarray) -> np.ndarray:
     """Drop simplices with the infinite vertex 0 and map 1..n to input rows."""
-    mask = cells[:, 0] != 0
-    for j in range(1, cells.shape[1]):
-        mask &= cells[:, j] != 0
-    finite = np.compress(mask, cells, axis=0)  # faster than boolean indexing here
+    keep = np.ones(len(cells), dtype=bool)
+    keep[np.flatnonzero(cells == 0) // cells.shape[1]] = False  # few: the hull's facets
+    finite = cells.compress(keep, axis=0)
     if len(finite) and (finite.min() < 1 or finite.max() > len(vertex_rows)):
         raise ValueError("vertex index out of range in triangulation file")
-    return np.take(np.concatenate([[-1], vertex_rows]), finite)  # file index k: vertex k - 1
+    return np.concatenate([[-1], vertex_rows]).take(finite)  # file index k: vertex k - 1
 
 
 class RowIndex:

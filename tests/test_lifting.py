@@ -262,6 +262,51 @@ def test_row_index_refuses_what_it_cannot_key_exactly():
     )
 
 
+def _corrupt_vertex_section(data: bytes, how: str) -> bytes:
+    """``data`` (a Triangulation_3 file) with its second vertex line damaged."""
+    a = data.index(b"\n", data.index(b"\n", data.index(b"\n") + 1) + 1) + 1  # line 2 starts
+    b = data.index(b"\n", a)
+    line = data[a:b]
+    bad = {
+        "double space": line.replace(b" ", b"  ", 1),
+        "tab": line.replace(b" ", b"\t", 1),
+        "crlf": line + b"\r",
+        "empty line": line + b"\n",
+        "leading space": b" " + line,
+    }[how]
+    return data[:a] + bad + data[b:]
+
+
+@pytest.mark.parametrize("how", ["double space", "tab", "crlf", "empty line", "leading space"])
+def test_malformed_vertex_lines_raise_and_the_slow_route_answers(how, monkeypatch):
+    """The parser refuses any vertex layout but CGAL's "x y z\n" (or a
+    truncated file); delaunay_tetrahedra then answers by the slow route."""
+    rng = np.random.default_rng(4)
+    xy = rng.choice(1000, size=(40, 2), replace=False).astype(np.float64)
+    xyz = np.column_stack([xy, rng.random(40)])
+    good = lifting._write_and_read(lifting._delaunay_3(xyz))
+    lifting._parse_tds3_file(good, 3)  # the unharmed file parses
+    for bad in (_corrupt_vertex_section(good, how), good[: len(good) // 8]):
+        with pytest.raises(ValueError):
+            lifting._parse_tds3_file(bad, 3)
+    expected = as_sorted(lifting.delaunay_tetrahedra(xyz, index=lifting.RowIndex(xy)))
+    monkeypatch.setattr(lifting, "_write_and_read", lambda tri: _corrupt_vertex_section(good, how))
+    assert as_sorted(lifting.delaunay_tetrahedra(xyz, index=lifting.RowIndex(xy))) == expected
+
+
+def test_long_vertex_lines_are_found_by_the_second_scan():
+    """Lines longer than the first guess (11-character coordinates, 22-character
+    heights) are located by the scan that allows the longest %.17g numbers."""
+    rng = np.random.default_rng(6)
+    xy = -(2**29) - rng.choice(2**29, size=(50, 2), replace=False).astype(np.float64)
+    xyz = np.column_stack([xy, 1e-5 + 1e-6 * rng.random(50)])
+    data = lifting._write_and_read(lifting._delaunay_3(xyz))
+    lines, _ = lifting._parse_tds3_file(data, 3)
+    assert lines.stop - lines.start > 50 * (12 * 3 + 8)  # beyond the first guess
+    assert lines.int_xy().tolist() == lines.floats()[:, :2].astype(np.int64).tolist()
+    assert sorted(map(tuple, lines.floats().tolist())) == sorted(map(tuple, xyz.tolist()))
+
+
 # ---------------------------------------------------------------------------
 # 2D Delaunay mapping
 # ---------------------------------------------------------------------------
