@@ -281,7 +281,10 @@ def _labels(quad: np.ndarray, label: np.ndarray | None, dtype: Any) -> np.ndarra
 
 def _pair_keys(m: int, i: np.ndarray, j: np.ndarray) -> np.ndarray:
     """Key ``min * m + max`` of every quad pair."""
-    return np.minimum(i, j) * m + np.maximum(i, j)
+    key = np.minimum(i, j).astype(np.int64, copy=False)
+    key *= m
+    key += np.maximum(i, j)
+    return key
 
 
 def _ranks(ps: PointSet) -> tuple[np.ndarray, np.ndarray]:
@@ -528,7 +531,7 @@ def _angular_shared_keys(
         if part is exact_range:
             for rows, repeats, l in _range_blocks(begin, count):
                 # the range side repeated from its (contiguous) rows: no gathers
-                keep = (np.repeat(mask_k[rows], repeats) & mask_l[l]) == 0
+                keep = np.flatnonzero((np.repeat(mask_k[rows], repeats) & mask_l[l]) == 0)
                 keys.append(_pair_keys(m, np.repeat(quad_k[rows], repeats)[keep], quad_l[l[keep]]))
             continue
         for k, l in _ranges(begin, count):
@@ -657,10 +660,14 @@ def _edge_candidates(rx: np.ndarray, ry: np.ndarray, s: np.ndarray, t: np.ndarra
     # ... and only in the row of one of the two low y: an entry starting in its
     # cell's row takes all of [begin, end); any other one only the entries of
     # it that do, listed again after all entries (position len + their rank).
-    first_row = np.flatnonzero(cy0[owner] == row)
+    in_row = cy0[owner] == row
     del row, cell
-    again = len(owner) + np.searchsorted(first_row, np.stack([begin, end]))
+    before = np.zeros(len(owner) + 1, dtype=np.int64)  # entries in their first row before k
+    np.cumsum(in_row, out=before[1:])
+    first_row = np.flatnonzero(in_row)
+    again = len(owner) + before[np.stack([begin, end])]
     again[:, first_row] = begin[first_row], end[first_row]
+    del in_row, before
     owner = np.concatenate([owner, owner[first_row]])
     del begin, end, first_row
     by0, by1 = y0[owner], y1[owner]
@@ -747,13 +754,15 @@ def _crossing_keys(
         # four distinct endpoints, so first drop the quads through e holding an
         # endpoint of f (and the other way round; only for the crossings that
         # keep a quad through e), then compare the vertices off the edges of
-        # each remaining pair.
-        at_e, count_e = _quads_through(e, side_e, s[f], t[f], begin, split, end, far)
+        # each remaining pair.  A quad through e has its vertices off e
+        # strictly on its side of e, where f has only its upper endpoint (the
+        # wedge points up): the one endpoint to compare.
+        at_e, count_e = _quads_through(e, side_e, np.where(up[f], t[f], s[f]), begin, split, end, far)
         keep = np.flatnonzero(count_e)
         if not len(keep):
             continue
         e, f, side_f, count_e = e[keep], f[keep], side_f[keep], count_e[keep]
-        at_f, count_f = _quads_through(f, side_f, s[e], t[e], begin, split, end, far)
+        at_f, count_f = _quads_through(f, side_f, np.where(up[e], t[e], s[e]), begin, split, end, far)
         # every remaining quad through e against every remaining one through f
         block = np.repeat(count_f, count_e)  # per kept quad through e: its partners
         pe = np.repeat(at_e, block)
@@ -765,17 +774,17 @@ def _crossing_keys(
     return keys
 
 
-def _quads_through(edge, side, a, b, begin, split, end, far):
+def _quads_through(edge, side, point, begin, split, end, far):
     """For each listed edge, the entries (table positions) of its quads on the
-    listed side whose two vertices off the edge are neither a nor b (per
-    listed edge), in list order, and how many each edge keeps."""
+    listed side whose two vertices off the edge are not the listed point, in
+    list order, and how many each edge keeps."""
     first = np.where(side, split[edge], begin[edge])
     counts = np.where(side, end[edge], split[edge]) - first
     total = np.cumsum(counts)
     entry = np.repeat(first - (total - counts), counts)
     entry += np.arange(len(entry), dtype=np.int64)
-    x, y, a, b = far[0][entry], far[1][entry], np.repeat(a, counts), np.repeat(b, counts)
-    keep = (x != a) & (x != b) & (y != a) & (y != b)
+    point = np.repeat(point, counts)
+    keep = (far[0][entry] != point) & (far[1][entry] != point)
     kept = np.zeros(len(keep) + 1, dtype=np.int64)
     np.cumsum(keep, out=kept[1:])
     return entry[np.flatnonzero(keep)], kept[total] - kept[total - counts]
