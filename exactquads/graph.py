@@ -209,16 +209,18 @@ def _sort_by(values: np.ndarray, bound: int) -> tuple[np.ndarray, np.ndarray]:
     """(order, values[order]) for integers 0 <= values < bound; stable (ties in
     position order).
 
-    Packs the position into the key when it fits in int64 and sorts the keys:
-    numpy's default sort is several times faster than ``argsort`` (and than
-    any stable sort) here.
+    Packs the position into the low bits of the key when it fits in int64 and
+    sorts the keys: numpy's default sort is several times faster than
+    ``argsort`` (and than any stable sort) here, and shifts and masks unpack
+    it faster than a division.
     """
     count = len(values)
-    if bound * max(count, 1) < 2**62:
-        key = values.astype(np.int64) * count + np.arange(count, dtype=np.int64)
+    bits = max(count - 1, 0).bit_length()
+    if int(bound) << bits <= 2**63:
+        key = values.astype(np.int64) << bits
+        key |= np.arange(count, dtype=np.int64)
         key.sort()
-        ordered, order = np.divmod(key, max(count, 1))
-        return order, ordered
+        return key & ((1 << bits) - 1), key >> bits
     order = np.argsort(values, kind="stable")
     return order, values[order]
 
