@@ -428,13 +428,9 @@ class RowIndex:
 
     Usable (``ok``) when every coordinate is an integer of absolute value below
     2**30 and no two rows are equal: then ``(x + 2**30) * 2**31 + (y + 2**30)``
-    is an exact int64 key, and each CGAL vertex is found in a hash table of the
-    keys (open addressing, linear probing, at most half full: about 1.5 probes
-    a vertex, several times faster than a binary search) instead of sorting the
-    vertices and the input again.
+    is an exact int64 key, and each CGAL vertex is matched by binary search
+    instead of sorting the vertices and the input again.
     """
-
-    _MULTIPLIER = np.uint64(0x9E3779B97F4A7C15)  # Fibonacci hashing
 
     def __init__(self, xy: np.ndarray) -> None:
         xy = np.asarray(xy, dtype=np.float64)
@@ -449,26 +445,9 @@ class RowIndex:
         if not self.ok:
             return
         keys = _planar_keys(xy)
-        n = len(keys)
-        ordered = np.sort(keys)
-        self.ok = bool((ordered[1:] > ordered[:-1]).all())
-        if not self.ok:
-            return
-        self.bits = (2 * n - 1).bit_length()  # 2**bits >= 2n slots
-        self.keys = np.append(keys, -1)  # row n: what empty slots hold (no key is negative)
-        self.table = np.full(1 << self.bits, n, dtype=np.int32 if n < 2**31 - 1 else np.int64)
-        slot = self._home(keys)
-        todo = np.arange(n)
-        while len(todo):  # each free slot takes one of its claimants, the others probe on
-            claim = todo[self.table[slot[todo]] == n]
-            self.table[slot[claim]] = claim  # one write per slot survives
-            todo = todo[self.table[slot[todo]] != todo]
-            slot[todo] = (slot[todo] + 1) & ((1 << self.bits) - 1)
-
-    def _home(self, keys: np.ndarray) -> np.ndarray:
-        """The first slot probed for each key."""
-        mixed = keys.view(np.uint64) * self._MULTIPLIER  # wraps modulo 2**64
-        return (mixed >> np.uint64(64 - self.bits)).astype(np.int64)
+        self.order = np.argsort(keys)
+        self.keys = keys[self.order]
+        self.ok = bool((self.keys[1:] > self.keys[:-1]).all())
 
     def rows_of(self, xy: np.ndarray) -> np.ndarray:
         """The row of every CGAL vertex from its exact integer ``(x, y)``
@@ -480,19 +459,14 @@ class RowIndex:
         ``(x, y)`` is row r's lifted point.
         """
         xy = np.asarray(xy, dtype=np.int64)
-        if not self.ok or xy.shape != (len(self.keys) - 1, 2) or (np.abs(xy) >= 2**30).any():
+        if not self.ok or xy.shape != (len(self.keys), 2) or (np.abs(xy) >= 2**30).any():
             raise ValueError("CGAL vertices do not match the input rows exactly")
         keys = _planar_keys(xy)
-        slot = self._home(keys)
-        rows = self.table[slot]
-        todo = np.flatnonzero(self.keys[rows] != keys)
-        while len(todo):  # probe the next slots until the key or an empty slot
-            if (rows[todo] == len(xy)).any():
-                raise ValueError("CGAL vertices do not match the input rows exactly")
-            slot[todo] = (slot[todo] + 1) & ((1 << self.bits) - 1)
-            rows[todo] = self.table[slot[todo]]
-            todo = todo[self.keys[rows[todo]] != keys[todo]]
-        rows = rows.astype(np.int64)
+        at = np.searchsorted(self.keys, keys)
+        at[at == len(self.keys)] = 0
+        if not np.array_equal(self.keys[at], keys):
+            raise ValueError("CGAL vertices do not match the input rows exactly")
+        rows = self.order[at]
         if np.bincount(rows, minlength=len(rows)).max(initial=0) > 1:
             raise ValueError("CGAL vertices do not match the input rows exactly")
         return rows
