@@ -25,8 +25,11 @@ from __future__ import annotations
 
 import math
 import os
+import signal
 import tempfile
-from collections.abc import Callable
+import threading
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from numbers import Integral
 from typing import NamedTuple
 
@@ -34,6 +37,11 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from exactquads.errors import CertificationError, InputError
+
+try:
+    import resource
+except ImportError:  # not on Windows: writes are never capped there
+    resource = None
 
 __all__ = [
     "closest_pair_squared",
@@ -220,16 +228,58 @@ def _ram_dir() -> str | None:
     return d if os.path.isdir(d) and os.access(d, os.W_OK) else None
 
 
-def _write_and_read(tri: object) -> bytes:
-    """Return the bytes of ``tri.write_to_file`` (17 digits), via a temporary file."""
+def _write_and_read(tri: object, needed: int | None = None) -> bytes:
+    """Return the bytes of ``tri.write_to_file`` (17 digits), via a temporary file.
+
+    ``needed``, an upper bound on the length of the part the caller parses, lets
+    the file end there (:func:`_file_size_cap`), so the data may stop mid-line
+    after that part.
+    """
     fd, path = tempfile.mkstemp(prefix="exactquads-", suffix=".tri", dir=_ram_dir())
     os.close(fd)
     try:
-        tri.write_to_file(path, _PREC)
+        with _file_size_cap(needed):
+            tri.write_to_file(path, _PREC)
         with open(path, "rb") as fh:
             return fh.read()
     finally:
         os.unlink(path)
+
+
+@contextmanager
+def _file_size_cap(size: int | None) -> Iterator[None]:
+    """Cap the files this process writes at ``size`` bytes while the block runs.
+
+    Why: after the neighbour lists, CGAL's ``Triangulation_3`` output ends with
+    one empty line per cell, each flushed with ``std::endl``: about 62,000
+    ``write`` calls at 1e4 points, which cost about as much as the rest of the
+    file.  Past the cap a write fails (EFBIG; CPython ignores SIGXFSZ), the C++
+    stream goes bad and skips all further output, so CGAL stops writing at
+    ``size`` (measured at 1e4: 82 -> 39 ms a lifting, the bytes before the cap
+    identical).  The cap is process-wide, so it is only set when this is the
+    process's only Python thread (and the GIL, held by the bindings during the
+    write, keeps anything else in the process from starting a write), where the
+    ``resource`` module exists, SIGXFSZ is ignored and the current limit is
+    larger; else the block runs uncapped.  The old limit is always restored.
+    """
+    if (
+        size is None
+        or resource is None
+        or threading.active_count() != 1
+        or signal.getsignal(signal.SIGXFSZ) != signal.SIG_IGN
+    ):
+        yield
+        return
+    soft, hard = resource.getrlimit(resource.RLIMIT_FSIZE)
+    unlimited = resource.RLIM_INFINITY
+    if (soft != unlimited and soft <= size) or (hard != unlimited and hard < size):
+        yield
+        return
+    resource.setrlimit(resource.RLIMIT_FSIZE, (size, hard))
+    try:
+        yield
+    finally:
+        resource.setrlimit(resource.RLIMIT_FSIZE, (soft, hard))
 
 
 def _line_end(buf: np.ndarray, start: int, count: int, max_line: int) -> int:
@@ -246,10 +296,17 @@ def _line_end(buf: np.ndarray, start: int, count: int, max_line: int) -> int:
 
 
 def _parse_numbers(data: bytes, start: int, count: int, dtype: type) -> np.ndarray:
-    """Parse exactly ``count`` whitespace-separated numbers from ``data[start:]``."""
+    """Parse exactly ``count`` whitespace-separated numbers from ``data[start:]``.
+
+    numpy's ``fromstring`` fills the values a short string lacks with whatever
+    the memory held (numpy 2.4, no warning), so a non-number is appended: a
+    short string then ends on it, which ``fromstring`` refuses (ValueError;
+    older numpy warns and returns fewer values).
+    """
     if count == 0:
         return np.empty(0, dtype=dtype)
-    out = np.fromstring(data[start:], dtype=dtype, count=count, sep=" ")
+    text = b"".join((memoryview(data)[start:], b" end"))
+    out = np.fromstring(text, dtype=dtype, count=count, sep=" ")
     if out.size != count:
         raise ValueError("truncated triangulation file")
     return out
@@ -357,8 +414,10 @@ def _parse_tds3_file(data: bytes, dim: int) -> tuple[_VertexLines, np.ndarray]:
     lines = _vertex_lines(data, buf, p, int(head[1]), dim)
     p2 = _line_end(buf, lines.stop, 1, 64)
     m = int(data[lines.stop : p2])
-    cells = _parse_numbers(data, p2, m * (dim + 1), np.int64).reshape(m, dim + 1)
-    return lines, cells
+    # One number more (the first neighbour index), so the last cell's last index
+    # is known to be complete even when the data end soon after (a capped write).
+    numbers = _parse_numbers(data, p2, m * (dim + 1) + 1, np.int64)
+    return lines, numbers[:-1].reshape(m, dim + 1)
 
 
 def _parse_tds2_file(data: bytes) -> tuple[_VertexLines, np.ndarray, int]:
@@ -511,9 +570,11 @@ def _extract(
     parse: Callable[[bytes], tuple[_VertexLines, np.ndarray]],
     coords: np.ndarray,
     index: RowIndex | None = None,
+    needed: int | None = None,
 ) -> np.ndarray:
-    """Finite simplices of ``tri`` as input rows, through the file route."""
-    lines, cells = parse(_write_and_read(tri))
+    """Finite simplices of ``tri`` as input rows, through the file route
+    (``needed``: see :func:`_write_and_read`)."""
+    lines, cells = parse(_write_and_read(tri, needed))
     rows = None
     xy = lines.int_xy() if index is not None and index.ok else None
     if xy is not None:
@@ -559,6 +620,21 @@ def _delaunay_3(xyz: np.ndarray) -> object:
     return t
 
 
+def _tds3_prefix(tri: object) -> int:
+    """An upper bound on the bytes of a ``Triangulation_3`` file up to the first
+    neighbour index: what :func:`_parse_tds3_file` reads.
+
+    Two header lines, n lines of three doubles (each at most ``_TOKEN_MAX``
+    characters and a separator), the cell count, m lines of four indices in
+    0..n (each at most ``len(str(n))`` digits and a separator), then one
+    neighbour index in 0..m-1; an integer line is at most 21 bytes.
+    """
+    n = tri.number_of_vertices()
+    m = tri.number_of_cells()  # infinite cells included, as in the file
+    vertices = n * 3 * (_TOKEN_MAX + 1)
+    return 3 * 21 + vertices + m * 4 * (len(str(n)) + 1) + len(str(m)) + 1
+
+
 def _tetrahedra_of(tri: object, xyz: np.ndarray, index: RowIndex | None = None) -> np.ndarray:
     """Finite cells of a CGAL ``Delaunay_triangulation_3`` built from ``xyz`` as rows.
 
@@ -567,7 +643,7 @@ def _tetrahedra_of(tri: object, xyz: np.ndarray, index: RowIndex | None = None) 
     """
     if tri.dimension() < 3:
         return np.empty((0, 4), dtype=np.int64)
-    tets = _extract(tri, lambda b: _parse_tds3_file(b, 3), xyz, index)
+    tets = _extract(tri, lambda b: _parse_tds3_file(b, 3), xyz, index, _tds3_prefix(tri))
     if len(tets) != tri.number_of_finite_cells():
         raise ValueError("finite cell count differs from CGAL's")
     return tets

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import itertools
+import resource
+import threading
 
 import numpy as np
 import pytest
@@ -290,7 +292,9 @@ def test_malformed_vertex_lines_raise_and_the_slow_route_answers(how, monkeypatc
         with pytest.raises(ValueError):
             lifting._parse_tds3_file(bad, 3)
     expected = as_sorted(lifting.delaunay_tetrahedra(xyz, index=lifting.RowIndex(xy)))
-    monkeypatch.setattr(lifting, "_write_and_read", lambda tri: _corrupt_vertex_section(good, how))
+    monkeypatch.setattr(
+        lifting, "_write_and_read", lambda tri, needed=None: _corrupt_vertex_section(good, how)
+    )
     assert as_sorted(lifting.delaunay_tetrahedra(xyz, index=lifting.RowIndex(xy))) == expected
 
 
@@ -305,6 +309,94 @@ def test_long_vertex_lines_are_found_by_the_second_scan():
     assert lines.stop - lines.start > 50 * (12 * 3 + 8)  # beyond the first guess
     assert lines.int_xy().tolist() == lines.floats()[:, :2].astype(np.int64).tolist()
     assert sorted(map(tuple, lines.floats().tolist())) == sorted(map(tuple, xyz.tolist()))
+
+
+def _first_neighbour_end(data: bytes) -> int:
+    """Offset just past the first neighbour index of a whole Triangulation_3
+    file, found by splitting it into lines (independent of the parser)."""
+    lines = data.split(b"\n")
+    n = int(lines[1])
+    m = int(lines[2 + n])
+    return len(b"\n".join(lines[: 3 + n + m])) + 1 + len(lines[3 + n + m].split(b" ")[0])
+
+
+_coordinates = st.sampled_from(["small ints", "negative 2**29", "tiny", "huge", "mixed signs"])
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.integers(5, 80), _coordinates, st.integers(0, 2**32 - 1))
+def test_capped_write_keeps_all_the_parser_reads(n, kind, seed):
+    """The bound of _tds3_prefix covers the part the parser reads (checked on
+    the whole file, split independently), the capped file is a prefix of the
+    whole one that parses to the same vertices and cells, and the process's
+    file-size limit is back as it was."""
+    rng = np.random.default_rng(seed)
+    xy = {
+        "small ints": lambda: rng.choice(400, size=(n, 2), replace=False).astype(np.float64),
+        "negative 2**29": lambda: -(2.0**29) - rng.choice(2**29, size=(n, 2), replace=False),
+        "tiny": lambda: rng.random((n, 2)) * 1e-300,
+        "huge": lambda: -rng.random((n, 2)) * 1e300,
+        "mixed signs": lambda: rng.standard_normal((n, 2)) * 1e-7,
+    }[kind]()
+    xyz = np.column_stack([xy, rng.random(n) * 10.0 ** rng.integers(-300, 300)])
+    tri = lifting._delaunay_3(xyz)
+    whole = lifting._write_and_read(tri)
+    bound = lifting._tds3_prefix(tri)
+    assert bound >= _first_neighbour_end(whole)
+    limit = resource.getrlimit(resource.RLIMIT_FSIZE)
+    capped = lifting._write_and_read(tri, bound)
+    assert resource.getrlimit(resource.RLIMIT_FSIZE) == limit
+    assert whole.startswith(capped) and len(capped) >= _first_neighbour_end(whole)
+    lines, cells = lifting._parse_tds3_file(capped, 3)
+    whole_lines, whole_cells = lifting._parse_tds3_file(whole, 3)
+    assert np.array_equal(cells, whole_cells)
+    assert np.array_equal(lines.floats(), whole_lines.floats())
+
+
+def test_capped_write_stops_early_only_when_no_other_thread_runs():
+    """At 3,000 points the cap drops the tail of the file (the one-line-a-cell
+    part after the neighbours); with a second Python thread alive nothing is
+    capped, since the limit is process-wide."""
+    rng = np.random.default_rng(8)
+    xy = rng.choice(10**6, size=(3000, 2), replace=False).astype(np.float64)
+    tri = lifting._delaunay_3(np.column_stack([xy, rng.random(3000)]))
+    whole = lifting._write_and_read(tri)
+    bound = lifting._tds3_prefix(tri)
+    capped = lifting._write_and_read(tri, bound)
+    if threading.active_count() == 1:
+        assert len(capped) == bound < len(whole) - tri.number_of_cells()
+    else:
+        assert capped == whole
+    release = threading.Event()
+    other = threading.Thread(target=release.wait)
+    other.start()
+    try:
+        assert lifting._write_and_read(tri, bound) == whole
+    finally:
+        release.set()
+        other.join()
+
+
+@pytest.mark.parametrize("text", [b"", b"1 2", b"1 2 ", b"1 2\n"])
+def test_parse_numbers_refuses_short_input(text):
+    """Three numbers asked of fewer: ValueError, never made-up values."""
+    with pytest.raises(ValueError):
+        lifting._parse_numbers(text, 0, 3, np.int64)
+    assert lifting._parse_numbers(b"7 1 2 3 4", 1, 3, np.int64).tolist() == [1, 2, 3]
+
+
+def test_cells_cut_short_raise():
+    """A file that ends inside or right after the last cell's indices (no
+    neighbour index after them) is refused, never read as shorter numbers."""
+    rng = np.random.default_rng(9)
+    xyz = np.column_stack([rng.choice(500, size=(30, 2), replace=False), rng.random(30)])
+    whole = lifting._write_and_read(lifting._delaunay_3(xyz.astype(np.float64)))
+    end = _first_neighbour_end(whole)
+    first = len(whole[:end].rsplit(b"\n", 1)[1])  # the first neighbour index's digits
+    for cut in (end - first - 1, end - first - 2):  # after the last cell; inside its last index
+        with pytest.raises(ValueError):
+            lifting._parse_tds3_file(whole[:cut], 3)
+    lifting._parse_tds3_file(whole[:end], 3)
 
 
 # ---------------------------------------------------------------------------
