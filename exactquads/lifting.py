@@ -7,7 +7,8 @@ Sections:
 
 1. exact closest pair (the scale ``c`` of the heights) and random heights;
 2. reading a triangulation back from CGAL (``write_to_file`` into a RAM-backed
-   temporary file, a vectorized parser, an exact coordinate match to rows);
+   temporary file, capped just past the part that is read, a vectorized
+   parser, an exact coordinate match to rows);
 3. ``delaunay_tetrahedra`` (``Delaunay_triangulation_3``);
 4. ``delaunay_triangles_2d`` (``Delaunay_triangulation_2``, the pairing baseline);
 5. ``constrained_triangles`` (``Constrained_Delaunay_triangulation_2``, mesh
