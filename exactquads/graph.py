@@ -270,9 +270,9 @@ def _range_blocks(start: np.ndarray, count: np.ndarray):
         base = int(total[begin - 1]) if begin else 0
         end = max(begin + 1, int(np.searchsorted(total, base + _CHUNK, side="right")))
         counts = count[begin:end]
-        shift = start[begin:end] - (np.cumsum(counts) - counts)
-        size = int(total[end - 1]) - base
-        yield slice(begin, end), counts, np.arange(size, dtype=np.int64) + np.repeat(shift, counts)
+        l = np.repeat(start[begin:end] - (total[begin:end] - counts - base), counts)
+        l += np.arange(len(l), dtype=np.int64)
+        yield slice(begin, end), counts, l
         begin = end
 
 
@@ -526,7 +526,7 @@ def _angular_shared_keys(
         if not part.any():
             continue
         corner, begin, count = owner[part], first[part], size[part]
-        mask_k, quad_k = mask[corner], _labels(corner // 4, label, np.int64)
+        mask_k, quad_k = mask[corner], _labels(corner // 4, label, itype)
         if part is not exact_range:
             smaller_k = [lower[corner] for lower, _ in smaller]
             smaller_l = [upper[start_corner] for _, upper in smaller]
@@ -598,12 +598,12 @@ def _edge_table(quads: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray, np.n
 def _side_table(quads: np.ndarray, n: int) -> tuple:
     """The distinct undirected quad edges and their quads, split by side.
 
-    Returns ``(s, t, entries, begin, split, end)``: the distinct edges ``s < t``
-    (in key order); the 4m (quad, slot) entries sorted by (edge, side), entry
-    ``4q + k`` being the edge from vertex k to k + 1 of quad q, side 0 when that
-    edge runs from s to t (the quad lies left of s -> t) and 1 when it runs from
-    t to s; and per distinct edge where its side-0 entries begin, its side-1
-    entries begin and its entries end.
+    Returns ``(s, t, entries, cuts)``: the distinct edges ``s < t`` (in key
+    order); the 4m (quad, slot) entries sorted by (edge, side), entry ``4q + k``
+    being the edge from vertex k to k + 1 of quad q, side 0 when that edge runs
+    from s to t (the quad lies left of s -> t) and 1 when it runs from t to s;
+    and the 2E + 1 offsets of those runs (edge e's side-k entries are
+    ``cuts[2e + k] : cuts[2e + k + 1]``).
     """
     a = quads.ravel()
     b = np.roll(quads, -1, axis=1).ravel()
@@ -612,9 +612,11 @@ def _side_table(quads: np.ndarray, n: int) -> tuple:
     del a, b, edge
     begin = np.flatnonzero(_starts(keys >> 1))
     s, t = np.divmod(keys[begin] >> 1, n)
-    split = np.searchsorted(keys, (keys[begin] | 1), side="left")
-    end = np.append(begin[1:], len(keys))
-    return s, t, entries, begin, split, end
+    cuts = np.empty(2 * len(begin) + 1, dtype=np.int64)
+    cuts[0:-1:2] = begin
+    cuts[1::2] = np.searchsorted(keys, (keys[begin] | 1), side="left")
+    cuts[-1] = len(keys)
+    return s, t, entries, cuts
 
 
 def _edge_candidates(rx: np.ndarray, ry: np.ndarray, s: np.ndarray, t: np.ndarray):
@@ -703,7 +705,7 @@ def _crossing_keys(
     the edge as -d).
     """
     m = len(quads)
-    s, t, entries, begin, split, end = _side_table(quads, ps.n)
+    s, t, entries, cuts = _side_table(quads, ps.n)
     # per entry (in table order) the quad's two vertices off the edge
     owner, slot = np.divmod(entries, 4)
     itype = np.int32 if ps.n < 2**31 else np.int64
@@ -759,29 +761,30 @@ def _crossing_keys(
         # each remaining pair.  A quad through e has its vertices off e
         # strictly on its side of e, where f has only its upper endpoint (the
         # wedge points up): the one endpoint to compare.
-        at_e, count_e = _quads_through(e, side_e, np.where(up[f], t[f], s[f]), begin, split, end, far)
+        at_e, count_e = _quads_through(e, side_e, np.where(up[f], t[f], s[f]), cuts, far)
         keep = np.flatnonzero(count_e)
         if not len(keep):
             continue
         e, f, side_f, count_e = e[keep], f[keep], side_f[keep], count_e[keep]
-        at_f, count_f = _quads_through(f, side_f, np.where(up[e], t[e], s[e]), begin, split, end, far)
+        at_f, count_f = _quads_through(f, side_f, np.where(up[e], t[e], s[e]), cuts, far)
         # every remaining quad through e against every remaining one through f
         block = np.repeat(count_f, count_e)  # per kept quad through e: its partners
-        pe = np.repeat(at_e, block)
         shift = np.repeat(np.cumsum(count_f) - count_f, count_e) - (np.cumsum(block) - block)
-        pf = at_f[np.arange(len(pe), dtype=np.int64) + np.repeat(shift, block)]
-        xe, ye, xf, yf = far[0][pe], far[1][pe], far[0][pf], far[1][pf]
+        pf = at_f[np.arange(int(block.sum()), dtype=np.int64) + np.repeat(shift, block)]
+        xe, ye = np.repeat(far[0][at_e], block), np.repeat(far[1][at_e], block)
+        xf, yf = far[0][pf], far[1][pf]
         apart = np.flatnonzero((xe != xf) & (xe != yf) & (ye != xf) & (ye != yf))
-        keys.append(_pair_keys(m, owner[pe[apart]], owner[pf[apart]]))
+        keys.append(_pair_keys(m, np.repeat(owner[at_e], block)[apart], owner[pf[apart]]))
     return keys
 
 
-def _quads_through(edge, side, point, begin, split, end, far):
+def _quads_through(edge, side, point, cuts, far):
     """For each listed edge, the entries (table positions) of its quads on the
     listed side whose two vertices off the edge are not the listed point, in
     list order, and how many each edge keeps."""
-    first = np.where(side, split[edge], begin[edge])
-    counts = np.where(side, end[edge], split[edge]) - first
+    run = 2 * edge + side
+    first = cuts[run]
+    counts = cuts[run + 1] - first
     total = np.cumsum(counts)
     entry = np.repeat(first - (total - counts), counts)
     entry += np.arange(len(entry), dtype=np.int64)
