@@ -7,11 +7,11 @@ neighbours, and update the degrees of the vertices next to the deleted ones.
 Implementation: the exact sequential rule, with a binary heap of keys
 ``degree * n + rank`` as the bucket queue (stale keys are skipped when popped; only
 vertices below a degree threshold are kept in it, see :func:`greedy_vertices`), and
-numpy for all per-edge work of one step (gathering the neighbour lists of the deleted
-vertices, counting degree decrements; deleted vertices get a huge degree instead of
-being filtered out). Vertices that become isolated are taken at once: the sequential
-rule would pick them next anyway, and taking an isolated vertex changes no other
-degree, so the resulting set is the same.
+numpy for all per-edge work of one step (the neighbour lists of the deleted vertices,
+concatenated from row slices, and the degree decrements over them; deleted vertices
+get a huge degree instead of being filtered out). Vertices that become isolated are
+taken at once: the sequential rule would pick them next anyway, and taking an
+isolated vertex changes no other degree, so the resulting set is the same.
 """
 
 from __future__ import annotations
@@ -32,15 +32,16 @@ def greedy_vertices(graph: CSRGraph, *, seed: int | None = None) -> np.ndarray:
     """The min-degree greedy independent set of a normalised graph (unsorted, unchecked)."""
     n = graph.n
     indptr, indices = graph.indptr, graph.indices
-    length = np.diff(indptr)
-    degree = length.copy()  # current degrees of live vertices
+    bounds = indptr.tolist()  # row slices without numpy scalar indexing
+    degree = np.diff(indptr)  # current degrees of live vertices
     if seed is None:
         rank = np.arange(n, dtype=np.int64)
-        vertex_of_rank = rank
+        vertex_of_rank = None  # the identity
     else:
         rank = np.random.default_rng(seed).permutation(n).astype(np.int64)
         vertex_of_rank = np.empty(n, dtype=np.int64)
         vertex_of_rank[rank] = np.arange(n, dtype=np.int64)
+        vertex_of_rank = vertex_of_rank.tolist()
 
     alive = np.ones(n, dtype=bool)
     isolated = np.flatnonzero(degree == 0)
@@ -73,36 +74,32 @@ def greedy_vertices(graph: CSRGraph, *, seed: int | None = None) -> np.ndarray:
             continue
         key = pop(heap)
         d, r = divmod(key, n)
-        v = int(vertex_of_rank[r])
+        v = r if vertex_of_rank is None else vertex_of_rank[r]
         if not alive[v] or degree[v] != d:
             continue  # stale key: v was deleted or its degree dropped since the push
         picked.append(v)
-        # intp index arrays: numpy's fancy indexing and ufunc.at are several
-        # times faster with them than with the int32 of the graph
-        neighbours = indices[indptr[v] : indptr[v + 1]].astype(np.intp)
-        neighbours = neighbours[alive[neighbours]]
+        # take and put: with the graph's int32 indices, numpy's fancy indexing
+        # takes a path several times slower than with intp; these two do not
+        row = indices[bounds[v] : bounds[v + 1]]
+        neighbours = row[alive.take(row)]  # not empty: live vertices have degree >= 1
         alive[v] = False
-        alive[neighbours] = False
+        alive.put(neighbours, False)
         degree[v] = _DELETED
-        degree[neighbours] = _DELETED
+        degree.put(neighbours, _DELETED)
         remaining -= 1 + neighbours.size
         if remaining == 0:
             break
         # Degree decrements over the neighbour lists of the deleted vertices,
         # deleted entries included: their degrees start at _DELETED, so they
         # never fall below the threshold (and are never read as degrees).
-        starts = indptr[neighbours]
-        lengths = length[neighbours]
-        ends = np.cumsum(lengths)
-        if ends.size == 0 or ends[-1] == 0:
-            continue
-        second = indices[np.repeat(starts - ends + lengths, lengths) + np.arange(ends[-1])]
-        second = second.astype(np.intp, copy=False)
+        # Concatenating row slices costs less than an index array for them.
+        second = np.concatenate([indices[bounds[x] : bounds[x + 1]] for x in neighbours.tolist()])
+        second = second.astype(np.intp)  # for subtract.at and the gather below
         np.subtract.at(degree, second, 1)
-        low = degree[second] < threshold
-        if not low.any():
+        touched = second[degree[second] < threshold]  # live: deleted ones are far above
+        if not touched.size:
             continue
-        touched = _distinct(second[low])  # live: deleted ones are far above
+        touched = _distinct(touched)
         new_degree = degree[touched]
         zero = new_degree == 0  # (the threshold is at least 1)
         if zero.any():
@@ -126,13 +123,17 @@ def greedy_vertices(graph: CSRGraph, *, seed: int | None = None) -> np.ndarray:
 _DELETED = 2**62
 
 #: Live vertices taken into the first heap of :func:`greedy_vertices` (doubling).
-_HEAP_BATCH = 4096
+#: Small: vertices whose degree drops below the threshold keep the heap filled
+#: (6 rebuilds at 315k quads), and a lower threshold means fewer pushes and
+#: stale pops (81k pushes instead of 185k with 4096).
+_HEAP_BATCH = 64
 
 
 def _distinct(values: np.ndarray) -> np.ndarray:
-    """The sorted distinct values (np.unique without its overhead on small arrays)."""
-    values = np.sort(values)
-    keep = np.ones(values.size, dtype=bool)
+    """The sorted distinct values of a non-empty array, sorted in place (np.unique costs more)."""
+    values.sort()
+    keep = np.empty(values.size, dtype=bool)
+    keep[0] = True
     np.not_equal(values[1:], values[:-1], out=keep[1:])
     return values[keep]
 
