@@ -15,8 +15,11 @@ what HiGHS does not. First 20 liftings from the 678 set: proven in 1.1 s (40.9 s
 without a start; HiGHS 68.6 s on the bare program). First 40 liftings (13,651
 quads, kernel 7,174): SCIP found and proved 681 in 140 s (498 nodes); HiGHS ended
 150 s at 678 with bound 681 and 0 nodes. So 678 is *not* the optimum of the
-100-lifting graph (20,637 quads, kernel 11,005, LP bound 682.25): it is 681 or 682,
-and neither solver proves which in 60 s (SCIP's root LP alone takes 40-90 s).
+100-lifting graph (20,637 quads, kernel 11,005, LP bound 682.25). The optimum is
+682: SCIP, asked for a set of at least 682 (feasibility emphasis, no start), found
+one after 30 minutes and 423 nodes; the LP bound rules out 683. Started from the
+681 set, SCIP had moved neither bound after 13 minutes. Neither solver comes near
+a proof in 60 s (SCIP's root LP alone takes 40-90 s).
 OR-Tools CP-SAT was measured and not adopted: from the 678 start it stayed at 678
 with bounds 699-714 after 60 s (its LP is far weaker here). Stronger rows did not
 help: point (stabbing) cliques move the LP bound from 682.25 to 682.0, and local
