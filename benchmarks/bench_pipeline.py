@@ -118,7 +118,7 @@ def report(rows: list[dict]) -> str:
         {s for r in rows for s in r["stages"]}, key=lambda s: -rows[-1]["stages"].get(s, 0)
     )
     lines = [
-        "| n | K | workers | total s | CPU s | CGAL insert s | total/insert | peak GB "
+        "| n | K | workers | total s | CPU s | CGAL insert s | total/insert | peak GiB "
         "| valid quads | edges | quads | rate % |",
         "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
     ]
