@@ -514,7 +514,7 @@ def _angular_shared_keys(
     others = (following, opposite, preceding)
     mask, exact = _local_masks(vertex, others, n)
     exact_range = exact[vertex[owner]]
-    smaller = _smaller_others(others, vertex) if not exact_range.all() else None
+    smaller = None if exact_range.all() else _smaller_others(others, vertex)
     del following, opposite, preceding, others
     # All of it is laid out twice, by range (k) and by start rank (l), so the
     # loop reads runs of nearby memory, not one random gather per corner.
@@ -522,34 +522,24 @@ def _angular_shared_keys(
     itype = np.int32 if m < 2**31 else np.int64
     quad_l = _labels(start_corner // 4, label, itype)
     keys = []
-    for part in (exact_range, ~exact_range):
-        if not part.any():
-            continue
-        corner, begin, count = owner[part], first[part], size[part]
-        mask_k, quad_k = mask[corner], _labels(corner // 4, label, itype)
-        if part is not exact_range:
-            smaller_k = [lower[corner] for lower, _ in smaller]
-            smaller_l = [upper[start_corner] for _, upper in smaller]
-        if part is exact_range:
-            for rows, repeats, l in _range_blocks(begin, count):
-                # the range side repeated from its (contiguous) rows: no gathers
-                keep = np.flatnonzero((np.repeat(mask_k[rows], repeats) & mask_l[l]) == 0)
-                keys.append(_pair_keys(m, np.repeat(quad_k[rows], repeats)[keep], quad_l[l[keep]]))
-            continue
-        for k, l in _ranges(begin, count):
-            keep = (mask_k[k] & mask_l[l]) == 0
-            if part is not exact_range:  # masks may collide: compare the vertices
-                suspect = np.flatnonzero(~keep)
-                ks, ls = k[suspect], l[suspect]
-                later = np.zeros(len(suspect), dtype=bool)
-                uppers = [upper[ls] for upper in smaller_l]
-                for lower in smaller_k:
-                    left = lower[ks]
-                    for upper in uppers:
-                        later |= left == upper
-                keep[suspect[~later]] = True
-            k, l = k[keep], l[keep]
-            keys.append(_pair_keys(m, quad_k[k], quad_l[l]))
+    corner, begin, count = owner[exact_range], first[exact_range], size[exact_range]
+    mask_k, quad_k = mask[corner], _labels(corner // 4, label, itype)
+    for rows, repeats, l in _range_blocks(begin, count):
+        # the range side repeated from its (contiguous) rows: no gathers
+        keep = np.flatnonzero((np.repeat(mask_k[rows], repeats) & mask_l[l]) == 0)
+        keys.append(_pair_keys(m, np.repeat(quad_k[rows], repeats)[keep], quad_l[l[keep]]))
+    if smaller is None:
+        return keys
+    # elsewhere masks may collide: the pairs they do not separate compare vertices
+    rest = ~exact_range
+    corner, begin, count = owner[rest], first[rest], size[rest]
+    mask_k, quad_k = mask[corner], _labels(corner // 4, label, itype)
+    for k, l in _ranges(begin, count):
+        keep = (mask_k[k] & mask_l[l]) == 0
+        suspect = np.flatnonzero(~keep)
+        later = _common_below(smaller, corner[k[suspect]], start_corner[l[suspect]])
+        keep[suspect[~later]] = True
+        keys.append(_pair_keys(m, quad_k[k[keep]], quad_l[l[keep]]))
     return keys
 
 
@@ -580,19 +570,6 @@ def _local_masks(vertex: np.ndarray, others: tuple, n: int) -> tuple[np.ndarray,
 
 
 # ---------------------------------------------- pairs sharing no vertex
-
-
-def _edge_table(quads: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Distinct undirected quad edges (sorted index pairs, in key order), the
-    4m (quad, slot) entries sorted by edge (entry 4q + s is the edge from
-    vertex s to s + 1 of quad q), and where each distinct edge's entries begin
-    (E + 1 offsets)."""
-    ends = np.stack([quads, np.roll(quads, -1, axis=1)], axis=2).reshape(-1, 2)
-    ends.sort(axis=1)
-    entries, keys = _sort_by(ends[:, 0] * n + ends[:, 1], n * n)
-    first = np.flatnonzero(_starts(keys))
-    distinct = np.stack(np.divmod(keys[first], n), axis=1)
-    return distinct, entries, np.append(first, len(keys))
 
 
 def _side_table(quads: np.ndarray, n: int) -> tuple:
@@ -887,12 +864,12 @@ def _sweep_pairs(ps: PointSet, quads: np.ndarray) -> np.ndarray:
     from exactquads.sweep import intersections, pairs_array
 
     m, n = len(quads), ps.n
-    distinct, entries, first = _edge_table(quads, n)
+    s, t, entries, cuts = _side_table(quads, n)
     inverse = np.empty(4 * m, dtype=np.int64)  # distinct edge of every (quad, slot)
-    inverse[entries] = np.repeat(np.arange(len(distinct), dtype=np.int64), np.diff(first))
-    edge_keys = distinct[:, 0] * n + distinct[:, 1]
+    inverse[entries] = np.repeat(np.arange(len(s), dtype=np.int64), np.diff(cuts[::2]))
+    edge_keys = s * n + t
     owner = np.repeat(np.arange(m, dtype=np.int64), 4)
-    coordinates = ps.ints[distinct].reshape(-1, 4)
+    coordinates = ps.ints[np.stack([s, t], axis=1)].reshape(-1, 4)
     segment_pairs, relations = pairs_array(intersections(coordinates.tolist()))
     crossing = segment_pairs[relations == "cross"]
     found = []
