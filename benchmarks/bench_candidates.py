@@ -2,7 +2,7 @@
 
 n uniform points in the unit square (float64 input, so the exact predicates run
 their certified-float route), K liftings with the seed recipe of
-:func:`exactquads.candidates.tetra_candidates`.  Per stage, CPU seconds summed
+:func:`exactquads.quads.candidates.tetra_candidates`.  Per stage, CPU seconds summed
 over the K iterations (the machine is shared; CGAL and numpy here are single
 threaded), each as a ratio to CGAL's own bulk insertion:
 
@@ -36,10 +36,10 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # run from a checkout
-from exactquads import candidates, lifting  # noqa: E402
-from exactquads.candidates import project_tetrahedra, tetra_candidates  # noqa: E402
-from exactquads.points import as_point_set  # noqa: E402
-from exactquads.validity import empty_mask  # noqa: E402
+from exactquads.geometry.points import as_point_set  # noqa: E402
+from exactquads.quads import candidates, lifting  # noqa: E402
+from exactquads.quads.candidates import project_tetrahedra, tetra_candidates  # noqa: E402
+from exactquads.quads.validity import empty_mask  # noqa: E402
 
 STAGES = ("points", "insert", "extract", "project", "dedup", "validity")
 

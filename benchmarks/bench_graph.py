@@ -24,11 +24,11 @@ from pathlib import Path
 
 import numpy as np
 
-from exactquads import graph
-from exactquads.lifting import closest_pair_distance, delaunay_tetrahedra, random_heights
-from exactquads.points import as_point_set
-from exactquads.predicates import convex_quads
-from exactquads.validity import valid_mask
+from exactquads.geometry.points import as_point_set
+from exactquads.geometry.predicates import convex_quads
+from exactquads.quads import graph
+from exactquads.quads.lifting import closest_pair_distance, delaunay_tetrahedra, random_heights
+from exactquads.quads.validity import valid_mask
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -1,4 +1,4 @@
-"""Benchmark of exactquads.lifting: CGAL insertion vs. index extraction, same run.
+"""Benchmark of exactquads.quads.lifting: CGAL insertion vs. index extraction, same run.
 
 Run ``python benchmarks/bench_lifting.py [n ...]`` (default 1e4 and 1e5 uniform
 points in the unit square, integer-scaled, lifted with random heights).  Prints
@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # run from a checkout
-from exactquads import lifting  # noqa: E402
+from exactquads.quads import lifting  # noqa: E402
 
 
 def _timed(f, *args):

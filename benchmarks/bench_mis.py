@@ -92,8 +92,8 @@ def compare(
 def quad_graphs(sizes: list[int], iterations: int = 100) -> Iterator[tuple[str, Any, Any]]:
     """Quad graphs of uniform random integer points, if the pipeline is available."""
     try:
-        from exactquads.candidates import candidate_quads
-        from exactquads.graph import diagonal_cliques, intersection_graph
+        from exactquads.quads.candidates import candidate_quads
+        from exactquads.quads.graph import diagonal_cliques, intersection_graph
     except ImportError as error:  # the pipeline is built elsewhere; skip if absent
         print(f"(quad graphs skipped: {error})", file=sys.stderr)
         return
@@ -110,12 +110,12 @@ def cached_quad_graph(n: int, iterations: int) -> dict[str, Any]:
     """The quad graph of ``random_uniform(n, seed=0)``, K liftings, its diagonal cliques."""
     from pathlib import Path
 
-    from exactquads import pointsets
-    from exactquads.candidates import candidate_quads
-    from exactquads.certify import hull_boundary_count
-    from exactquads.graph import diagonal_cliques, intersection_graph
-    from exactquads.metrics import full_quad_count
-    from exactquads.points import as_point_set
+    from exactquads.certificate import hull_boundary_count
+    from exactquads.geometry.points import as_point_set
+    from exactquads.paper import pointsets
+    from exactquads.quads.candidates import candidate_quads
+    from exactquads.quads.graph import diagonal_cliques, intersection_graph
+    from exactquads.quads.metrics import full_quad_count
 
     path = Path(f"/tmp/exactquads-bench-mis-{n}-{iterations}.npz")
     if not path.exists():

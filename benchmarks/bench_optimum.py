@@ -1,7 +1,7 @@
 """Benchmark: how far QUADs is from the true optimum, on small sets.
 
 The true optimum is an exact maximum independent set over *every* valid quad
-(:func:`exactquads.allquads.all_valid_quads`), so no candidate source can do
+(:func:`exactquads.quads.allquads.all_valid_quads`), so no candidate source can do
 better; it is started from the best of the other answers, so an unproven
 "optimum" is still at least as large as each of them.  Those graphs are far
 denser than the liftings' (every quad overlaps most others), which is why the
@@ -23,14 +23,15 @@ import time
 
 import numpy as np
 
-from exactquads import pair_triangles, pointsets, quadrangulate
-from exactquads.allquads import all_valid_quads
-from exactquads.certify import hull
-from exactquads.graph import diagonal_cliques, intersection_graph
-from exactquads.metrics import quad_count_bound
+from exactquads import pair_triangles, quadrangulate
+from exactquads.certificate import hull
+from exactquads.geometry.points import as_point_set
+from exactquads.geometry.predicates import canonical_rotation
 from exactquads.mis import exact
-from exactquads.points import as_point_set
-from exactquads.predicates import canonical_rotation
+from exactquads.paper import pointsets
+from exactquads.quads.allquads import all_valid_quads
+from exactquads.quads.graph import diagonal_cliques, intersection_graph
+from exactquads.quads.metrics import quad_count_bound
 
 #: (family, n) pairs: small enough for all valid quads and a proof.
 SETS = (

@@ -41,8 +41,9 @@ def measure(n: int, iterations: int, seed: int, samples: int, workers: int = 1) 
     """One size, in this process: the pipeline, then CGAL insertion alone."""
     from concurrent.futures import ProcessPoolExecutor
 
-    from exactquads import lifting, quadrangulate
-    from exactquads.points import as_point_set
+    from exactquads import quadrangulate
+    from exactquads.geometry.points import as_point_set
+    from exactquads.quads import lifting
 
     points = np.random.default_rng(seed).integers(0, 2**24, size=(n, 2))
     wall, cpu = time.perf_counter(), time.process_time()

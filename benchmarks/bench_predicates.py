@@ -24,8 +24,8 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))  # run from a checkout without installing
 
-from exactquads.points import as_point_set, read_table  # noqa: E402
-from exactquads.predicates import orient2d  # noqa: E402
+from exactquads.geometry.points import as_point_set, read_table  # noqa: E402
+from exactquads.geometry.predicates import orient2d  # noqa: E402
 
 UNIFORM = Path("/work/shared/data/cgshop/uniform-0100000-1.txt")
 

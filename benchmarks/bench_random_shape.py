@@ -22,7 +22,8 @@ import statistics
 
 import numpy as np
 
-from exactquads import pair_triangles, pointsets, quadrangulate
+from exactquads import pair_triangles, quadrangulate
+from exactquads.paper import pointsets
 
 SIDE = pointsets.SPAN
 PAPER = {"quads": 97.08, "pairing": 95.91}
@@ -93,9 +94,7 @@ def main() -> None:
     print("| region | QUADs greedy/tetra | pairing | QUADs - pairing | mean h |")
     print("|---|---|---|---|---|")
     for shape in SHAPES:
-        row = measure(
-            shape, n=args.n, sets=args.sets, runs=args.runs, iterations=args.iterations
-        )
+        row = measure(shape, n=args.n, sets=args.sets, runs=args.runs, iterations=args.iterations)
         rows.append(row)
         print(
             f"| {shape} | {row['quads']:.2f} | {row['pairing']:.2f} | "

@@ -1,4 +1,4 @@
-"""Benchmark: exactquads.sweep against the PyPI package ``bentley-ottmann``.
+"""Benchmark: exactquads.geometry.sweep against the PyPI package ``bentley-ottmann``.
 
 Segment sets: the edges of the 2D Delaunay triangulation (scipy) of ``n``
 uniform integer points, plus ``round(sqrt(n))`` long random chords so that
@@ -51,7 +51,7 @@ def segment_set(n: int, seed: int = 0, side: int = 2**20) -> np.ndarray:
 
 
 def run_exactquads(segments: np.ndarray) -> tuple[float, set[tuple[int, int]], dict]:
-    from exactquads.sweep import intersections
+    from exactquads.geometry.sweep import intersections
 
     start = time.process_time()
     result = intersections(segments)
@@ -99,7 +99,7 @@ def degenerate_disagreements(sets: int = 300, seed: int = 0) -> tuple[int, int]:
     from ground.context import Context
     from ground.enums import Relation
 
-    from exactquads.sweep import intersections
+    from exactquads.geometry.sweep import intersections
 
     context = Context(coordinate_factory=Fraction, sqrt=math.sqrt)
     point, segment = context.point_cls, context.segment_cls

@@ -21,10 +21,10 @@ from pathlib import Path
 import numpy as np
 
 import exactquads
-from exactquads import pointsets
-from exactquads.candidates import candidate_quads
-from exactquads.graph import intersection_graph
-from exactquads.points import as_point_set
+from exactquads.geometry.points import as_point_set
+from exactquads.paper import pointsets
+from exactquads.quads.candidates import candidate_quads
+from exactquads.quads.graph import intersection_graph
 
 SETS = {
     "uniform300": lambda: pointsets.random_uniform(300, seed=3),
@@ -80,9 +80,7 @@ def hashes_of(points) -> dict[str, str]:
     out["graph"] = _digest(np.asarray(graph.indptr), np.asarray(graph.indices))
     for mis in ("greedy",):
         for source in ("tetra", "both", "pairing"):
-            r = exactquads.quadrangulate(
-                points, iterations=8, seed=1, mis=mis, candidates=source
-            )
+            r = exactquads.quadrangulate(points, iterations=8, seed=1, mis=mis, candidates=source)
             stats = _without_timings(
                 {k: v for k, v in r.stats.items() if k not in ("per_iteration", "mis_detail")}
             )

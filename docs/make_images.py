@@ -5,7 +5,7 @@
 
 Every picture is computed from the same seeded inputs as the doctests of the
 page that shows it, so the numbers in the text and the pictures agree.
-Library pictures come from :mod:`exactquads.plot`; the step-by-step panels
+Library pictures come from :mod:`exactquads.io.plot`; the step-by-step panels
 are drawn here with matplotlib (Agg canvas, no pyplot).
 """
 
@@ -22,12 +22,15 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.collections import PolyCollection
 from matplotlib.figure import Figure
 
-from exactquads import graph, lifting, mis, plot, pointsets, quadrangulate
-from exactquads.candidates import Projection, project_tetrahedra, tetra_candidates
-from exactquads.experiments import demo_points
+from exactquads import mis, quadrangulate
+from exactquads.geometry.points import as_point_set
+from exactquads.io import plot
 from exactquads.mesh import complete_mesh
-from exactquads.points import as_point_set
-from exactquads.validity import valid_mask
+from exactquads.paper import pointsets
+from exactquads.paper.experiments import demo_points
+from exactquads.quads import graph, lifting
+from exactquads.quads.candidates import Projection, project_tetrahedra, tetra_candidates
+from exactquads.quads.validity import valid_mask
 
 IMAGES = Path(__file__).resolve().parent / "images"
 DPI = 100
@@ -170,7 +173,7 @@ def tutorial() -> None:
 
 def _outer_triangle(ps, row):
     """The 3 of 4 points whose triangle contains the fourth (a TRIANGLE projection)."""
-    from exactquads.predicates import locate_in_convex_exact, orient2d_exact
+    from exactquads.geometry.predicates import locate_in_convex_exact, orient2d_exact
 
     exact = ps.exact_ints()
     for k in range(4):
@@ -195,7 +198,7 @@ def why_exact() -> None:
     P = np.column_stack([X.ravel(), Y.ravel()])
     ps = as_point_set(np.vstack([P, [q, r]]))
     n = len(P)
-    from exactquads.predicates import orient2d
+    from exactquads.geometry.predicates import orient2d
 
     exact = orient2d(ps, np.arange(n), np.full(n, n), np.full(n, n + 1)).reshape(X.shape)
     from matplotlib.colors import ListedColormap
@@ -204,7 +207,7 @@ def why_exact() -> None:
     figure, axes = _figure(1100, 420, 3)
     for ax, values, title in (
         (axes[0], naive, "float64 (b-a)x(c-a)"),
-        (axes[1], exact, "exactquads.predicates.orient2d"),
+        (axes[1], exact, "exactquads.geometry.predicates.orient2d"),
         (axes[2], np.where(naive == exact, 0, 1), "where float64 is wrong"),
     ):
         cm = cmap if ax is not axes[2] else ListedColormap(["#f2f2f2", "#990000"])

@@ -1,7 +1,18 @@
 """exactquads: exact convex quadrangulations of planar point sets.
 
+The layers, each using only the ones below it (docs/architecture.md):
+
+- :mod:`exactquads.geometry`: points, the exact kernel, predicates, the sweep;
+- :mod:`exactquads.quads`: liftings (CGAL), candidates, validity, the graph, metrics;
+- :mod:`exactquads.mis`: independent sets of any graph;
+- :mod:`exactquads.pipeline`, :mod:`exactquads.pairing`, :mod:`exactquads.mesh`,
+  :mod:`exactquads.certificate`: the methods and the independent checker;
+- :mod:`exactquads.io`, :mod:`exactquads.paper`, :mod:`exactquads.cli`: the edge.
+
 The public surface is imported lazily (PEP 562), so ``import exactquads``
 stays cheap and CGAL is loaded only when a triangulation is needed.
+``exactquads.sweep`` and ``exactquads.pointsets`` are short names of
+:mod:`exactquads.geometry.sweep` and :mod:`exactquads.paper.pointsets`.
 
 Examples
 --------
@@ -14,8 +25,7 @@ True
 from importlib import import_module
 from typing import Any
 
-# Eager on purpose: the function `certify` must shadow the module of the same name.
-from exactquads.certify import certify  # noqa: E402
+from exactquads.certificate import certify
 from exactquads.errors import CertificationError, ExactQuadsError, InputError
 
 __version__ = "0.1.0"
@@ -23,26 +33,27 @@ __version__ = "0.1.0"
 _LAZY = {
     "quadrangulate": ("exactquads.pipeline", "quadrangulate"),
     "pair_triangles": ("exactquads.pairing", "pair_triangles"),
-    "as_point_set": ("exactquads.points", "as_point_set"),
+    "as_point_set": ("exactquads.geometry.points", "as_point_set"),
     "complete_mesh": ("exactquads.mesh", "complete_mesh"),
     "Quadrangulation": ("exactquads.result", "Quadrangulation"),
 }
 _SUBMODULES = {
-    "candidates",
-    "graph",
-    "lifting",
-    "mesh",
-    "metrics",
-    "mis",
-    "pairing",
-    "pipeline",
-    "plot",
-    "points",
-    "pointsets",
-    "predicates",
-    "sweep",
-    "experiments",
-}
+    name: f"exactquads.{name}"
+    for name in (
+        "certificate",
+        "cli",
+        "errors",
+        "geometry",
+        "io",
+        "mesh",
+        "mis",
+        "pairing",
+        "paper",
+        "pipeline",
+        "quads",
+        "result",
+    )
+} | {"sweep": "exactquads.geometry.sweep", "pointsets": "exactquads.paper.pointsets"}
 
 __all__ = [
     "CertificationError",
@@ -58,12 +69,13 @@ def __getattr__(name: str) -> Any:
     if name in _LAZY:
         module, attribute = _LAZY[name]
         value = getattr(import_module(module), attribute)
-        globals()[name] = value
-        return value
-    if name in _SUBMODULES:
-        return import_module(f"exactquads.{name}")
-    raise AttributeError(f"module 'exactquads' has no attribute {name!r}")
+    elif name in _SUBMODULES:
+        value = import_module(_SUBMODULES[name])
+    else:
+        raise AttributeError(f"module 'exactquads' has no attribute {name!r}")
+    globals()[name] = value
+    return value
 
 
 def __dir__() -> list[str]:
-    return sorted(set(__all__) | _SUBMODULES)
+    return sorted(set(__all__) | set(_SUBMODULES))

@@ -235,7 +235,7 @@ def _auto_workers(n: int, iterations: int, candidates: str) -> int:
 def _check_output_suffixes(args: argparse.Namespace) -> None:
     """Refuse unknown picture or mesh formats before any work is done."""
     if args.plot is not None:
-        from exactquads.plot import _picture_format
+        from exactquads.io.plot import _picture_format
 
         _picture_format(args.plot)
     if args.mesh is not None:
@@ -245,8 +245,8 @@ def _check_output_suffixes(args: argparse.Namespace) -> None:
 
 
 def _run_quadrangulate(args: argparse.Namespace) -> int:
+    from exactquads.geometry.points import as_point_set
     from exactquads.pipeline import quadrangulate
-    from exactquads.points import as_point_set
 
     _check_output_suffixes(args)
     progress = None if args.quiet or args.json or not sys.stderr.isatty() else _progress_bar()
@@ -295,7 +295,7 @@ def _run_pair(args: argparse.Namespace) -> int:
 
 def _finish(result, args: argparse.Namespace) -> int:
     """Write the outputs a result command asked for, then print its summary."""
-    from exactquads.quadfile import write_quads
+    from exactquads.io.quadfile import write_quads
 
     summary = result.to_json()
     mesh = None
@@ -311,7 +311,7 @@ def _finish(result, args: argparse.Namespace) -> int:
             "triangles": len(mesh.triangles),
         }
     if args.plot is not None:
-        from exactquads.plot import plot_result
+        from exactquads.io.plot import plot_result
 
         plot_result(result if mesh is None else mesh, args.plot)
     if args.output is not None:
@@ -329,9 +329,9 @@ def _finish(result, args: argparse.Namespace) -> int:
 
 
 def _run_certify(args: argparse.Namespace) -> int:
-    from exactquads.certify import certify
-    from exactquads.points import as_point_set
-    from exactquads.quadfile import read_quads
+    from exactquads.certificate import certify
+    from exactquads.geometry.points import as_point_set
+    from exactquads.io.quadfile import read_quads
 
     points = as_point_set(args.points)
     report = certify(points, read_quads(args.quads))
@@ -340,14 +340,14 @@ def _run_certify(args: argparse.Namespace) -> int:
 
 
 def _run_intersections(args: argparse.Namespace) -> int:
-    from exactquads.sweep import run_cli
+    from exactquads.geometry.sweep import run_cli
 
     sys.stdout.write(run_cli(args.segments, as_json=args.json))
     return 0
 
 
 def _run_table1(args: argparse.Namespace) -> int:
-    from exactquads.experiments import format_table1, table1
+    from exactquads.paper.experiments import format_table1, table1
 
     rows = table1(
         runs=args.runs,
@@ -361,7 +361,7 @@ def _run_table1(args: argparse.Namespace) -> int:
         families=args.families,
     )
     if args.json_out is not None:
-        from exactquads._files import write_text_atomic
+        from exactquads.io.files import write_text_atomic
 
         write_text_atomic(args.json_out, json.dumps(rows, indent=2, sort_keys=True) + "\n")
     print(format_table1(rows))
@@ -369,7 +369,7 @@ def _run_table1(args: argparse.Namespace) -> int:
 
 
 def _run_figures(args: argparse.Namespace) -> int:
-    from exactquads.experiments import figures
+    from exactquads.paper.experiments import figures
 
     for path in figures(args.out, seed=args.seed, quick=args.quick):
         print(path)
@@ -377,14 +377,14 @@ def _run_figures(args: argparse.Namespace) -> int:
 
 
 def _run_demo(args: argparse.Namespace) -> int:
-    from exactquads.experiments import demo
+    from exactquads.paper.experiments import demo
 
     print(demo(plot=args.plot, seed=args.seed))
     return 0
 
 
 def _run_bench(args: argparse.Namespace) -> int:
-    from exactquads.experiments import bench
+    from exactquads.paper.experiments import bench
 
     print(bench(args.n, iterations=args.iterations, seed=args.seed))
     return 0

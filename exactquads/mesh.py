@@ -31,10 +31,10 @@ from typing import Any
 
 import numpy as np
 
-from exactquads._files import atomic_path
 from exactquads.errors import CertificationError, InputError
-from exactquads.points import PointSet, as_point_set
-from exactquads.predicates import canonical_rotation, convex_quads, orient2d
+from exactquads.geometry.points import PointSet, as_point_set
+from exactquads.geometry.predicates import canonical_rotation, convex_quads, orient2d
+from exactquads.io.files import atomic_path
 
 __all__ = [
     "MESH_FORMATS",
@@ -133,7 +133,7 @@ class Mesh:
 
     def certificate(self):
         """Independent exact check of the whole mesh (``.mesh_valid``)."""
-        from exactquads.certify import certify
+        from exactquads.certificate import certify
 
         return certify(self.points, self.quads, triangles=self.triangles)
 
@@ -181,7 +181,7 @@ def complete_mesh(
     Parameters
     ----------
     points
-        Anything :func:`exactquads.points.as_point_set` accepts, or a
+        Anything :func:`exactquads.geometry.points.as_point_set` accepts, or a
         :class:`~exactquads.result.Quadrangulation` (then `quads` is omitted).
     quads
         (m, 4) caller point indices of interior-disjoint valid quads (any
@@ -218,7 +218,7 @@ def complete_mesh(
         triangles = np.zeros((0, 3), dtype=np.int64)
         check = False
     else:
-        from exactquads.lifting import constrained_triangles
+        from exactquads.quads.lifting import constrained_triangles
 
         edges = given[:, [0, 1, 1, 2, 2, 3, 3, 0]].reshape(-1, 2)
         triangles = constrained_triangles(ps.floats, edges)

@@ -2,7 +2,7 @@
 
 Triangulate S (2D Delaunay, CGAL), keep the adjacent triangle pairs whose union
 is a valid strictly convex quad (re-checked exactly by
-:func:`exactquads.candidates.pairing_candidates`), and take as many disjoint
+:func:`exactquads.quads.candidates.pairing_candidates`), and take as many disjoint
 pairs as possible:
 
 - ``method="matching"``: a maximum cardinality matching in the graph whose nodes
@@ -31,11 +31,11 @@ import networkx as nx
 import numpy as np
 
 from exactquads import mis
-from exactquads.candidates import pairing_candidates
-from exactquads.certify import hull
+from exactquads.certificate import hull
 from exactquads.errors import InputError
-from exactquads.points import as_point_set
-from exactquads.predicates import canonical_rotation
+from exactquads.geometry.points import as_point_set
+from exactquads.geometry.predicates import canonical_rotation
+from exactquads.quads.candidates import pairing_candidates
 from exactquads.result import Quadrangulation
 
 __all__ = ["METHODS", "conflict_cliques", "pair_triangles"]
@@ -108,7 +108,7 @@ def pair_triangles(
     Parameters
     ----------
     points
-        Anything :func:`exactquads.points.as_point_set` accepts.
+        Anything :func:`exactquads.geometry.points.as_point_set` accepts.
     method
         ``"matching"`` (networkx maximum cardinality matching) or ``"exact"``
         (exact maximum independent set of the pair candidates, HiGHS).
@@ -119,7 +119,7 @@ def pair_triangles(
         Seconds for ``method="exact"`` (its status says whether it proved the optimum).
 
     duplicates
-        "merge" (default) or "error", as in :func:`exactquads.points.as_point_set`.
+        "merge" (default) or "error", as in :func:`exactquads.geometry.points.as_point_set`.
 
     Returns
     -------

@@ -19,17 +19,17 @@ from typing import Any
 import numpy as np
 
 from exactquads import mis as mis_solvers
-from exactquads.candidates import _row_keys, candidate_quads
-from exactquads.certify import hull
+from exactquads.certificate import hull
 from exactquads.errors import CertificationError, InputError
-from exactquads.graph import diagonal_cliques, intersection_graph
-from exactquads.metrics import quad_count_bound
+from exactquads.geometry.points import as_point_set
 from exactquads.mis._graph import CSRGraph
 from exactquads.mis.greedy import greedy_result, greedy_vertices
 from exactquads.mis.reduce import induced_subgraph
 from exactquads.mis.result import make_result
 from exactquads.pairing import _matching
-from exactquads.points import as_point_set
+from exactquads.quads.candidates import _row_keys, candidate_quads
+from exactquads.quads.graph import diagonal_cliques, intersection_graph
+from exactquads.quads.metrics import quad_count_bound
 from exactquads.result import Quadrangulation
 
 __all__ = ["MIS_SOLVERS", "quadrangulate"]
@@ -202,7 +202,7 @@ def _solve(
 ):
     """The MIS stage of the pipeline: warm starts, subproblems, then the named solver.
 
-    `ceiling` is :func:`~exactquads.metrics.quad_count_bound`: a start that
+    `ceiling` is :func:`~exactquads.quads.metrics.quad_count_bound`: a start that
     reaches it is optimal, and no search is run.
     """
     info: dict[str, Any] = {}
@@ -287,7 +287,7 @@ def quadrangulate(
     Parameters
     ----------
     points
-        Anything :func:`exactquads.points.as_point_set` accepts (sequences of
+        Anything :func:`exactquads.geometry.points.as_point_set` accepts (sequences of
         exact numbers, arrays, a file path).
     iterations
         Number K of liftings with independent random heights in (0, c).
@@ -300,7 +300,7 @@ def quadrangulate(
         "tetra" (projected tetrahedra), "pairing" (unions of adjacent
         Delaunay triangles), "both", or "all" (every valid quad: with
         mis="exact" the largest partial quadrangulation there is; small sets
-        only, see :func:`exactquads.candidates.candidate_quads`).
+        only, see :func:`exactquads.quads.candidates.candidate_quads`).
     executor
         Optional :class:`concurrent.futures.Executor` for the liftings (and, when
         given, the graph's crossing rule runs in a thread of its own); the

@@ -7,8 +7,8 @@ from typing import Any
 
 import numpy as np
 
-from exactquads.metrics import full_quad_count, rate
-from exactquads.points import PointSet
+from exactquads.geometry.points import PointSet
+from exactquads.quads.metrics import full_quad_count, rate
 
 __all__ = ["Quadrangulation"]
 
@@ -48,7 +48,7 @@ class Quadrangulation:
 
     @property
     def q(self) -> float | None:
-        """q(n, h) = n - h/2 - 1 (see :func:`exactquads.metrics.full_quad_count`)."""
+        """q(n, h) = n - h/2 - 1 (see :func:`exactquads.quads.metrics.full_quad_count`)."""
         return full_quad_count(self.n, self.h, collinear=self.collinear)
 
     @property
@@ -58,7 +58,7 @@ class Quadrangulation:
 
     def certificate(self):
         """Independent exact check of this result (see :func:`exactquads.certify`)."""
-        from exactquads.certify import certify
+        from exactquads.certificate import certify
 
         return certify(self.points, self.quads)
 

@@ -31,7 +31,7 @@ __all__ = [
     "segment_relation",
 ]
 
-# relation codes as documented in the package (exactquads.predicates.Relation)
+# relation codes as documented in the package (exactquads.geometry.predicates.Relation)
 DISJOINT, CROSS, TOUCH, OVERLAP = 0, 1, 2, 3
 
 Pt = tuple[Fraction, Fraction]

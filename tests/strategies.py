@@ -11,7 +11,7 @@ at large coordinates, and the near-collinear float grids of Kettner et al.,
 
 `point_lists` mixes all families; `in_route` adds two anchor points so the
 normalised integer coordinates land in a chosen arithmetic route of
-:mod:`exactquads.predicates` (1: < 2**30, 2: < 2**53, 3: beyond).
+:mod:`exactquads.geometry.predicates` (1: < 2**30, 2: < 2**53, 3: beyond).
 """
 
 from __future__ import annotations

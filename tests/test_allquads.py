@@ -1,4 +1,4 @@
-"""exactquads.allquads against an independent brute force over all 4-subsets (Fractions)."""
+"""exactquads.quads.allquads against an independent brute force over all 4-subsets (Fractions)."""
 
 from __future__ import annotations
 
@@ -11,10 +11,10 @@ from hypothesis import strategies as st
 from oracles import convex_order, exact_point, locate, orient_fraction
 from strategies import in_route, point_lists
 
-from exactquads import pointsets
-from exactquads.allquads import all_valid_quads, empty_triangles
 from exactquads.errors import InputError
-from exactquads.points import as_point_set
+from exactquads.geometry.points import as_point_set
+from exactquads.paper import pointsets
+from exactquads.quads.allquads import all_valid_quads, empty_triangles
 
 
 def _brute_quads(ps) -> set[tuple[int, ...]]:

@@ -18,9 +18,12 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from exactquads import candidates, lifting, pointsets
-from exactquads.allquads import all_valid_quads
-from exactquads.candidates import (
+from exactquads.errors import InputError
+from exactquads.geometry.points import as_point_set
+from exactquads.paper import pointsets
+from exactquads.quads import candidates, lifting
+from exactquads.quads.allquads import all_valid_quads
+from exactquads.quads.candidates import (
     CANDIDATE_SOURCES,
     STAT_NAMES,
     Projection,
@@ -29,8 +32,6 @@ from exactquads.candidates import (
     project_tetrahedra,
     tetra_candidates,
 )
-from exactquads.errors import InputError
-from exactquads.points import as_point_set
 from tests.strategies import (
     cocircular_points,
     in_route,
@@ -408,7 +409,7 @@ def test_all_source_is_every_valid_quad_and_a_superset_of_the_others():
 
 
 def test_all_source_refuses_sets_with_too_many_quads(monkeypatch):
-    import exactquads.candidates as module
+    import exactquads.quads.candidates as module
 
     monkeypatch.setattr(module, "MAX_ALL_QUADS", 10)
     with pytest.raises(InputError, match='candidates="all": these 14 points have .* more than 10'):

@@ -11,9 +11,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from exactquads.certify import certify, hull_boundary_count
+from exactquads.certificate import certify, hull_boundary_count
 from exactquads.errors import InputError
-from exactquads.quadfile import read_quads
+from exactquads.io.quadfile import read_quads
 
 GRID = [(x, y) for y in range(3) for x in range(3)]  # index = 3 y + x
 SQUARES = [[0, 1, 4, 3], [1, 2, 5, 4], [3, 4, 7, 6], [4, 5, 8, 7]]

@@ -5,10 +5,10 @@ import json
 import pytest
 from matplotlib.image import imread
 
-from exactquads import experiments
 from exactquads.cli import main
 from exactquads.errors import InputError
-from exactquads.pointsets import PAPER_TABLE1
+from exactquads.paper import experiments
+from exactquads.paper.pointsets import PAPER_TABLE1
 
 
 def test_table1_rows_and_markdown():

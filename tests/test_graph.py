@@ -1,4 +1,4 @@
-"""exactquads.graph against brute force: exact polygon clipping in Fractions."""
+"""exactquads.quads.graph against brute force: exact polygon clipping in Fractions."""
 
 from __future__ import annotations
 
@@ -11,8 +11,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from exactquads.errors import InputError
-from exactquads.graph import diagonal_cliques, intersection_graph, overlap_pairs
-from exactquads.points import as_point_set
+from exactquads.geometry.points import as_point_set
+from exactquads.quads.graph import diagonal_cliques, intersection_graph, overlap_pairs
 
 # ------------------------------------------------------------------ oracles
 
@@ -242,7 +242,7 @@ def test_shared_vertex_rule(points, first, second, meet, how):
 def test_each_rule_alone_is_exact(points, how):
     """Pairs with a common vertex: the sector rule alone is exact; pairs without:
     the crossing rule alone is, each pair once (the lowest-wedge crossing)."""
-    from exactquads.graph import _crossing_keys, _shared_vertex_keys
+    from exactquads.quads.graph import _crossing_keys, _shared_vertex_keys
 
     quads = valid_quads(points)
     if len(quads) < 2:
@@ -265,7 +265,7 @@ def test_csr_from_keys_matches_a_plain_build(n, pairs, seed, chunk):
     """The chunked CSR fill (tiny chunks here) equals the plain scipy build."""
     import scipy.sparse as sp
 
-    from exactquads import graph as module
+    from exactquads.quads import graph as module
 
     rng = np.random.default_rng(seed)
     i, j = rng.integers(0, n, size=(2, pairs))
@@ -289,10 +289,10 @@ def test_csr_from_keys_matches_a_plain_build(n, pairs, seed, chunk):
 def test_greedy_uses_a_quad_graph_as_is_with_the_same_answer():
     """mis.greedy on a QuadGraph (checked, not rebuilt) equals the general path;
     a malformed QuadGraph falls back to the general normalisation."""
-    from exactquads.graph import QuadGraph
     from exactquads.mis import greedy
     from exactquads.mis._graph import to_csr_graph
     from exactquads.mis.greedy import _normalised
+    from exactquads.quads.graph import QuadGraph
 
     rng = np.random.default_rng(3)
     points = [tuple(p) for p in np.unique(rng.integers(0, 14, size=(40, 2)), axis=0).tolist()]
@@ -329,7 +329,7 @@ def test_angle_order_is_exact_on_float_ties(raw, big):
     or coincide exactly are ordered by exact angle, ties in entry order."""
     from functools import cmp_to_key
 
-    from exactquads.graph import _angle_order
+    from exactquads.quads.graph import _angle_order
 
     vectors, groups = [], []
     for a, b, g in raw:
@@ -363,7 +363,7 @@ def test_angular_and_pairwise_sector_rules_agree(points, how):
     """The output-sensitive sector rule lists the pairwise rule's keys, once
     each; "sheared" (a positive-determinant linear map to about 2**28) makes
     nearly parallel directions."""
-    from exactquads.graph import _angular_shared_keys, _pairwise_shared_keys
+    from exactquads.quads.graph import _angular_shared_keys, _pairwise_shared_keys
 
     quads = valid_quads(points)
     if len(quads) < 2:
@@ -384,7 +384,7 @@ def test_sector_rule_mask_fallback_gives_the_same_keys(monkeypatch, limit):
     """Points with more distinct smaller neighbours than graph._EXACT_RANKS
     compare vertices after the mask filter; forcing that path everywhere (or
     at most points) lists the same keys."""
-    from exactquads import graph
+    from exactquads.quads import graph
 
     rng = np.random.default_rng(3)
     points = [tuple(p) for p in np.unique(rng.integers(0, 9, size=(22, 2)), axis=0).tolist()]

@@ -1,4 +1,4 @@
-"""Tests of exactquads.lifting: exact closest pair, heights, CGAL index mapping."""
+"""Tests of exactquads.quads.lifting: exact closest pair, heights, CGAL index mapping."""
 
 from __future__ import annotations
 
@@ -11,8 +11,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from exactquads import lifting
 from exactquads.errors import InputError
+from exactquads.quads import lifting
 
 # ---------------------------------------------------------------------------
 # Helpers written independently of the module under test

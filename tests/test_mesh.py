@@ -15,7 +15,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from exactquads.errors import CertificationError, InputError
-from exactquads.lifting import constrained_triangles
+from exactquads.geometry.points import as_point_set
 from exactquads.mesh import (
     MESH_FORMATS,
     Mesh,
@@ -24,7 +24,7 @@ from exactquads.mesh import (
     read_mesh,
     write_mesh,
 )
-from exactquads.points import as_point_set
+from exactquads.quads.lifting import constrained_triangles
 from tests.strategies import lattice_circle, point_lists
 
 # ------------------------------------------------------------------ the oracle

@@ -1,4 +1,4 @@
-"""Tests of exactquads.metrics against hand values, sympy, scipy's LP and Welzl."""
+"""Tests of exactquads.quads.metrics against hand values, sympy, scipy's LP and Welzl."""
 
 from __future__ import annotations
 
@@ -11,7 +11,7 @@ import pytest
 import sympy
 from scipy.optimize import linprog
 
-from exactquads.metrics import (
+from exactquads.quads.metrics import (
     enclosing_radius,
     full_quad_count,
     inscribed_radius,
@@ -305,10 +305,10 @@ def _max_disjoint_quads(points) -> tuple[int, int, bool]:
     """Brute force over every valid quad: the largest set with disjoint interiors, n, h."""
     import networkx as nx
 
-    from exactquads.allquads import all_valid_quads
-    from exactquads.certify import hull
-    from exactquads.graph import intersection_graph
-    from exactquads.points import as_point_set
+    from exactquads.certificate import hull
+    from exactquads.geometry.points import as_point_set
+    from exactquads.quads.allquads import all_valid_quads
+    from exactquads.quads.graph import intersection_graph
 
     ps = as_point_set(points)
     quads = all_valid_quads(ps)

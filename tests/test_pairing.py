@@ -9,9 +9,9 @@ from fractions import Fraction
 import numpy as np
 import pytest
 
-from exactquads import pointsets
 from exactquads.errors import InputError
 from exactquads.pairing import conflict_cliques, pair_triangles
+from exactquads.paper import pointsets
 
 SMALL = {
     "Random": lambda: pointsets.random_uniform(60, seed=4),

@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from exactquads import InputError, certify, pair_triangles, quadrangulate
-from exactquads.points import as_point_set
-from exactquads.pointsets import FAMILIES
+from exactquads.geometry.points import as_point_set
+from exactquads.paper.pointsets import FAMILIES
 
 SMALL = {
     "Random": 120,

@@ -10,8 +10,8 @@ from matplotlib.image import imread
 from matplotlib.path import Path as MplPath
 
 from exactquads.errors import InputError
-from exactquads.plot import density_grid, plot_density, plot_points, plot_result
-from exactquads.points import as_point_set
+from exactquads.geometry.points import as_point_set
+from exactquads.io.plot import density_grid, plot_density, plot_points, plot_result
 from exactquads.result import Quadrangulation
 
 GRID = [(x, y) for y in range(4) for x in range(5)]  # caller index = 5 y + x
@@ -134,8 +134,8 @@ def test_bad_requests_are_input_errors(tmp_path):
 def test_long_titles_stay_inside_small_pictures(tmp_path):
     from matplotlib.image import imread
 
+    from exactquads.io.plot import plot_result
     from exactquads.mesh import complete_mesh
-    from exactquads.plot import plot_result
 
     mesh = complete_mesh([(x, y) for x in range(4) for y in range(4)], [[0, 4, 5, 1]])
     path = tmp_path / "small.png"

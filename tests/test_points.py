@@ -14,7 +14,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from exactquads.errors import InputError
-from exactquads.points import PointSet, as_point_set, load_points, read_table, to_fraction
+from exactquads.geometry.points import PointSet, as_point_set, load_points, read_table, to_fraction
 from tests import oracles
 from tests.strategies import point_lists
 
@@ -107,7 +107,7 @@ def test_float_is_its_binary_value():
 
 def test_narrow_integer_arrays_do_not_overflow():
     """int32 input must be widened: the predicates multiply coordinates."""
-    from exactquads.predicates import orient2d
+    from exactquads.geometry.predicates import orient2d
 
     big = 2**29
     ps = as_point_set(np.array([[0, 0], [big, 1], [0, big], [1, 1]], dtype=np.int32))

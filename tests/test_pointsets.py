@@ -1,4 +1,4 @@
-"""Tests of exactquads.pointsets: reproducibility, sizes, degeneracies, Extreme's pairing."""
+"""Tests of exactquads.paper.pointsets: reproducibility, sizes, degeneracies, Extreme's pairing."""
 
 from __future__ import annotations
 
@@ -9,11 +9,11 @@ import networkx as nx
 import numpy as np
 import pytest
 
-from exactquads import pointsets
-from exactquads.lifting import delaunay_triangles_2d
+from exactquads.geometry.points import as_point_set
 from exactquads.mis import exact
-from exactquads.points import as_point_set
-from exactquads.pointsets import FAMILIES, PAPER_FAMILIES
+from exactquads.paper import pointsets
+from exactquads.paper.pointsets import FAMILIES, PAPER_FAMILIES
+from exactquads.quads.lifting import delaunay_triangles_2d
 
 
 def _rows(points) -> list[tuple]:

@@ -16,8 +16,8 @@ import pytest
 from hypothesis import event, given, settings
 from hypothesis import strategies as st
 
-from exactquads.points import PointSet, as_point_set
-from exactquads.predicates import (
+from exactquads.geometry.points import PointSet, as_point_set
+from exactquads.geometry.predicates import (
     Relation,
     canonical_rotation,
     convex_quads,

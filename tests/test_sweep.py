@@ -1,4 +1,4 @@
-"""Tests of exactquads.sweep against an independent brute-force exact oracle."""
+"""Tests of exactquads.geometry.sweep against an independent brute-force exact oracle."""
 
 from __future__ import annotations
 
@@ -14,7 +14,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from exactquads.errors import InputError
-from exactquads.sweep import (
+from exactquads.geometry.sweep import (
     Relation,
     format_pairs,
     intersections,

@@ -13,10 +13,16 @@ import sympy
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from exactquads import lifting, validity
 from exactquads.errors import InputError
-from exactquads.points import as_point_set
-from exactquads.validity import PointIndex, classify_quads, empty_mask, is_valid_quad, valid_mask
+from exactquads.geometry.points import as_point_set
+from exactquads.quads import lifting, validity
+from exactquads.quads.validity import (
+    PointIndex,
+    classify_quads,
+    empty_mask,
+    is_valid_quad,
+    valid_mask,
+)
 from tests.strategies import (
     cocircular_points,
     in_route,

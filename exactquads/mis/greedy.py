@@ -146,7 +146,7 @@ def _threshold(live_degree: np.ndarray, batch: int) -> int:
 
 
 def _normalised(graph: Any) -> CSRGraph:
-    """The CSRGraph of `graph`; a :class:`~exactquads.graph.QuadGraph` is used as it is.
+    """The CSRGraph of `graph`; a :class:`~exactquads.quads.graph.QuadGraph` is used as it is.
 
     A QuadGraph (symmetric, rows sorted, no loops or repeats by construction)
     would otherwise be rebuilt from its 2m directed pairs, several int64 copies
@@ -155,7 +155,7 @@ def _normalised(graph: Any) -> CSRGraph:
     increasing, no loops, and as many smaller as larger neighbours overall
     counted per vertex (each edge seen from both ends).
     """
-    from exactquads.graph import QuadGraph  # lazy: the solvers do not need geometry
+    from exactquads.quads.graph import QuadGraph  # lazy: the solvers do not need geometry
 
     if not isinstance(graph, QuadGraph):
         return to_csr_graph(graph)

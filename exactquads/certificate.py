@@ -1,7 +1,7 @@
 """Independent exact checker of a claimed (partial) convex quadrangulation or mesh.
 
-The checker trusts nothing it is given: it shares only :mod:`exactquads.points`
-(exact input) and :mod:`exactquads.predicates` (exact orientation signs) with
+The checker trusts nothing it is given: it shares only :mod:`exactquads.geometry.points`
+(exact input) and :mod:`exactquads.geometry.predicates` (exact orientation signs) with
 the pipeline, so a bug in candidate generation, validity, the sweep or the
 graph cannot hide itself here.  A wrong answer never raises: it is reported
 as a list of problems; only malformed input (indices that are not integers,
@@ -66,8 +66,8 @@ from typing import Any
 import numpy as np
 
 from exactquads.errors import InputError
-from exactquads.points import PointSet, as_point_set
-from exactquads.predicates import Relation, orient2d, segment_relation
+from exactquads.geometry.points import PointSet, as_point_set
+from exactquads.geometry.predicates import Relation, orient2d, segment_relation
 
 __all__ = [
     "CertificateReport",
@@ -652,7 +652,7 @@ def certify(
     Parameters
     ----------
     points
-        Anything :func:`exactquads.points.as_point_set` accepts.
+        Anything :func:`exactquads.geometry.points.as_point_set` accepts.
     quads
         (m, 4) caller point indices, each row in any order.
     triangles

@@ -24,9 +24,9 @@ from typing import Any
 
 import numpy as np
 
-from exactquads._files import atomic_path
 from exactquads.errors import InputError
-from exactquads.points import PointSet, as_point_set, index_rows
+from exactquads.geometry.points import PointSet, as_point_set, index_rows
+from exactquads.io.files import atomic_path
 
 __all__ = ["PLOT_FORMATS", "density_grid", "plot_density", "plot_points", "plot_result"]
 

@@ -7,9 +7,9 @@ from pathlib import Path
 
 import numpy as np
 
-from exactquads._files import write_text_atomic
 from exactquads.errors import InputError
-from exactquads.points import _read_text
+from exactquads.geometry.points import _read_text
+from exactquads.io.files import write_text_atomic
 
 __all__ = ["read_quads", "write_quads"]
 

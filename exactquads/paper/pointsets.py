@@ -2,7 +2,7 @@
 
 Every generator takes the number of points ``n`` (positional) and ``seed``
 (keyword, for ``numpy.random.default_rng``; deterministic families ignore it)
-and returns exact points that :func:`exactquads.points.as_point_set` accepts:
+and returns exact points that :func:`exactquads.geometry.points.as_point_set` accepts:
 an ``(n, 2)`` int64 array, or a list of ``(x, y)`` pairs of Python ints or
 Fractions when int64 cannot hold them.  Same ``(n, seed)``, same points.
 

@@ -7,7 +7,7 @@ import math
 import numpy as np
 
 from exactquads.errors import InputError
-from exactquads.points import to_fraction
+from exactquads.geometry.points import to_fraction
 
 __all__ = ["to_integer_grid"]
 

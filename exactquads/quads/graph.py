@@ -17,7 +17,7 @@ proved equal by the tests, sharing only the exact predicates:
       through a bucket grid over their bounding boxes in *rank* space (each
       coordinate replaced by its exact rank, so bucketing never rounds), the
       crossing is decided by exact orientations (int64 when
-      ``PointSet.int64_safe``, else :func:`exactquads.predicates.orient2d`),
+      ``PointSet.int64_safe``, else :func:`exactquads.geometry.predicates.orient2d`),
       and each crossing edge pair is expanded to the quads through its edges
       on the one side of each that makes the crossing the lowest point of
       the two quads' intersection (see ``_crossing_keys``).
@@ -33,7 +33,7 @@ proved equal by the tests, sharing only the exact predicates:
     about 16 bytes per edge (the int64 keys and the int32 CSR indices).
 
 ``method="sweep"``
-    The exact Bentley–Ottmann sweep of :mod:`exactquads.sweep` over the
+    The exact Bentley–Ottmann sweep of :mod:`exactquads.geometry.sweep` over the
     distinct quad edges, plus two combinatorial rules: identical quads, and
     an edge of one quad equal to a diagonal of the other (the unit square and
     (0,0), (1/2,-1), (1,0), (1,1)).
@@ -49,7 +49,7 @@ only the proper crossing remains.
 
 Examples
 --------
->>> from exactquads.points import as_point_set
+>>> from exactquads.geometry.points import as_point_set
 >>> ps = as_point_set([(0, 0), (2, 0), (2, 2), (0, 2), (1, -2), (3, 1)])
 >>> g = intersection_graph(ps, [[0, 1, 2, 3], [0, 4, 1, 2], [1, 5, 2, 3]])
 >>> g.pairs().tolist()
@@ -66,9 +66,9 @@ import numpy as np
 import scipy.sparse as sp
 
 from exactquads.errors import InputError
-from exactquads.points import PointSet, as_point_set, index_rows
-from exactquads.predicates import orient2d
-from exactquads.validity import _ranks_within
+from exactquads.geometry.points import PointSet, as_point_set, index_rows
+from exactquads.geometry.predicates import orient2d
+from exactquads.quads.validity import _ranks_within
 
 __all__ = [
     "METHODS",
@@ -861,7 +861,7 @@ def _join(left: np.ndarray, right: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _sweep_pairs(ps: PointSet, quads: np.ndarray) -> np.ndarray:
-    from exactquads.sweep import intersections, pairs_array
+    from exactquads.geometry.sweep import intersections, pairs_array
 
     m, n = len(quads), ps.n
     s, t, entries, cuts = _side_table(quads, n)
@@ -941,7 +941,7 @@ def intersection_graph(
     quads
         (m, 4) point indices, each row a *valid* quad: strictly convex,
         counter-clockwise, no other point of the set in the closed quad (the
-        output of :mod:`exactquads.candidates`).  Convexity and orientation
+        output of :mod:`exactquads.quads.candidates`).  Convexity and orientation
         are checked; emptiness is assumed (checking it costs more than the
         graph).
     method

@@ -51,7 +51,7 @@ from typing import Any
 import numpy as np
 
 from exactquads.errors import InputError
-from exactquads.points import PointSet, as_point_set, index_rows
+from exactquads.geometry.points import PointSet, as_point_set, index_rows
 
 __all__ = [
     "QuadMetrics",
@@ -267,7 +267,7 @@ def quad_metrics(points: Any, quads: Any) -> QuadMetrics:
     Parameters
     ----------
     points
-        A PointSet or anything :func:`exactquads.points.as_point_set` accepts.
+        A PointSet or anything :func:`exactquads.geometry.points.as_point_set` accepts.
     quads
         (m, 4) rows of distinct-point indices, counter-clockwise, strictly convex.
 

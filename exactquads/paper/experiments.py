@@ -13,10 +13,10 @@ from typing import Any
 import numpy as np
 
 from exactquads.errors import InputError
+from exactquads.geometry.points import as_point_set
 from exactquads.pairing import pair_triangles
+from exactquads.paper.pointsets import PAPER_FAMILIES
 from exactquads.pipeline import quadrangulate
-from exactquads.points import as_point_set
-from exactquads.pointsets import PAPER_FAMILIES
 
 __all__ = ["DEMO_POINTS", "bench", "demo", "demo_points", "figures", "format_table1", "table1"]
 
@@ -71,7 +71,7 @@ def demo(*, plot: str | Path | None = "exactquads-demo.png", seed: int = 1) -> s
         *(_row(name, result, seconds) for name, result, seconds in runs),
     ]
     if plot is not None:
-        from exactquads.plot import plot_result
+        from exactquads.io.plot import plot_result
 
         plot_result(runs[-1][1], plot, title=runs[-1][0])
         lines += ["", f"picture: {plot}"]
@@ -100,7 +100,7 @@ def bench(sizes: list[int], *, iterations: int = 10, seed: int = 0) -> str:
 
 
 def _measure(result) -> dict[str, Any]:
-    from exactquads.metrics import quad_metrics
+    from exactquads.quads.metrics import quad_metrics
 
     ps = result.points
     summary = quad_metrics(ps, ps.inverse[result.quads]).summary()
@@ -251,7 +251,7 @@ def format_table1(rows: list[dict[str, Any]]) -> str:
 
 
 def _save_figure(figure, path: Path) -> Path:
-    from exactquads._files import atomic_path
+    from exactquads.io.files import atomic_path
 
     with atomic_path(path) as temporary:
         figure.savefig(temporary, format=path.suffix[1:], dpi=100)
@@ -261,7 +261,7 @@ def _save_figure(figure, path: Path) -> Path:
 def _save_json(data: Any, path: Path) -> Path:
     import json
 
-    from exactquads._files import write_text_atomic
+    from exactquads.io.files import write_text_atomic
 
     write_text_atomic(path, json.dumps(data, indent=1, sort_keys=True) + "\n")
     return path
@@ -276,7 +276,7 @@ def _new_figure(width: float = 7.0, height: float = 4.5):
 
 def figure5(out: Path, *, seed: int, samples: int) -> list[Path]:
     """Fig. 5: what the tetrahedra of one lifting project to, per family."""
-    from exactquads.candidates import tetra_candidates
+    from exactquads.quads.candidates import tetra_candidates
 
     data = {}
     for name, (family, _) in PAPER_FAMILIES.items():
@@ -345,9 +345,9 @@ def figure6(out: Path, *, seed: int, sizes: list[int]) -> list[Path]:
 
 def figure7(out: Path, *, seed: int, iterations: int) -> list[Path]:
     """Fig. 7: valid quads and greedy solution size over the number of liftings."""
-    from exactquads.candidates import tetra_candidates
-    from exactquads.graph import intersection_graph
     from exactquads.mis import greedy
+    from exactquads.quads.candidates import tetra_candidates
+    from exactquads.quads.graph import intersection_graph
 
     checkpoints = sorted(
         {k for k in (1, 2, 5, 10, 20, 30, 40, 60, 80, 100) if k <= iterations} | {iterations}
@@ -381,8 +381,8 @@ def figure7(out: Path, *, seed: int, iterations: int) -> list[Path]:
 
 def figure8(out: Path, *, seed: int, iterations: int) -> list[Path]:
     """Fig. 8: overlap density of the valid quads (Random and Graph)."""
-    from exactquads.candidates import tetra_candidates
-    from exactquads.plot import density_grid, plot_density
+    from exactquads.io.plot import density_grid, plot_density
+    from exactquads.quads.candidates import tetra_candidates
 
     paths, data = [], {}
     for name in ("Random", "Graph"):
@@ -403,7 +403,7 @@ def figure8(out: Path, *, seed: int, iterations: int) -> list[Path]:
 
 def figure9(out: Path, *, seed: int, samples: int) -> list[Path]:
     """Fig. 9: counts of one lifting over the height interval (0, s*c)."""
-    from exactquads.candidates import tetra_candidates
+    from exactquads.quads.candidates import tetra_candidates
 
     scales = [0.25, 1.0, 4.0, 16.0, 64.0, 256.0, 1024.0]  # the paper: 0.25 ... 4
     data: dict[str, Any] = {"scales": scales}

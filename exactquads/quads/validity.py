@@ -23,7 +23,7 @@ that could lie in the quad; only the pairs tried are decided, exactly.
 Examples
 --------
 >>> import numpy as np
->>> from exactquads.points import as_point_set
+>>> from exactquads.geometry.points import as_point_set
 >>> ps = as_point_set([(0, 0), (2, 0), (2, 2), (0, 2), (1, 1), (4, 1)])
 >>> valid_mask(ps, np.array([[0, 1, 2, 3], [1, 5, 2, 4]])).tolist()
 [False, True]
@@ -38,8 +38,8 @@ from typing import Any
 import numpy as np
 
 from exactquads.errors import InputError
-from exactquads.points import PointSet, as_point_set, index_rows
-from exactquads.predicates import CCW_ERRBOUND_A, convex_quads, orient2d
+from exactquads.geometry.points import PointSet, as_point_set, index_rows
+from exactquads.geometry.predicates import CCW_ERRBOUND_A, convex_quads, orient2d
 
 __all__ = ["PointIndex", "classify_quads", "empty_mask", "is_valid_quad", "valid_mask"]
 
@@ -312,7 +312,7 @@ class _Edges:
     def _inside_filtered(self, which: np.ndarray, position: np.ndarray) -> np.ndarray:
         """:meth:`_inside_fast` for the float route (coordinates exact in
         float64), one edge at a time: the floating-point expression of
-        :func:`exactquads.predicates.orient2d` (v_i, v_i+1, p), certified by
+        :func:`exactquads.geometry.predicates.orient2d` (v_i, v_i+1, p), certified by
         Shewchuk's static bound; undecided pairs go to :func:`orient2d`."""
         listed = self.index.listed_floats
         keep = np.arange(len(which))
@@ -340,12 +340,12 @@ def valid_mask(points: Any, quads: Any) -> np.ndarray:
     Parameters
     ----------
     points
-        A PointSet or anything :func:`exactquads.points.as_point_set` accepts;
+        A PointSet or anything :func:`exactquads.geometry.points.as_point_set` accepts;
         quads index its distinct points.
     quads
         (m, 4) point indices, each row strictly convex and counter-clockwise
         (any rotation), e.g. the ``ordered`` output of
-        :func:`exactquads.predicates.convex_quads`.
+        :func:`exactquads.geometry.predicates.convex_quads`.
 
     Returns
     -------

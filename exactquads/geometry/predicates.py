@@ -18,7 +18,7 @@ definitions the vectorised forms are tested against.
 Examples
 --------
 >>> import numpy as np
->>> from exactquads.points import as_point_set
+>>> from exactquads.geometry.points import as_point_set
 >>> ps = as_point_set([(0, 0), (2, 0), (1, 1), (3, 0)])
 >>> orient2d(ps, np.array([0, 0]), np.array([1, 1]), np.array([2, 3])).tolist()
 [1, 0]
@@ -33,7 +33,7 @@ from fractions import Fraction
 
 import numpy as np
 
-from exactquads.points import PointSet
+from exactquads.geometry.points import PointSet
 
 __all__ = [
     "Location",

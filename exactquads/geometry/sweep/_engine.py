@@ -24,8 +24,8 @@ from math import gcd
 
 from sortedcontainers import SortedList
 
-from exactquads._sweep.events import crossing_event, initial_events
-from exactquads._sweep.status import StatusKey, SweepPosition
+from exactquads.geometry.sweep._events import crossing_event, initial_events
+from exactquads.geometry.sweep._status import StatusKey, SweepPosition
 
 __all__ = ["CROSS", "TOUCH", "OVERLAP", "sweep"]
 

@@ -2,10 +2,10 @@
 
 Step 1 of Algorithm QUADs.  Each iteration lifts the points to random heights
 in (0, c) (c the closest-pair distance), asks CGAL for the 3D Delaunay
-tetrahedra (:mod:`exactquads.lifting`) and projects them back to the plane.
+tetrahedra (:mod:`exactquads.quads.lifting`) and projects them back to the plane.
 The projection of each tetrahedron is classified exactly; the strictly convex
 quads of all iterations are deduplicated and each distinct quad is checked
-for validity once, exactly (:mod:`exactquads.validity`).  CGAL works on
+for validity once, exactly (:mod:`exactquads.quads.validity`).  CGAL works on
 rounded doubles, so it only *proposes*: rounding can cost quads, never
 correctness.
 
@@ -13,12 +13,12 @@ The second source, used by the triangle-pairing baseline, is the set of
 unions of two adjacent triangles of the 2D Delaunay triangulation that are
 strictly convex and valid, both re-checked exactly.
 
-All indices are rows of the :class:`~exactquads.points.PointSet` (distinct
+All indices are rows of the :class:`~exactquads.geometry.points.PointSet` (distinct
 points); the caller's indices are ``ps.original[...]``.
 
 Examples
 --------
->>> from exactquads.points import as_point_set
+>>> from exactquads.geometry.points import as_point_set
 >>> grid = as_point_set([(x, y) for x in range(4) for y in range(4)])
 >>> found = tetra_candidates(grid, iterations=3, seed=1)
 >>> bool(found.quads.shape[0] > 0), found.quads.shape[1]
@@ -44,11 +44,11 @@ from typing import Any
 
 import numpy as np
 
-from exactquads import lifting
 from exactquads.errors import InputError
-from exactquads.points import PointSet, as_point_set, index_rows
-from exactquads.predicates import convex_quads, orient2d
-from exactquads.validity import empty_mask
+from exactquads.geometry.points import PointSet, as_point_set, index_rows
+from exactquads.geometry.predicates import convex_quads, orient2d
+from exactquads.quads import lifting
+from exactquads.quads.validity import empty_mask
 
 __all__ = [
     "CANDIDATE_SOURCES",
@@ -116,7 +116,7 @@ def project_tetrahedra(points: Any, tetrahedra: Any) -> tuple[np.ndarray, np.nda
 
     Examples
     --------
-    >>> from exactquads.points import as_point_set
+    >>> from exactquads.geometry.points import as_point_set
     >>> ps = as_point_set([(0, 0), (4, 0), (4, 4), (0, 4), (3, 1), (2, 0)])
     >>> kinds, quads = project_tetrahedra(ps, [[2, 0, 3, 1], [0, 1, 2, 4], [0, 1, 5, 3]])
     >>> [Projection(k).name for k in kinds], quads.tolist()
@@ -169,7 +169,7 @@ def _project(ps: PointSet, tetra: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _trusted_rows(rows: np.ndarray, n: int) -> np.ndarray:
-    """Rows from :mod:`exactquads.lifting`, checked in two reductions (no copy);
+    """Rows from :mod:`exactquads.quads.lifting`, checked in two reductions (no copy);
     anything unexpected goes through :func:`index_rows`, which names it."""
     if (
         isinstance(rows, np.ndarray)
@@ -227,7 +227,7 @@ def _tetra_determinants(ps: PointSet, columns: np.ndarray) -> tuple[np.ndarray, 
     products below 2**50, determinants below 2**51, the sum for d123 below
     2**53: every value an integer float64 holds).  Below 2**30: int64
     (products below 2**60, sums below 2**63).  Beyond:
-    :func:`exactquads.predicates.orient2d` (filtered floats, exact fallback).
+    :func:`exactquads.geometry.predicates.orient2d` (filtered floats, exact fallback).
     """
     if not ps.int64_safe:
         t0, t1, t2, t3 = columns
@@ -451,7 +451,7 @@ def tetra_candidates(
     Parameters
     ----------
     points
-        A PointSet or anything :func:`exactquads.points.as_point_set` accepts.
+        A PointSet or anything :func:`exactquads.geometry.points.as_point_set` accepts.
     iterations
         K, the number of liftings (default 100; with `heights`, the number of
         height arrays, which `iterations` must then match if given).
@@ -946,7 +946,7 @@ def candidate_quads(
     "tetra" is :func:`tetra_candidates`; "pairing" the DT pairs of
     :func:`pairing_candidates` (first_iteration -1, no iterations); "both"
     their union (a quad found by both keeps its first iteration); "all" every
-    valid quad (:func:`exactquads.allquads.all_valid_quads`, first_iteration -1;
+    valid quad (:func:`exactquads.quads.allquads.all_valid_quads`, first_iteration -1;
     at most 200 points and :data:`MAX_ALL_QUADS` quads), the candidate set no
     lifting can improve on.
     """
@@ -964,7 +964,7 @@ def candidate_quads(
         }
         return _fixed_source(ps, _sorted_rows(pairing.quads, ps.n), timings, pairing)
     if candidates == "all":
-        from exactquads.allquads import all_valid_quads
+        from exactquads.quads.allquads import all_valid_quads
 
         clock = time.perf_counter()
         quads = all_valid_quads(ps)

@@ -6,7 +6,7 @@ is an exact integer computation; crossing points are exact rationals.
 
 Examples
 --------
->>> from exactquads.sweep import intersections, format_pairs
+>>> from exactquads.geometry.sweep import intersections, format_pairs
 >>> result = intersections([[0, 0, 2, 2], [0, 2, 2, 0], [2, 2, 3, 2], [1, 1, 3, 3]])
 >>> print(format_pairs(result), end="")
 0 1 cross
@@ -31,9 +31,9 @@ from typing import NamedTuple
 
 import numpy as np
 
-from exactquads._sweep.engine import sweep as _sweep
-from exactquads._sweep.grid import to_integer_grid
-from exactquads.points import read_table
+from exactquads.geometry.points import read_table
+from exactquads.geometry.sweep._engine import sweep as _sweep
+from exactquads.geometry.sweep._grid import to_integer_grid
 
 __all__ = [
     "Relation",
@@ -228,7 +228,7 @@ def format_pairs(result: SweepResult, /) -> str:
 
 def read_segments(path: str | PathLike[str], /) -> list[tuple[Fraction, ...]]:
     """Read a segments file exactly: ``x1 y1 x2 y2`` a line, the text format of
-    :func:`exactquads.points.read_table` (``#`` comments, whitespace or commas,
+    :func:`exactquads.geometry.points.read_table` (``#`` comments, whitespace or commas,
     integers, decimals or ``p/q``); InputError names the line of a bad value."""
     return read_table(path, columns=4)
 

@@ -29,9 +29,9 @@ from typing import Any
 import numpy as np
 
 from exactquads.errors import InputError
-from exactquads.points import PointSet, as_point_set
-from exactquads.predicates import canonical_rotation, orient2d
-from exactquads.validity import _ranks_within
+from exactquads.geometry.points import PointSet, as_point_set
+from exactquads.geometry.predicates import canonical_rotation, orient2d
+from exactquads.quads.validity import _ranks_within
 
 __all__ = ["MAX_POINTS", "all_valid_quads", "empty_triangles"]
 
@@ -112,7 +112,7 @@ def all_valid_quads(points: Any, *, max_points: int = MAX_POINTS) -> np.ndarray:
 
     Returns a (m, 4) int64 array, rows counter-clockwise with the smallest
     index first, sorted lexicographically (the row form of
-    :func:`exactquads.candidates.candidate_quads`).
+    :func:`exactquads.quads.candidates.candidate_quads`).
 
     Raises
     ------

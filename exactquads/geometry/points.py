@@ -7,7 +7,7 @@ every orientation question intact and lets the predicates work on integers.
 
 Examples
 --------
->>> from exactquads.points import as_point_set
+>>> from exactquads.geometry.points import as_point_set
 >>> ps = as_point_set([("0.1", 0), (0.5, "1/3"), (0, 0), ("0.1", 0)])
 >>> ps.ints.tolist()
 [[3, 0], [15, 10], [0, 0]]

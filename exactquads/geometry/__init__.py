@@ -1,0 +1,15 @@
+"""Exact plane geometry: points, the exact kernel, predicates, the exact sweep.
+
+The bottom layer: it imports nothing else of the package but
+:mod:`exactquads.errors`, and never CGAL.
+
+- :mod:`~exactquads.geometry.points`: parsing and exact normalisation
+  (:class:`~exactquads.geometry.points.PointSet`), caller <-> row indices;
+- :mod:`~exactquads.geometry.predicates`: orientation, convex position,
+  segment relation, on the exact kernel;
+- :mod:`~exactquads.geometry.sweep`: exact Bentley-Ottmann over segments.
+"""
+
+from exactquads._lazy import lazy_modules
+
+__getattr__, __dir__ = lazy_modules(__name__, ("points", "predicates", "sweep"), globals())
