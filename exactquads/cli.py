@@ -340,7 +340,7 @@ def _run_certify(args: argparse.Namespace) -> int:
 
 
 def _run_intersections(args: argparse.Namespace) -> int:
-    from exactquads.geometry.sweep import run_cli
+    from exactquads.io.segmentfile import run_cli
 
     sys.stdout.write(run_cli(args.segments, as_json=args.json))
     return 0

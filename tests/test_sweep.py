@@ -19,9 +19,8 @@ from exactquads.geometry.sweep import (
     format_pairs,
     intersections,
     pairs_array,
-    read_segments,
-    run_cli,
 )
+from exactquads.io.segmentfile import read_segments, run_cli
 
 # ---------------------------------------------------------------------------
 # the oracle: O(s^2) pairwise classification in Fraction arithmetic

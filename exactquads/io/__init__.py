@@ -2,9 +2,12 @@
 
 - :mod:`~exactquads.io.files`: the one atomic output writer;
 - :mod:`~exactquads.io.quadfile`: QUADS text files;
+- :mod:`~exactquads.io.segmentfile`: segment files for `exactquads intersections`;
 - :mod:`~exactquads.io.plot`: pictures (matplotlib).
 """
 
 from exactquads._lazy import lazy_modules
 
-__getattr__, __dir__ = lazy_modules(__name__, ("files", "quadfile", "plot"), globals())
+__getattr__, __dir__ = lazy_modules(
+    __name__, ("files", "quadfile", "plot", "segmentfile"), globals()
+)

@@ -22,16 +22,13 @@ Examples
 from __future__ import annotations
 
 import gc
-import json
 from dataclasses import dataclass, field
 from enum import StrEnum
 from fractions import Fraction
-from os import PathLike
 from typing import NamedTuple
 
 import numpy as np
 
-from exactquads.geometry.points import read_table
 from exactquads.geometry.sweep._engine import sweep as _sweep
 from exactquads.geometry.sweep._grid import to_integer_grid
 
@@ -43,8 +40,6 @@ __all__ = [
     "intersections",
     "pairs_array",
     "format_pairs",
-    "read_segments",
-    "run_cli",
 ]
 
 
@@ -224,23 +219,3 @@ def pairs_array(result: SweepResult, /) -> tuple[np.ndarray, np.ndarray]:
 def format_pairs(result: SweepResult, /) -> str:
     """One line ``i j relation`` per intersecting pair, each ending in a newline."""
     return "".join(f"{pair.first} {pair.second} {pair.relation}\n" for pair in result.pairs)
-
-
-def read_segments(path: str | PathLike[str], /) -> list[tuple[Fraction, ...]]:
-    """Read a segments file exactly: ``x1 y1 x2 y2`` a line, the text format of
-    :func:`exactquads.geometry.points.read_table` (``#`` comments, whitespace or commas,
-    integers, decimals or ``p/q``); InputError names the line of a bad value."""
-    return read_table(path, columns=4)
-
-
-def run_cli(path: str | PathLike[str], /, *, as_json: bool = False) -> str:
-    """The output of ``exactquads intersections SEGMENTS [--json]``.
-
-    Text: :func:`format_pairs` lines; JSON: :meth:`SweepResult.to_json` with
-    ``segments`` (the count) added, indented, newline-terminated.
-    """
-    result = intersections(read_segments(path))
-    if not as_json:
-        return format_pairs(result)
-    document = {"segments": result.stats["segments"], **result.to_json()}
-    return json.dumps(document, indent=1) + "\n"
