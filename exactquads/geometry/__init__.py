@@ -5,6 +5,7 @@ The bottom layer: it imports nothing else of the package but
 
 - :mod:`~exactquads.geometry.points`: parsing and exact normalisation
   (:class:`~exactquads.geometry.points.PointSet`), caller <-> row indices;
+- :mod:`~exactquads.geometry.image`: the float64 image CGAL sees, for any magnitude;
 - :mod:`~exactquads.geometry.predicates`: orientation, convex position,
   segment relation, on the exact kernel;
 - :mod:`~exactquads.geometry.sweep`: exact Bentley-Ottmann over segments.
@@ -12,4 +13,4 @@ The bottom layer: it imports nothing else of the package but
 
 from exactquads._lazy import lazy_modules
 
-__getattr__, __dir__ = lazy_modules(__name__, ("points", "predicates", "sweep"), globals())
+__getattr__, __dir__ = lazy_modules(__name__, ("points", "image", "predicates", "sweep"), globals())

@@ -1,0 +1,74 @@
+"""The float64 image of a point set that CGAL sees, for inputs of any magnitude.
+
+CGAL only *proposes* candidates (tetrahedra, triangles); every one is re-checked
+exactly on the integer coordinates of :class:`~exactquads.geometry.points.PointSet`.
+So CGAL may see any image of the points, as long as distinct points stay
+distinct (a merged vertex loses its row) and the image is close enough to the
+real geometry to propose good candidates. Three images, tried in order:
+
+- ``"exact"``: every integer coordinate is below 2**53, so its float64 is the
+  integer itself and CGAL sees the true points;
+- ``"scaled"``: the coordinates shifted right by the k bits that bring the
+  largest below 2**53 (``x >> k``, exact on integers): the points up to a
+  rounding of 2**k, if no two distinct points collide;
+- ``"ranks"``: each coordinate replaced by its rank among the distinct values
+  of that axis. Always injective (distinct points differ in some coordinate),
+  order-preserving along each axis, but not shape-preserving: the candidates
+  are still valid (re-checked exactly), only fewer or different.
+
+Every image is a float64 array of integers below 2**53, so CGAL's vertices map
+back to rows by exact integer keys.
+
+Examples
+--------
+>>> from exactquads.geometry.points import as_point_set
+>>> image = float_image(as_point_set([(0, 0), (2**60, 0), (2**60 + 1, 1), (0, 2**60)]))
+>>> image.kind, image.coordinates.tolist()
+('ranks', [[0.0, 0.0], [1.0, 0.0], [2.0, 1.0], [0.0, 2.0]])
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+
+from exactquads.geometry.points import FLOAT_EXACT, PointSet
+
+__all__ = ["FloatImage", "float_image"]
+
+ImageKind = Literal["exact", "scaled", "ranks"]
+
+
+@dataclass(frozen=True, eq=False)
+class FloatImage:
+    """What CGAL triangulates: (n, 2) float64 integers below 2**53, one row per point.
+
+    ``kind`` says how faithful it is ("exact", "scaled" or "ranks", see the module).
+    """
+
+    coordinates: np.ndarray
+    kind: ImageKind
+
+    @property
+    def exact(self) -> bool:
+        """True iff CGAL sees the true points (its predicates then decide on them)."""
+        return self.kind == "exact"
+
+
+def float_image(ps: PointSet) -> FloatImage:
+    """The most faithful injective float64 image of `ps` (see the module)."""
+    if ps.float_exact:
+        return FloatImage(ps.floats, "exact")
+    top = max(int(ps.ints[:, 0].max()), int(ps.ints[:, 1].max())) if ps.n else 0
+    shift = max(top.bit_length() - (FLOAT_EXACT.bit_length() - 1), 0)
+    if ps.ints.dtype == object:
+        scaled = np.array([[x >> shift, y >> shift] for x, y in ps.ints.tolist()], dtype=np.int64)
+    else:
+        scaled = ps.ints >> shift
+    scaled = scaled.reshape(-1, 2)
+    if len(np.unique(scaled, axis=0)) == ps.n:
+        return FloatImage(scaled.astype(np.float64), "scaled")
+    ranks = np.column_stack([np.unique(column, return_inverse=True)[1] for column in ps.ints.T])
+    return FloatImage(ranks.reshape(-1, 2).astype(np.float64), "ranks")
