@@ -2,7 +2,9 @@
 
 :func:`complete_mesh` keeps the given quads and triangulates the rest of the
 convex hull with CGAL's constrained Delaunay triangulation (the quad edges are
-constraints), using only points of S.  Which CDT triangles lie inside a quad is
+constraints), using only points of S; when CGAL cannot see the true points
+(coordinates of 2**53 or more) with the exact constrained triangulation of
+:mod:`exactquads.geometry.triangulation` instead.  Which CDT triangles lie inside a quad is
 decided combinatorially, hence exactly: a triangle is inside quad Q iff its 3
 vertices are 3 of Q's 4 (Q is convex and empty, so nothing else fits in it).
 Leftover adjacent triangles are then paired into further strictly convex quads
@@ -34,6 +36,7 @@ import numpy as np
 from exactquads.errors import CertificationError, InputError
 from exactquads.geometry.points import PointSet, as_point_set
 from exactquads.geometry.predicates import canonical_rotation, convex_quads, orient2d
+from exactquads.geometry.triangulation import constrained_triangulation
 from exactquads.io.files import atomic_path
 
 __all__ = [
@@ -218,10 +221,8 @@ def complete_mesh(
         triangles = np.zeros((0, 3), dtype=np.int64)
         check = False
     else:
-        from exactquads.quads.lifting import constrained_triangles
-
         edges = given[:, [0, 1, 1, 2, 2, 3, 3, 0]].reshape(-1, 2)
-        triangles = constrained_triangles(ps.floats, edges)
+        triangles = _constrained_triangles(ps, edges)
     triangulated = time.perf_counter()
     inside = _triangles_in_quads(triangles, given)
     leftover = triangles[inside < 0]
@@ -253,6 +254,16 @@ def complete_mesh(
             shown = "; ".join(p.message for p in report.problems[:3])
             raise CertificationError(f"the completed mesh failed its exact check: {shown}")
     return mesh
+
+
+def _constrained_triangles(ps: PointSet, edges: np.ndarray) -> np.ndarray:
+    """CGAL's constrained Delaunay triangulation when it sees the true points, else
+    the exact one of :mod:`exactquads.geometry.triangulation` (any magnitude)."""
+    if ps.float_exact:
+        from exactquads.quads.lifting import constrained_triangles
+
+        return constrained_triangles(ps.floats, edges)
+    return constrained_triangulation(ps, edges)
 
 
 def _all_collinear(ps: PointSet) -> bool:

@@ -209,12 +209,13 @@ def test_duplicates_use_caller_indices():
     assert len(mesh.triangles) == 0
 
 
-def test_rounded_floats_are_refused_not_returned():
-    # 2**60 and 2**60 + 1 are one double: CGAL sees 3 points, one point is unused
+def test_rounded_floats_are_meshed_exactly():
+    # 2**60 and 2**60 + 1 are one double: CGAL would see 4 points; the exact fallback all 5
     points = [(0, 0), (2**60, 0), (2**60 + 1, 0), (0, 2**60), (2**59, 2**59 - 1)]
     assert not as_point_set(points).float_exact
-    with pytest.raises(CertificationError):
-        complete_mesh(points, [])
+    mesh = complete_mesh(points, [], pair=False)
+    assert mesh.certificate().mesh_valid
+    assert len(mesh.triangles) == 2 * 5 - 4 - 2  # h = 4: (2**60, 0) lies on a hull edge
 
 
 def test_bad_quads_are_input_errors_or_refused():

@@ -8,9 +8,12 @@ The bottom layer: it imports nothing else of the package but
 - :mod:`~exactquads.geometry.image`: the float64 image CGAL sees, for any magnitude;
 - :mod:`~exactquads.geometry.predicates`: orientation, convex position,
   segment relation, on the exact kernel;
-- :mod:`~exactquads.geometry.sweep`: exact Bentley-Ottmann over segments.
+- :mod:`~exactquads.geometry.sweep`: exact Bentley-Ottmann over segments;
+- :mod:`~exactquads.geometry.triangulation`: an exact constrained triangulation.
 """
 
 from exactquads._lazy import lazy_modules
 
-__getattr__, __dir__ = lazy_modules(__name__, ("points", "image", "predicates", "sweep"), globals())
+__getattr__, __dir__ = lazy_modules(
+    __name__, ("points", "image", "predicates", "sweep", "triangulation"), globals()
+)
