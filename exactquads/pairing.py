@@ -31,8 +31,8 @@ import networkx as nx
 import numpy as np
 
 from exactquads import mis
-from exactquads.certificate import hull
 from exactquads.errors import InputError
+from exactquads.geometry.hull import hull
 from exactquads.geometry.points import as_point_set
 from exactquads.geometry.predicates import canonical_rotation
 from exactquads.quads.candidates import pairing_candidates

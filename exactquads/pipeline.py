@@ -19,8 +19,8 @@ from typing import Any
 import numpy as np
 
 from exactquads import mis as mis_solvers
-from exactquads.certificate import hull
 from exactquads.errors import CertificationError, InputError
+from exactquads.geometry.hull import hull
 from exactquads.geometry.points import as_point_set
 from exactquads.mis._graph import CSRGraph
 from exactquads.mis.greedy import greedy_result, greedy_vertices

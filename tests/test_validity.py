@@ -14,6 +14,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from exactquads.errors import InputError
+from exactquads.geometry.kernel import Route
 from exactquads.geometry.points import as_point_set
 from exactquads.quads import lifting, validity
 from exactquads.quads.validity import (
@@ -218,15 +219,16 @@ def _anchored(points, bits: int):
 
 
 @settings(max_examples=60)
-@given(small_sets, st.sampled_from([24, 28]))
+@given(small_sets, st.sampled_from([24, 28, 30]))
 def test_small_and_int64_routes_match_brute_force(points, bits):
-    # coordinates below 2**26 take the float64 edge tests, below 2**30 the int64 ones
+    # coordinates below 2**26 take the float64 edge tests (2 * 2**52 = 2**53),
+    # below 2**31 the int64 ones (2 * 2**62 = 2**63)
     points = _anchored(points, bits)
     ps = as_point_set(points)
     route = validity._Edges(ps, PointIndex(ps), np.zeros((4, 1), dtype=np.int64)).route
     top = int(ps.ints.max())
-    if top < 2**30:  # (spans of more than 2**50 units leave both routes)
-        assert route == ("small" if top < 2**26 else "int64")
+    if top < 2**31:  # (spans of more than 2**50 units leave both routes)
+        assert route is (Route.FLOAT64 if top < 2**26 else Route.INT64)
     P = distinct_coordinates(points, ps)
     quads = all_quads(ps.n)
     convex, ordered, valid = classify_quads(ps, quads)

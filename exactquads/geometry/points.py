@@ -35,6 +35,7 @@ from typing import Any
 import numpy as np
 
 from exactquads.errors import InputError
+from exactquads.geometry.kernel import FLOAT_COORDINATES, INT64_COORDINATES
 
 __all__ = [
     "PointSet",
@@ -44,11 +45,6 @@ __all__ = [
     "read_table",
     "to_fraction",
 ]
-
-#: Coordinates below this bound let int64 orientation tests run without overflow.
-INT64_SAFE = 2**30
-#: Integers below this bound are represented exactly by float64.
-FLOAT_EXACT = 2**53
 
 _NUMBER = re.compile(
     r"""[+-]?(
@@ -373,8 +369,8 @@ def _deduplicate(
     return PointSet(
         ints=distinct,
         floats=floats,
-        float_exact=top < FLOAT_EXACT,
-        int64_safe=top < INT64_SAFE,
+        float_exact=top < FLOAT_COORDINATES,
+        int64_safe=top < INT64_COORDINATES,
         unit=unit,
         offset=offset,
         original=original,

@@ -1,15 +1,8 @@
 """Exact geometric predicates, vectorised over index arrays, with scalar twins.
 
-Three arithmetic routes decide every sign exactly:
-
-1. coordinates below 2**30 (``PointSet.int64_safe``): int64 determinants,
-   which cannot overflow (|products| < 2**61);
-2. coordinates below 2**53 (``PointSet.float_exact``): float64 determinants
-   certified by Shewchuk's static error bound; undecided entries go to
-   Python-int determinants;
-3. anything else: Python-int determinants on object arrays, after a float64
-   filter whose error bound also covers the rounding of the coordinates to
-   float64 (so only near-degenerate or overflowing triples pay for Python ints).
+Every sign is decided exactly by the route :func:`exactquads.geometry.kernel.orient2d_route`
+picks for the point set (int64 determinants; float64 with a proven error
+filter, undecided entries in Python ints); the kernel's docstring proves each.
 
 Floating point never decides a sign it cannot prove.  The scalar functions
 (``*_exact``) take coordinate pairs of ints or Fractions and are the readable
@@ -33,6 +26,14 @@ from fractions import Fraction
 
 import numpy as np
 
+from exactquads.geometry.kernel import (
+    Route,
+    orient2d_filtered,
+    orient2d_int64,
+    orient2d_python,
+    orient2d_route,
+    sign,
+)
 from exactquads.geometry.points import PointSet
 
 __all__ = [
@@ -48,11 +49,6 @@ __all__ = [
     "segment_relation_exact",
     "strict_convex_order_exact",
 ]
-
-#: Shewchuk's ccwerrboundA = (3 + 16 eps) eps, eps = 2**-53.
-CCW_ERRBOUND_A = (3.0 + 16.0 * 2.0**-53) * 2.0**-53
-#: Error bound factor for float copies that are themselves rounded (see _filter_rounded).
-ROUNDED_ERRBOUND = 8.0 * 2.0**-53
 
 Number = int | Fraction
 Point = tuple[Number, Number]
@@ -125,80 +121,27 @@ def segment_relation_exact(a: Point, b: Point, c: Point, d: Point) -> Relation:
 # ----------------------------------------------------------------- vectorised forms
 
 
-def _sign(values: np.ndarray) -> np.ndarray:
-    if values.dtype == object:
-        return (values > 0).astype(np.int8) - (values < 0).astype(np.int8)
-    return np.sign(values).astype(np.int8)
-
-
 def orient2d(points: PointSet, a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
     """Exact orientation signs (int8 array) of the index triples (a[k], b[k], c[k])."""
     a, b, c = np.broadcast_arrays(*(np.asarray(v, dtype=np.int64) for v in (a, b, c)))
-    if points.int64_safe:  # |products| < 2**60: int64 is exact; in place to save copies
-        A, B, C = (_rows(points.ints, v) for v in (a, b, c))
-        B -= A
-        C -= A
-        det = B[..., 0] * C[..., 1]
-        det -= B[..., 1] * C[..., 0]
-        return _sign(det)
+    route = orient2d_route(points)
+    if route is Route.INT64:
+        return sign(orient2d_int64(*(_rows(points.ints, v) for v in (a, b, c))))
     result = np.zeros(a.shape, dtype=np.int8)
-    filtered = _filter_exact if points.float_exact else _filter_rounded
-    det, bound = filtered(*(_rows(points.floats, v) for v in (a, b, c)))
+    det, bound = orient2d_filtered(*(_rows(points.floats, v) for v in (a, b, c)), route)
     certain = np.abs(det) > bound  # False for nan / inf: those go to exact arithmetic
-    result[certain] = _sign(det[certain])
+    result[certain] = sign(det[certain])
     undecided = ~certain
     if undecided.any():
         # convert only the undecided rows: converting all of ints per call is O(n)
         A, B, C = (points.ints[v[undecided]].astype(object) for v in (a, b, c))
-        result[undecided] = _sign(_det(A, B, C))
+        result[undecided] = sign(orient2d_python(A, B, C))
     return result
-
-
-def _det(A: np.ndarray, B: np.ndarray, C: np.ndarray) -> np.ndarray:
-    """(B - A) x (C - A), in the arrays' own arithmetic (int64 or Python ints)."""
-    B = B - A
-    C = C - A
-    return B[..., 0] * C[..., 1] - B[..., 1] * C[..., 0]
 
 
 def _rows(values: np.ndarray, index: np.ndarray) -> np.ndarray:
     # np.take along axis 0 gathers rows about 2.5x faster than values[index]
     return np.take(values, index, axis=0)
-
-
-def _filter_exact(A: np.ndarray, B: np.ndarray, C: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Float determinant and Shewchuk's error bound, for exact float coordinates."""
-    B -= A
-    C -= A
-    left = B[..., 0] * C[..., 1]
-    right = B[..., 1] * C[..., 0]
-    det = left - right
-    bound = np.abs(left)
-    bound += np.abs(right)
-    bound *= CCW_ERRBOUND_A
-    return det, bound
-
-
-def _filter_rounded(A: np.ndarray, B: np.ndarray, C: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Float determinant and an error bound, for coordinates >= 0 rounded to nearest.
-
-    Each coordinate is off by at most u = 2**-53 times itself, so with
-    S = bx + ax, T = cy + ay, S' = by + ay, T' = cx + ax the differences are
-    off by at most 2u(1+u) S (and so on), each product by 5u(1+u)**2 S T,
-    and the final subtraction adds u(|left| + |right|): in all at most
-    6u(1+u)**3 (S T + S' T'), which ROUNDED_ERRBOUND times that sum computed
-    in floats exceeds.  Overflow gives inf or nan, which is never certain.
-    """
-    with np.errstate(over="ignore", invalid="ignore"):
-        S, T = B[..., 0] + A[..., 0], C[..., 1] + A[..., 1]
-        S2, T2 = B[..., 1] + A[..., 1], C[..., 0] + A[..., 0]
-        bound = S * T
-        bound += S2 * T2
-        bound *= ROUNDED_ERRBOUND
-        B -= A
-        C -= A
-        det = B[..., 0] * C[..., 1] - B[..., 1] * C[..., 0]
-    return det, bound
 
 
 def canonical_rotation(quads: np.ndarray) -> np.ndarray:

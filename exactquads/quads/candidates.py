@@ -45,6 +45,7 @@ from typing import Any
 import numpy as np
 
 from exactquads.errors import InputError
+from exactquads.geometry.kernel import Route, coordinate_bound, route_for
 from exactquads.geometry.points import PointSet, as_point_set, index_rows
 from exactquads.geometry.predicates import convex_quads, orient2d
 from exactquads.quads import lifting
@@ -219,21 +220,20 @@ _CODE_CASE, _ROTATIONS = _sign_table()
 
 def _tetra_determinants(ps: PointSet, columns: np.ndarray) -> tuple[np.ndarray, ...]:
     """Exact orientation determinants of the triples 012, 013, 023, 123 of the
-    (4, m) index columns, or for coordinates beyond 2**30 their exact signs.
+    (4, m) index columns, or on the kernel's Python-int route their exact signs.
 
     With differences from vertex 0, d012, d013, d023 are 2x2 determinants and
-    d123 = d023 - d013 + d012 (the signed area of 123 split at vertex 0).
-    Coordinates in [0, 2**25): float64, exact (differences below 2**25,
-    products below 2**50, determinants below 2**51, the sum for d123 below
-    2**53: every value an integer float64 holds).  Below 2**30: int64
-    (products below 2**60, sums below 2**63).  Beyond:
-    :func:`exactquads.geometry.predicates.orient2d` (filtered floats, exact fallback).
+    d123 = d023 - d013 + d012 (the signed area of 123 split at vertex 0): a
+    polynomial of 6 terms, evaluated in float64 or int64 when
+    :func:`exactquads.geometry.kernel.route_for` proves it exact there, else
+    by :func:`exactquads.geometry.predicates.orient2d`.
     """
-    if not ps.int64_safe:
+    route = route_for(coordinate_bound(ps.ints), terms=6)
+    if route is Route.PYTHON:
         t0, t1, t2, t3 = columns
         triples = ((t0, t1, t2), (t0, t1, t3), (t0, t2, t3), (t1, t2, t3))
         return tuple(orient2d(ps, *triple) for triple in triples)
-    if int(ps.ints.max()) < _FLOAT_EXACT_DETERMINANTS:
+    if route is Route.FLOAT64:
         x = np.take(np.ascontiguousarray(ps.floats[:, 0]), columns)
         y = np.take(np.ascontiguousarray(ps.floats[:, 1]), columns)
     else:
@@ -250,10 +250,6 @@ def _tetra_determinants(ps: PointSet, columns: np.ndarray) -> tuple[np.ndarray, 
     d123 = d023 - d013
     d123 += d012
     return d012, d013, d023, d123
-
-
-#: Coordinates below this bound make the determinants exact in float64.
-_FLOAT_EXACT_DETERMINANTS = 2**25
 
 
 @dataclass(frozen=True, eq=False)

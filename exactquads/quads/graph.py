@@ -16,8 +16,9 @@ proved equal by the tests, sharing only the exact predicates:
       crosses an edge of the other (argument below).  The distinct edges go
       through a bucket grid over their bounding boxes in *rank* space (each
       coordinate replaced by its exact rank, so bucketing never rounds), the
-      crossing is decided by exact orientations (int64 when
-      ``PointSet.int64_safe``, else :func:`exactquads.geometry.predicates.orient2d`),
+      crossing is decided by exact orientations (int64 when the kernel's
+      :func:`~exactquads.geometry.kernel.route_for` proves it exact, else
+      :func:`exactquads.geometry.predicates.orient2d`),
       and each crossing edge pair is expanded to the quads through its edges
       on the one side of each that makes the crossing the lowest point of
       the two quads' intersection (see ``_crossing_keys``).
@@ -66,6 +67,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from exactquads.errors import InputError
+from exactquads.geometry.kernel import Route, coordinate_bound, route_for
 from exactquads.geometry.points import PointSet, as_point_set, index_rows
 from exactquads.geometry.predicates import orient2d
 from exactquads.quads.validity import _ranks_within
@@ -310,9 +312,15 @@ def _shared_vertex_keys(
     """Keys of the overlapping quad pairs that share a vertex, each pair once:
     :func:`_angular_shared_keys` when int64 arithmetic is exact, else
     :func:`_pairwise_shared_keys` (same rule, same keys)."""
-    if ps.int64_safe:
+    if _int64_exact(ps, terms=2):
         return _angular_shared_keys(ps, quads, label)
     return _pairwise_shared_keys(ps, quads, label)
+
+
+def _int64_exact(ps: PointSet, terms: int) -> bool:
+    """Whether int64 evaluates polynomials of `terms` products of two coordinate
+    differences of `ps` exactly (the kernel's FLOAT64 and INT64 routes)."""
+    return route_for(coordinate_bound(ps.ints), terms) is not Route.PYTHON
 
 
 def _smaller_others(others: tuple[np.ndarray, ...], p: np.ndarray) -> list:
@@ -373,7 +381,8 @@ def _pairwise_shared_keys(
     smaller = _smaller_others((a, b, quads[q, (slot + 2) % 4]), p)
     del slot
     keys = []
-    if ps.int64_safe:  # |coordinate differences| < 2**30: products below 2**61
+    int64 = _int64_exact(ps, terms=2)  # the cross products below
+    if int64:
         here = ps.ints[p]
         ux, uy = (ps.ints[a] - here).T.copy()
         vx, vy = (ps.ints[b] - here).T.copy()
@@ -381,7 +390,7 @@ def _pairwise_shared_keys(
     for i, j in _runs(_after(p)):
         later = _common_below(smaller, i, j)
         i, j = i[~later], j[~later]
-        if ps.int64_safe:
+        if int64:
             turn = ux[i] * uy[j] - uy[i] * ux[j]  # u_i x u_j
             j_in_i = (turn > 0) & (ux[j] * vy[i] - uy[j] * vx[i] > 0)  # u_j x v_i
             i_in_j = (turn < 0) & (ux[i] * vy[j] - uy[i] * vx[j] > 0)  # u_i x v_j
@@ -396,7 +405,8 @@ def _pairwise_shared_keys(
 
 def _angle_order(dx: np.ndarray, dy: np.ndarray, group: np.ndarray) -> np.ndarray:
     """Order of the entries by (group, exact angle of (dx, dy) in [0, 2 pi)), ties
-    in entry order.  Integer vectors, |dx|, |dy| < 2**31, none zero.
+    in entry order.  int64 vectors, none zero, whose cross products (2 terms)
+    int64 computes exactly.
 
     The angle is ranked by the half-plane (angle below pi or not) and, inside
     it, by ``-dx / dy`` (``-inf`` when dy = 0), which increases with the angle.
@@ -412,7 +422,7 @@ def _angle_order(dx: np.ndarray, dy: np.ndarray, group: np.ndarray) -> np.ndarra
     order = np.lexsort((slope, major))  # stable: ties keep entry order
     tied = (major[order[1:]] == major[order[:-1]]) & (slope[order[1:]] == slope[order[:-1]])
     left, right = order[:-1][tied], order[1:][tied]
-    mixed = dx[left] * dy[right] - dy[left] * dx[right] != 0  # products < 2**62
+    mixed = dx[left] * dy[right] - dy[left] * dx[right] != 0
     if mixed.any():
         _exact_runs(order, tied, np.flatnonzero(tied)[mixed], dx, dy)
     return order
@@ -457,7 +467,7 @@ def _angular_shared_keys(
     degrees cannot hold the start of a sector that holds its own start; of
     two starts on one ray only the first lists the other).  Then, as there, a
     pair is kept only at its smallest common vertex.  The work is the number
-    of meeting pairs, not of corner pairs.  Needs ``ps.int64_safe``.
+    of meeting pairs, not of corner pairs.  Needs ``_int64_exact(ps, terms=2)``.
     """
     m = len(quads)
     corners = 4 * m
@@ -691,7 +701,7 @@ def _crossing_keys(
     owner = _labels(owner, label, np.int64)  # the caller's quad numbers, for the keys
     rx, ry = _ranks(ps)
     up = (ry[t] > ry[s]) | ((ry[t] == ry[s]) & (rx[t] > rx[s]))
-    if ps.int64_safe:  # orientations d x (point - s), terms < 2**60, sums < 2**62
+    if _int64_exact(ps, terms=4):  # d x (point - s): 2 terms, plus c = d_e x d_f: 4
         sx, sy = ps.ints[s].T.copy()
         dx, dy = (ps.ints[t] - ps.ints[s]).T.copy()
 
@@ -1004,7 +1014,8 @@ def diagonal_cliques(points: Any, quads: Any, graph: QuadGraph, *, min_size: int
     p = np.concatenate([np.arange(m, dtype=np.int64), graph.indices.astype(np.int64)])
     q, p = np.concatenate([q, q]), np.concatenate([p, p])
     slot = np.repeat([0, 1], len(q) // 2)
-    P = ps.ints if ps.int64_safe or ps.ints.dtype == object else ps.ints.astype(object)
+    # det below: 4 terms (the doubled midpoint counts twice)
+    P = ps.ints if _int64_exact(ps, terms=4) or ps.ints.dtype == object else ps.ints.astype(object)
     X, Y = np.ascontiguousarray(P[:, 0]), np.ascontiguousarray(P[:, 1])
     n = ps.n
     keys, members = [], []

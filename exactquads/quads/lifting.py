@@ -38,6 +38,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from exactquads.errors import CertificationError, InputError
+from exactquads.geometry.kernel import Route, route_for
 
 try:
     import resource
@@ -107,8 +108,7 @@ def closest_pair_squared(xy: np.ndarray) -> int:
         return 0  # all points equal
     if big >= 2**500:  # squared float distances would overflow: stay exact
         return _closest_pair_squared_sweep(tx, ty)
-    if big < 2**31:
-        # |dx|, |dy| < 2**31: dx*dx + dy*dy < 2**63 fits int64 exactly.
+    if route_for(big + 1, terms=2) is not Route.PYTHON:  # dx*dx + dy*dy, |dx|, |dy| <= big
         ex = np.array(tx, dtype=np.int64)
         ey = np.array(ty, dtype=np.int64)
     else:

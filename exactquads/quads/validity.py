@@ -38,8 +38,9 @@ from typing import Any
 import numpy as np
 
 from exactquads.errors import InputError
+from exactquads.geometry.kernel import Route, coordinate_bound, filtered_difference, route_for
 from exactquads.geometry.points import PointSet, as_point_set, index_rows
-from exactquads.geometry.predicates import CCW_ERRBOUND_A, convex_quads, orient2d
+from exactquads.geometry.predicates import convex_quads, orient2d
 
 __all__ = ["PointIndex", "classify_quads", "empty_mask", "is_valid_quad", "valid_mask"]
 
@@ -49,9 +50,6 @@ PAIRS_PER_CHUNK = 1 << 21
 QUADS_PER_CHUNK = 1 << 12
 #: Points per cell of the probe grid (the first pass tries one cell per quad).
 PROBE_CELL = 3.0
-#: Coordinates below this bound make every value of the edge tests an integer
-#: below 2**53 in magnitude, so float64 computes them exactly.
-FLOAT_EXACT_TESTS = 2**26
 
 
 class PointIndex:
@@ -103,10 +101,8 @@ class PointIndex:
         self.probe_start = np.concatenate(([0], np.cumsum(probe_counts)))
         # coordinates in listed order, for the filters and the exact tests
         self.listed_floats = (x[self.order], y[self.order])
-        self.small = bool(
-            points.int64_safe and (n == 0 or int(points.ints.max()) < FLOAT_EXACT_TESTS)
-        )
-        if points.int64_safe:
+        self.route = _edge_route(points)
+        if self.route is Route.INT64:
             ints = points.ints[self.order].astype(np.int64)
             self.listed_ints = (np.ascontiguousarray(ints[:, 0]), np.ascontiguousarray(ints[:, 1]))
         else:
@@ -153,6 +149,17 @@ class PointIndex:
         sizes = self.probe_start[cell + 1] - first
         which = np.repeat(np.arange(quads.shape[1]), sizes)
         return which, self.probe_listed[np.repeat(first, sizes) + _ranks_within(sizes)]
+
+
+def _edge_route(points: PointSet) -> Route:
+    """Route of the edge tests ``ex py - ey px >= ex vy - ey vx`` (two sides
+    of 2 terms each, see :meth:`_Edges._inside_fast`): FLOAT64 or INT64 when
+    the kernel proves them exact, else FILTERED orientations for exact float
+    coordinates, else PYTHON (:func:`orient2d` itself)."""
+    route = route_for(coordinate_bound(points.ints), terms=2)
+    if route is Route.PYTHON and points.float_exact:
+        return Route.FILTERED
+    return route
 
 
 def _least(values: np.ndarray, quads: np.ndarray) -> np.ndarray:
@@ -217,7 +224,7 @@ def _empty_part(points: PointSet, index: PointIndex, quads: np.ndarray) -> np.nd
         sizes = end[begin:stop] - first[begin:stop]
         which = np.repeat(box[begin:stop], sizes)
         position = np.repeat(first[begin:stop], sizes) + _ranks_within(sizes)
-        if edges.route in ("float", "general"):  # their exact tests cost more
+        if edges.route in (Route.FILTERED, Route.PYTHON):  # their exact tests cost more
             # proven float filter on the closed bounding box (rounding is monotone)
             px, py = x[position], y[position]
             keep = (px >= edges.xlow[which]) & (px <= edges.xhigh[which])
@@ -233,27 +240,22 @@ class _Edges:
 
     def __init__(self, points: PointSet, index: PointIndex, quads: np.ndarray) -> None:
         self.points, self.index, self.quads = points, index, quads
-        if not index.small and not points.int64_safe:  # bounding boxes, for the filter
+        self.route = route = index.route
+        if route in (Route.FILTERED, Route.PYTHON):  # bounding boxes, for the filter
             self.xlow, self.xhigh = _least(index.x, quads), _most(index.x, quads)
             self.ylow, self.yhigh = _least(index.y, quads), _most(index.y, quads)
-        if index.small:
-            self.route = "small"
-            vx, vy = np.take(index.x, quads), np.take(index.y, quads)
-        elif points.int64_safe:
-            self.route = "int64"
+        if route is Route.PYTHON:
+            return
+        if route is Route.INT64:
             ints = points.ints
             vx = np.take(np.ascontiguousarray(ints[:, 0], dtype=np.int64), quads)
             vy = np.take(np.ascontiguousarray(ints[:, 1], dtype=np.int64), quads)
-        elif points.float_exact:
-            self.route = "float"
-            vx, vy = np.take(index.x, quads), np.take(index.y, quads)
         else:
-            self.route = "general"
-            return
+            vx, vy = np.take(index.x, quads), np.take(index.y, quads)
         # vertex i and edge vector i -> i + 1 (rows of (4, m) arrays)
         self.vx, self.vy = vx, vy
         self.ex, self.ey = np.roll(vx, -1, axis=0) - vx, np.roll(vy, -1, axis=0) - vy
-        if self.route != "float":
+        if route is not Route.FILTERED:
             # edge i keeps p iff ex py - ey px >= ex vy - ey vx (= c), integers
             self.c = self.ex * vy - self.ey * vx
 
@@ -261,7 +263,7 @@ class _Edges:
         """Mask of the pairs (quad ``which[k]``, listed point ``position[k]``)
         whose point lies in the closed quad and is not one of its vertices."""
         quads = self.quads
-        if self.route in ("small", "int64"):
+        if self.route in (Route.FLOAT64, Route.INT64):
             # exact tests first (cheap), then drop the vertices among the few kept
             keep = self._inside_fast(which, position)
             point = self.index.order[position[keep]]
@@ -276,7 +278,7 @@ class _Edges:
         vertex = (quads[0][which] == point) | (quads[1][which] == point)
         vertex |= (quads[2][which] == point) | (quads[3][which] == point)
         keep = np.flatnonzero(~vertex)
-        if self.route == "float":
+        if self.route is Route.FILTERED:
             keep = keep[self._inside_filtered(which[keep], position[keep])]
         else:
             for i in range(4):
@@ -290,15 +292,13 @@ class _Edges:
         """Positions k of the pairs with the point in the closed quad, exactly:
         edge i keeps the points with (v_i+1 - v_i) x (p - v_i) >= 0.
 
-        small route (coordinates in [0, 2**26)): ex py - ey px >= c with
-        ex, ey, c = ex vy - ey vx per edge, in float64: every operand and
-        result is an integer below 2**53 in magnitude (differences below
-        2**26, products below 2**52, their difference below 2**53), so each
-        operation is exact.  int64 route (coordinates in [0, 2**30)): the
-        same in int64, products below 2**60, sums below 2**62: exact.  Edges 0
-        and 2 are tested first, then the pairs left are compacted.
+        The test is ``ex py - ey px >= c`` with ``c = ex vy - ey vx`` per edge:
+        both sides are polynomials of 2 terms of coordinates and their
+        differences, computed in float64 (route FLOAT64) or int64 (INT64),
+        which :func:`exactquads.geometry.kernel.route_for` proves exact.
+        Edges 0 and 2 are tested first, then the pairs left are compacted.
         """
-        listed = self.index.listed_ints if self.route == "int64" else self.index.listed_floats
+        listed = self.index.listed_ints if self.route is Route.INT64 else self.index.listed_floats
         ex, ey, c = self.ex, self.ey, self.c
         px, py = listed[0][position], listed[1][position]
         good = ex[0][which] * py - ey[0][which] * px >= c[0][which]
@@ -310,19 +310,18 @@ class _Edges:
         return keep[good]
 
     def _inside_filtered(self, which: np.ndarray, position: np.ndarray) -> np.ndarray:
-        """:meth:`_inside_fast` for the float route (coordinates exact in
-        float64), one edge at a time: the floating-point expression of
-        :func:`exactquads.geometry.predicates.orient2d` (v_i, v_i+1, p), certified by
-        Shewchuk's static bound; undecided pairs go to :func:`orient2d`."""
+        """:meth:`_inside_fast` on route FILTERED (coordinates exact in float64),
+        one edge at a time: orient2d (v_i, v_i+1, p) in floats, certified by
+        :func:`exactquads.geometry.kernel.filtered_difference`; undecided
+        pairs go to :func:`orient2d`."""
         listed = self.index.listed_floats
         keep = np.arange(len(which))
         w = which
         px, py = listed[0][position], listed[1][position]
         for i in range(4):
-            left = self.ex[i][w] * (py - self.vy[i][w])
-            right = self.ey[i][w] * (px - self.vx[i][w])
-            det = left - right
-            bound = CCW_ERRBOUND_A * (np.abs(left) + np.abs(right))
+            det, bound = filtered_difference(
+                self.ex[i][w] * (py - self.vy[i][w]), self.ey[i][w] * (px - self.vx[i][w])
+            )
             good = det > bound
             unsure = np.flatnonzero(~good & (det >= -bound))
             if len(unsure):
