@@ -26,7 +26,13 @@ from typing import Any
 
 import numpy as np
 
-from exactquads.geometry.kernel import Route, coordinate_bound, route_for
+from exactquads.geometry.kernel import (
+    Route,
+    coordinate_bound,
+    orient2d_filtered,
+    orient2d_route,
+    route_for,
+)
 from exactquads.geometry.points import PointSet, as_point_set
 from exactquads.geometry.predicates import orient2d
 
@@ -47,10 +53,7 @@ def hull(points: Any) -> tuple[np.ndarray, np.ndarray]:
     if n <= 2:
         everything = np.arange(n, dtype=np.int64)
         return everything, everything
-    # distances and positions along edges: 2-term polynomials, int64 if the kernel allows
-    int64 = route_for(coordinate_bound(ps.ints), terms=2) is not Route.PYTHON
-    P = ps.ints if int64 or ps.ints.dtype == object else ps.ints.astype(object)
-    by_xy = np.lexsort((P[:, 1], P[:, 0]))
+    by_xy = np.lexsort((ps.ints[:, 1], ps.ints[:, 0]))
     low, high = int(by_xy[0]), int(by_xy[-1])
     everyone = np.arange(n, dtype=np.int64)
     side = orient2d(ps, np.full(n, low), np.full(n, high), everyone)
@@ -65,10 +68,14 @@ def hull(points: Any) -> tuple[np.ndarray, np.ndarray]:
     line_edge = np.full(len(on_line), 0 if len(below) == 0 else 1)
     if len(below) and len(above):
         on_line, line_edge = on_line[:0], line_edge[:0]
+    # distances and positions along edges: 2-term polynomials, int64 if the kernel allows
+    int64 = route_for(coordinate_bound(ps.ints), terms=2) is not Route.PYTHON
     while len(point):
-        a, b, point, edge, on_line, line_edge = _split(ps, P, a, b, point, edge, on_line, line_edge)
+        a, b, point, edge, on_line, line_edge = _split(
+            ps, int64, a, b, point, edge, on_line, line_edge
+        )
     # points on each final edge, ordered from a to b
-    along = _dot(P, a[line_edge], b[line_edge], on_line)
+    along = _dot(ps.ints, a[line_edge], b[line_edge], on_line, int64)
     order = np.lexsort((along, line_edge))
     on_line, line_edge = on_line[order], line_edge[order]
     boundary = np.empty(len(a) + len(on_line), dtype=np.int64)
@@ -86,16 +93,10 @@ def hull_boundary_count(points: Any) -> int:
     return len(hull(points)[1])
 
 
-def _split(ps: PointSet, P, a, b, point, edge, on_line, line_edge):
+def _split(ps: PointSet, int64: bool, a, b, point, edge, on_line, line_edge):
     """One quickhull round on every edge that still has outer points."""
     e_a, e_b = a[edge], b[edge]
-    distance = -_cross(P, e_a, e_b, point)  # > 0: outer side of a counter-clockwise edge
-    along = _dot(P, e_a, e_b, point)
-    order = np.lexsort((along, distance, edge))
-    last = np.flatnonzero(np.append(edge[order][1:] != edge[order][:-1], True))
-    splitting = edge[order][last]
-    far = np.full(len(a), -1, dtype=np.int64)
-    far[splitting] = point[order][last]
+    far = _farthest(ps, int64, len(a), e_a, e_b, point, edge)
     # new edge list: each split edge (a, b) becomes (a, f), (f, b)
     split = far >= 0
     first = np.cumsum(1 + split) - 1 - split  # index of each old edge's first child
@@ -120,13 +121,54 @@ def _split(ps: PointSet, P, a, b, point, edge, on_line, line_edge):
     return new_a, new_b, point[outside], first[edge[outside]] + child[outside], on_line, line_edge
 
 
-def _cross(P: np.ndarray, a: np.ndarray, b: np.ndarray, p: np.ndarray) -> np.ndarray:
-    """(b - a) x (p - a), exact in the dtype of P (see :func:`hull`)."""
-    ab, ap = P[b] - P[a], P[p] - P[a]
+def _farthest(ps: PointSet, int64: bool, edges: int, a, b, point, edge) -> np.ndarray:
+    """Per edge (a, b), its outer point farthest from its line, ties broken by
+    the farthest along a -> b (a strict hull vertex); -1 for edges without.
+
+    Exact: in int64 when it is exact, else a float filter proposes, for each
+    edge, the points whose distance may reach the largest lower bound (the
+    float determinant with twice the kernel's error bound, which also covers
+    the rounding of these sums), and Python ints decide among them.
+    """
+    if not int64:
+        route = orient2d_route(ps)
+        det, error = orient2d_filtered(*(ps.floats[v] for v in (a, b, point)), route)
+        with np.errstate(invalid="ignore", over="ignore"):
+            error *= 2.0
+            high, low = error - det, -det - error  # bounds on the distance -det
+        known = np.isfinite(low) & np.isfinite(high)
+        best = np.full(edges, -np.inf)
+        np.maximum.at(best, edge[known], low[known])
+        proposed = np.flatnonzero(~known | (high >= best[edge]))
+        a, b, point, edge = a[proposed], b[proposed], point[proposed], edge[proposed]
+    distance = -_cross(ps.ints, a, b, point, int64)  # > 0: outer side of a CCW edge
+    if int64:  # only the farthest of each edge need the tie-break
+        best = np.zeros(edges, dtype=np.int64)
+        np.maximum.at(best, edge, distance)
+        tied = np.flatnonzero(distance == best[edge])
+        a, b, point, edge, distance = a[tied], b[tied], point[tied], edge[tied], distance[tied]
+    order = np.lexsort((_dot(ps.ints, a, b, point, int64), distance, edge))
+    last = np.flatnonzero(np.append(edge[order][1:] != edge[order][:-1], True))
+    far = np.full(edges, -1, dtype=np.int64)
+    far[edge[order][last]] = point[order][last]
+    return far
+
+
+def _differences(P: np.ndarray, a, b, p, int64: bool) -> tuple[np.ndarray, np.ndarray]:
+    """b - a and p - a, in int64 when it is exact, else in Python ints."""
+    A, B, C = P[a], P[b], P[p]
+    if not int64 and P.dtype != object:
+        A, B, C = A.astype(object), B.astype(object), C.astype(object)
+    return B - A, C - A
+
+
+def _cross(P: np.ndarray, a, b, p, int64: bool) -> np.ndarray:
+    """(b - a) x (p - a), exact."""
+    ab, ap = _differences(P, a, b, p, int64)
     return ab[:, 0] * ap[:, 1] - ab[:, 1] * ap[:, 0]
 
 
-def _dot(P: np.ndarray, a: np.ndarray, b: np.ndarray, p: np.ndarray) -> np.ndarray:
-    """(b - a) . (p - a), exact in the dtype of P."""
-    ab, ap = P[b] - P[a], P[p] - P[a]
+def _dot(P: np.ndarray, a, b, p, int64: bool) -> np.ndarray:
+    """(b - a) . (p - a), exact."""
+    ab, ap = _differences(P, a, b, p, int64)
     return ab[:, 0] * ap[:, 0] + ab[:, 1] * ap[:, 1]

@@ -20,8 +20,10 @@ Write the polynomial as a sum of at most ``t`` *terms* ``+-f_1 f_2 ... f_d``
 ``[0, B)`` is such a factor, and so is the difference of two of them.  Then
 ``|f_1 ... f_d| <= (B - 1)**d < B**d``, and the value, like every partial
 sum and partial product met while evaluating it in any order, has magnitude
-below the *value bound* ``t * B**d`` (:func:`value_bound`).  A factor with
-coefficient 2 (a doubled coordinate, as for a midpoint) counts as two terms.
+below the *value bound* ``t * B**d`` (:func:`value_bound`).  A factor that
+is a sum of k such differences (a doubled midpoint minus a doubled vertex)
+splits its term into k terms; the sums it passes through stay below
+``k * B``, far below the value bound.
 
 Examples of the polynomials in the package, all of degree 2:
 
