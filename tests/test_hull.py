@@ -85,6 +85,9 @@ def test_hull_matches_brute_force(points, route):
         [(0, 0), (4, 0), (4, 4), (0, 4), (2, 4), (4, 2), (2, 2)],
         [(x, x * x) for x in range(-6, 7)],  # convex position
         [(2**70 + x, 3 * y) for x in range(3) for y in range(3)],  # Python ints
+        # beyond the float64 range: the filter sees inf and leaves all to Python ints
+        [(0, 0), (10**400, 0), (0, 10**400), (10**399, 10**399), (5 * 10**399, 5 * 10**399)],
+        [(0, 0), (10**400, 1), (10**400 + 1, 10**400), (1, 10**400 - 1), (2, 3)],
     ],
 )
 def test_hull_special_sets(points):
