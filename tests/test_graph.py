@@ -97,6 +97,10 @@ def scaled(points, how):
         return [(x * (2**40 + 1), y * (2**40 - 1)) for x, y in points]
     if how == "stretched":
         return [(x * (10**30 + 1), y * (10**30 - 1)) for x, y in points]
+    if how == "near30":  # just above 2**30: int64 for the crossings' 4 terms
+        return [(x * (2**28 + 3), y * (2**28 + 1)) for x, y in points]
+    if how == "near31":  # just below 2**31: int64 for 2 terms (sectors), not for 4
+        return [(x * (2**29 - 1), y * (2**28 + 1)) for x, y in points]
     if how == "huge":
         return [(Fraction(x) * 10**30, Fraction(y) * 10**30 + 1) for x, y in points]
     if how == "tiny":
@@ -238,7 +242,7 @@ def test_shared_vertex_rule(points, first, second, meet, how):
 
 
 @settings(max_examples=80)
-@given(small_sets, st.sampled_from(["plain", "wide", "stretched"]))
+@given(small_sets, st.sampled_from(["plain", "near30", "near31", "wide", "stretched"]))
 def test_each_rule_alone_is_exact(points, how):
     """Pairs with a common vertex: the sector rule alone is exact; pairs without:
     the crossing rule alone is, each pair once (the lowest-wedge crossing)."""
