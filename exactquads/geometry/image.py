@@ -34,7 +34,8 @@ from typing import Literal
 
 import numpy as np
 
-from exactquads.geometry.points import FLOAT_EXACT, PointSet
+from exactquads.geometry.kernel import FLOAT_COORDINATES
+from exactquads.geometry.points import PointSet
 
 __all__ = ["FloatImage", "float_image"]
 
@@ -62,7 +63,7 @@ def float_image(ps: PointSet) -> FloatImage:
     if ps.float_exact:
         return FloatImage(ps.floats, "exact")
     top = max(int(ps.ints[:, 0].max()), int(ps.ints[:, 1].max())) if ps.n else 0
-    shift = max(top.bit_length() - (FLOAT_EXACT.bit_length() - 1), 0)
+    shift = max(top.bit_length() - (FLOAT_COORDINATES.bit_length() - 1), 0)
     if ps.ints.dtype == object:
         scaled = np.array([[x >> shift, y >> shift] for x, y in ps.ints.tolist()], dtype=np.int64)
     else:
