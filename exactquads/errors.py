@@ -1,6 +1,6 @@
 """The package's exception hierarchy: one base type, so callers catch one thing."""
 
-__all__ = ["ExactQuadsError", "InputError", "CertificationError"]
+__all__ = ["ExactQuadsError", "InputError", "CertificationError", "PerformanceWarning"]
 
 
 class ExactQuadsError(Exception):
@@ -13,3 +13,7 @@ class InputError(ExactQuadsError, ValueError):
 
 class CertificationError(ExactQuadsError):
     """A result that should be valid failed its independent exact check."""
+
+
+class PerformanceWarning(UserWarning):
+    """A result is right but came from a slow fallback (the message says which and why)."""

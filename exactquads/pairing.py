@@ -37,6 +37,7 @@ from exactquads.geometry.points import as_point_set
 from exactquads.geometry.predicates import canonical_rotation
 from exactquads.quads.candidates import pairing_candidates
 from exactquads.result import Quadrangulation
+from exactquads.seeds import generator
 
 __all__ = ["METHODS", "conflict_cliques", "pair_triangles"]
 
@@ -64,7 +65,7 @@ def _matching(pairs: np.ndarray, triangles: int, seed: int | None) -> np.ndarray
     """Rows of `pairs` chosen by a maximum cardinality matching (networkx)."""
     order = np.arange(len(pairs))
     if seed is not None:
-        order = np.random.default_rng(seed).permutation(len(pairs))
+        order = generator(seed).permutation(len(pairs))
     graph = nx.Graph()
     graph.add_nodes_from(range(triangles))
     row_of = {}

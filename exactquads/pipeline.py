@@ -27,10 +27,18 @@ from exactquads.mis.greedy import greedy_result, greedy_vertices
 from exactquads.mis.reduce import induced_subgraph
 from exactquads.mis.result import make_result
 from exactquads.pairing import _matching
-from exactquads.quads.candidates import _row_keys, candidate_quads
+from exactquads.quads.candidates import (
+    Lifting,
+    SourceFunction,
+    _row_keys,
+    candidate_quads,
+    candidate_source,
+)
 from exactquads.quads.graph import diagonal_cliques, intersection_graph
+from exactquads.quads.lifting import HeightLaw
 from exactquads.quads.metrics import quad_count_bound
 from exactquads.result import Quadrangulation
+from exactquads.seeds import Seed, integer_seed
 
 __all__ = ["MIS_SOLVERS", "quadrangulate"]
 
@@ -273,11 +281,12 @@ def quadrangulate(
     points: Any,
     *,
     iterations: int = 100,
-    seed: int | None = None,
+    seed: Seed = None,
     mis: str = "greedy",
-    candidates: str = "tetra",
+    candidates: str | SourceFunction = "tetra",
     executor: Executor | None = None,
     height_scale: float = 1.0,
+    heights: str | HeightLaw | Any = "uniform",
     time_limit: float | None = None,
     duplicates: str = "merge",
     progress: Callable[[int, int], None] | None = None,
@@ -290,28 +299,60 @@ def quadrangulate(
         Anything :func:`exactquads.geometry.points.as_point_set` accepts (sequences of
         exact numbers, arrays, a file path).
     iterations
-        Number K of liftings with independent random heights in (0, c).
+        Number K of liftings, each with independent heights (sources that do
+        not lift ignore it).
     seed
-        Seed of every random choice; None draws one (reported in ``stats``).
+        Seed of every random choice: None (fresh entropy), an int, a numpy
+        Generator or SeedSequence (:mod:`exactquads.seeds`); the int it
+        stands for is reported in ``stats["seed"]`` and reproduces the run.
     mis
         "greedy" (the paper's min-degree heuristic), "local" (iterated local
         search) or "exact" (HiGHS MILP, optimal within `time_limit`).
     candidates
-        "tetra" (projected tetrahedra), "pairing" (unions of adjacent
-        Delaunay triangles), "both", or "all" (every valid quad: with
-        mis="exact" the largest partial quadrangulation there is; small sets
-        only, see :func:`exactquads.quads.candidates.candidate_quads`).
+        A name of :data:`exactquads.quads.candidates.SOURCES`: "tetra"
+        (projected tetrahedra), "pairing" (unions of adjacent Delaunay
+        triangles), "both", "all" (every valid quad: with mis="exact" the
+        largest partial quadrangulation there is; small sets only), or one
+        added with :func:`~exactquads.quads.candidates.register_source`; or
+        a callable ``source(ps, lifting)``
+        (:data:`~exactquads.quads.candidates.SourceFunction`).
     executor
         Optional :class:`concurrent.futures.Executor` for the liftings (and, when
         given, the graph's crossing rule runs in a thread of its own); the
         result is identical to the serial run for the same seed.
+    height_scale
+        The height law's scale is height_scale times the closest-pair
+        distance c (the paper's Fig. 9 compares 0.25 to 4).
+    heights
+        The height law: "uniform" (the paper's, in (0, height_scale c)), a
+        name added with :func:`~exactquads.quads.lifting.register_height_law`
+        or a callable ``law(xy, c, rng)``
+        (:data:`~exactquads.quads.lifting.HeightLaw`); or the heights
+        themselves, one array per lifting (then `iterations` must match).
+    time_limit
+        Seconds of the "local" (default 10) or "exact" (default 60) solver.
+    duplicates
+        "merge" (equal points count once) or "error" (they raise InputError).
+    progress
+        Called as ``progress(done, K)`` after each lifting.
+
+    Returns
+    -------
+    Quadrangulation
+        The certified quads (rows of input indices, counter-clockwise), the
+        hull size ``h`` and ``stats``: the solver, its status and bound, the
+        candidate source's name, iterations, seed, per-lifting statistics and
+        timings.
+
+    Raises
+    ------
+    InputError
+        Fewer than 4 distinct points, or an unknown or malformed option.
     """
     if mis not in MIS_SOLVERS:
         raise InputError(f"mis must be one of {', '.join(MIS_SOLVERS)}; got {mis!r}")
-    if iterations < 1 and candidates not in ("pairing", "all"):
-        raise InputError(f"iterations must be at least 1, got {iterations}")
-    if seed is None:
-        seed = int(np.random.SeedSequence().entropy % 2**63)
+    source = candidate_source(candidates)
+    seed = integer_seed(seed)
     timings: dict[str, float] = {}
     clock = time.perf_counter()
     points = as_point_set(points, duplicates=duplicates).require(4)
@@ -319,15 +360,15 @@ def quadrangulate(
     h, collinear = len(boundary), len(vertices) < 3
     timings["input"] = time.perf_counter() - clock
 
-    found = candidate_quads(
-        points,
-        candidates=candidates,
+    lifting = Lifting(
         iterations=iterations,
         seed=seed,
         height_scale=height_scale,
+        heights=heights,
         executor=executor,
         progress=progress,
     )
+    found = candidate_quads(points, candidates=source.function, lifting=lifting)
     timings.update(found.timings)
 
     clock = time.perf_counter()
@@ -366,7 +407,7 @@ def quadrangulate(
             "mis": chosen.solver,
             "mis_status": status,
             "mis_bound": bound,
-            "candidates": candidates,
+            "candidates": source.name,
             "iterations": iterations,
             "seed": seed,
             "valid_quads": len(found.quads),

@@ -24,7 +24,6 @@ from exactquads.paper import pointsets
 from exactquads.quads import candidates, lifting
 from exactquads.quads.allquads import all_valid_quads
 from exactquads.quads.candidates import (
-    CANDIDATE_SOURCES,
     STAT_NAMES,
     Projection,
     candidate_quads,
@@ -385,7 +384,7 @@ def test_pairing_on_a_grid_and_dispatch():
     assert squares <= set(map(tuple, found.quads.tolist()))
     with pytest.raises(InputError, match="'tetra', 'pairing', 'both'"):
         candidate_quads(grid, candidates="pairs")
-    assert CANDIDATE_SOURCES == ("tetra", "pairing", "both", "all")
+    assert tuple(candidates.SOURCES)[:4] == ("tetra", "pairing", "both", "all")
     only = candidate_quads(grid, candidates="pairing")
     assert only.quads.tolist() == sorted(found.quads.tolist())
     assert (only.first_iteration == -1).all() and only.pairing is not None

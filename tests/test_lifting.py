@@ -11,7 +11,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from exactquads.errors import InputError
+from exactquads.errors import InputError, PerformanceWarning
 from exactquads.quads import lifting
 
 # ---------------------------------------------------------------------------
@@ -295,7 +295,8 @@ def test_malformed_vertex_lines_raise_and_the_slow_route_answers(how, monkeypatc
     monkeypatch.setattr(
         lifting, "_write_and_read", lambda tri, needed=None: _corrupt_vertex_section(good, how)
     )
-    assert as_sorted(lifting.delaunay_tetrahedra(xyz, index=lifting.RowIndex(xy))) == expected
+    with pytest.warns(PerformanceWarning):
+        assert as_sorted(lifting.delaunay_tetrahedra(xyz, index=lifting.RowIndex(xy))) == expected
 
 
 def test_long_vertex_lines_are_found_by_the_second_scan():
@@ -353,10 +354,18 @@ def test_capped_write_keeps_all_the_parser_reads(n, kind, seed):
     assert np.array_equal(lines.floats(), whole_lines.floats())
 
 
-def test_capped_write_stops_early_only_when_no_other_thread_runs():
-    """At 3,000 points the cap drops the tail of the file (the one-line-a-cell
-    part after the neighbours); with a second Python thread alive nothing is
-    capped, since the limit is process-wide."""
+@pytest.fixture
+def capped_writes():
+    """This test process allows capped writes (as the package's own processes do)."""
+    previous = lifting.allow_capped_writes()
+    yield
+    lifting.allow_capped_writes(previous)
+
+
+def test_capped_write_stops_early_only_when_no_other_thread_runs(capped_writes):
+    """Where allowed, at 3,000 points the cap drops the tail of the file (the
+    one-line-a-cell part after the neighbours); with a second Python thread
+    alive nothing is capped, since the limit is process-wide."""
     rng = np.random.default_rng(8)
     xy = rng.choice(10**6, size=(3000, 2), replace=False).astype(np.float64)
     tri = lifting._delaunay_3(np.column_stack([xy, rng.random(3000)]))
@@ -375,6 +384,69 @@ def test_capped_write_stops_early_only_when_no_other_thread_runs():
     finally:
         release.set()
         other.join()
+
+
+def _uniform_lift(n: int, seed: int) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    xy = rng.choice(10**6, size=(n, 2), replace=False).astype(np.float64)
+    return np.column_stack([xy, rng.random(n)])
+
+
+def test_the_callers_file_size_limit_is_never_touched(monkeypatch):
+    """By default (a library in someone else's process) no lifting, serial or
+    through candidates, calls setrlimit, and the file is written whole."""
+    calls = []
+    monkeypatch.setattr(resource, "setrlimit", lambda *args: calls.append(args))
+    limit = resource.getrlimit(resource.RLIMIT_FSIZE)
+    xyz = _uniform_lift(3000, 3)
+    tri = lifting._delaunay_3(xyz)
+    assert len(lifting._write_and_read(tri, lifting._tds3_prefix(tri))) > lifting._tds3_prefix(tri)
+    lifting.delaunay_tetrahedra(xyz)
+    from exactquads.quads.candidates import tetra_candidates
+
+    tetra_candidates(xyz[:200, :2].astype(np.int64), iterations=2, seed=0)
+    assert calls == [] and resource.getrlimit(resource.RLIMIT_FSIZE) == limit
+
+
+def test_capped_writes_in_owned_workers_give_the_same_candidates():
+    """A pool whose workers allow capped writes (the CLI's) gives the serial
+    result; this process's limit and setting stay as they were."""
+    from concurrent.futures import ProcessPoolExecutor
+
+    from exactquads.quads.candidates import tetra_candidates
+
+    points = _uniform_lift(2000, 5)[:, :2].astype(np.int64)
+    limit = resource.getrlimit(resource.RLIMIT_FSIZE)
+    serial = tetra_candidates(points, iterations=3, seed=1)
+    with ProcessPoolExecutor(2, initializer=lifting.allow_capped_writes) as pool:
+        parallel = tetra_candidates(points, iterations=3, seed=1, executor=pool)
+        assert all(pool.map(lifting.allow_capped_writes, [True, True]))  # they were on
+    assert np.array_equal(serial.quads, parallel.quads)
+    assert np.array_equal(serial.first_iteration, parallel.first_iteration)
+    assert resource.getrlimit(resource.RLIMIT_FSIZE) == limit
+    assert lifting.allow_capped_writes(False) is False  # still off here
+
+
+def test_an_unreadable_file_is_a_visible_slow_route(monkeypatch):
+    """A file cut short (a full RAM disk) gives the same tetrahedra by cell
+    iteration, with a PerformanceWarning and slow_reads in the statistics."""
+    from exactquads.quads.candidates import tetra_candidates
+
+    xyz = _uniform_lift(300, 7)
+    points = xyz[:, :2].astype(np.int64)
+    expected = as_sorted(lifting.delaunay_tetrahedra(xyz))
+    fast = tetra_candidates(points, iterations=2, seed=4)
+    assert fast.stats["totals"]["slow_reads"] == 0
+    real = lifting._write_and_read
+    monkeypatch.setattr(lifting, "_write_and_read", lambda tri, needed=None: real(tri)[:1000])
+    with pytest.warns(PerformanceWarning, match="iterating CGAL's cells"):
+        assert as_sorted(lifting.delaunay_tetrahedra(xyz)) == expected
+    with pytest.warns(PerformanceWarning, match="2 triangulation"):
+        slow = tetra_candidates(points, iterations=2, seed=4)
+    assert [row["slow_reads"] for row in slow.per_iteration] == [1, 1]
+    assert np.array_equal(slow.quads, fast.quads)
+    with pytest.warns(PerformanceWarning, match="delaunay_triangles_2d"):
+        lifting.delaunay_triangles_2d(xyz[:, :2])
 
 
 @pytest.mark.parametrize("text", [b"", b"1 2", b"1 2 ", b"1 2\n"])

@@ -38,6 +38,7 @@ from exactquads.errors import InputError
 from exactquads.mis._graph import CSRGraph, gather_rows, to_csr_graph
 from exactquads.mis.greedy import greedy_vertices
 from exactquads.mis.result import MISResult, make_result
+from exactquads.seeds import Seed, integer_seed
 
 __all__ = ["local_search"]
 
@@ -198,7 +199,7 @@ def local_search(
     start: Any = None,
     time_limit: float | None = 10.0,
     max_iterations: int | None = None,
-    seed: int | None = None,
+    seed: Seed = None,
 ) -> MISResult:
     """Improve an independent set by ARW-style iterated (1,2)-swap local search.
 
@@ -213,8 +214,9 @@ def local_search(
     max_iterations : int or None
         Number of perturbation iterations (``None``: no limit). At least one budget
         must be finite.
-    seed : int, optional
-        Seed of the perturbations; ``None`` means seed 0, so runs are reproducible.
+    seed : None, int, numpy Generator or SeedSequence
+        Seed of the perturbations (:mod:`exactquads.seeds`); ``None`` draws
+        one.  ``stats["seed"]`` is the int that reproduces the run.
 
     Returns
     -------
@@ -238,7 +240,8 @@ def local_search(
         raise InputError(f"max_iterations must be >= 0, got {max_iterations}")
     csr = to_csr_graph(graph)
     initial = _start_set(csr, start)
-    rng = random.Random(0 if seed is None else seed)
+    seed = integer_seed(seed)
+    rng = random.Random(seed)
     state = _State(csr, initial)
     n = csr.n
 

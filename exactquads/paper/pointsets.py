@@ -1,7 +1,8 @@
 """Test point sets: the paper's families (Appendix, Figs. 10-12) and degenerate ones.
 
 Every generator takes the number of points ``n`` (positional) and ``seed``
-(keyword, for ``numpy.random.default_rng``; deterministic families ignore it)
+(keyword: None, an int, a numpy Generator or SeedSequence, as everywhere in the
+package, :mod:`exactquads.seeds`; deterministic families ignore it)
 and returns exact points that :func:`exactquads.geometry.points.as_point_set` accepts:
 an ``(n, 2)`` int64 array, or a list of ``(x, y)`` pairs of Python ints or
 Fractions when int64 cannot hold them.  Same ``(n, seed)``, same points.
@@ -29,6 +30,7 @@ from typing import Any
 import numpy as np
 
 from exactquads.errors import InputError
+from exactquads.seeds import Seed, generator, stream
 
 __all__ = [
     "CROSS_DIRECTIONS",
@@ -80,21 +82,21 @@ def _distinct(candidates: Callable[[int], np.ndarray], n: int) -> np.ndarray:
 # ------------------------------------------------------------- the paper's families
 
 
-def random_uniform(n: int = 700, *, seed: int | None = 0) -> np.ndarray:
+def random_uniform(n: int = 700, *, seed: Seed = 0) -> np.ndarray:
     """n distinct points uniform on the integer square [0, 10**6)^2 (Fig. 10 left)."""
     n = _check_n(n)
-    rng = np.random.default_rng(seed)
+    rng = generator(seed)
     return _distinct(lambda k: rng.integers(0, SPAN, size=(k, 2)), n)
 
 
-def blocks(n: int = 255, *, seed: int | None = 0) -> np.ndarray:
+def blocks(n: int = 255, *, seed: Seed = 0) -> np.ndarray:
     """Heavily clustered points (Fig. 11 left): dense rectangular blocks with empty gaps.
 
     Nine blocks of random size (1-4 % of the square's side) at random places; each
     block gets a random share of the points, uniform inside it.
     """
     n = _check_n(n)
-    rng = np.random.default_rng(seed)
+    rng = generator(seed)
     count = 9
     low = rng.integers(0, int(0.95 * SPAN), size=(count, 2))
     size = rng.integers(SPAN // 100, SPAN // 25, size=(count, 2))
@@ -107,12 +109,12 @@ def blocks(n: int = 255, *, seed: int | None = 0) -> np.ndarray:
     return _distinct(candidates, n)
 
 
-def blocks_filled(n: int = 280, *, seed: int | None = 0) -> np.ndarray:
+def blocks_filled(n: int = 280, *, seed: Seed = 0) -> np.ndarray:
     """The Blocks set diluted (Fig. 11 right): 255/280 of the points in the same
     blocks (same seed), the rest uniform over the whole square."""
     n = _check_n(n)
     clustered = blocks(max(1, round(n * 255 / 280)), seed=seed)
-    rng = np.random.default_rng(None if seed is None else [seed, 1])
+    rng = stream(seed, 1)
     background = lambda k: rng.integers(0, SPAN, size=(k, 2))  # noqa: E731
     chosen = clustered
     while len(chosen) < n:
@@ -145,7 +147,7 @@ def _curve_points(k: int, rng: np.random.Generator) -> np.ndarray:
 GRAPH_SPREAD = 0.0065
 
 
-def graph(n: int = 380, *, seed: int | None = 0) -> np.ndarray:
+def graph(n: int = 380, *, seed: Seed = 0) -> np.ndarray:
     """Points near curves (Fig. 10 right): a sine wave, a parabola, a circle arc and a
     spiral, each sampled at random parameters, moved off the curve by Gaussian noise
     of standard deviation :data:`GRAPH_SPREAD` of the side, rounded to the grid.
@@ -156,7 +158,7 @@ def graph(n: int = 380, *, seed: int | None = 0) -> np.ndarray:
     the curves are the family :func:`curves`.
     """
     n = _check_n(n)
-    rng = np.random.default_rng(seed)
+    rng = generator(seed)
 
     def candidates(k: int) -> np.ndarray:
         xy = _curve_points(k, rng) + GRAPH_SPREAD * rng.standard_normal((k, 2))
@@ -165,12 +167,12 @@ def graph(n: int = 380, *, seed: int | None = 0) -> np.ndarray:
     return _distinct(candidates, n)
 
 
-def curves(n: int = 380, *, seed: int | None = 0) -> np.ndarray:
+def curves(n: int = 380, *, seed: Seed = 0) -> np.ndarray:
     """The curves of :func:`graph` with the points on them (rounded to the grid):
     long nearly collinear chains, much harder than the paper's Graph set (optimal
     DT pairing about 83 %)."""
     n = _check_n(n)
-    rng = np.random.default_rng(seed)
+    rng = generator(seed)
 
     def candidates(k: int) -> np.ndarray:
         return np.rint(_curve_points(k, rng) * (SPAN - 1)).astype(np.int64)
@@ -184,7 +186,7 @@ EXTREME_GROUP = ((6, 12), (2, 0), (10, 7), (7, 3), (9, 6))
 EXTREME_PERIOD = 12
 
 
-def extreme(n: int = 100, *, seed: int | None = None) -> np.ndarray:
+def extreme(n: int = 100, *, seed: Seed = None) -> np.ndarray:
     """A strip repeating a 5-point group where Delaunay pairing gets 2 quads per group.
 
     Group k is :data:`EXTREME_GROUP` shifted right by ``12 k``: one point on the top
@@ -210,7 +212,7 @@ def extreme(n: int = 100, *, seed: int | None = None) -> np.ndarray:
     return (group[None] + shift).reshape(-1, 2)[:n]
 
 
-def double_circle(n: int = 40, *, seed: int | None = None) -> np.ndarray:
+def double_circle(n: int = 40, *, seed: Seed = None) -> np.ndarray:
     """Bose & Toussaint's double circle: n/2 points in convex position (a regular
     polygon on the integer grid) and, for each hull edge, a point just inside it
     near its midpoint (pushed in by 1/200 of the edge length).  h = n/2.
@@ -240,7 +242,7 @@ CROSS_DIRECTIONS = ((1.0, 0.3), (0.3, -1.0))
 CROSS_OFFSET = 0.0005
 
 
-def cross(n: int = 100, *, seed: int | None = 0) -> np.ndarray:
+def cross(n: int = 100, *, seed: Seed = 0) -> np.ndarray:
     """Points near two crossing lines (Fig. 12 right): n/2 evenly spaced along each
     line through the centre (parameters (k + 1/2)/(n/2) - 1/2), each moved off its
     line by a uniform offset of at most :data:`CROSS_OFFSET` of the side.
@@ -251,7 +253,7 @@ def cross(n: int = 100, *, seed: int | None = 0) -> np.ndarray:
     the first line.
     """
     n = _check_n(n)
-    rng = np.random.default_rng(seed)
+    rng = generator(seed)
     directions = np.array(CROSS_DIRECTIONS)
     directions /= np.linalg.norm(directions, axis=1)[:, None]
     counts = (n - n // 2, n // 2)
@@ -270,7 +272,7 @@ def cross(n: int = 100, *, seed: int | None = 0) -> np.ndarray:
 # ------------------------------------------------------------- degenerate families
 
 
-def grid(n: int = 100, *, seed: int | None = None) -> np.ndarray:
+def grid(n: int = 100, *, seed: Seed = None) -> np.ndarray:
     """The k x k integer grid, k = isqrt(n) (n must be a perfect square >= 4)."""
     n = _check_n(n, 4)
     k = math.isqrt(n)
@@ -280,10 +282,10 @@ def grid(n: int = 100, *, seed: int | None = None) -> np.ndarray:
     return np.stack([x.ravel(), y.ravel()], axis=1).astype(np.int64)
 
 
-def few_lines(n: int = 60, *, seed: int | None = 0, lines: int = 3) -> np.ndarray:
+def few_lines(n: int = 60, *, seed: Seed = 0, lines: int = 3) -> np.ndarray:
     """n distinct points exactly on `lines` random integer lines y = a x + b."""
     n = _check_n(n, 3)
-    rng = np.random.default_rng(seed)
+    rng = generator(seed)
     slope = rng.integers(-3, 4, size=lines)
     slope[0] = 0 if lines > 1 else 1
     if lines > 1 and len(set(slope.tolist())) < 2:
@@ -302,7 +304,7 @@ def few_lines(n: int = 60, *, seed: int | None = 0, lines: int = 3) -> np.ndarra
 COCIRCULAR_RADIUS = 5 * 13 * 17 * 29
 
 
-def cocircular(n: int = 60, *, seed: int | None = 0) -> np.ndarray:
+def cocircular(n: int = 60, *, seed: Seed = 0) -> np.ndarray:
     """n distinct integer points exactly on the circle x^2 + y^2 = 32045^2 (n <= 324)."""
     n = _check_n(n, 1)
     r = COCIRCULAR_RADIUS
@@ -315,25 +317,25 @@ def cocircular(n: int = 60, *, seed: int | None = 0) -> np.ndarray:
     everything = np.concatenate([upper, lower])
     if n > len(everything):
         raise InputError(f"cocircular has only {len(everything)} points, asked for {n}")
-    rng = np.random.default_rng(seed)
+    rng = generator(seed)
     return everything[np.sort(rng.choice(len(everything), size=n, replace=False))]
 
 
-def duplicated(n: int = 100, *, seed: int | None = 0) -> np.ndarray:
+def duplicated(n: int = 100, *, seed: Seed = 0) -> np.ndarray:
     """n points of which about 20 % repeat earlier ones (n - n // 5 distinct)."""
     n = _check_n(n, 2)
-    rng = np.random.default_rng(seed)
+    rng = generator(seed)
     distinct = random_uniform(n - n // 5, seed=seed)
     repeats = distinct[rng.integers(0, len(distinct), size=n // 5)]
     points = np.concatenate([distinct, repeats])
     return points[rng.permutation(n)]
 
 
-def huge(n: int = 100, *, seed: int | None = 0) -> list[tuple[int, int]]:
+def huge(n: int = 100, *, seed: Seed = 0) -> list[tuple[int, int]]:
     """Python-int points near (10**30, 10**30) with 70-bit offsets: far beyond
     float64's exact range, so every decision needs exact arithmetic."""
     n = _check_n(n)
-    rng = np.random.default_rng(seed)
+    rng = generator(seed)
     base = random_uniform(n, seed=seed)
     low_bits = rng.integers(0, 2**40, size=(n, 2))
     return [
@@ -342,7 +344,7 @@ def huge(n: int = 100, *, seed: int | None = 0) -> list[tuple[int, int]]:
     ]
 
 
-def tiny(n: int = 100, *, seed: int | None = 0) -> list[tuple[Fraction, Fraction]]:
+def tiny(n: int = 100, *, seed: Seed = 0) -> list[tuple[Fraction, Fraction]]:
     """Fractions of size about 1e-30: random_uniform points divided by 10**36."""
     n = _check_n(n)
     scale = 10**36
@@ -351,10 +353,10 @@ def tiny(n: int = 100, *, seed: int | None = 0) -> list[tuple[Fraction, Fraction
     ]
 
 
-def thirds(n: int = 100, *, seed: int | None = 0) -> list[tuple[Fraction, Fraction]]:
+def thirds(n: int = 100, *, seed: Seed = 0) -> list[tuple[Fraction, Fraction]]:
     """Rationals that no float holds: x = a/3, y = b/7 plus 1/9 offsets, a, b random."""
     n = _check_n(n)
-    rng = np.random.default_rng(seed)
+    rng = generator(seed)
     base = random_uniform(n, seed=seed) % 3000
     shift = rng.integers(0, 2, size=(n, 2))
     points = {
@@ -381,7 +383,7 @@ class Family:
     n: int
     degenerate: bool = False
 
-    def generate(self, n: int | None = None, *, seed: int | None = 0) -> Any:
+    def generate(self, n: int | None = None, *, seed: Seed = 0) -> Any:
         """The family's points at size `n` (default: the family's own)."""
         return self.generator(self.n if n is None else n, seed=seed)
 

@@ -37,7 +37,7 @@ import numbers
 import time
 from collections.abc import Callable, Sequence
 from concurrent.futures import Executor
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from enum import IntEnum
 from fractions import Fraction
 from typing import Any
@@ -47,31 +47,37 @@ import numpy as np
 from exactquads.errors import InputError
 from exactquads.geometry.points import PointSet, as_point_set, index_rows
 from exactquads.geometry.predicates import convex_quads, orient2d
-from exactquads.quads import lifting
+from exactquads.quads import lifting as lifting_module
 from exactquads.quads.validity import empty_mask
+from exactquads.seeds import Seed, seed_sequence
 
 __all__ = [
-    "CANDIDATE_SOURCES",
     "MAX_ALL_QUADS",
+    "SOURCES",
     "STAT_NAMES",
     "CandidateResult",
+    "CandidateSource",
+    "Lifting",
+    "SourceFunction",
     "PairingCandidates",
     "Projection",
     "candidate_quads",
+    "candidate_source",
+    "checked_candidates",
     "pairing_candidates",
     "project_tetrahedra",
+    "register_source",
     "tetra_candidates",
 ]
-
-#: Valid values of the ``candidates=`` option.
-CANDIDATE_SOURCES = ("tetra", "pairing", "both", "all")
 
 #: candidates="all" refuses sets with more valid quads: their intersection graph
 #: is dense (extreme(100): 9,587 quads, 15.6 M overlapping pairs; double_circle(40):
 #: 78,220 quads, far beyond memory).
 MAX_ALL_QUADS = 15_000
 
-#: Keys of each per-iteration statistics dict (counts, then seconds).
+#: Keys of each per-iteration statistics dict (counts, then seconds); ``slow_reads``
+#: is 1 for a lifting that CGAL's slow cell iteration read back (the file route
+#: failed, e.g. a full RAM disk), else 0.
 STAT_NAMES = (
     "tetrahedra",
     "triangles",
@@ -80,6 +86,7 @@ STAT_NAMES = (
     "quads_with_points",
     "valid",
     "new_valid",
+    "slow_reads",
     "seconds_heights",
     "seconds_cgal",
     "seconds_projection",
@@ -327,9 +334,59 @@ class CandidateResult:
 # ------------------------------------------------------------------ iterations
 
 
+@dataclass(frozen=True, eq=False)
+class Lifting:
+    """How a candidate source draws its liftings: one value that
+    :func:`candidate_quads` hands to the source and ``quadrangulate`` builds
+    from its keywords.
+
+    Attributes
+    ----------
+    iterations
+        K, the number of liftings (None: 100, or as many as height arrays given,
+        which `iterations` must then match).
+    seed
+        Anything :mod:`exactquads.seeds` accepts.  Iteration i draws its heights
+        from ``default_rng(children[i])`` with ``children =
+        seed_sequence(seed).spawn(K)``, so results never depend on the execution
+        order.  The entropy is reported in ``stats["seed"]``.
+    height_scale
+        The law's scale ``c`` is height_scale times the closest-pair distance
+        (the paper's Fig. 9 varies it from 0.25 to 4).
+    heights
+        A height law: a name of :data:`~exactquads.quads.lifting.HEIGHT_LAWS`
+        ("uniform", the paper's heights in (0, c)) or a callable ``law(xy, c,
+        rng)`` (:data:`~exactquads.quads.lifting.HeightLaw`); or the heights
+        themselves: one value per input point (one iteration) or a (K, N)
+        array / list of such arrays, in the caller's units.
+    executor
+        Any :class:`concurrent.futures.Executor`: iterations (and validity
+        chunks) run through ``executor.map``; the output is identical to the
+        serial run.  Laws then must be picklable for a process pool.
+    progress
+        Called as ``progress(done, K)`` after each iteration.
+    """
+
+    iterations: int | None = None
+    seed: Seed = None
+    height_scale: float = 1.0
+    heights: Any = "uniform"
+    executor: Executor | None = None
+    progress: Callable[[int, int], None] | None = None
+
+
+def _lifting(lifting: Lifting | None, options: dict[str, Any]) -> Lifting:
+    """`lifting` with `options` (Lifting's fields as keywords) replacing its fields."""
+    if lifting is None:
+        return Lifting(**options)
+    if not isinstance(lifting, Lifting):
+        raise InputError(f"lifting must be a Lifting, got {lifting!r}")
+    return replace(lifting, **options) if options else lifting
+
+
 def _closest_distance(ps: PointSet) -> float:
     """c: distance of the closest pair, in the units of ``ps.floats``."""
-    squared = lifting.closest_pair_squared(ps.ints)
+    squared = lifting_module.closest_pair_squared(ps.ints)
     try:
         return math.sqrt(squared)
     except OverflowError:
@@ -338,13 +395,14 @@ def _closest_distance(ps: PointSet) -> float:
 
 def _lift_and_project(task: tuple) -> dict[str, Any]:
     """One iteration: heights, CGAL tetrahedra, exact projection (picklable)."""
-    ps, seed, heights, c, scale, index = task
+    ps, seed, heights, law, c, index = task
     clock = time.perf_counter()
     if heights is None:
-        heights = lifting.random_heights(ps.n, c, np.random.default_rng(seed), scale=scale)
+        name, function = law
+        heights = _law_heights(function(ps.floats, c, np.random.default_rng(seed)), ps.n, name)
     xyz = np.column_stack([ps.floats, heights])
     lifted = time.perf_counter()
-    tetrahedra = lifting.delaunay_tetrahedra(xyz, index=index)
+    tetrahedra, slow = lifting_module._tetrahedra(xyz, index)
     built = time.perf_counter()
     kinds, quads = _project(ps, _trusted_rows(tetrahedra, ps.n))
     counts = np.bincount(kinds, minlength=3)
@@ -355,15 +413,37 @@ def _lift_and_project(task: tuple) -> dict[str, Any]:
         "triangles": int(counts[Projection.TRIANGLE]),
         "degenerate": int(counts[Projection.DEGENERATE]),
         "quads": int(counts[Projection.QUAD]),
+        "slow_reads": int(slow),
         "seconds_heights": lifted - clock,
         "seconds_cgal": built - lifted,
         "seconds_projection": done - built,
     }
 
 
+def _law_heights(values: Any, n: int, name: str) -> np.ndarray:
+    """The heights a law returned, checked: n finite float64 values."""
+    try:
+        heights = np.asarray(values, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise InputError(
+            f"height law {name!r} returned {type(values).__name__}, not numbers"
+        ) from None
+    if heights.shape != (n,):
+        raise InputError(f"height law {name!r} returned shape {heights.shape}, expected ({n},)")
+    if not np.isfinite(heights).all():
+        bad = int(np.flatnonzero(~np.isfinite(heights))[0])
+        raise InputError(f"height law {name!r} returned {heights[bad]!r} at row {bad}")
+    return heights
+
+
 def _empty_task(task: tuple) -> np.ndarray:
     ps, quads = task
     return empty_mask(ps, quads)
+
+
+def _is_law(heights: Any) -> bool:
+    """Whether `heights` names a law (None, a string, a callable) rather than values."""
+    return heights is None or isinstance(heights, str) or callable(heights)
 
 
 def _heights_list(ps: PointSet, heights: Any, iterations: int | None) -> list[np.ndarray]:
@@ -420,16 +500,6 @@ def _check_scale(height_scale: Any) -> float:
     return scale
 
 
-def _seed_sequence(seed: Any) -> np.random.SeedSequence:
-    if isinstance(seed, np.random.SeedSequence):
-        return seed
-    if seed is None:
-        return np.random.SeedSequence()
-    if isinstance(seed, bool) or not isinstance(seed, numbers.Integral) or seed < 0:
-        raise InputError(f"seed must be None or a non-negative integer, got {seed!r}")
-    return np.random.SeedSequence(int(seed))
-
-
 def _row_keys(quads: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
     """Two int64 keys whose lexicographic order is the rows' (needs n < 3e9)."""
     wide = quads.astype(np.int64, copy=False)
@@ -437,14 +507,7 @@ def _row_keys(quads: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
 
 
 def tetra_candidates(
-    points: Any,
-    *,
-    iterations: int | None = None,
-    seed: Any = None,
-    height_scale: float = 1.0,
-    heights: Any = None,
-    executor: Executor | None = None,
-    progress: Callable[[int, int], None] | None = None,
+    points: Any, lifting: Lifting | None = None, **options: Any
 ) -> CandidateResult:
     """Valid quads from K liftings: projected 3D Delaunay tetrahedra.
 
@@ -452,59 +515,51 @@ def tetra_candidates(
     ----------
     points
         A PointSet or anything :func:`exactquads.geometry.points.as_point_set` accepts.
-    iterations
-        K, the number of liftings (default 100; with `heights`, the number of
-        height arrays, which `iterations` must then match if given).
-    seed
-        None, a non-negative int, or a :class:`numpy.random.SeedSequence`.
-        Iteration i draws its heights from ``default_rng(children[i])`` with
-        ``children = SeedSequence(seed).spawn(K)``, so results never depend on
-        the execution order.  The entropy is reported in ``stats["seed"]``.
-    height_scale
-        Heights are uniform in (0, height_scale * c), c the closest-pair
-        distance (the paper's Fig. 9 varies it from 0.25 to 4).
-    heights
-        Caller-supplied heights instead of random ones: an array with one
-        value per input point (one iteration), or a (K, N) array / list of
-        such arrays.  In the caller's units (scaled with the points).
-    executor
-        Any :class:`concurrent.futures.Executor`: iterations (and validity
-        chunks) run through ``executor.map``.  The output is identical to
-        the serial run.
-    progress
-        Called as ``progress(done, K)`` after each iteration.
+    lifting, **options
+        A :class:`Lifting` (iterations, seed, height_scale, heights, executor,
+        progress), its fields given as keywords, or both (the keywords win).
 
     Returns
     -------
     CandidateResult
+        Per-iteration statistics (keys :data:`STAT_NAMES`) count in
+        ``slow_reads`` the liftings read back by CGAL's slow cell iteration;
+        when there are any, a :class:`~exactquads.errors.PerformanceWarning`
+        says so.
     """
     clock = time.perf_counter()
+    options = _lifting(lifting, options)
     ps = as_point_set(points)
-    scale = _check_scale(height_scale)
-    if heights is not None:
-        height_arrays: list[np.ndarray | None] = list(_heights_list(ps, heights, iterations))
+    scale = _check_scale(options.height_scale)
+    law = None
+    if _is_law(options.heights):
+        law = lifting_module.height_law("uniform" if options.heights is None else options.heights)
+        count = 100 if options.iterations is None else _check_iterations(options.iterations)
+        sequence = seed_sequence(options.seed)
+        seeds = sequence.spawn(count)
+        height_arrays: list[np.ndarray | None] = [None] * count
+    else:
+        height_arrays = list(_heights_list(ps, options.heights, options.iterations))
         count = len(height_arrays)
         sequence = None
-        seeds: list[Any] = [None] * count
-    else:
-        count = 100 if iterations is None else _check_iterations(iterations)
-        sequence = _seed_sequence(seed)
-        seeds = sequence.spawn(count)
-        height_arrays = [None] * count
+        seeds = [None] * count
     timings = {"input": time.perf_counter() - clock}
 
+    executor, progress = options.executor, options.progress
     distinct = (_DistinctQuads if _keyed(ps.n) else _LexDistinctQuads)(ps, count, executor)
     results: list[dict[str, Any]] = []
     if ps.n < 4:
         results = [_no_tetrahedra() for _ in range(count)]
     else:
         clock = time.perf_counter()
-        c = 0.0 if heights is not None else _closest_distance(ps)
+        c = 0.0 if law is None else _closest_distance(ps)
         timings["closest_pair"] = time.perf_counter() - clock
         if not np.isfinite(ps.floats).all() or not math.isfinite(c):
             raise InputError("coordinates beyond the float64 range cannot be lifted for CGAL")
-        index = lifting.RowIndex(ps.floats)  # CGAL vertex -> row, shared by the liftings
-        tasks = [(ps, s, h, c, scale, index) for s, h in zip(seeds, height_arrays, strict=True)]
+        index = lifting_module.RowIndex(ps.floats)  # CGAL vertex -> row, shared by the liftings
+        tasks = [
+            (ps, s, h, law, c * scale, index) for s, h in zip(seeds, height_arrays, strict=True)
+        ]
         mapper = map if executor is None else executor.map
         for result in mapper(_lift_and_project, tasks):
             distinct.add(len(results), result.pop("quads_array"))
@@ -523,6 +578,9 @@ def tetra_candidates(
         per_iteration.append({name: row[name] for name in STAT_NAMES})
     for stage in ("heights", "cgal", "projection"):
         timings[stage] = sum(r[f"seconds_{stage}"] for r in results)
+    slow = sum(r["slow_reads"] for r in results)
+    if slow:
+        lifting_module._warn_slow("tetra_candidates", slow)
     stats = {
         "iterations": per_iteration,
         "totals": {
@@ -532,11 +590,12 @@ def tetra_candidates(
             "candidates": len(distinct.quads),
             "valid": len(valid_quads),
             "valid_per_point": len(valid_quads) / max(ps.n, 1),
+            "slow_reads": slow,
         },
         "timings": timings,
         "seed": None if sequence is None else sequence.entropy,
         "height_scale": scale,
-        "heights": "caller" if heights is not None else "random",
+        "heights": "caller" if law is None else law[0],
     }
     return CandidateResult(
         quads=valid_quads,
@@ -891,7 +950,7 @@ def pairing_candidates(points: Any) -> PairingCandidates:
         if ps.n >= 3:
             raise InputError("coordinates beyond the float64 range cannot be triangulated by CGAL")
     else:
-        triangles = lifting.delaunay_triangles_2d(ps.floats)
+        triangles = lifting_module.delaunay_triangles_2d(ps.floats)
     cgal = time.perf_counter() - clock
     clock = time.perf_counter()
     t = len(triangles)
@@ -927,65 +986,132 @@ def pairing_candidates(points: Any) -> PairingCandidates:
     )
 
 
-# ------------------------------------------------------------------ dispatch
+# ------------------------------------------------------------------ sources
+
+
+#: What a candidate source is: ``function(ps, lifting)`` of a
+#: :class:`~exactquads.geometry.points.PointSet` and a :class:`Lifting` returns
+#: a :class:`CandidateResult` (taken as it is: only from quads already checked)
+#: or an ``(m, 4)`` array of point rows, which :func:`checked_candidates` filters.
+SourceFunction = Callable[[PointSet, Lifting], "CandidateResult | np.ndarray"]
+
+
+@dataclass(frozen=True)
+class CandidateSource:
+    """A candidate source with its name and whether it draws liftings (``lifts``:
+    then ``iterations``, ``seed``, heights and an executor matter to it)."""
+
+    name: str
+    function: SourceFunction
+    lifts: bool
+    description: str = ""
+
+
+#: The candidate sources by name, the choices of ``candidates=``;
+#: :func:`register_source` adds one.
+SOURCES: dict[str, CandidateSource] = {}
+
+
+def register_source(
+    name: str, function: SourceFunction, *, lifts: bool, description: str = ""
+) -> CandidateSource:
+    """Make ``function`` (see :data:`SourceFunction`) available as ``candidates=name``.
+
+    ``lifts`` says whether it draws liftings; ``description`` is one line for
+    help texts.  Registering a name again replaces the source.
+    """
+    if not isinstance(name, str) or not name:
+        raise InputError(f"a candidate source's name must be a non-empty string, got {name!r}")
+    if not callable(function):
+        raise InputError(f"candidate source {name!r} must be callable, got {function!r}")
+    source = CandidateSource(name, function, bool(lifts), description)
+    SOURCES[name] = source
+    return source
+
+
+def candidate_source(spec: str | SourceFunction) -> CandidateSource:
+    """The source given by registered name, or a callable as an unregistered source."""
+    if callable(spec):
+        return CandidateSource(getattr(spec, "__name__", repr(spec)), spec, lifts=True)
+    if isinstance(spec, str) and spec in SOURCES:
+        return SOURCES[spec]
+    raise InputError(
+        f"candidates must be one of {', '.join(map(repr, SOURCES))} or a callable "
+        f"source(ps, lifting); got {spec!r}"
+    )
 
 
 def candidate_quads(
     points: Any,
     *,
-    candidates: str = "tetra",
-    iterations: int | None = None,
-    seed: Any = None,
-    height_scale: float = 1.0,
-    heights: Any = None,
-    executor: Executor | None = None,
-    progress: Callable[[int, int], None] | None = None,
+    candidates: str | SourceFunction = "tetra",
+    lifting: Lifting | None = None,
+    **options: Any,
 ) -> CandidateResult:
-    """Valid candidate quads from the named source: "tetra", "pairing", "both" or "all".
+    """Valid candidate quads from a source: a name of :data:`SOURCES` or a callable.
 
-    "tetra" is :func:`tetra_candidates`; "pairing" the DT pairs of
-    :func:`pairing_candidates` (first_iteration -1, no iterations); "both"
-    their union (a quad found by both keeps its first iteration); "all" every
-    valid quad (:func:`exactquads.quads.allquads.all_valid_quads`, first_iteration -1;
-    at most 200 points and :data:`MAX_ALL_QUADS` quads), the candidate set no
-    lifting can improve on.
+    The built-in sources: "tetra" is :func:`tetra_candidates`; "pairing" the
+    DT pairs of :func:`pairing_candidates` (first_iteration -1, no
+    iterations); "both" their union (a quad found by both keeps its first
+    iteration); "all" every valid quad
+    (:func:`exactquads.quads.allquads.all_valid_quads`, first_iteration -1; at
+    most 200 points and :data:`MAX_ALL_QUADS` quads), the candidate set no
+    lifting can improve on.  ``lifting`` and ``options`` (:class:`Lifting`'s
+    fields as keywords) say how a source that lifts draws its liftings.
     """
-    if candidates not in CANDIDATE_SOURCES:
-        raise InputError(
-            f"candidates must be one of {', '.join(map(repr, CANDIDATE_SOURCES))}; "
-            f"got {candidates!r}"
-        )
+    source = candidate_source(candidates)
     ps = as_point_set(points)
-    if candidates == "pairing":
-        pairing = pairing_candidates(ps)
-        timings = {
-            "cgal_2d": pairing.stats["seconds_cgal"],
-            "pairing": pairing.stats["seconds_exact"],
-        }
-        return _fixed_source(ps, _sorted_rows(pairing.quads, ps.n), timings, pairing)
-    if candidates == "all":
-        from exactquads.quads.allquads import all_valid_quads
-
-        clock = time.perf_counter()
-        quads = all_valid_quads(ps)
-        if len(quads) > MAX_ALL_QUADS:
-            raise InputError(
-                f'candidates="all": these {ps.n} points have {len(quads)} valid quads, more '
-                f"than {MAX_ALL_QUADS} (their intersection graph would not fit in memory); "
-                'use "tetra" or "both"'
-            )
-        return _fixed_source(ps, quads, {"allquads": time.perf_counter() - clock})
-    found = tetra_candidates(
-        ps,
-        iterations=iterations,
-        seed=seed,
-        height_scale=height_scale,
-        heights=heights,
-        executor=executor,
-        progress=progress,
-    )
-    if candidates == "tetra":
+    found = source.function(ps, _lifting(lifting, options))
+    if isinstance(found, CandidateResult):
         return found
+    return checked_candidates(ps, found)
+
+
+def checked_candidates(points: Any, quads: Any) -> CandidateResult:
+    """The distinct valid quads among ``quads`` (rows of 4 point indices, any
+    order), decided exactly, as the result of a source without liftings.
+
+    Rows that are not 4 points in strictly convex position, or whose closed
+    quad holds another point, are dropped (a source only proposes);
+    ``stats["totals"]["candidates"]`` counts the rows proposed.
+    """
+    ps = as_point_set(points)
+    clock = time.perf_counter()
+    rows = index_rows(quads, 4, count=ps.n, what="candidate quad")
+    convex, ordered = convex_quads(ps, rows)
+    ordered = ordered[convex]
+    ordered = ordered[empty_mask(ps, ordered)].astype(np.int64)
+    distinct = np.unique(ordered, axis=0).reshape(-1, 4)
+    found = _fixed_source(ps, distinct, {"checked": time.perf_counter() - clock})
+    found.stats["totals"]["candidates"] = len(rows)
+    return found
+
+
+def _pairing_source(ps: PointSet, lifting: Lifting) -> CandidateResult:
+    pairing = pairing_candidates(ps)
+    timings = {
+        "cgal_2d": pairing.stats["seconds_cgal"],
+        "pairing": pairing.stats["seconds_exact"],
+    }
+    return _fixed_source(ps, _sorted_rows(pairing.quads, ps.n), timings, pairing)
+
+
+def _all_source(ps: PointSet, lifting: Lifting) -> CandidateResult:
+    from exactquads.quads.allquads import all_valid_quads
+
+    clock = time.perf_counter()
+    quads = all_valid_quads(ps)
+    if len(quads) > MAX_ALL_QUADS:
+        raise InputError(
+            f'candidates="all": these {ps.n} points have {len(quads)} valid quads, more '
+            f"than {MAX_ALL_QUADS} (their intersection graph would not fit in memory); "
+            'use "tetra" or "both"'
+        )
+    return _fixed_source(ps, quads, {"allquads": time.perf_counter() - clock})
+
+
+def _both_source(ps: PointSet, lifting: Lifting) -> CandidateResult:
+    found = tetra_candidates(ps, lifting)
     pairing = pairing_candidates(ps)
     union = np.concatenate([found.quads, pairing.quads])
     first = np.concatenate([found.first_iteration, np.full(len(pairing.quads), -1)])
@@ -1007,6 +1133,16 @@ def candidate_quads(
     return CandidateResult(
         quads=union[order[keep]], first_iteration=first[order[keep]], stats=stats, pairing=pairing
     )
+
+
+register_source(
+    "tetra", tetra_candidates, lifts=True, description="projected tetrahedra of random liftings"
+)
+register_source(
+    "pairing", _pairing_source, lifts=False, description="unions of two adjacent Delaunay triangles"
+)
+register_source("both", _both_source, lifts=True, description="tetra and pairing together")
+register_source("all", _all_source, lifts=False, description="every valid quad (small sets only)")
 
 
 def _fixed_source(

@@ -5,10 +5,14 @@ plain ``(m, k)`` integer arrays of row indices and never imports CGAL.
 
 Sections:
 
-1. exact closest pair (the scale ``c`` of the heights) and random heights;
+1. exact closest pair (the scale ``c`` of the heights) and the height laws
+   (``uniform``, the paper's, and any registered with
+   :func:`register_height_law`);
 2. reading a triangulation back from CGAL (``write_to_file`` into a RAM-backed
-   temporary file, capped just past the part that is read, a vectorized
-   parser, an exact coordinate match to rows);
+   temporary file, in processes that allow it capped just past the part that
+   is read (:func:`allow_capped_writes`), a vectorized parser, an exact
+   coordinate match to rows; where the file is unreadable, CGAL's cells are
+   iterated, with a :class:`~exactquads.errors.PerformanceWarning`);
 3. ``delaunay_tetrahedra`` (``Delaunay_triangulation_3``);
 4. ``delaunay_triangles_2d`` (``Delaunay_triangulation_2``, the pairing baseline);
 5. ``constrained_triangles`` (``Constrained_Delaunay_triangulation_2``, mesh
@@ -29,6 +33,7 @@ import os
 import signal
 import tempfile
 import threading
+import warnings
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from numbers import Integral
@@ -37,7 +42,7 @@ from typing import NamedTuple
 import numpy as np
 from scipy.spatial import cKDTree
 
-from exactquads.errors import CertificationError, InputError
+from exactquads.errors import CertificationError, InputError, PerformanceWarning
 
 try:
     import resource
@@ -45,13 +50,19 @@ except ImportError:  # not on Windows: writes are never capped there
     resource = None
 
 __all__ = [
+    "HEIGHT_LAWS",
+    "HeightLaw",
+    "RowIndex",
+    "allow_capped_writes",
+    "closest_pair_distance",
     "closest_pair_squared",
     "constrained_triangles",
-    "closest_pair_distance",
-    "random_heights",
-    "RowIndex",
     "delaunay_tetrahedra",
     "delaunay_triangles_2d",
+    "height_law",
+    "random_heights",
+    "register_height_law",
+    "uniform_heights",
 ]
 
 # ---------------------------------------------------------------------------
@@ -216,6 +227,45 @@ def random_heights(n: int, c: float, rng: np.random.Generator, *, scale: float =
     return h
 
 
+#: A height law: ``law(xy, c, rng)`` returns one finite float64 height per row
+#: of the ``(n, 2)`` float64 points ``xy``, drawing from the Generator ``rng``;
+#: ``c`` is the height scale times the closest-pair distance of ``xy``.
+HeightLaw = Callable[[np.ndarray, float, np.random.Generator], np.ndarray]
+
+
+def uniform_heights(xy: np.ndarray, c: float, rng: np.random.Generator) -> np.ndarray:
+    """The paper's height law: uniform in the open interval (0, c) (:func:`random_heights`)."""
+    return random_heights(len(xy), c, rng)
+
+
+#: The height laws by name (``heights="uniform"``); :func:`register_height_law` adds one.
+HEIGHT_LAWS: dict[str, HeightLaw] = {"uniform": uniform_heights}
+
+
+def register_height_law(name: str, law: HeightLaw) -> None:
+    """Make ``law`` (see :data:`HeightLaw`) available as ``heights=name``.
+
+    A law used with a process pool must be picklable (a module-level function).
+    """
+    if not isinstance(name, str) or not name:
+        raise InputError(f"a height law's name must be a non-empty string, got {name!r}")
+    if not callable(law):
+        raise InputError(f"height law {name!r} must be callable, got {law!r}")
+    HEIGHT_LAWS[name] = law
+
+
+def height_law(spec: str | HeightLaw) -> tuple[str, HeightLaw]:
+    """The name and function of a height law given by registered name or as a callable."""
+    if callable(spec):
+        return getattr(spec, "__name__", repr(spec)), spec
+    if isinstance(spec, str) and spec in HEIGHT_LAWS:
+        return spec, HEIGHT_LAWS[spec]
+    raise InputError(
+        f"heights must be one of {', '.join(map(repr, HEIGHT_LAWS))}, a callable "
+        f"law(xy, c, rng) or arrays of heights; got {spec!r}"
+    )
+
+
 # ---------------------------------------------------------------------------
 # 2. Reading triangulations back from CGAL
 # ---------------------------------------------------------------------------
@@ -233,8 +283,8 @@ def _write_and_read(tri: object, needed: int | None = None) -> bytes:
     """Return the bytes of ``tri.write_to_file`` (17 digits), via a temporary file.
 
     ``needed``, an upper bound on the length of the part the caller parses, lets
-    the file end there (:func:`_file_size_cap`), so the data may stop mid-line
-    after that part.
+    the file end there in a process that allows it (:func:`allow_capped_writes`),
+    so the data may stop mid-line after that part.
     """
     fd, path = tempfile.mkstemp(prefix="exactquads-", suffix=".tri", dir=_ram_dir())
     os.close(fd)
@@ -247,24 +297,45 @@ def _write_and_read(tri: object, needed: int | None = None) -> bytes:
         os.unlink(path)
 
 
+_capped_writes_allowed = False
+
+
+def allow_capped_writes(allowed: bool = True) -> bool:
+    """Declare that this process belongs to exactquads, so that liftings may cap
+    the size of the files it writes while CGAL writes one; returns the old setting.
+
+    Why: after the part that is read, CGAL's ``Triangulation_3`` output ends
+    with one empty line per cell, each flushed with ``std::endl``: about
+    62,000 ``write`` calls at 1e4 points.  Capping the file size
+    (``RLIMIT_FSIZE``) just past the part that is read makes CGAL's stream
+    fail there and skip the rest (1e4 points, min of 15 on an idle machine:
+    57 ms plain, 36 ms capped a lifting, 2 s of a 100-lifting run).  The limit
+    is process-wide, so a library must not set it in its caller's process:
+    capping is off unless the process's owner turns it on, as the exactquads
+    command does for itself and as the initializer of its worker pool
+    (``ProcessPoolExecutor(initializer=allow_capped_writes)``).  Outputs are
+    the same either way.
+    """
+    global _capped_writes_allowed
+    previous, _capped_writes_allowed = _capped_writes_allowed, bool(allowed)
+    return previous
+
+
 @contextmanager
 def _file_size_cap(size: int | None) -> Iterator[None]:
     """Cap the files this process writes at ``size`` bytes while the block runs.
 
-    Why: after the neighbour lists, CGAL's ``Triangulation_3`` output ends with
-    one empty line per cell, each flushed with ``std::endl``: about 62,000
-    ``write`` calls at 1e4 points, which cost about as much as the rest of the
-    file.  Past the cap a write fails (EFBIG; CPython ignores SIGXFSZ), the C++
-    stream goes bad and skips all further output, so CGAL stops writing at
-    ``size`` (measured at 1e4: 82 -> 39 ms a lifting, the bytes before the cap
-    identical).  The cap is process-wide, so it is only set when this is the
-    process's only Python thread (and the GIL, held by the bindings during the
-    write, keeps anything else in the process from starting a write), where the
-    ``resource`` module exists, SIGXFSZ is ignored and the current limit is
-    larger; else the block runs uncapped.  The old limit is always restored.
+    Only where :func:`allow_capped_writes` turned capping on, and then only
+    when this is the process's only Python thread (the GIL, held by the
+    bindings during the write, keeps anything else in the process from
+    starting a write), the ``resource`` module exists, SIGXFSZ is ignored
+    (CPython's default: past the cap a write fails with EFBIG instead of
+    killing the process) and the current limit is larger; else the block runs
+    uncapped.  The old limit is always restored.
     """
     if (
         size is None
+        or not _capped_writes_allowed
         or resource is None
         or threading.active_count() != 1
         or signal.getsignal(signal.SIGXFSZ) != signal.SIG_IGN
@@ -588,11 +659,38 @@ def _extract(
     return _finite_simplices(cells, rows)
 
 
+def _read_back(
+    tri: object,
+    read: Callable[[], np.ndarray],
+    cells: Callable[[], object],
+    k: int,
+    arr: np.ndarray,
+) -> tuple[np.ndarray, bool]:
+    """The simplices of ``tri`` by ``read()`` (the file route), or where its checks
+    fail by iterating ``cells()``; and whether that slow route was taken."""
+    try:
+        return read(), False
+    except ValueError:
+        return _extract_by_iteration(tri, cells(), k, arr), True
+
+
+def _warn_slow(what: str, count: int = 1) -> None:
+    """Tell the caller that ``count`` triangulations were read by cell iteration."""
+    warnings.warn(
+        f"{what}: {count} triangulation(s) read back by iterating CGAL's cells, about "
+        "12x slower than the file route, whose file was unreadable (a full "
+        f"{_ram_dir() or tempfile.gettempdir()}?); the result is exact all the same",
+        PerformanceWarning,
+        stacklevel=3,
+    )
+
+
 def _extract_by_iteration(tri: object, cells: object, k: int, coords: np.ndarray) -> np.ndarray:
     """Slow exact fallback: iterate CGAL's finite cells/faces, match handles by coordinates.
 
-    Only used if the file route's own checks fail (they never have); it keeps
-    the promise "never a wrong index" without trusting the file.
+    Used when the file route's own checks fail (a temporary file cut short
+    because its directory is full); it keeps the promise "never a wrong
+    index" without trusting the file.
     """
     row_of: dict[tuple[float, ...], int] = {}
     for i, r in enumerate(coords.tolist()):
@@ -663,13 +761,20 @@ def delaunay_tetrahedra(xyz: np.ndarray, *, index: RowIndex | None = None) -> np
     same points, speeds up matching CGAL's vertices to rows (same result).
     """
     arr = _as_float_points(xyz, 3, "delaunay_tetrahedra")
+    tets, slow = _tetrahedra(arr, index)
+    if slow:
+        _warn_slow("delaunay_tetrahedra")
+    return tets
+
+
+def _tetrahedra(arr: np.ndarray, index: RowIndex | None = None) -> tuple[np.ndarray, bool]:
+    """:func:`delaunay_tetrahedra` of checked float64 rows, and whether the slow
+    route read them (no warning: liftings in worker processes report it in
+    their statistics, and the caller warns once)."""
     if len(arr) < 4:
-        return np.empty((0, 4), dtype=np.int64)
+        return np.empty((0, 4), dtype=np.int64), False
     tri = _delaunay_3(arr)
-    try:
-        return _tetrahedra_of(tri, arr, index)
-    except ValueError:  # pragma: no cover - defensive, see _extract_by_iteration
-        return _extract_by_iteration(tri, tri.finite_cells(), 4, arr)
+    return _read_back(tri, lambda: _tetrahedra_of(tri, arr, index), tri.finite_cells, 4, arr)
 
 
 # ---------------------------------------------------------------------------
@@ -720,10 +825,10 @@ def delaunay_triangles_2d(xy: np.ndarray) -> np.ndarray:
     if len(arr) < 3:
         return np.empty((0, 3), dtype=np.int64)
     tri = _delaunay_2(arr)
-    try:
-        return _triangles_of(tri, arr)
-    except ValueError:  # pragma: no cover - defensive, see _extract_by_iteration
-        return _extract_by_iteration(tri, tri.finite_faces(), 3, arr)
+    tris, slow = _read_back(tri, lambda: _triangles_of(tri, arr), tri.finite_faces, 3, arr)
+    if slow:
+        _warn_slow("delaunay_triangles_2d")
+    return tris
 
 
 # ---------------------------------------------------------------------------
@@ -768,7 +873,7 @@ def constrained_triangles(xy_float: np.ndarray, constraints: np.ndarray) -> np.n
         raise CertificationError(
             f"constraints cross in floating point: CGAL added {added} vertices"
         )
-    try:
-        return _triangles_of(tri, arr)
-    except ValueError:  # pragma: no cover - defensive, see _extract_by_iteration
-        return _extract_by_iteration(tri, tri.finite_faces(), 3, arr)
+    tris, slow = _read_back(tri, lambda: _triangles_of(tri, arr), tri.finite_faces, 3, arr)
+    if slow:
+        _warn_slow("constrained_triangles")
+    return tris
