@@ -130,8 +130,8 @@ def pair_triangles(
 
     Notes
     -----
-    networkx's blossom matching is O(t^3) in the worst case; FACTS.md measured about
-    1 s at n = 700 and minutes at n = 1e4.
+    networkx's blossom matching is O(t^3) in the worst case; measured: about 1 s
+    at n = 700 and minutes at n = 1e4.
     """
     if method not in METHODS:
         raise InputError(f"method must be one of {', '.join(METHODS)}; got {method!r}")

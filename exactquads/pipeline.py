@@ -75,7 +75,8 @@ def _pairing_start(found, n: int, graph, seed: int | None) -> np.ndarray | None:
 
     A maximum matching of the Delaunay pairs (networkx) when the triangulation is
     small enough, else the min-degree greedy set of the pairs' subgraph (a greedy
-    matching, FACTS: 97.2-97.4% at 1e4 points in well under a second).
+    matching, measured at 97.2-97.4% of the optimum at 1e4 points in well under a
+    second).
     """
     pairing = getattr(found, "pairing", None)
     if pairing is None or len(pairing.pairs) == 0:

@@ -3,7 +3,7 @@
 Why HiGHS by default: it ships with scipy (``scipy.optimize.milp``) and, in the
 pipeline's layered solve (:func:`exactquads.pipeline.quadrangulate`, 60 s), it does
 best. Measured on the quad graphs of ``random_uniform(700, seed=0)``, 100 liftings,
-candidate seed 0 (one session, load 0.6-4 on 2 cores): HiGHS proves 678 on the
+candidate seed 0 (one sitting, load 0.6-4 on 2 cores): HiGHS proves 678 on the
 pairs of the first 20 liftings in 17 s and ends at 678 (bound 687 = the counting
 bound) where SCIP, from the 653-quad set of the 5-lifting layer, ends that layer
 unproven at 672 after 44 s.

@@ -124,7 +124,7 @@ class QuadMetrics:
     max_angle, min_angle
         Largest and smallest interior angle, in degrees.
     edge_ratio
-        Longest edge over shortest edge (DESIGN.md's e).
+        Longest edge over shortest edge (its median is Table 1's e).
     distance_ratio
         Longest over shortest of all 6 vertex distances, diagonals included: the
         paper's "vertex distance ratio" may mean this one (its medians match Table
