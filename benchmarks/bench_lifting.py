@@ -82,6 +82,30 @@ def bench_2d(n: int, repeats: int = 3, seed: int = 0) -> dict[str, float]:
     return {"insert": statistics.median(ins), "extract": statistics.median(ext)}
 
 
+def bench_write(n: int, repeats: int = 15, seed: int = 0) -> dict[str, float]:
+    """Minimum seconds of one Triangulation_3 write, whole and capped (alternating).
+
+    The capped write (a file-size limit just past the part that is read) is
+    what processes that call ``lifting.allow_capped_writes()`` get; a library
+    in a caller's process writes the whole file.
+    """
+    rng = np.random.default_rng(seed)
+    xy = np.unique(rng.integers(0, 2**30, size=(n, 2)), axis=0)
+    c = lifting.closest_pair_squared(xy) ** 0.5
+    xyz = np.column_stack([xy.astype(np.float64), lifting.random_heights(len(xy), c, rng)])
+    tri = lifting._delaunay_3(xyz)
+    bound = lifting._tds3_prefix(tri)
+    times: dict[str, list[float]] = {"plain": [], "capped": []}
+    previous = lifting.allow_capped_writes()
+    try:
+        for _ in range(repeats):
+            times["plain"].append(_timed(lifting._write_and_read, tri)[0])
+            times["capped"].append(_timed(lifting._write_and_read, tri, bound)[0])
+    finally:
+        lifting.allow_capped_writes(previous)
+    return {key: min(values) for key, values in times.items()}
+
+
 def main(argv: list[str]) -> None:
     sizes = [int(float(a)) for a in argv] or [10_000, 100_000]
     print("3D Delaunay of lifted points (medians of 3; ratios to CGAL bulk insert)")
@@ -99,6 +123,11 @@ def main(argv: list[str]) -> None:
             f"{tot / r['insert']:>6.2f} {r['call']:>7.3f} {r['call'] / r['insert']:>6.2f} "
             f"{r['closest_pair']:>7.3f}"
         )
+    print("Triangulation_3 write_to_file + read (min of 15): whole vs capped file")
+    print(f"{'n':>8} {'plain':>8} {'capped':>8} {'saved':>8}")
+    for n in sizes:
+        r = bench_write(n)
+        print(f"{n:>8} {r['plain']:>8.4f} {r['capped']:>8.4f} {r['plain'] - r['capped']:>8.4f}")
     print("2D Delaunay (medians of 3)")
     print(f"{'n':>8} {'insert':>8} {'extract':>8} {'ext/ins':>8}")
     for n in sizes:

@@ -177,3 +177,14 @@ def test_all_candidates_with_exact_is_the_true_optimum():
         assert len(other.quads) <= len(best.quads) <= best.stats["mis_bound"]
     with pytest.raises(InputError, match="limited to 200 points"):
         quadrangulate(FAMILIES["Random"].generate(201, seed=3), candidates="all")
+
+
+def test_the_docstring_covers_every_parameter():
+    """Each parameter of quadrangulate has its own entry, and Returns is there."""
+    import inspect
+
+    doc = inspect.getdoc(quadrangulate)
+    parameters, rest = doc.split("Parameters\n----------\n")[1].split("Returns\n-------\n")
+    entries = {line for line in parameters.splitlines() if line and not line.startswith(" ")}
+    assert entries == set(inspect.signature(quadrangulate).parameters)
+    assert rest.splitlines()[0] == "Quadrangulation"

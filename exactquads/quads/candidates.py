@@ -528,24 +528,24 @@ def tetra_candidates(
         says so.
     """
     clock = time.perf_counter()
-    options = _lifting(lifting, options)
+    drawn = _lifting(lifting, options)
     ps = as_point_set(points)
-    scale = _check_scale(options.height_scale)
+    scale = _check_scale(drawn.height_scale)
     law = None
-    if _is_law(options.heights):
-        law = lifting_module.height_law("uniform" if options.heights is None else options.heights)
-        count = 100 if options.iterations is None else _check_iterations(options.iterations)
-        sequence = seed_sequence(options.seed)
+    if _is_law(drawn.heights):
+        law = lifting_module.height_law("uniform" if drawn.heights is None else drawn.heights)
+        count = 100 if drawn.iterations is None else _check_iterations(drawn.iterations)
+        sequence = seed_sequence(drawn.seed)
         seeds = sequence.spawn(count)
         height_arrays: list[np.ndarray | None] = [None] * count
     else:
-        height_arrays = list(_heights_list(ps, options.heights, options.iterations))
+        height_arrays = list(_heights_list(ps, drawn.heights, drawn.iterations))
         count = len(height_arrays)
         sequence = None
         seeds = [None] * count
     timings = {"input": time.perf_counter() - clock}
 
-    executor, progress = options.executor, options.progress
+    executor, progress = drawn.executor, drawn.progress
     distinct = (_DistinctQuads if _keyed(ps.n) else _LexDistinctQuads)(ps, count, executor)
     results: list[dict[str, Any]] = []
     if ps.n < 4:
