@@ -345,7 +345,11 @@ def test_capped_write_keeps_all_the_parser_reads(n, kind, seed):
     bound = lifting._tds3_prefix(tri)
     assert bound >= _first_neighbour_end(whole)
     limit = resource.getrlimit(resource.RLIMIT_FSIZE)
-    capped = lifting._write_and_read(tri, bound)
+    previous = lifting.allow_capped_writes()  # as in the package's own processes
+    try:
+        capped = lifting._write_and_read(tri, bound)
+    finally:
+        lifting.allow_capped_writes(previous)
     assert resource.getrlimit(resource.RLIMIT_FSIZE) == limit
     assert whole.startswith(capped) and len(capped) >= _first_neighbour_end(whole)
     lines, cells = lifting._parse_tds3_file(capped, 3)
