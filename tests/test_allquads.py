@@ -9,12 +9,12 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from oracles import convex_order, exact_point, locate, orient_fraction
-from strategies import in_route, point_lists
 
 from exactquads.errors import InputError
 from exactquads.geometry.points import as_point_set
 from exactquads.paper import pointsets
 from exactquads.quads.allquads import all_valid_quads, empty_triangles
+from exactquads.testing.strategies import in_route, point_sets
 
 
 def _brute_quads(ps) -> set[tuple[int, ...]]:
@@ -61,13 +61,13 @@ def _check(points) -> None:
 
 
 @settings(max_examples=40, deadline=None)
-@given(point_lists().filter(lambda p: 4 <= len({tuple(map(str, q)) for q in p}) <= 14))
+@given(point_sets(form="mixed").filter(lambda p: 4 <= len({tuple(map(str, q)) for q in p}) <= 14))
 def test_matches_brute_force_on_adversarial_sets(points):
     _check(points)
 
 
 @settings(max_examples=12, deadline=None)
-@given(st.integers(1, 3), point_lists().filter(lambda p: 4 <= len(p) <= 10))
+@given(st.integers(1, 3), point_sets(form="mixed").filter(lambda p: 4 <= len(p) <= 10))
 def test_matches_brute_force_in_every_arithmetic_route(route, points):
     _check(in_route(points, route))
 

@@ -32,12 +32,12 @@ from exactquads.quads.candidates import (
     project_tetrahedra,
     tetra_candidates,
 )
-from tests.strategies import (
-    cocircular_points,
+from exactquads.testing.strategies import (
+    cocircular,
+    collinear,
+    grids,
     in_route,
-    integer_grids,
-    point_lists,
-    points_on_few_lines,
+    point_sets,
     with_duplicates,
 )
 from tests.test_validity import (
@@ -49,11 +49,11 @@ from tests.test_validity import (
 )
 
 small_sets = st.one_of(
-    point_lists(),
-    integer_grids(max_side=4),
-    points_on_few_lines(max_lines=3, max_per_line=4),
-    cocircular_points(),
-    with_duplicates(integer_grids(max_side=3)),
+    point_sets(form="mixed"),
+    grids(max_side=4, form="int"),
+    collinear(max_lines=3, max_per_line=4, form="fraction"),
+    cocircular(form="int"),
+    with_duplicates(grids(max_side=3, form="int")),
 ).map(lambda points: points[:9])
 
 
@@ -340,10 +340,10 @@ def test_bad_arguments_raise_input_error():
 
 
 pairing_sets = st.one_of(
-    point_lists(),
-    integer_grids(max_side=6),
-    cocircular_points(),
-    with_duplicates(integer_grids(max_side=4)),
+    point_sets(form="mixed"),
+    grids(max_side=6, form="int"),
+    cocircular(form="int"),
+    with_duplicates(grids(max_side=4, form="int")),
 )
 
 

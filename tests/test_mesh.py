@@ -25,7 +25,7 @@ from exactquads.mesh import (
     write_mesh,
 )
 from exactquads.quads.lifting import constrained_triangles
-from tests.strategies import lattice_circle, point_lists
+from exactquads.testing.strategies import lattice_circle, point_sets
 
 # ------------------------------------------------------------------ the oracle
 
@@ -171,7 +171,7 @@ def test_completion_with_quads_from_the_pipeline():
 
 
 @settings(max_examples=40)
-@given(point_lists(), st.booleans())
+@given(point_sets(form="mixed"), st.booleans())
 def test_completion_on_adversarial_inputs_is_valid_or_refused(points, with_quads):
     ps = as_point_set(points)
     try:

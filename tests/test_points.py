@@ -15,8 +15,8 @@ from hypothesis import strategies as st
 
 from exactquads.errors import InputError
 from exactquads.geometry.points import PointSet, as_point_set, load_points, read_table, to_fraction
+from exactquads.testing.strategies import point_sets
 from tests import oracles
-from tests.strategies import point_lists
 
 SQUARE = [[0, 0], [1, 0], [1, 1], [0, 1]]
 
@@ -335,7 +335,7 @@ def test_duplicates_error_names_the_pair():
 
 
 @settings(max_examples=500)
-@given(point_lists())
+@given(point_sets(form="mixed"))
 def test_round_trip_merge_and_flags(points):
     """to_exact(inverse[i]) is the caller's value i; merged groups are the equal
     values by caller index; ints = (value - offset) / unit; flags match."""

@@ -1,7 +1,7 @@
 """Exact predicates against independent oracles (Fraction areas, sympy determinants).
 
 Each hypothesis example builds one adversarial point set (see
-tests/strategies.py), puts it in one of the three arithmetic routes, and
+exactquads.testing.strategies), puts it in one of the three arithmetic routes, and
 checks many index tuples at once; the oracle works on the caller's original
 values, so normalisation is checked too.
 """
@@ -29,13 +29,13 @@ from exactquads.geometry.predicates import (
     segment_relation_exact,
     strict_convex_order_exact,
 )
-from tests import oracles
-from tests.strategies import (
+from exactquads.testing.strategies import (
     in_route,
     kettner_points,
     lattice_circle,
-    point_lists,
+    point_sets,
 )
+from tests import oracles
 
 EXAMPLES = int(__import__("os").environ.get("EQ_EXAMPLES", 2000))
 routes = st.sampled_from([1, 2, 3])
@@ -80,7 +80,7 @@ FRACTION_ROWS = 4  # rows per example checked on Fractions too (the rest on scal
 
 
 @settings(max_examples=EXAMPLES)
-@given(point_lists(), routes, seeds)
+@given(point_sets(form="mixed"), routes, seeds)
 def test_orient2d_matches_oracles(points, route, seed):
     ps, exact = build(in_route(points, route))
     event(f"route {route_of(ps)}")
@@ -227,7 +227,7 @@ def test_naive_float_fails_near_y_equals_x_times_1_plus_2_pow_minus_50():
 
 
 @settings(max_examples=EXAMPLES)
-@given(point_lists(), routes, seeds)
+@given(point_sets(form="mixed"), routes, seeds)
 def test_convex_quads_matches_oracle(points, route, seed):
     ps, exact = build(in_route(points, route))
     event(f"route {route_of(ps)}")
@@ -298,7 +298,7 @@ def polygons_and_queries(draw):
     else:
         ts = sorted(draw(st.lists(st.integers(-1000, 1000), min_size=3, max_size=8, unique=True)))
         polygon = [(t, t * t) for t in ts]  # on a parabola, by increasing t: CCW
-    queries = draw(point_lists())[:16]
+    queries = draw(point_sets(form="mixed"))[:16]
     # boundary and near-boundary queries: vertices and edge points at t = 1/2, 1/3
     for p, q in zip(polygon, polygon[1:] + polygon[:1], strict=True):
         t = Fraction(1, draw(st.sampled_from([2, 3, 7])))
@@ -360,7 +360,7 @@ def test_locate_in_convex_many_polygons_at_once():
 
 
 @settings(max_examples=EXAMPLES)
-@given(point_lists(), routes, seeds)
+@given(point_sets(form="mixed"), routes, seeds)
 def test_segment_relation_matches_oracle(points, route, seed):
     ps, exact = build(in_route(points, route))
     event(f"route {route_of(ps)}")

@@ -23,13 +23,13 @@ from exactquads.quads.validity import (
     is_valid_quad,
     valid_mask,
 )
-from tests.strategies import (
-    cocircular_points,
+from exactquads.testing.strategies import (
+    cocircular,
+    collinear,
+    grids,
     in_route,
-    integer_grids,
     lattice_circle,
-    point_lists,
-    points_on_few_lines,
+    point_sets,
     with_duplicates,
 )
 
@@ -87,11 +87,11 @@ def all_quads(n: int) -> np.ndarray:
 
 
 small_sets = st.one_of(
-    point_lists(),
-    integer_grids(max_side=4),
-    points_on_few_lines(max_lines=3, max_per_line=4),
-    cocircular_points(),
-    with_duplicates(integer_grids(max_side=3)),
+    point_sets(form="mixed"),
+    grids(max_side=4, form="int"),
+    collinear(max_lines=3, max_per_line=4, form="fraction"),
+    cocircular(form="int"),
+    with_duplicates(grids(max_side=3, form="int")),
 ).map(lambda points: points[:9])
 
 

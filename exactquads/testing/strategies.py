@@ -398,15 +398,21 @@ def near_degenerate(size: int, rng: random.Random, floats_only: bool) -> Exact:
     - points exactly on the line y = x (1 + 2**-50) through the origin, some
       moved one ulp up or down;
     - (forms other than float64 only) decimals on or 10**-k off y = x, k <= 30.
+
+    The first two sometimes add one or two points far off the line, so that
+    the set is not flat and a triangulation has slivers along the line.
     """
     kind = rng.randrange(2 if floats_only or size > 81 else 3)
+    off = rng.randint(0, min(2, size - 3))  # points far off the line: a full-dimensional set
     if size > 81 or kind == 0:
         i0, j0 = rng.randint(0, 240), rng.randint(0, 240)
         grid, q, r = kettner_points(range(i0, i0 + 16), range(j0, j0 + 16))
-        return _fractions([*rng.sample(grid, size - 2), q, r])
+        far = rng.sample([(0.0, 12.0), (10.0, 24.0), (24.0, 0.0), (12.0, 0.0)], off)
+        return _fractions([*rng.sample(grid, size - 2 - off), q, r, *far])
     if kind == 1:
-        points = [(0.0, 0.0)]
-        for t, s in rng.sample([(t, s) for t in (1, 3, 5, 7) for s in range(-60, -40)], size - 1):
+        points = [(0.0, 0.0), *rng.sample([(0.0, 1.0), (1.0, 0.0), (-1.0, 2.0)], off)]
+        pairs = [(t, s) for t in (1, 3, 5, 7) for s in range(-60, -40)]
+        for t, s in rng.sample(pairs, size - 1 - off):
             x = math.ldexp(t, 50 + s)
             y = math.ldexp(t * (2**50 + 1), s)  # exact: t (2**50 + 1) has at most 53 bits
             points.append((x, y + rng.choice([0, 0, 1, -1]) * math.ulp(y)))
