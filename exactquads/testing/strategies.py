@@ -581,13 +581,22 @@ def point_sets(
 
 @_family("segments", 0, 200, (1, 12))
 def _segments(size: int, rng: random.Random, floats_only: bool) -> Exact:
-    pool = [(Fraction(rng.randint(0, 8)), Fraction(rng.randint(0, 8))) for _ in range(6)]
+    near = rng.random() < 0.3  # endpoints near the line y = x, where float64 misjudges
+    if near:
+        i, j = rng.randint(0, 240), rng.randint(0, 240)
+        grid, q, r = kettner_points(range(i, i + 16), range(j, j + 16))
+        pool = _fractions([*rng.sample(grid, 4), q, r, (0.0, 12.0), (24.0, 0.0)])
+    else:
+        pool = [(Fraction(rng.randint(0, 8)), Fraction(rng.randint(0, 8))) for _ in range(6)]
+    # pieces of an earlier segment's line at parameters k/4 (near: only its ends,
+    # since other points of those lines are no floats)
+    parameters = [0, 1] if near and floats_only else [Fraction(k, 4) for k in range(-4, 9)]
     rows: Exact = []
     for _ in range(size):
         kind = rng.choice(["pool", "pool", "overlap", "point", "vertical"])
-        if kind == "overlap" and rows:  # on the line of an earlier segment
+        if kind == "overlap" and rows:
             x1, y1, x2, y2 = rows[rng.randrange(len(rows))]
-            s, t = (Fraction(rng.randint(-4, 8), 4) for _ in range(2))
+            s, t = rng.choice(parameters), rng.choice(parameters)
             rows.append(
                 (x1 + s * (x2 - x1), y1 + s * (y2 - y1), x1 + t * (x2 - x1), y1 + t * (y2 - y1))
             )
@@ -598,6 +607,8 @@ def _segments(size: int, rng: random.Random, floats_only: bool) -> Exact:
             rows.append((x, y, x, y2))
         else:
             rows.append(rng.choice(pool) + rng.choice(pool))
+    if near:
+        return rows
     ox, oy = rng.randint(-(10**6), 10**6), rng.randint(-(10**6), 10**6)
     scale = Fraction(2) ** rng.choice([0, 0, -20, 20])
     return [
@@ -609,8 +620,12 @@ def _segments(size: int, rng: random.Random, floats_only: bool) -> Exact:
 def segments(
     *, min_size: int = 1, max_size: int = 12, form: Form = "float64"
 ) -> st.SearchStrategy[Any]:
-    """Segments ``(x1, y1, x2, y2)`` between a few lattice points (so endpoints
-    are shared and segments cross, touch and repeat), plus collinear overlaps
-    (pieces of an earlier segment's line), zero-length and vertical segments;
-    shifted and scaled by a power of two.  float64: an ``(s, 4)`` array."""
+    """Segments ``(x1, y1, x2, y2)`` between a few pool points (so endpoints are
+    shared and segments cross, touch and repeat), plus collinear overlaps
+    (pieces of an earlier segment's line), zero-length and vertical segments.
+
+    The pool is lattice points (shifted, scaled by a power of two) or, a third
+    of the time, Kettner et al.'s points near y = x with (12, 12), (24, 24)
+    and two points off the line, where float64 orientation fails.  float64:
+    an ``(s, 4)`` array."""
     return _segments(min_size=min_size, max_size=max_size, form=form)
