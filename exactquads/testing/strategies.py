@@ -16,8 +16,9 @@ vertical segments.
 
 Every strategy takes ``min_size`` and ``max_size`` (number of points or
 segments; a range no drawing can meet raises
-:class:`~exactquads.errors.InputError` at once) and ``form``, the type of the
-coordinates it returns:
+:class:`~exactquads.errors.InputError` at once; the point families draw at
+least 4 points by default, what a quadrangulation needs) and ``form``, the
+type of the coordinates it returns:
 
 ``"float64"`` (default)
     an ``(n, 2)`` (segments: ``(s, 4)``) float64 array.  Families then draw
@@ -309,7 +310,7 @@ def grids(
 
 def collinear(
     *,
-    min_size: int = 3,
+    min_size: int = 4,
     max_size: int = 24,
     max_lines: int = 1,
     max_per_line: int = 121,
@@ -389,7 +390,7 @@ def extreme(size: int, rng: random.Random, floats_only: bool) -> Exact:
     return _placed(_fractions(pointsets.extreme(size)), rng)
 
 
-@_family("near_degenerate", 3, 258, (3, 24))
+@_family("near_degenerate", 3, 258, (4, 24))
 def near_degenerate(size: int, rng: random.Random, floats_only: bool) -> Exact:
     """Points a float64 orientation test gets wrong, one of:
 
@@ -445,7 +446,7 @@ def _ulp_cluster(size: int, rng: random.Random, scale: float) -> Exact:
     return _fractions(points)
 
 
-@_family("huge", 1, 81, (3, 16))
+@_family("huge", 1, 81, (4, 16))
 def huge(size: int, rng: random.Random, floats_only: bool) -> Exact:
     """Coordinates near 1e30 a few ulps apart (floats); with forms other than
     float64 also :func:`exactquads.paper.pointsets.huge` (ints near 10**30 with
@@ -455,7 +456,7 @@ def huge(size: int, rng: random.Random, floats_only: bool) -> Exact:
     return _ulp_cluster(size, rng, 1e30)
 
 
-@_family("tiny", 1, 81, (3, 16))
+@_family("tiny", 1, 81, (4, 16))
 def tiny(size: int, rng: random.Random, floats_only: bool) -> Exact:
     """Coordinates near 1e-30 a few ulps apart (floats); with forms other than
     float64 also :func:`exactquads.paper.pointsets.tiny` (decimals of size 1e-30)."""
@@ -474,7 +475,7 @@ def rationals(
     return _rationals(min_size=min_size, max_size=max_size, form=form)
 
 
-@_family("rationals", 1, 1000, (3, 12))
+@_family("rationals", 1, 1000, (4, 12))
 def _rationals(size: int, rng: random.Random, floats_only: bool) -> Exact:
     def value() -> Fraction:
         return Fraction(rng.randint(-(10**4), 10**4), rng.choice([1, 3, 7, 9, 10, 2**61 - 1]))
@@ -535,7 +536,7 @@ def _duplicated(
 def with_duplicates(
     points: st.SearchStrategy[Any] | None = None,
     *,
-    min_size: int = 2,
+    min_size: int = 5,
     max_size: int = 24,
     max_copies: int = 4,
     form: Form = "float64",
@@ -543,17 +544,18 @@ def with_duplicates(
     """Points with 1 to `max_copies` of them repeated, at random places.
 
     `points` is the strategy to draw from; by default any family of
-    :func:`point_sets` in `form`, sized so the result has `min_size` to
-    `max_size` points.  With a given `points` the sizes are its own plus the
-    copies.  In the "mixed" form a copy may be written as another type (``1``
-    and ``Fraction(1)``): equal values, so still a duplicate.
+    :func:`point_sets` in `form` (at least 4 distinct points when `max_size`
+    allows), sized so the result has `min_size` to `max_size` points.  With a
+    given `points` the sizes are its own plus the copies.  In the "mixed" form
+    a copy may be written as another type (``1`` and ``Fraction(1)``): equal
+    values, so still a duplicate.
     """
     _check_form(form)
     if points is not None:
         return _duplicated(points, (1, max_copies), form)
     if not 2 <= min_size <= max_size:
         raise InputError(f"with_duplicates() needs 2 <= min_size <= max_size, got {min_size}")
-    families = _families(max(1, min_size - max_copies), max_size - 1, form)
+    families = _families(min(max(4, min_size - max_copies), max_size - 1), max_size - 1, form)
 
     @st.composite
     def draw_duplicated(draw: st.DrawFn) -> Any:
@@ -565,7 +567,7 @@ def with_duplicates(
 
 
 def point_sets(
-    *, min_size: int = 3, max_size: int = 16, form: Form = "float64"
+    *, min_size: int = 4, max_size: int = 16, form: Form = "float64"
 ) -> st.SearchStrategy[Any]:
     """Any family of this module, half of the time with duplicates."""
     _check_form(form)
