@@ -274,15 +274,15 @@ def _duplicate_points(ps: PointSet, elements: list[tuple[str, Any]]) -> list[Pro
     for group in ps.merged:
         named = [i for i in group if i in used]
         if len(named) > 1:
-            rows = tuple(sorted({r for i in named for _, r in used[i]}))
-            element = used[named[0]][0][0]
+            rows = sorted({where for i in named for where in used[i]})
+            text = ", ".join(f"{element} row {r}" for element, r in rows)
             problems.append(
                 Problem(
                     "duplicate_point",
-                    rows,
-                    f"points {', '.join(map(str, named))} are equal and rows {list(rows)} use "
-                    "more than one of them (strict_duplicates)",
-                    element,
+                    (),
+                    f"points {', '.join(map(str, named))} are equal and used through more "
+                    f"than one index, by {text} (strict_duplicates)",
+                    "mesh",
                     tuple(named),
                 )
             )
