@@ -36,9 +36,10 @@ from exactquads.errors import InputError
 from exactquads.geometry.points import as_point_set
 from exactquads.geometry.predicates import canonical_rotation
 from exactquads.quads.candidates import pairing_candidates
-from exactquads.result import Quadrangulation
+from exactquads.quads.metrics import quad_count_bound
+from exactquads.result import Quadrangulation, certified
 
-__all__ = ["METHODS", "conflict_cliques", "pair_triangles"]
+__all__ = ["METHODS", "conflict_cliques", "maximum_matching", "pair_triangles"]
 
 #: Accepted values of ``method``.
 METHODS = ("matching", "exact")
@@ -60,8 +61,11 @@ def conflict_cliques(pairs: np.ndarray, triangles: int) -> list[np.ndarray]:
     return [g for g in groups if len(g) >= 2]
 
 
-def _matching(pairs: np.ndarray, triangles: int, seed: int | None) -> np.ndarray:
-    """Rows of `pairs` chosen by a maximum cardinality matching (networkx)."""
+def maximum_matching(pairs: np.ndarray, triangles: int, seed: int | None) -> np.ndarray:
+    """Rows of `pairs` (triangle pairs) chosen by a maximum cardinality matching (networkx).
+
+    `seed` shuffles the edge order, which decides among maximum matchings.
+    """
     order = np.arange(len(pairs))
     if seed is not None:
         order = np.random.default_rng(seed).permutation(len(pairs))
@@ -124,8 +128,16 @@ def pair_triangles(
     Returns
     -------
     Quadrangulation
-        With ``method="pairing"``; ``stats["mis"]`` names the method and
-        ``stats["mis_status"]`` says whether the size is proven maximum.
+        Certified, with ``method="pairing"``; ``stats["mis"]`` names the method,
+        ``status`` (also ``stats["mis_status"]``) says whether the size is proven
+        maximum among the pairings, and ``bound`` (also ``stats["mis_bound"]``) is
+        a proven upper bound: the matching's size, the solver's bound or
+        floor(q(n, h)), whichever is least.
+
+    Raises
+    ------
+    CertificationError
+        If the result failed the independent certificate (an internal error).
 
     Notes
     -----
@@ -151,26 +163,37 @@ def pair_triangles(
     start = time.perf_counter()
     if len(candidates.pairs) == 0:
         chosen = np.zeros(0, dtype=np.int64)
-        status = "optimal"
+        status, bound = "optimal", 0
     elif method == "matching":
-        chosen = _matching(candidates.pairs, t, seed)
-        status = "optimal"
+        chosen = maximum_matching(candidates.pairs, t, seed)
+        status, bound = "optimal", len(chosen)  # a maximum matching: no pairing is larger
     else:
         result = _exact(candidates.pairs, t, seed, time_limit)
-        chosen, status = result.vertices, result.status
+        chosen, status, bound = result.vertices, result.status, result.bound
     timings[method] = time.perf_counter() - start
+    ceiling = quad_count_bound(ps.n, h, collinear=collinear)
+    scope = "points" if bound >= ceiling else "candidates"
+    bound = min(bound, ceiling)
+    if len(chosen) == bound:
+        status = "optimal"
 
     rows = canonical_rotation(ps.original[candidates.quads[chosen]].reshape(-1, 4))
     rows = rows[np.lexsort(rows.T[::-1])] if len(rows) else rows.reshape(0, 4)
-    return Quadrangulation(
+    rows = rows.astype(np.int64)
+    result = Quadrangulation(
         points=ps,
-        quads=rows.astype(np.int64),
+        quads=rows,
         method="pairing",
         h=h,
         collinear=collinear,
+        status=status,
+        bound=bound,
+        bound_scope=scope,
+        seed=seed,
         stats={
             "mis": method,
             "mis_status": status,
+            "mis_bound": bound,
             "candidates": "pairing",
             "triangles": t,
             "adjacent": candidates.stats.get("adjacent"),
@@ -180,3 +203,4 @@ def pair_triangles(
             "timings": timings,
         },
     )
+    return certified(result)

@@ -2,15 +2,17 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-from typing import Any
+import time
+from dataclasses import dataclass, field, replace
+from typing import Any, Literal
 
 import numpy as np
 
+from exactquads.errors import CertificationError
 from exactquads.geometry.points import PointSet
 from exactquads.quads.metrics import full_quad_count, rate
 
-__all__ = ["Quadrangulation"]
+__all__ = ["Quadrangulation", "certified"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -30,8 +32,25 @@ class Quadrangulation:
         Points of S on the convex hull boundary (vertices and edge points).
     collinear
         True when all points lie on one line (rate undefined).
+    status
+        "optimal" when no larger set of the candidates exists (proven by the
+        solver, or the size reached ``bound``), else "feasible".
+    bound
+        A proven upper bound on the number of quads, or None; ``bound_scope``
+        says over what it holds.
+    bound_scope
+        "points" when ``bound`` is the counting bound floor(q(n, h)), which no
+        partial convex quadrangulation of the points exceeds; "candidates" when
+        it is a solver's bound, over the sets of this run's candidate quads only.
+    seed
+        The seed that reproduces the result (drawn when none was given).
+    certified
+        True when :func:`exactquads.certify` accepted the quads before the
+        result was returned (a Quadrangulation built by hand starts False).
     stats
-        Counts, solver status and per-stage timings (seconds).
+        Counts, solver details and per-stage timings (seconds);
+        ``stats["mis_status"]`` and ``stats["mis_bound"]`` repeat ``status`` and
+        ``bound``.
     """
 
     points: PointSet
@@ -40,6 +59,11 @@ class Quadrangulation:
     h: int
     collinear: bool
     stats: dict[str, Any] = field(default_factory=dict)
+    status: Literal["optimal", "feasible"] = "feasible"
+    bound: int | None = None
+    bound_scope: Literal["points", "candidates"] | None = None
+    seed: int | None = None
+    certified: bool = False
 
     @property
     def n(self) -> int:
@@ -63,9 +87,13 @@ class Quadrangulation:
         return certify(self.points, self.quads)
 
     def to_json(self) -> dict[str, Any]:
-        """JSON-able summary: counts, rate, solver and timings (not the quads)."""
+        """JSON-able summary: counts, rate, status, bound, solver and timings (not the quads)."""
         return {
             "method": self.method,
+            "status": self.status,
+            "bound": self.bound,
+            "bound_scope": self.bound_scope,
+            "certified": self.certified,
             "n": self.n,
             "n_input": self.points.n_input,
             "duplicates_merged": [list(g) for g in self.points.merged],
@@ -83,6 +111,9 @@ class Quadrangulation:
         lines = [
             f"{self.method}: {len(self.quads)} quads on n={self.n} points "
             f"(h={self.h}, q(n,h)={q}), rate {rate}",
+            f"{self.status}"
+            + ("" if self.bound is None else f", at most {self.bound} quads")
+            + (" (certified)" if self.certified else " (not certified)"),
         ]
         if self.points.merged:
             lines.append(f"merged {len(self.points.merged)} groups of duplicate points")
@@ -90,3 +121,19 @@ class Quadrangulation:
         if timings:
             lines.append("timings: " + ", ".join(f"{k} {v:.3f}s" for k, v in timings.items()))
         return "\n".join(lines)
+
+
+def certified(result: Quadrangulation) -> Quadrangulation:
+    """`result` with ``certified=True`` once :func:`exactquads.certify` accepts it.
+
+    Raises :class:`~exactquads.errors.CertificationError` otherwise (an internal
+    error of the producer); the check's time goes to ``stats["timings"]["certify"]``.
+    """
+    clock = time.perf_counter()
+    report = result.certificate()
+    result.stats.setdefault("timings", {})["certify"] = time.perf_counter() - clock
+    if not report.valid:
+        raise CertificationError(
+            f"internal error, {result.method} result failed certification: {report.summary()}"
+        )
+    return replace(result, certified=True)

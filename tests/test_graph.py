@@ -259,57 +259,19 @@ def test_each_rule_alone_is_exact(points, how):
     assert set(crossing) == overlap - sharing
 
 
-@settings(max_examples=40)
-@given(st.integers(1, 60), st.integers(0, 400), st.integers(0, 2**32 - 1), st.integers(1, 9))
-def test_csr_from_keys_matches_a_plain_build(n, pairs, seed, chunk):
-    """The chunked CSR fill (tiny chunks here) equals the plain scipy build."""
-    import scipy.sparse as sp
-
-    from exactquads.quads import graph as module
-
-    rng = np.random.default_rng(seed)
-    i, j = rng.integers(0, n, size=(2, pairs))
-    keep = i != j
-    keys = np.unique(np.minimum(i, j)[keep] * n + np.maximum(i, j)[keep])
-    old = module._CSR_CHUNK
-    module._CSR_CHUNK = chunk
-    try:
-        graph = module.QuadGraph.from_keys(n, keys)
-    finally:
-        module._CSR_CHUNK = old
-    low, high = np.divmod(keys, n)
-    dense = sp.coo_array((np.ones(len(keys)), (low, high)), shape=(n, n)).toarray()
-    expected = sp.csr_array(dense + dense.T)
-    expected.sort_indices()
-    assert graph.indptr.tolist() == expected.indptr.tolist()
-    assert graph.indices.tolist() == expected.indices.tolist()
-    assert graph.indices.dtype == np.int32
-
-
-def test_greedy_uses_a_quad_graph_as_is_with_the_same_answer():
-    """mis.greedy on a QuadGraph (checked, not rebuilt) equals the general path;
-    a malformed QuadGraph falls back to the general normalisation."""
-    from exactquads.mis import greedy
-    from exactquads.mis._graph import to_csr_graph
-    from exactquads.mis.greedy import _normalised
-    from exactquads.quads.graph import QuadGraph
+def test_the_intersection_graph_is_a_canonical_mis_graph():
+    """The builder's graph is the solvers' type, flagged canonical, and it is: the
+    general normalisation of its arrays gives the same arrays."""
+    from exactquads.mis import Graph, as_graph
 
     rng = np.random.default_rng(3)
     points = [tuple(p) for p in np.unique(rng.integers(0, 14, size=(40, 2)), axis=0).tolist()]
     ps = as_point_set(points)
     graph = intersection_graph(ps, np.array(valid_quads(points), dtype=np.int64))
-    general = to_csr_graph((graph.indptr, graph.indices))
-    fast = _normalised(graph)
-    assert fast.indices is graph.indices
-    assert np.array_equal(fast.indptr, general.indptr)
-    assert np.array_equal(fast.indices, general.indices)
-    for seed in (None, 4):
-        assert (
-            greedy(graph, seed=seed).vertices.tolist()
-            == greedy((graph.indptr, graph.indices), seed=seed).vertices.tolist()
-        )
-    one_way = QuadGraph(np.array([0, 1, 1]), np.array([1], dtype=np.int32))  # 0 -> 1 only
-    assert _normalised(one_way).indices.tolist() == [1, 0]
+    assert isinstance(graph, Graph) and graph.canonical and graph.m > 0
+    checked = as_graph(Graph(graph.indptr, graph.indices))
+    assert np.array_equal(checked.indptr, graph.indptr)
+    assert np.array_equal(checked.indices, graph.indices)
 
 
 # ------------------------------------------------- angular shared-vertex rule

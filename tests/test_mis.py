@@ -17,9 +17,9 @@ from hypothesis import strategies as st
 
 from exactquads.errors import CertificationError, InputError
 from exactquads.mis import MISResult, exact, greedy, local_search
-from exactquads.mis._graph import check_independent, to_csr_graph
 from exactquads.mis.bound import lagrangian_bound
-from exactquads.mis.reduce import _dominated, common_neighbours, induced_subgraph, kernelize
+from exactquads.mis.graph import Graph, as_graph, check_independent
+from exactquads.mis.reduce import _dominated, common_neighbours, kernelize
 
 exact_module = importlib.import_module("exactquads.mis.exact")
 BACKENDS = exact_module.BACKENDS
@@ -394,13 +394,13 @@ def test_malformed_graphs_raise_input_error(graph, message):
 
 
 def test_normalised_graph_is_symmetric_and_sorted():
-    csr = to_csr_graph((np.array([0, 2, 3, 3]), np.array([2, 1, 2])))
+    csr = as_graph((np.array([0, 2, 3, 3]), np.array([2, 1, 2])))
     assert csr.indptr.tolist() == [0, 2, 4, 6]
     assert csr.indices.tolist() == [1, 2, 0, 2, 0, 1]
 
 
 def test_certification_error_is_raised_for_a_dependent_set():
-    csr = to_csr_graph(nx.path_graph(3))
+    csr = as_graph(nx.path_graph(3))
     with pytest.raises(CertificationError):
         check_independent(csr, np.array([0, 1]))
     check_independent(csr, np.array([0, 2]))
@@ -409,10 +409,10 @@ def test_certification_error_is_raised_for_a_dependent_set():
 def test_independence_check_survives_python_dash_o():
     code = (
         "import numpy as np, networkx as nx\n"
-        "from exactquads.mis._graph import check_independent, to_csr_graph\n"
+        "from exactquads.mis.graph import check_independent, as_graph\n"
         "from exactquads.errors import CertificationError\n"
         "try:\n"
-        "    check_independent(to_csr_graph(nx.path_graph(2)), np.array([0, 1]))\n"
+        "    check_independent(as_graph(nx.path_graph(2)), np.array([0, 1]))\n"
         "except CertificationError:\n"
         "    print('raised')\n"
     )
@@ -455,7 +455,7 @@ def _edges_of(csr) -> list[tuple[int, int]]:
 @given(st.one_of(small_graphs(max_n=20), structured_graphs(max_n=20)))
 def test_common_neighbours_match_brute_force(graph):
     n, edges = graph
-    csr = to_csr_graph(csr_of(n, edges))
+    csr = as_graph(csr_of(n, edges))
     rows = [set(csr.indices[csr.indptr[v] : csr.indptr[v + 1]].tolist()) for v in range(n)]
     expected = [len(rows[v] & rows[u]) for v in range(n) for u in sorted(rows[v])]
     assert common_neighbours(csr).tolist() == expected
@@ -466,10 +466,10 @@ def test_common_neighbours_match_brute_force(graph):
 def test_domination_keeps_alpha(graph):
     # One simultaneous round of the domination rule alone, against brute force.
     n, edges = graph
-    csr = to_csr_graph(csr_of(n, edges))
+    csr = as_graph(csr_of(n, edges))
     mask, _ = _dominated(csr)
     kept = np.flatnonzero(~mask)
-    assert brute_force_alpha(kept.size, _edges_of(induced_subgraph(csr, kept))) == (
+    assert brute_force_alpha(kept.size, _edges_of(csr.subgraph(kept))) == (
         brute_force_alpha(n, edges)
     )
 
@@ -478,7 +478,7 @@ def test_domination_keeps_alpha(graph):
 @given(st.one_of(small_graphs(max_n=20), structured_graphs(max_n=20)), st.booleans())
 def test_kernel_plus_taken_is_alpha_and_lift_is_maximum(graph, domination):
     n, edges = graph
-    csr = to_csr_graph(csr_of(n, edges))
+    csr = as_graph(csr_of(n, edges))
     kernel = kernelize(csr, domination=domination)
     alpha = brute_force_alpha(n, edges)
     kernel_edges = _edges_of(kernel.kernel)
@@ -511,14 +511,14 @@ def test_kernel_plus_taken_is_alpha_and_lift_is_maximum(graph, domination):
     ],
 )
 def test_kernel_of_known_graphs(graph, kernel_n, taken):
-    kernel = kernelize(to_csr_graph(graph))
+    kernel = kernelize(as_graph(graph))
     assert (kernel.kernel.n, kernel.taken.size) == (kernel_n, taken)
     assert kernel.log[-1]["n"] == kernel_n if kernel.log else kernel_n == graph.number_of_nodes()
 
 
 def test_kernelize_is_deterministic_and_exact_with_seed_too():
     matrix = geometric_graph(500, 9, seed=4)
-    first, again = kernelize(to_csr_graph(matrix)), kernelize(to_csr_graph(matrix))
+    first, again = kernelize(as_graph(matrix)), kernelize(as_graph(matrix))
     assert np.array_equal(first.kept, again.kept) and np.array_equal(first.taken, again.taken)
     runs = [exact(matrix, time_limit=30, seed=5) for _ in range(2)]
     assert np.array_equal(runs[0].vertices, runs[1].vertices)
@@ -628,7 +628,7 @@ def test_lagrangian_bound_is_valid(graph, maximal):
 
 def test_lagrangian_bound_is_near_the_lp_on_a_geometric_graph():
     matrix = geometric_graph(1500, 10, seed=2)
-    csr = to_csr_graph(matrix)
+    csr = as_graph(matrix)
     cliques, left = exact_module.clique_cover(csr)
     rows = exact_module._program(cliques + list(left), csr.n)
     result = exact(matrix, time_limit=60)
@@ -640,11 +640,76 @@ def test_lagrangian_bound_is_near_the_lp_on_a_geometric_graph():
 @pytest.mark.parametrize(
     "graph", [nx.petersen_graph(), nx.gnp_random_graph(40, 0.2, seed=3), nx.empty_graph(5)]
 )
-def test_greedy_result_on_a_normalised_graph_equals_greedy(graph):
-    from exactquads.mis.greedy import greedy_result
-
+def test_a_canonical_graph_is_solved_as_it_is_with_the_same_answer(graph):
+    canonical = as_graph(graph)
+    assert canonical.canonical and as_graph(canonical) is canonical
     for seed in (None, 7):
-        trusted = greedy_result(to_csr_graph(graph), seed=seed)
+        trusted = greedy(canonical, seed=seed)
         checked = greedy(graph, seed=seed)
         assert trusted.vertices.tolist() == checked.vertices.tolist()
         assert (trusted.status, trusted.bound) == (checked.status, checked.bound)
+
+
+@settings(max_examples=60)
+@given(small_graphs(max_n=12), st.integers(0, 2**32 - 1))
+def test_as_graph_keeps_canonical_arrays_and_repairs_others(graph, seed):
+    """CSR arrays that are canonical are kept; any other listing of the same edges
+    (one direction, repeats, shuffled rows) becomes the same canonical graph."""
+    n, edges = graph
+    expected = sorted({(min(u, v), max(u, v)) for u, v in edges})
+    canonical = as_graph(csr_of(n, edges))
+    kept = as_graph(Graph(canonical.indptr, canonical.indices))
+    assert kept.canonical and kept.indices.tolist() == canonical.indices.tolist()
+    rng = np.random.default_rng(seed)
+    pairs = np.array(edges, dtype=np.int64).reshape(-1, 2)
+    pairs = np.concatenate([pairs, pairs[rng.random(len(pairs)) < 0.5][:, ::-1]])
+    pairs = pairs[rng.permutation(len(pairs))]
+    order = np.argsort(pairs[:, 0], kind="stable")
+    rows, cols = pairs[order, 0], pairs[order, 1]
+    indptr = np.zeros(n + 1, dtype=np.int64)
+    np.cumsum(np.bincount(rows, minlength=n), out=indptr[1:])
+    messy = as_graph(Graph(indptr, cols))
+    assert messy.canonical
+    assert messy.pairs().tolist() == [list(e) for e in expected]
+    assert messy.indptr.tolist() == canonical.indptr.tolist()
+    assert messy.indices.tolist() == canonical.indices.tolist()
+    for v in range(n):
+        assert set(messy.neighbours(v).tolist()) == {b for a, b in expected if a == v} | {
+            a for a, b in expected if b == v
+        }
+
+
+def test_a_one_way_graph_is_not_taken_for_canonical():
+    """Rows sorted, no loops, and as many smaller as larger neighbours per vertex, yet
+    not symmetric: 0 lists 2, 1 lists 3, 2 lists 1, 3 lists 0."""
+    graph = as_graph(Graph(np.array([0, 1, 2, 3, 4]), np.array([2, 3, 1, 0])))
+    assert graph.pairs().tolist() == [[0, 2], [0, 3], [1, 2], [1, 3]]
+
+
+@settings(max_examples=40)
+@given(st.integers(1, 60), st.integers(0, 400), st.integers(0, 2**32 - 1), st.integers(1, 9))
+def test_graph_from_keys_matches_a_plain_build(n, pairs, seed, chunk):
+    """The chunked CSR fill (tiny chunks here) equals the plain scipy build."""
+    from exactquads.mis import graph as module
+
+    rng = np.random.default_rng(seed)
+    i, j = rng.integers(0, n, size=(2, pairs))
+    keep = i != j
+    keys = np.unique(np.minimum(i, j)[keep] * n + np.maximum(i, j)[keep])
+    old = module._CSR_CHUNK
+    module._CSR_CHUNK = chunk
+    try:
+        graph = module.Graph.from_keys(n, [keys.copy()])
+    finally:
+        module._CSR_CHUNK = old
+    low, high = np.divmod(keys, n)
+    dense = sp.coo_array((np.ones(len(keys)), (low, high)), shape=(n, n)).toarray()
+    expected = sp.csr_array(dense + dense.T)
+    expected.sort_indices()
+    assert graph.canonical
+    assert graph.indptr.tolist() == expected.indptr.tolist()
+    assert graph.indices.tolist() == expected.indices.tolist()
+    assert graph.indices.dtype == np.int32
+    assert Graph.from_pairs(n, np.stack([high, low], axis=1)).indices.tolist() == (
+        expected.indices.tolist()
+    )

@@ -88,6 +88,11 @@ def test_matching_equals_exact_and_is_valid(name):
     report = matching.certificate()
     assert report.valid and report.quads == len(matching.quads)
     assert matching.h == _hull_boundary_brute(points) == report.h
+    for result in (matching, optimum):  # certified, with a proven bound it reaches
+        assert result.certified and result.status == "optimal"
+        assert result.bound == len(matching.quads) == result.stats["mis_bound"]
+        floor_q = (2 * result.n - result.h - 2) // 2  # floor(n - h/2 - 1), by hand
+        assert result.bound_scope == ("points" if result.bound == floor_q else "candidates")
     assert matching.q == matching.n - matching.h / 2 - 1
     assert matching.rate == pytest.approx(100 * len(matching.quads) / matching.q)
 

@@ -167,6 +167,33 @@ def test_counting_bound_closes_the_status():
     )
 
 
+def test_the_typed_fields_say_what_stats_say():
+    """status, bound, bound_scope, seed and certified are typed fields; the stats keys
+    the CLI prints keep their meaning, and to_json only gains keys."""
+    points = FAMILIES["Random"].generate(60, seed=4)
+    for mis in ("greedy", "exact"):
+        result = quadrangulate(points, iterations=3, mis=mis, time_limit=5)
+        floor_q = (2 * result.n - result.h - 2) // 2  # floor(n - h/2 - 1), by hand
+        assert result.certified and result.seed == result.stats["seed"] is not None
+        assert (result.status, result.bound) == (
+            result.stats["mis_status"],
+            result.stats["mis_bound"],
+        )
+        assert len(result.quads) <= result.bound <= floor_q
+        assert result.bound_scope == ("points" if result.bound == floor_q else "candidates")
+        assert (result.status == "optimal") >= (len(result.quads) == result.bound)
+        data = result.to_json()
+        assert {"mis", "mis_status", "mis_bound", "seed", "valid_quads", "graph_edges"} <= set(data)
+        assert (data["status"], data["bound"], data["certified"]) == (
+            result.status,
+            result.bound,
+            True,
+        )
+        if mis == "greedy":  # the drawn seed reproduces the run
+            again = quadrangulate(points, iterations=3, mis="greedy", seed=result.seed)
+            assert np.array_equal(again.quads, result.quads)
+
+
 def test_all_candidates_with_exact_is_the_true_optimum():
     points = FAMILIES["Random"].generate(16, seed=3)
     best = quadrangulate(points, candidates="all", mis="exact", seed=1, time_limit=30)

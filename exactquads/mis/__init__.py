@@ -1,13 +1,29 @@
 """Maximum independent sets on any graph: greedy, local search, exact (HiGHS or SCIP).
 
-Graphs are CSR arrays ``(indptr, indices)``, ``scipy.sparse`` matrices or networkx
-graphs on vertices ``0..n-1``. Every solver returns a :class:`MISResult` whose set was
-checked independent before it was returned.
+Graphs are :class:`Graph` objects (symmetric CSR; the intersection graph of
+:mod:`exactquads.quads.graph` is one), CSR arrays ``(indptr, indices)``,
+``scipy.sparse`` matrices or networkx graphs on vertices ``0..n-1``. Every solver
+returns a :class:`MISResult` whose set was checked independent before it was
+returned. :func:`solve` runs a solver of :data:`SOLVERS` with warm starts and
+exact subproblems; :func:`register_solver` adds one. Nothing here knows geometry.
 """
 
 from exactquads.mis.exact import exact
+from exactquads.mis.graph import Graph, as_graph
 from exactquads.mis.greedy import greedy
 from exactquads.mis.local import local_search
+from exactquads.mis.portfolio import SOLVERS, Problem, register_solver, solve
 from exactquads.mis.result import MISResult
 
-__all__ = ["MISResult", "exact", "greedy", "local_search"]
+__all__ = [
+    "SOLVERS",
+    "Graph",
+    "MISResult",
+    "Problem",
+    "as_graph",
+    "exact",
+    "greedy",
+    "local_search",
+    "register_solver",
+    "solve",
+]

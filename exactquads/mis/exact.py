@@ -69,11 +69,11 @@ from scipy.optimize import Bounds, LinearConstraint, milp
 from scipy.sparse.csgraph import connected_components
 
 from exactquads.errors import InputError
-from exactquads.mis._graph import CSRGraph, gather_rows, to_csr_graph
 from exactquads.mis.bound import lagrangian_bound
+from exactquads.mis.graph import Graph, as_graph, gather_rows
 from exactquads.mis.greedy import greedy_vertices
 from exactquads.mis.local import _start_set
-from exactquads.mis.reduce import Kernel, induced_subgraph, kernelize
+from exactquads.mis.reduce import Kernel, kernelize
 from exactquads.mis.result import MISResult, make_result
 
 __all__ = ["BACKENDS", "exact", "clique_cover"]
@@ -121,7 +121,7 @@ def _cliques_to_csr(cliques: Any, n: int) -> tuple[np.ndarray, np.ndarray]:
     return indptr, members
 
 
-def _checked_cliques(graph: CSRGraph, cliques: Any) -> sp.csr_array:
+def _checked_cliques(graph: Graph, cliques: Any) -> sp.csr_array:
     """Clique incidence matrix (cliques x n, 0/1), each row verified to be a clique."""
     n = graph.n
     indptr, members = _cliques_to_csr(cliques, n)
@@ -150,7 +150,7 @@ def _checked_cliques(graph: CSRGraph, cliques: Any) -> sp.csr_array:
 
 
 def clique_cover(
-    graph: CSRGraph, given: sp.csr_array | None = None, *, deadline: float | None = None
+    graph: Graph, given: sp.csr_array | None = None, *, deadline: float | None = None
 ) -> tuple[list[np.ndarray], np.ndarray]:
     """Cliques covering every edge: the given ones plus greedy cliques for the rest.
 
@@ -292,7 +292,7 @@ BACKENDS = {"highs": _run_highs, "scip": _run_scip}
 
 
 def _solve_part(
-    graph: CSRGraph,
+    graph: Graph,
     vertices: np.ndarray,
     position: np.ndarray,
     cliques: list[np.ndarray],
@@ -311,7 +311,7 @@ def _solve_part(
     best set already reaches it.
     """
     size = vertices.size
-    sub = induced_subgraph(graph, vertices)
+    sub = graph.subgraph(vertices)
     chosen = greedy_vertices(sub, seed=seed)
     if start.size > chosen.size:
         chosen = start
@@ -362,7 +362,7 @@ def _kernel_start(kernel: Kernel, incumbent: np.ndarray | None, n: int) -> np.nd
     blocked[gather_rows(graph.indptr, graph.indices, inside)] = True
     free = np.flatnonzero(~blocked)
     if free.size:
-        inside = np.concatenate([inside, free[greedy_vertices(induced_subgraph(graph, free))]])
+        inside = np.concatenate([inside, free[greedy_vertices(graph.subgraph(free))]])
     return np.sort(inside)
 
 
@@ -436,7 +436,7 @@ def exact(
             raise InputError(f"upper_bound must be an integer, got {upper_bound!r}")
         upper_bound = int(upper_bound)
     deadline = math.inf if time_limit is None else clock + time_limit
-    original = to_csr_graph(graph)
+    original = as_graph(graph)
     incumbent = None if start is None else _start_set(original, start)
     if upper_bound is not None and incumbent is not None and incumbent.size > upper_bound:
         raise InputError(

@@ -22,13 +22,13 @@ from typing import Any
 
 import numpy as np
 
-from exactquads.mis._graph import CSRGraph, to_csr_graph
+from exactquads.mis.graph import Graph, as_graph
 from exactquads.mis.result import MISResult, make_result
 
-__all__ = ["greedy", "greedy_result", "greedy_vertices"]
+__all__ = ["greedy", "greedy_vertices"]
 
 
-def greedy_vertices(graph: CSRGraph, *, seed: int | None = None) -> np.ndarray:
+def greedy_vertices(graph: Graph, *, seed: int | None = None) -> np.ndarray:
     """The min-degree greedy independent set of a normalised graph (unsorted, unchecked)."""
     n = graph.n
     indptr, indices = graph.indptr, graph.indices
@@ -145,68 +145,14 @@ def _threshold(live_degree: np.ndarray, batch: int) -> int:
     return int(np.searchsorted(below, min(batch, len(live_degree)))) + 1
 
 
-def _normalised(graph: Any) -> CSRGraph:
-    """The CSRGraph of `graph`; a :class:`~exactquads.quads.graph.QuadGraph` is used as it is.
-
-    A QuadGraph (symmetric, rows sorted, no loops or repeats by construction)
-    would otherwise be rebuilt from its 2m directed pairs, several int64 copies
-    of the edge list (2 GB at 25M edges).  Its cheap invariants are checked in
-    O(m) with small temporaries: row bounds, indices in range, rows strictly
-    increasing, no loops, and as many smaller as larger neighbours overall
-    counted per vertex (each edge seen from both ends).
-    """
-    from exactquads.quads.graph import QuadGraph  # lazy: the solvers do not need geometry
-
-    if not isinstance(graph, QuadGraph):
-        return to_csr_graph(graph)
-    indptr, indices = np.asarray(graph.indptr), np.asarray(graph.indices)
-    n = len(indptr) - 1
-    if (
-        indptr.ndim != 1
-        or indices.ndim != 1
-        or n < 0
-        or indptr.dtype.kind not in "iu"
-        or (indices.size and indices.dtype.kind not in "iu")
-        or indptr[0] != 0
-        or indptr[-1] != len(indices)
-        or (np.diff(indptr) < 0).any()
-    ):
-        return to_csr_graph(graph)  # malformed: the general path names the problem
-    indptr = indptr.astype(np.int64, copy=False)
-    smaller = np.zeros(n, dtype=np.int64)  # per vertex: neighbours below it
-    larger = np.zeros(n, dtype=np.int64)  # per vertex: rows below it listing it
-    step = _CHECK_ROWS
-    for begin in range(0, n, step):
-        end = min(n, begin + step)
-        lo, hi = int(indptr[begin]), int(indptr[end])
-        part = indices[lo:hi].astype(np.int64)
-        rows = np.repeat(np.arange(begin, end, dtype=np.int64), np.diff(indptr[begin : end + 1]))
-        if part.size and (part.min() < 0 or part.max() >= n):
-            return to_csr_graph(graph)
-        same_row = rows[1:] == rows[:-1]
-        if (part == rows).any() or (same_row & (part[1:] <= part[:-1])).any():
-            return to_csr_graph(graph)
-        below = part < rows
-        smaller[begin:end] = np.bincount(rows[below] - begin, minlength=end - begin)
-        larger += np.bincount(part[~below], minlength=n)
-    if not np.array_equal(smaller, larger):
-        return to_csr_graph(graph)
-    if indices.dtype not in (np.int32, np.int64):
-        indices = indices.astype(np.int64)
-    return CSRGraph(indptr=indptr, indices=indices)
-
-
-#: Rows per chunk when a QuadGraph's invariants are checked.
-_CHECK_ROWS = 1 << 16
-
-
 def greedy(graph: Any, *, seed: int | None = None) -> MISResult:
     """Min-degree greedy maximal independent set.
 
     Parameters
     ----------
-    graph : CSR arrays ``(indptr, indices)``, scipy.sparse matrix or networkx graph
-        Undirected graph on vertices ``0..n-1``.
+    graph : Graph, CSR arrays ``(indptr, indices)``, scipy.sparse matrix or networkx graph
+        Undirected graph on vertices ``0..n-1`` (see :func:`~exactquads.mis.graph.as_graph`;
+        a canonical :class:`~exactquads.mis.graph.Graph` is used without a check).
     seed : int, optional
         ``None`` breaks degree ties by smallest index; an int breaks them by a random
         vertex order drawn from this seed (deterministic for a fixed seed).
@@ -226,21 +172,8 @@ def greedy(graph: Any, *, seed: int | None = None) -> MISResult:
     >>> greedy(nx.path_graph(5)).vertices.tolist()
     [0, 2, 4]
     """
-    start = time.perf_counter()
-    return greedy_result(_normalised(graph), seed=seed, started=start)
-
-
-def greedy_result(
-    graph: CSRGraph, *, seed: int | None = None, started: float | None = None
-) -> MISResult:
-    """:func:`greedy` on a graph already in normalised CSR form, not checked again.
-
-    For callers that built the graph themselves (the pipeline's intersection
-    graph): checking its invariants costs about as much as the greedy itself
-    (1.1 s of 2.8 s at 315k quads, 25M edges).  The result is still verified
-    independent in this graph.  `started` is the ``perf_counter`` time to count from.
-    """
-    started = time.perf_counter() if started is None else started
+    started = time.perf_counter()
+    graph = as_graph(graph)
     vertices = greedy_vertices(graph, seed=seed)
     seconds = time.perf_counter() - started
     optimal = graph.m == 0

@@ -35,7 +35,7 @@ from typing import Any
 import numpy as np
 
 from exactquads.errors import InputError
-from exactquads.mis._graph import CSRGraph, gather_rows, to_csr_graph
+from exactquads.mis.graph import Graph, as_graph, gather_rows
 from exactquads.mis.greedy import greedy_vertices
 from exactquads.mis.result import MISResult, make_result
 
@@ -47,7 +47,7 @@ _TOURNAMENT = 16  # random non-solution candidates drawn per perturbation; least
 class _State:
     """Solution, tightness and free set of an independent set, updated per move."""
 
-    def __init__(self, graph: CSRGraph, start: np.ndarray) -> None:
+    def __init__(self, graph: Graph, start: np.ndarray) -> None:
         self.n = graph.n
         self.indptr = graph.indptr.tolist()
         self.indices = memoryview(graph.indices)
@@ -167,7 +167,7 @@ class _State:
         self.queue.clear()
 
 
-def _start_set(graph: CSRGraph, start: Any) -> np.ndarray:
+def _start_set(graph: Graph, start: Any) -> np.ndarray:
     if start is None:
         return np.unique(greedy_vertices(graph))
     vertices = np.asarray(start)
@@ -236,7 +236,7 @@ def local_search(
         raise InputError(f"time_limit must be >= 0 seconds, got {time_limit}")
     if max_iterations is not None and max_iterations < 0:
         raise InputError(f"max_iterations must be >= 0, got {max_iterations}")
-    csr = to_csr_graph(graph)
+    csr = as_graph(graph)
     initial = _start_set(csr, start)
     rng = random.Random(0 if seed is None else seed)
     state = _State(csr, initial)

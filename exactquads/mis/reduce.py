@@ -39,8 +39,8 @@ liftings (93,261 nodes, 7.5 M edges): 49,786 nodes and 1.75 M edges in 49 s.
 Examples
 --------
 >>> import networkx as nx
->>> from exactquads.mis._graph import to_csr_graph
->>> k = kernelize(to_csr_graph(nx.path_graph(5)))
+>>> from exactquads.mis.graph import as_graph
+>>> k = kernelize(as_graph(nx.path_graph(5)))
 >>> k.kernel.n, k.taken.tolist()
 (0, [0, 2, 4])
 """
@@ -55,9 +55,9 @@ from typing import Any
 import numpy as np
 import scipy.sparse as sp
 
-from exactquads.mis._graph import CSRGraph, gather_rows
+from exactquads.mis.graph import Graph, gather_rows
 
-__all__ = ["Kernel", "kernelize", "induced_subgraph", "common_neighbours"]
+__all__ = ["Kernel", "kernelize", "common_neighbours"]
 
 _PRODUCT_CHUNK = 1 << 24  # at most about this many multiply-adds per chunk of A @ A
 
@@ -68,7 +68,7 @@ class Kernel:
 
     Attributes
     ----------
-    kernel : CSRGraph
+    kernel : Graph
         The reduced graph, on vertices ``0..len(kept)-1``.
     kept : numpy.ndarray
         Sorted input vertex of each kernel vertex.
@@ -80,7 +80,7 @@ class Kernel:
         after it (``n``, ``m``) and ``seconds``.
     """
 
-    kernel: CSRGraph
+    kernel: Graph
     kept: np.ndarray
     taken: np.ndarray
     log: list[dict[str, Any]] = field(default_factory=list)
@@ -91,19 +91,7 @@ class Kernel:
         return np.sort(np.concatenate([self.taken, self.kept[chosen]]))
 
 
-def induced_subgraph(graph: CSRGraph, vertices: np.ndarray) -> CSRGraph:
-    """Subgraph on the sorted vertex array ``vertices``, renumbered ``0..len-1``."""
-    if vertices.size == graph.n:
-        return graph
-    matrix = sp.csr_array(graph.to_scipy()[vertices][:, vertices])
-    matrix.sort_indices()
-    return CSRGraph(
-        indptr=matrix.indptr.astype(np.int64),
-        indices=matrix.indices.astype(graph.indices.dtype, copy=False),
-    )
-
-
-def common_neighbours(graph: CSRGraph) -> np.ndarray:
+def common_neighbours(graph: Graph) -> np.ndarray:
     """Number of common neighbours of the two ends of every stored (directed) edge.
 
     Aligned with ``graph.indices``: entry ``k`` belongs to the edge from the row of
@@ -141,7 +129,7 @@ def common_neighbours(graph: CSRGraph) -> np.ndarray:
     return out
 
 
-def _low_degree(graph: CSRGraph) -> tuple[np.ndarray, np.ndarray]:
+def _low_degree(graph: Graph) -> tuple[np.ndarray, np.ndarray]:
     """Vertices taken by the degree-0 and degree-1 rules, and vertices deleted."""
     degree = graph.degrees()
     isolated = np.flatnonzero(degree == 0)
@@ -154,7 +142,7 @@ def _low_degree(graph: CSRGraph) -> tuple[np.ndarray, np.ndarray]:
     return taken, np.unique(neighbour)
 
 
-def _dominated(graph: CSRGraph) -> tuple[np.ndarray, int]:
+def _dominated(graph: Graph) -> tuple[np.ndarray, int]:
     """Mask of vertices with a dominating neighbour (tie rule in the module doc)."""
     n = graph.n
     degree = graph.degrees()
@@ -172,13 +160,13 @@ def _dominated(graph: CSRGraph) -> tuple[np.ndarray, int]:
 
 
 def kernelize(
-    graph: CSRGraph, *, deadline: float = math.inf, domination: bool = True, rounds: int = 50
+    graph: Graph, *, deadline: float = math.inf, domination: bool = True, rounds: int = 50
 ) -> Kernel:
     """Apply the reductions of the module docstring until none applies.
 
     Parameters
     ----------
-    graph : CSRGraph
+    graph : Graph
         Input graph.
     deadline : float
         ``time.perf_counter()`` value after which no new round starts (the result is
@@ -207,7 +195,7 @@ def kernelize(
         if taken.size:
             drop[gather_rows(current.indptr, current.indices, taken)] = True
         keep = np.flatnonzero(~drop)
-        current = induced_subgraph(current, keep)
+        current = current.subgraph(keep)
         kept = kept[keep]
         log.append(
             {

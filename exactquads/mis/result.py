@@ -8,7 +8,7 @@ from typing import Any, Literal
 import numpy as np
 
 from exactquads.errors import CertificationError
-from exactquads.mis._graph import CSRGraph, check_independent
+from exactquads.mis.graph import Graph, check_independent
 
 __all__ = ["MISResult"]
 
@@ -37,6 +37,9 @@ class MISResult:
         ``(seconds, size)`` whenever the best size improved.
     stats : dict
         Solver-specific counters (iterations, components, ...).
+    log : dict
+        What :func:`~exactquads.mis.portfolio.solve` did around the solver (start
+        sizes, exact subproblems); empty from a solver called directly.
     """
 
     vertices: np.ndarray
@@ -47,6 +50,7 @@ class MISResult:
     seconds: float
     progress: list[tuple[float, int]] = field(default_factory=list)
     stats: dict[str, Any] = field(default_factory=dict)
+    log: dict[str, Any] = field(default_factory=dict)
 
     @property
     def gap(self) -> int | None:
@@ -64,7 +68,16 @@ class MISResult:
             "seconds": float(self.seconds),
             "progress": [[float(t), int(s)] for t, s in self.progress],
             "stats": _plain(self.stats),
+            "log": _plain(self.log),
         }
+
+    def summary(self) -> str:
+        """A one-line human-readable summary."""
+        bound = "" if self.bound is None else f", bound {self.bound}"
+        return (
+            f"{self.solver}: independent set of {self.size} ({self.status}{bound}) "
+            f"in {self.seconds:.3f}s"
+        )
 
 
 def _plain(value: Any) -> Any:
@@ -80,7 +93,7 @@ def _plain(value: Any) -> Any:
 
 
 def make_result(
-    graph: CSRGraph,
+    graph: Graph,
     vertices: Any,
     *,
     solver: str,

@@ -60,14 +60,14 @@ from __future__ import annotations
 
 from concurrent.futures import Executor
 from dataclasses import replace
-from typing import Any, NamedTuple
+from typing import Any
 
 import numpy as np
-import scipy.sparse as sp
 
 from exactquads.errors import InputError
 from exactquads.geometry.points import PointSet, as_point_set, index_rows
 from exactquads.geometry.predicates import orient2d
+from exactquads.mis.graph import Graph
 from exactquads.quads.validity import _ranks_within
 
 __all__ = [
@@ -82,99 +82,20 @@ METHODS = ("vectorized", "sweep")
 
 #: Candidate pairs tested per chunk (bounds memory: about 1 kB per pair at peak).
 _CHUNK = 65_536
-#: Keys per chunk when the CSR arrays are filled.
-_CSR_CHUNK = 1 << 21
 #: Points with at most this many distinct smaller neighbours get exact 64-bit
 #: vertex masks in the sector rule (at most 64; lower only to test the fallback).
 _EXACT_RANKS = 64
 
 
-class QuadGraph(NamedTuple):
-    """Symmetric CSR adjacency of the quads (rows sorted, no loops).
-
-    A plain ``(indptr, indices)`` pair, so it can be passed directly to the
-    :mod:`exactquads.mis` solvers.
-    """
-
-    indptr: np.ndarray
-    indices: np.ndarray
-
-    @property
-    def n(self) -> int:
-        """Number of nodes (quads)."""
-        return len(self.indptr) - 1
-
-    @property
-    def m(self) -> int:
-        """Number of edges."""
-        return len(self.indices) // 2
-
-    def degrees(self) -> np.ndarray:
-        """Degree of every node."""
-        return np.diff(self.indptr)
-
-    def pairs(self) -> np.ndarray:
-        """The edges as an (m, 2) array of rows ``i < j``, sorted."""
-        rows = np.repeat(np.arange(self.n, dtype=np.int64), self.degrees())
-        upper = rows < self.indices
-        return np.stack([rows[upper], self.indices[upper].astype(np.int64)], axis=1)
-
-    def to_scipy(self) -> sp.csr_array:
-        """The adjacency matrix as a ``scipy.sparse.csr_array`` of int8 ones."""
-        data = np.ones(len(self.indices), dtype=np.int8)
-        return sp.csr_array((data, self.indices, self.indptr), shape=(self.n, self.n))
-
-    @classmethod
-    def from_pairs(cls, n: int, pairs: np.ndarray) -> QuadGraph:
-        """Build from undirected pairs (any order, duplicates allowed, no loops)."""
-        pairs = np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
-        return cls.from_keys(n, _unique(_pair_keys(n, pairs[:, 0], pairs[:, 1])))
-
-    @classmethod
-    def from_keys(cls, n: int, keys: np.ndarray) -> QuadGraph:
-        """Build from sorted distinct pair keys ``i * n + j`` with i < j.
-
-        Row r lists its smaller neighbours and then its larger ones, both
-        ascending.  The keys of row r as the smaller end are contiguous (a
-        binary search per row gives the upper triangle U in CSR form with no
-        division); scipy's linear-time transpose and merge (``U + U.T``, both
-        canonical) give the symmetric rows, already sorted.
-        """
-        return _csr_from_keys(n, [np.asarray(keys, dtype=np.int64)])
+#: The intersection graph's type: the :class:`exactquads.mis.graph.Graph` every
+#: independent-set solver takes, built canonical (no check when solved).
+QuadGraph = Graph
 
 
-def _csr_from_keys(n: int, holder: list) -> QuadGraph:
-    """:meth:`QuadGraph.from_keys` on ``holder = [keys]``, which it empties: the
+def _csr_from_keys(n: int, holder: list) -> Graph:
+    """:meth:`Graph.from_keys` on ``holder = [keys]``, which it empties: the
     int64 keys are freed as soon as the int32 upper triangle is built."""
-    keys = holder.pop()
-    size = max(n, 1)
-    wide = n >= 2**31 or 2 * len(keys) >= 2**31
-    itype = np.int64 if wide else np.int32
-    up_ptr = np.searchsorted(keys, np.arange(n + 1, dtype=np.int64) * size)
-    up = np.diff(up_ptr)
-    high = np.empty(len(keys), dtype=itype)
-    row, offsets = 0, None
-    while row < n:  # rows in blocks of about _CSR_CHUNK keys: bounded temporaries
-        end = int(np.searchsorted(up_ptr, up_ptr[row] + _CSR_CHUNK, side="right")) - 1
-        end = min(n, max(row + 1, end))
-        begin, stop = up_ptr[row], up_ptr[end]
-        offsets = np.repeat(np.arange(row, end, dtype=np.int64) * size, up[row:end])
-        high[begin:stop] = keys[begin:stop] - offsets
-        row = end
-    del keys, up, offsets
-    data = np.ones(len(high), dtype=np.int8)
-    upper = sp.csr_array((data, high, up_ptr.astype(itype)), shape=(n, n))
-    upper.has_canonical_format = True  # sorted distinct keys: sorted rows, no repeats
-    del data, high, up_ptr
-    lower = upper.tocsc()  # the transpose's CSR arrays (counting sort: rows ascending)
-    lower = sp.csr_array((lower.data, lower.indices, lower.indptr), shape=(n, n))
-    lower.has_canonical_format = True
-    both = upper + lower  # disjoint canonical triangles: a linear merge
-    del upper, lower
-    indices = both.indices
-    if indices.dtype != itype:
-        indices = indices.astype(itype)
-    return QuadGraph(both.indptr.astype(np.int64), indices)
+    return Graph.from_keys(n, holder)
 
 
 # ------------------------------------------------------------------ input

@@ -1,0 +1,378 @@
+"""One call for a maximum independent set: warm starts, layered exact subproblems, budgets.
+
+:func:`solve` runs a solver picked by name from :data:`SOLVERS` (or given as a
+callable, like networkx's ``flow_func=``) inside one strategy:
+
+1. **Warm start.** The min-degree greedy set and any ``starts`` the caller knows
+   (for quad graphs: the triangle-pairing baseline) are compared; the largest is
+   handed to the solver. A start that reaches ``upper_bound`` is optimal, and no
+   search is run. The time budget counts from here: starts are not search.
+2. **Layered exact subproblems.** ``layers`` are growing vertex subsets (for quad
+   graphs: the quads of the first k liftings plus the pairing's quads). Each
+   subproblem's optimum is an independent set of the whole graph, and a small one
+   is solved in seconds where the whole graph is not (700 random points, 100
+   liftings: 9,744 quads proven 678 in 7 s; all 20,657 quads unproven in 60 s).
+   The best set so far is the next subproblem's incumbent; deepening stops at the
+   first subproblem not proven in its share of the time, or when the best set
+   reaches ``upper_bound``.
+3. **The solver** on the whole graph with what time is left.
+
+Built-in solvers: ``"greedy"`` (the min-degree heuristic alone, no start, no
+budget), ``"local"`` (subproblems in half of the time when the graph has at most
+60,000 vertices, then iterated local search from the best set; 10 s by default)
+and ``"exact"`` (subproblems, then the whole graph, all by
+:func:`~exactquads.mis.exact.exact`; 60 s by default).
+
+A solver is a function of one :class:`Problem` returning an :class:`MISResult`
+or the vertices of an independent set; :func:`register_solver` names it.
+
+Examples
+--------
+>>> import networkx as nx
+>>> r = solve(nx.cycle_graph(9), "exact", upper_bound=4)
+>>> r.size, r.status, r.bound, r.log["start"]
+(4, 'optimal', 4, {'greedy': 4})
+>>> register_solver("evens", lambda problem: range(0, problem.graph.n - 1, 2))
+>>> solve(nx.path_graph(6), "evens").vertices.tolist()
+[0, 2, 4]
+>>> del SOLVERS["evens"]
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+import numpy as np
+
+from exactquads.errors import InputError
+from exactquads.mis.exact import _cliques_to_csr, exact
+from exactquads.mis.graph import Graph, as_graph, check_independent
+from exactquads.mis.greedy import greedy, greedy_vertices
+from exactquads.mis.local import _start_set, local_search
+from exactquads.mis.result import MISResult, make_result
+
+__all__ = ["SOLVERS", "Problem", "register_solver", "solve"]
+
+_LOCAL_BUDGET = 10.0  # seconds of mis="local" when no time_limit is given
+_EXACT_BUDGET = 60.0  # seconds of mis="exact" when no time_limit is given
+_LAYER_SHARE = {"local": 0.5, "exact": 0.75}  # of the remaining time, per subproblem
+_LOCAL_EXACT_SHARE = 0.5  # share of "local"'s time on exact subproblems
+_LOCAL_EXACT_MAX = 60_000  # "local" solves subproblems only below this many vertices
+
+
+@dataclass(frozen=True, eq=False)
+class Problem:
+    """What a solver is asked: the graph, the best known start, budgets and hints.
+
+    Attributes
+    ----------
+    graph
+        The canonical graph.
+    start
+        Sorted vertices of the largest warm start (independent), or None for
+        solvers registered with ``warm_start=False``.
+    layers
+        ``(label, vertices)`` pairs of growing sorted vertex subsets to solve
+        exactly first (may be empty).
+    time_limit
+        Seconds for the search, or None (the solver's default).
+    upper_bound
+        A proven upper bound on the independence number, or None.
+    seed
+        Seed of the solver's random choices.
+    log
+        A dict the solver may add entries to; it becomes the result's ``log``.
+    """
+
+    graph: Graph
+    start: np.ndarray | None
+    layers: tuple[tuple[Any, np.ndarray], ...]
+    time_limit: float | None
+    upper_bound: int | None
+    seed: int | None
+    log: dict[str, Any]
+    _cliques: Any = field(default=None, repr=False)
+    _resolved: list = field(default_factory=list, repr=False)
+
+    def cliques(self) -> Any:
+        """The caller's cliques (computed on the first call if given as a function)."""
+        if not self._resolved:
+            given = self._cliques() if callable(self._cliques) else self._cliques
+            self._resolved.append(given)
+        return self._resolved[0]
+
+
+#: A solver: a :class:`Problem` in, an :class:`MISResult` or independent vertices out.
+Solver = Callable[[Problem], Any]
+
+#: Registered solvers by name (a live registry: the CLI and the pipeline read it).
+SOLVERS: dict[str, Solver] = {}
+_COLD: set[str] = set()  # names registered with warm_start=False
+
+
+def register_solver(name: str, function: Solver, *, warm_start: bool = True) -> None:
+    """Make ``function`` available as ``solve(graph, name)`` (and ``quadrangulate(mis=name)``).
+
+    ``function(problem)`` gets a :class:`Problem` and returns an :class:`MISResult`
+    or the vertices of an independent set; either is checked independent. With
+    ``warm_start=False`` it gets no start (and no early stop at ``upper_bound``).
+    Registering an existing name replaces it.
+    """
+    if not isinstance(name, str) or not name:
+        raise InputError(f"solver name must be a non-empty string, got {name!r}")
+    if not callable(function):
+        raise InputError(f"solver {name!r} must be callable, got {type(function).__name__}")
+    SOLVERS[name] = function
+    if warm_start:
+        _COLD.discard(name)
+    else:
+        _COLD.add(name)
+
+
+def _lookup(method: str | Solver) -> tuple[str, Solver, bool]:
+    """(name, function, warm start?) of a registered name or a callable."""
+    if callable(method):
+        return getattr(method, "__name__", type(method).__name__), method, True
+    if method not in SOLVERS:
+        raise InputError(f"mis must be one of {', '.join(SOLVERS)}; got {method!r}")
+    return method, SOLVERS[method], method not in _COLD
+
+
+def _best(*sets: np.ndarray | None) -> np.ndarray | None:
+    """The largest of the given sets (the first of equal size)."""
+    best = None
+    for candidate in sets:
+        if candidate is not None and (best is None or candidate.size > best.size):
+            best = candidate
+    return best
+
+
+def solve(
+    graph: Any,
+    method: str | Solver = "greedy",
+    *,
+    starts: Mapping[str, Any] | Callable[[], Mapping[str, Any]] | None = None,
+    cliques: Any = None,
+    layers: Mapping[Any, Any] | Sequence[tuple[Any, Any]] | None = None,
+    time_limit: float | None = None,
+    upper_bound: int | None = None,
+    seed: int | None = None,
+) -> MISResult:
+    """A large independent set of ``graph`` by the named solver, warm-started.
+
+    Parameters
+    ----------
+    graph
+        Anything :func:`~exactquads.mis.graph.as_graph` accepts.
+    method
+        A name in :data:`SOLVERS` (``"greedy"``, ``"local"``, ``"exact"`` or one
+        registered) or a solver function (see :func:`register_solver`).
+    starts
+        Named independent sets to start from, beside the greedy set (None values
+        are skipped; their sizes are logged), or a function returning them, called
+        only for a solver that takes a start.
+    cliques
+        Cliques of the graph for the exact solves (as :func:`exact` takes them), or
+        a function returning them, called only if a solver asks.
+    layers
+        Growing vertex subsets to solve exactly first, ``{label: vertices}`` or
+        ``(label, vertices)`` pairs, smallest first.
+    time_limit
+        Seconds of search (None: the solver's default, 10 s local, 60 s exact).
+    upper_bound
+        A proven upper bound (trusted, not checked): reaching it stops the search,
+        it caps the reported bound, and a set of that size is ``"optimal"``.
+    seed
+        Seed of the solver's random choices (the greedy start breaks ties by index).
+
+    Returns
+    -------
+    MISResult
+        Checked independent. ``log`` holds ``start`` (sizes of the starts),
+        ``layers`` (one entry per exact solve: label, vertices, size, status,
+        bound, seconds) and ``stopped`` when the start reached ``upper_bound``.
+
+    Raises
+    ------
+    InputError
+        On an unknown method, a start that is not independent, or a set larger
+        than ``upper_bound``.
+    """
+    clock = time.perf_counter()
+    graph = as_graph(graph)
+    name, function, warm = _lookup(method)
+    if isinstance(layers, Mapping):
+        layers = layers.items()
+    subsets = tuple((label, np.unique(np.asarray(v, dtype=np.int64))) for label, v in layers or ())
+    log: dict[str, Any] = {}
+    start = None
+    if warm:
+        given = dict((starts() if callable(starts) else starts) or {})
+        named = {"greedy": greedy_vertices(graph)}
+        named.update({k: _start_set(graph, v) for k, v in given.items() if v is not None})
+        start = np.unique(_best(*named.values()))
+        log["start"] = {k: int(named[k].size) if k in named else None for k in ["greedy", *given]}
+        if upper_bound is not None and start.size >= upper_bound:
+            log["stopped"] = "the start reached the upper bound"
+            chosen = make_result(
+                graph,
+                start,
+                solver=name,
+                status="optimal",
+                bound=upper_bound,
+                seconds=time.perf_counter() - clock,
+            )
+            return _finish(graph, chosen, upper_bound, log)
+        clock = time.perf_counter()
+    problem = Problem(graph, start, subsets, time_limit, upper_bound, seed, log, cliques)
+    answer = function(problem)
+    if not isinstance(answer, MISResult):
+        vertices = np.asarray(answer if isinstance(answer, np.ndarray) else list(answer))
+        if vertices.size and not np.issubdtype(vertices.dtype, np.integer):
+            raise InputError(f"solver {name!r} returned non-integer vertices ({vertices.dtype})")
+        seconds = time.perf_counter() - clock
+        answer = make_result(
+            graph, vertices, solver=name, status="feasible", bound=None, seconds=seconds
+        )
+    return _finish(graph, answer, upper_bound, log)
+
+
+def _finish(graph: Graph, result: MISResult, upper_bound: int | None, log: dict) -> MISResult:
+    """Check the set, apply the caller's bound, attach the log."""
+    check_independent(graph, result.vertices)
+    bound = result.bound
+    if upper_bound is not None:
+        if result.size > upper_bound:
+            raise InputError(
+                f"upper_bound {upper_bound} is below the size {result.size} of an "
+                "independent set found"
+            )
+        bound = upper_bound if bound is None else min(bound, upper_bound)
+    optimal = result.status == "optimal" or result.size == bound
+    return replace(result, bound=bound, status="optimal" if optimal else result.status, log=log)
+
+
+# ---------------------------------------------------------------- built-in solvers
+
+
+def _greedy(problem: Problem) -> MISResult:
+    return greedy(problem.graph)
+
+
+def _local(problem: Problem) -> MISResult:
+    graph = problem.graph
+    budget = _LOCAL_BUDGET if problem.time_limit is None else problem.time_limit
+    clock = time.perf_counter()
+    deadline = clock + budget
+    start = problem.start
+    if problem.layers and 0 < graph.n <= _LOCAL_EXACT_MAX:
+        cliques = problem.cliques()
+        deadline += time.perf_counter() - clock  # building cliques is setup, not search
+        sub_deadline = time.perf_counter() + _LOCAL_EXACT_SHARE * budget
+        share = _LAYER_SHARE["local"]
+        start, _ = _layered(problem, cliques, sub_deadline, final=False, share=share)
+    remaining = max(deadline - time.perf_counter(), 0.0)
+    return local_search(graph, start=start, time_limit=remaining, seed=problem.seed)
+
+
+def _exact(problem: Problem) -> MISResult:
+    budget = _EXACT_BUDGET if problem.time_limit is None else problem.time_limit
+    deadline = time.perf_counter() + budget
+    cliques = problem.cliques()
+    _, last = _layered(problem, cliques, deadline, final=True, share=_LAYER_SHARE["exact"])
+    return last
+
+
+def _restrict_cliques(cliques: Any, members: np.ndarray, n: int) -> tuple:
+    """The cliques restricted to `members` (renumbered), as a CSR ``(indptr, members)``."""
+    if cliques is None:
+        return np.zeros(1, dtype=np.int64), np.zeros(0, dtype=np.int64)
+    indptr, flat = _cliques_to_csr(cliques, n)
+    position = np.full(n, -1, dtype=np.int64)
+    position[members] = np.arange(members.size)
+    rows = len(indptr) - 1
+    owner = np.repeat(np.arange(rows), np.diff(indptr))
+    mapped = position[flat]
+    inside = mapped >= 0
+    counts = np.bincount(owner[inside], minlength=rows)
+    keep_row = counts >= 2
+    inside &= keep_row[owner]
+    counts = counts[keep_row]
+    restricted = np.zeros(counts.size + 1, dtype=np.int64)
+    np.cumsum(counts, out=restricted[1:])
+    return restricted, mapped[inside]
+
+
+def _entry(label: Any, vertices: int, result: MISResult) -> dict[str, Any]:
+    return {
+        "layer": label,
+        "vertices": vertices,
+        "size": result.size,
+        "status": result.status,
+        "bound": result.bound,
+        "seconds": result.seconds,
+    }
+
+
+def _layered(
+    problem: Problem, cliques: Any, deadline: float, *, final: bool, share: float
+) -> tuple[np.ndarray | None, MISResult | None]:
+    """Exact solves of the growing layers, each in `share` of the remaining time, each
+    from the best set so far; with `final`, the whole graph last with what is left.
+
+    Returns the best set and the result of the final solve (None without `final`);
+    logs every solve under ``problem.log["layers"]``.
+    """
+    graph, ceiling, seed = problem.graph, problem.upper_bound, problem.seed
+    m = graph.n
+    best = problem.start
+    log = problem.log.setdefault("layers", [])
+    done = 0
+    for label, members in problem.layers:
+        if best is not None and ceiling is not None and best.size >= ceiling:
+            break
+        if members.size <= done or members.size == m:
+            continue
+        remaining = deadline - time.perf_counter()
+        if remaining <= 0:
+            break
+        position = np.full(m, -1, dtype=np.int64)
+        position[members] = np.arange(members.size)
+        sub_start = None
+        if best is not None:
+            mapped = position[best]
+            sub_start = mapped[mapped >= 0]
+        result = exact(
+            graph.subgraph(members),
+            time_limit=remaining * share,
+            cliques=_restrict_cliques(cliques, members, m),
+            start=sub_start,
+            seed=seed,
+            upper_bound=ceiling,
+        )
+        best = _best(best, members[result.vertices])
+        log.append(_entry(label, int(members.size), result))
+        done = members.size
+        if result.status != "optimal":
+            break
+    last = None
+    if final:
+        last = exact(
+            graph,
+            time_limit=max(deadline - time.perf_counter(), 0.0),
+            cliques=cliques,
+            start=best,
+            seed=seed,
+            upper_bound=ceiling,
+        )
+        log.append(_entry("all", m, last))
+        best = _best(best, last.vertices)
+    return best, last
+
+
+register_solver("greedy", _greedy, warm_start=False)
+register_solver("local", _local)
+register_solver("exact", _exact)
