@@ -32,7 +32,7 @@ import scipy.sparse as sp
 from scipy.spatial import cKDTree
 
 from exactquads.mis import exact, greedy, local_search
-from exactquads.mis._graph import to_csr_graph
+from exactquads.mis.graph import Graph, as_graph
 
 
 def geometric_graph(n: int, degree: float, seed: int = 0) -> sp.csr_array:
@@ -51,7 +51,7 @@ def random_graph(n: int, m: int, seed: int = 0) -> tuple[np.ndarray, np.ndarray]
     rng = np.random.default_rng(seed)
     rows, cols = rng.integers(0, n, m), rng.integers(0, n, m)
     keep = rows != cols
-    csr = to_csr_graph(
+    csr = as_graph(
         sp.coo_array((np.ones(keep.sum(), np.int8), (rows[keep], cols[keep])), shape=(n, n))
     )
     return csr.indptr, csr.indices
@@ -68,7 +68,7 @@ def compare(
     backend: str = "highs",
 ) -> dict[str, Any]:
     """Run the three solvers on one graph and return one table row."""
-    csr = to_csr_graph(graph)
+    csr = as_graph(graph)
     row: dict[str, Any] = {"graph": name, "n": csr.n, "m": csr.m}
     first = greedy(csr)
     row.update(greedy=first.size, greedy_s=first.seconds)
@@ -157,11 +157,10 @@ def exact_report(
     n: int, iterations: int, seconds: float, *, lp: bool = True, backend: str = "highs"
 ) -> None:
     """Kernel sizes, LP bound and the exact solve (with `backend`) on one cached quad graph."""
-    from exactquads.mis._graph import CSRGraph
-    from exactquads.mis.reduce import induced_subgraph, kernelize
+    from exactquads.mis.reduce import kernelize
 
     data = cached_quad_graph(n, iterations)
-    csr = CSRGraph(indptr=data["indptr"].astype(np.int64), indices=data["indices"].astype(np.int32))
+    csr = Graph(data["indptr"].astype(np.int64), data["indices"].astype(np.int32), canonical=True)
     cliques = (data["clique_ptr"], data["members"])
     bound_q = int(np.floor(data["q"]))
     print(
@@ -201,7 +200,7 @@ def exact_report(
         members = np.flatnonzero(first < 20)
         sub_cliques = _restrict(cliques, members, csr.n)
         # HiGHS, as the pipeline's layered solve (it finds this start fastest).
-        sub = exact(induced_subgraph(csr, members), time_limit=seconds, cliques=sub_cliques)
+        sub = exact(csr.subgraph(members), time_limit=seconds, cliques=sub_cliques)
         start = members[sub.vertices]
         print(
             f"  start: first 20 liftings ({members.size} nodes) {sub.size} {sub.status} "
@@ -335,7 +334,7 @@ def main(argv: list[str] | None = None) -> None:
             ("geometric 1.4e6/1.4e7", lambda: geometric_graph(1_400_000, 20, seed=6)),
         ]:
             clock = time.perf_counter()
-            graph = to_csr_graph(build())
+            graph = as_graph(build())
             built = time.perf_counter() - clock
             row = compare(name, graph, local_seconds=local_seconds, exact_seconds=0)
             print_row(row)

@@ -165,7 +165,7 @@ def quadrangulate(
         mis,
         starts=lambda: {"pairing": _pairing_start(found, points.n, graph, seed)},
         cliques=lambda: diagonal_cliques(points, found.quads, graph),
-        layers=_layers(found, points.n),
+        layers=lambda: _layers(found, points.n),
         time_limit=time_limit,
         upper_bound=ceiling,
         seed=seed,

@@ -713,3 +713,64 @@ def test_graph_from_keys_matches_a_plain_build(n, pairs, seed, chunk):
     assert Graph.from_pairs(n, np.stack([high, low], axis=1)).indices.tolist() == (
         expected.indices.tolist()
     )
+
+
+# ------------------------------------------------------------------ portfolio
+
+
+@settings(max_examples=20, deadline=None)
+@given(structured_graphs(max_n=18), st.integers(0, 2**32 - 1), st.sampled_from(["local", "exact"]))
+def test_solve_with_layers_and_starts_against_brute_force(graph, seed, method):
+    """Every logged subproblem is solved to its brute-force optimum (or reports a bound
+    at least it), the result is independent, and "exact" reaches the optimum."""
+    from exactquads.mis import solve
+
+    n, edges = graph
+    alpha = brute_force_alpha(n, edges)
+    rng = np.random.default_rng(seed)
+    order = rng.permutation(n)
+    layers = {k: np.sort(order[: n * k // 4]) for k in (1, 2, 3)}
+    start = sorted(brute_force_set(n, edges))[: max(alpha - 1, 0)]  # independent, not maximum
+    result = solve(
+        csr_of(n, edges),
+        method,
+        starts={"given": start, "none": None},
+        layers=layers,
+        time_limit=5,
+        seed=seed,
+    )
+    check_independent(as_graph(csr_of(n, edges)), result.vertices)
+    assert result.log["start"]["given"] == len(start) and result.log["start"]["none"] is None
+    assert max(len(start), result.log["start"]["greedy"]) <= result.size <= alpha
+    if method == "exact":
+        assert result.size == alpha and result.status == "optimal"
+    for entry in result.log.get("layers", []):
+        if entry["layer"] == "all":
+            continue
+        members = layers[entry["layer"]]
+        keep = set(members.tolist())
+        position = {v: i for i, v in enumerate(members.tolist())}
+        sub_edges = [(position[u], position[v]) for u, v in edges if u in keep and v in keep]
+        sub_alpha = brute_force_alpha(len(members), sub_edges)
+        assert entry["vertices"] == len(members)
+        assert entry["size"] <= sub_alpha <= entry["bound"]
+        assert (entry["status"] == "optimal") <= (entry["size"] == sub_alpha)
+
+
+def test_solve_stops_at_the_upper_bound_and_rejects_a_wrong_one():
+    from exactquads.mis import solve
+
+    cycle = nx.cycle_graph(10)  # alpha 5, the greedy set has 5
+    result = solve(cycle, "exact", upper_bound=5)
+    assert result.status == "optimal" and result.bound == 5 and "stopped" in result.log
+    assert "layers" not in result.log  # no search ran
+    with pytest.raises(InputError, match="upper_bound 4 is below"):
+        solve(cycle, "greedy", upper_bound=4)
+    with pytest.raises(InputError, match="not independent"):
+        solve(cycle, "local", starts={"bad": [0, 1]}, time_limit=1)
+    with pytest.raises(InputError, match="mis must be one of"):
+        solve(cycle, "simplex")
+    # greedy takes no start and no layers: they are never computed
+    called = []
+    greedy_only = solve(cycle, "greedy", starts=lambda: called.append(1), layers=called.append)
+    assert called == [] and greedy_only.log == {} and greedy_only.size == 5

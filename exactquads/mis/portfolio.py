@@ -156,7 +156,7 @@ def solve(
     *,
     starts: Mapping[str, Any] | Callable[[], Mapping[str, Any]] | None = None,
     cliques: Any = None,
-    layers: Mapping[Any, Any] | Sequence[tuple[Any, Any]] | None = None,
+    layers: Mapping[Any, Any] | Sequence[tuple[Any, Any]] | Callable[[], Any] | None = None,
     time_limit: float | None = None,
     upper_bound: int | None = None,
     seed: int | None = None,
@@ -179,7 +179,8 @@ def solve(
         a function returning them, called only if a solver asks.
     layers
         Growing vertex subsets to solve exactly first, ``{label: vertices}`` or
-        ``(label, vertices)`` pairs, smallest first.
+        ``(label, vertices)`` pairs, smallest first; or a function returning them,
+        called only for a solver that takes a start.
     time_limit
         Seconds of search (None: the solver's default, 10 s local, 60 s exact).
     upper_bound
@@ -204,11 +205,13 @@ def solve(
     clock = time.perf_counter()
     graph = as_graph(graph)
     name, function, warm = _lookup(method)
+    log: dict[str, Any] = {}
+    start = None
+    if callable(layers):  # only solvers with a warm start get them
+        layers = layers() if warm else None
     if isinstance(layers, Mapping):
         layers = layers.items()
     subsets = tuple((label, np.unique(np.asarray(v, dtype=np.int64))) for label, v in layers or ())
-    log: dict[str, Any] = {}
-    start = None
     if warm:
         given = dict((starts() if callable(starts) else starts) or {})
         named = {"greedy": greedy_vertices(graph)}
