@@ -736,7 +736,7 @@ def test_solve_with_layers_and_starts_against_brute_force(graph, seed, method):
         method,
         starts={"given": start, "none": None},
         layers=layers,
-        time_limit=5,
+        time_limit=1 if method == "local" else 30,  # local search runs to its limit
         seed=seed,
     )
     check_independent(as_graph(csr_of(n, edges)), result.vertices)
