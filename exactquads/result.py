@@ -111,9 +111,6 @@ class Quadrangulation:
         lines = [
             f"{self.method}: {len(self.quads)} quads on n={self.n} points "
             f"(h={self.h}, q(n,h)={q}), rate {rate}",
-            f"{self.status}"
-            + ("" if self.bound is None else f", at most {self.bound} quads")
-            + (" (certified)" if self.certified else " (not certified)"),
         ]
         if self.points.merged:
             lines.append(f"merged {len(self.points.merged)} groups of duplicate points")
