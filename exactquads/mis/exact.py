@@ -1,7 +1,7 @@
 """Exact maximum independent set by integer programming: HiGHS (default) or SCIP.
 
 Why HiGHS by default: it ships with scipy (``scipy.optimize.milp``) and, in the
-pipeline's layered solve (:func:`exactquads.pipeline.quadrangulate`, 60 s), it does
+layered solve (:func:`exactquads.mis.portfolio.solve`, 60 s), it does
 best. Measured on the quad graphs of ``random_uniform(700, seed=0)``, 100 liftings,
 candidate seed 0 (one session, load 0.6-4 on 2 cores): HiGHS proves 678 on the
 pairs of the first 20 liftings in 17 s and ends at 678 (bound 687 = the counting
