@@ -9,12 +9,12 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from tests.strategies import in_route, point_lists
 
 from exactquads import certificate
 from exactquads.geometry.hull import hull, hull_boundary_count
 from exactquads.geometry.points import as_point_set
 from tests import oracles
-from tests.strategies import in_route, point_lists
 
 
 def turn(p, q, r) -> int:
