@@ -1,8 +1,11 @@
 """Command-line interface: ``exactquads SUBCOMMAND ...``.
 
-Only this module turns exceptions into exit codes: an :class:`ExactQuadsError`
-(bad input, failed certification) prints one line on stderr and exits with
-status 2; so does a usage error.  Output files are written atomically.
+Only this module turns exceptions into exit codes, in :func:`main`: every
+failure is one line ``exactquads: error: ...`` on stderr and one of the
+statuses below (docs/cli.md lists them too).  The outputs of a run are checked
+before any work and written together at its end, all or none
+(:class:`exactquads.io.files.Outputs`).  Worker processes end with the run:
+SIGTERM, SIGINT and SIGHUP stop them, and on Linux they die with their parent.
 """
 
 from __future__ import annotations
@@ -11,15 +14,41 @@ import argparse
 import contextlib
 import json
 import os
+import signal
 import sys
 import time
 from collections.abc import Sequence
 from pathlib import Path
 
 from exactquads import __version__
+from exactquads import _validate as check
 from exactquads.errors import ExactQuadsError, InputError
+from exactquads.io.files import Outputs
 
-__all__ = ["main"]
+__all__ = [
+    "EXIT_BAD_INPUT",
+    "EXIT_INVALID",
+    "EXIT_OK",
+    "EXIT_SIGNAL_BASE",
+    "EXIT_STDOUT_CLOSED",
+    "EXIT_SYSTEM",
+    "main",
+]
+
+#: Exit statuses (docs/cli.md has the same table).
+EXIT_OK = 0
+#: ``certify`` only: the quads are not a valid partial convex quadrangulation.
+EXIT_INVALID = 1
+#: Bad input or usage: arguments, input files, output paths (before any work).
+EXIT_BAD_INPUT = 2
+#: The system refused a read or write (disk full, read-only, permission, I/O
+#: error) or memory ran out.
+EXIT_SYSTEM = 3
+#: Ended by signal N: status 128 + N (SIGHUP 129, SIGINT 130, SIGTERM 143).
+EXIT_SIGNAL_BASE = 128
+#: Standard output was closed by its reader (``| head -1``): quiet, as Unix
+#: tools killed by SIGPIPE (128 + 13).
+EXIT_STDOUT_CLOSED = 141
 
 
 class _Parser(argparse.ArgumentParser):
@@ -46,7 +75,7 @@ def _build_parser() -> argparse.ArgumentParser:
     quadrangulate.add_argument(
         "--iterations",
         "-k",
-        type=int,
+        type=_count("iterations", 0),
         default=100,
         metavar="K",
         help="liftings with independent random heights (default 100)",
@@ -65,7 +94,7 @@ def _build_parser() -> argparse.ArgumentParser:
     )
     quadrangulate.add_argument(
         "--time-limit",
-        type=float,
+        type=_SECONDS,
         default=None,
         metavar="SECONDS",
         help="budget of the local or exact solver",
@@ -103,21 +132,27 @@ def _build_parser() -> argparse.ArgumentParser:
     intersections.add_argument("--json", action="store_true", help="print JSON")
 
     table1 = add("table1", "reproduce the paper's Table 1 (and this library's improvements)")
-    table1.add_argument("--runs", type=int, default=5, help="runs per family (median by rate)")
-    table1.add_argument("--random-sets", type=int, default=10, help="Random sets averaged")
-    table1.add_argument("--iterations", type=int, default=100, help="liftings per run")
-    table1.add_argument("--seed", type=int, default=0)
+    table1.add_argument(
+        "--runs", type=_count("runs"), default=5, help="runs per family (median by rate)"
+    )
+    table1.add_argument(
+        "--random-sets", type=_count("random_sets"), default=10, help="Random sets averaged"
+    )
+    table1.add_argument(
+        "--iterations", type=_count("iterations"), default=100, help="liftings per run"
+    )
+    table1.add_argument("--seed", type=_SEED, default=0)
     table1.add_argument(
         "--improved", action="store_true", help="add the --mis local and --candidates both columns"
     )
     table1.add_argument(
-        "--local-time", type=float, default=30.0, metavar="SECONDS", help="budget of --improved"
+        "--local-time", type=_SECONDS, default=30.0, metavar="SECONDS", help="budget of --improved"
     )
     table1.add_argument(
         "--exact", action="store_true", help="add a --mis exact --candidates both column"
     )
     table1.add_argument(
-        "--exact-time", type=float, default=60.0, metavar="SECONDS", help="budget of --exact"
+        "--exact-time", type=_SECONDS, default=60.0, metavar="SECONDS", help="budget of --exact"
     )
     table1.add_argument(
         "--families", nargs="+", default=None, metavar="NAME", help="only these families"
@@ -133,17 +168,19 @@ def _build_parser() -> argparse.ArgumentParser:
 
     figures = add("figures", "data and PNG plots of the paper's Figs. 5-9")
     figures.add_argument("--out", type=Path, default=Path("figures"), metavar="DIR")
-    figures.add_argument("--seed", type=int, default=0)
+    figures.add_argument("--seed", type=_SEED, default=0)
     figures.add_argument("--quick", action="store_true", help="fewer runs, smaller sets")
 
     demo = add("demo", "QUADs vs pairing on an embedded point set, certified, with a picture")
     demo.add_argument("--plot", type=Path, default=Path("exactquads-demo.png"), metavar="FILE")
-    demo.add_argument("--seed", type=int, default=1)
+    demo.add_argument("--seed", type=_SEED, default=1)
 
     bench = add("bench", "time every stage of QUADs on uniform random points")
-    bench.add_argument("--n", type=int, nargs="+", default=[1000, 10000])
-    bench.add_argument("--iterations", type=int, default=10)
-    bench.add_argument("--seed", type=int, default=0)
+    bench.add_argument(
+        "--n", type=_count("n", 4, check.MAX_POINTS), nargs="+", default=[1000, 10000]
+    )
+    bench.add_argument("--iterations", type=_count("iterations"), default=10)
+    bench.add_argument("--seed", type=_SEED, default=0)
     return parser
 
 
@@ -159,7 +196,7 @@ def _add_result_options(command: argparse.ArgumentParser) -> None:
         metavar="QUADS",
         help="write the quads, 4 zero-based point indices a line",
     )
-    command.add_argument("--seed", type=int, default=None)
+    command.add_argument("--seed", type=_SEED, default=None)
     command.add_argument("--json", action="store_true", help="print one JSON object")
     command.add_argument(
         "--plot",
@@ -183,20 +220,100 @@ def _add_result_options(command: argparse.ArgumentParser) -> None:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the CLI; returns the exit status (0 ok, 1 certificate failed, 2 error)."""
+    """Run the CLI and return its exit status (the ``EXIT_*`` constants).
+
+    The one error boundary: bad input is :data:`EXIT_BAD_INPUT`, an OS error
+    (disk full, read-only, permission, a closed pipe) :data:`EXIT_SYSTEM`, each
+    as one line on stderr and never a traceback; a closed stdout ends quietly
+    (:data:`EXIT_STDOUT_CLOSED`), a signal with 128 + its number.
+    """
     try:
-        args = _build_parser().parse_args(argv)
-        return _COMMANDS[args.command](args)
+        with _signals_raise():
+            args = _build_parser().parse_args(argv)
+            status = _COMMANDS[args.command](args)
+            _say("", end="")  # stdout's last buffered text fails here, not at exit
+            return status
     except ExactQuadsError as error:
-        print(f"exactquads: error: {_one_line(error)}", file=sys.stderr)
-        return 2
+        return _fail(_one_line(error), EXIT_BAD_INPUT)
+    except OSError as error:
+        if error.filename == _STDOUT or (error.filename is None and isinstance(error, BrokenPipeError)):
+            _silence_stdout()
+            if isinstance(error, BrokenPipeError):
+                return EXIT_STDOUT_CLOSED
+        return _fail(_os_message(error), EXIT_SYSTEM)
+    except MemoryError:
+        return _fail("out of memory", EXIT_SYSTEM)
+    except _Signalled as signalled:
+        return _fail(f"interrupted by {signal.Signals(signalled.signum).name}", signalled.status)
     except KeyboardInterrupt:
-        print("exactquads: interrupted", file=sys.stderr)
-        return 130
+        return _fail("interrupted by SIGINT", EXIT_SIGNAL_BASE + signal.SIGINT)
+
+
+def _fail(message: str, status: int) -> int:
+    with contextlib.suppress(OSError, ValueError):
+        print(f"exactquads: error: {message}", file=sys.stderr)
+    return status
 
 
 def _one_line(error: Exception) -> str:
     return " ".join(str(error).split())
+
+
+def _os_message(error: OSError) -> str:
+    reason = error.strerror or _one_line(error) or type(error).__name__
+    return reason if error.filename is None else f"{error.filename}: {reason}"
+
+
+#: The file name of OS errors on standard output.
+_STDOUT = "standard output"
+
+
+def _say(text: str, end: str = "\n") -> None:
+    """Print to stdout, flushed, so that its OS errors surface here, named."""
+    try:
+        sys.stdout.write(text + end)
+        sys.stdout.flush()
+    except OSError as error:
+        error.filename = _STDOUT
+        raise
+
+
+def _silence_stdout() -> None:
+    """Point a broken stdout at /dev/null, so the interpreter's last flush is quiet."""
+    with contextlib.suppress(OSError, ValueError, AttributeError):
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+
+
+class _Signalled(BaseException):
+    """SIGTERM or SIGHUP arrived: unwinds like Ctrl-C (pools and temporary
+    files are cleaned up on the way out)."""
+
+    def __init__(self, signum: int) -> None:
+        super().__init__(signum)
+        self.signum = signum
+        self.status = EXIT_SIGNAL_BASE + signum
+
+
+def _raise_signalled(signum: int, frame) -> None:
+    raise _Signalled(signum)
+
+
+@contextlib.contextmanager
+def _signals_raise():
+    """SIGTERM and SIGHUP raise :class:`_Signalled` while the CLI runs (only in
+    the main thread, where Python runs handlers); the old handlers come back."""
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    names = [name for name in ("SIGTERM", "SIGHUP") if hasattr(signal, name)]
+    previous = {name: signal.signal(getattr(signal, name), _raise_signalled) for name in names}
+    try:
+        yield
+    finally:
+        for name, handler in previous.items():
+            signal.signal(getattr(signal, name), handler)
 
 
 # ----------------------------------------------------------------------- commands
@@ -208,17 +325,72 @@ def _one_line(error: Exception) -> str:
 AUTO_WORKERS_FROM = 30_000
 
 
+def _typed(parse, validate):
+    """An argparse type: parse the text, then apply the library's own check."""
+
+    def convert(text: str):
+        try:
+            return validate(parse(text))
+        except InputError as error:
+            raise argparse.ArgumentTypeError(str(error)) from None
+
+    return convert
+
+
+def _count(name: str, low: int = 1, high: int = check.MAX_ITERATIONS):
+    return _typed(check.parse_integer, lambda value: check.integer(value, name, low=low, high=high))
+
+
+_SEED = _typed(check.parse_integer, check.seed)
+_SECONDS = _typed(check.parse_real, check.seconds)
+
+
 def _workers(text: str) -> int | None:
-    """argparse type of ``--workers``: a count of at least 1, or None for auto."""
+    """argparse type of ``--workers``: a count of 1..MAX_WORKERS, or None for auto."""
     if text == "auto":
         return None
+    return _count("workers", 1, check.MAX_WORKERS)(text)
+
+
+@contextlib.contextmanager
+def _worker_pool(workers: int):
+    """A process pool of `workers` (None for 1) whose processes end with the run:
+    on any exception, a signal included, queued work is cancelled and the
+    workers are terminated instead of awaited."""
+    if workers <= 1:
+        yield None
+        return
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    pool = ProcessPoolExecutor(workers, initializer=_worker_setup, initargs=(os.getpid(),))
     try:
-        count = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number or auto, got {text!r}") from None
-    if count < 1:
-        raise argparse.ArgumentTypeError(f"must be at least 1, got {count}")
-    return count
+        yield pool
+    except BaseException:
+        pool.shutdown(wait=False, cancel_futures=True)
+        children = multiprocessing.active_children()
+        for child in children:
+            child.terminate()
+        for child in children:
+            child.join(timeout=5)
+        raise
+    pool.shutdown()
+
+
+def _worker_setup(parent: int) -> None:
+    """Pool initializer: default signal handling (a SIGTERM ends the worker; Ctrl-C
+    is the parent's to handle) and, on Linux, death with the parent process."""
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    if hasattr(signal, "SIGHUP"):
+        signal.signal(signal.SIGHUP, signal.SIG_DFL)
+    if sys.platform.startswith("linux"):
+        import ctypes
+
+        pr_set_pdeathsig = 1
+        ctypes.CDLL(None, use_errno=True).prctl(pr_set_pdeathsig, int(signal.SIGTERM))
+    if os.getppid() != parent:  # the parent died before prctl took effect
+        os._exit(EXIT_SIGNAL_BASE + signal.SIGTERM)
 
 
 def _auto_workers(n: int, iterations: int, candidates: str) -> int:
@@ -232,8 +404,8 @@ def _auto_workers(n: int, iterations: int, candidates: str) -> int:
     return max(1, min(cpus, iterations))
 
 
-def _check_output_suffixes(args: argparse.Namespace) -> None:
-    """Refuse unknown picture or mesh formats before any work is done."""
+def _outputs(args: argparse.Namespace) -> Outputs:
+    """The outputs of a result command, checked (formats, paths) before any work."""
     if args.plot is not None:
         from exactquads.io.plot import _picture_format
 
@@ -242,13 +414,14 @@ def _check_output_suffixes(args: argparse.Namespace) -> None:
         from exactquads.mesh import _format_of
 
         _format_of(args.mesh)
+    return Outputs([args.output, args.plot, args.mesh], inputs=[args.points])
 
 
 def _run_quadrangulate(args: argparse.Namespace) -> int:
     from exactquads.geometry.points import as_point_set
     from exactquads.pipeline import quadrangulate
 
-    _check_output_suffixes(args)
+    outputs = _outputs(args)
     progress = None if args.quiet or args.json or not sys.stderr.isatty() else _progress_bar()
     duplicates = "error" if args.strict_duplicates else "merge"
     clock = time.perf_counter()
@@ -257,13 +430,7 @@ def _run_quadrangulate(args: argparse.Namespace) -> int:
     workers = args.workers
     if workers is None:
         workers = _auto_workers(points.n, args.iterations, args.candidates)
-    if workers > 1:
-        from concurrent.futures import ProcessPoolExecutor
-
-        pool = ProcessPoolExecutor(workers)
-    else:
-        pool = contextlib.nullcontext()
-    with pool as executor:
+    with _worker_pool(workers) as executor:
         result = quadrangulate(
             points,
             iterations=args.iterations,
@@ -277,51 +444,53 @@ def _run_quadrangulate(args: argparse.Namespace) -> int:
         )
     result.stats["workers"] = workers
     result.stats["timings"]["read"] = seconds_read
-    return _finish(result, args)
+    return _finish(result, args, outputs)
 
 
 def _run_pair(args: argparse.Namespace) -> int:
     from exactquads.pairing import pair_triangles
 
-    _check_output_suffixes(args)
+    outputs = _outputs(args)
     result = pair_triangles(
         args.points,
         method=args.method,
         seed=args.seed,
         duplicates="error" if args.strict_duplicates else "merge",
     )
-    return _finish(result, args)
+    return _finish(result, args, outputs)
 
 
-def _finish(result, args: argparse.Namespace) -> int:
-    """Write the outputs a result command asked for, then print its summary."""
+def _finish(result, args: argparse.Namespace, outputs: Outputs) -> int:
+    """Write the outputs a result command asked for (all or none), then print
+    its summary."""
     from exactquads.io.quadfile import write_quads
 
     summary = result.to_json()
     mesh = None
-    if args.mesh is not None:
-        from exactquads.mesh import complete_mesh, write_mesh
+    with outputs:
+        if args.mesh is not None:
+            from exactquads.mesh import complete_mesh, write_mesh
 
-        mesh = complete_mesh(result.points, result.quads)
-        write_mesh(args.mesh, mesh)
-        summary["mesh"] = {
-            "file": str(args.mesh),
-            "quads": len(mesh.quads),
-            "added_quads": mesh.added_quads,
-            "triangles": len(mesh.triangles),
-        }
-    if args.plot is not None:
-        from exactquads.io.plot import plot_result
+            mesh = complete_mesh(result.points, result.quads)
+            write_mesh(args.mesh, mesh)
+            summary["mesh"] = {
+                "file": str(args.mesh),
+                "quads": len(mesh.quads),
+                "added_quads": mesh.added_quads,
+                "triangles": len(mesh.triangles),
+            }
+        if args.plot is not None:
+            from exactquads.io.plot import plot_result
 
-        plot_result(result if mesh is None else mesh, args.plot)
-    if args.output is not None:
-        write_quads(args.output, result.quads)
+            plot_result(result if mesh is None else mesh, args.plot)
+        if args.output is not None:
+            write_quads(args.output, result.quads)
     if args.json:
-        print(json.dumps(summary, sort_keys=True))
+        _say(json.dumps(summary, sort_keys=True))
     else:
-        print(result.summary())
+        _say(result.summary())
         if mesh is not None:
-            print(
+            _say(
                 f"mesh: {len(mesh.quads)} quads ({mesh.added_quads} added by pairing "
                 f"leftover triangles), {len(mesh.triangles)} triangles -> {args.mesh}"
             )
@@ -335,20 +504,21 @@ def _run_certify(args: argparse.Namespace) -> int:
 
     points = as_point_set(args.points)
     report = certify(points, read_quads(args.quads))
-    print(json.dumps(report.to_json(), sort_keys=True) if args.json else report.summary())
+    _say(json.dumps(report.to_json(), sort_keys=True) if args.json else report.summary())
     return 0 if report.valid else 1
 
 
 def _run_intersections(args: argparse.Namespace) -> int:
     from exactquads.io.segmentfile import run_cli
 
-    sys.stdout.write(run_cli(args.segments, as_json=args.json))
+    _say(run_cli(args.segments, as_json=args.json), end="")
     return 0
 
 
 def _run_table1(args: argparse.Namespace) -> int:
     from exactquads.paper.experiments import format_table1, table1
 
+    outputs = Outputs([args.json_out])
     rows = table1(
         runs=args.runs,
         random_sets=args.random_sets,
@@ -363,30 +533,37 @@ def _run_table1(args: argparse.Namespace) -> int:
     if args.json_out is not None:
         from exactquads.io.files import write_text_atomic
 
-        write_text_atomic(args.json_out, json.dumps(rows, indent=2, sort_keys=True) + "\n")
-    print(format_table1(rows))
+        with outputs:
+            write_text_atomic(args.json_out, json.dumps(rows, indent=2, sort_keys=True) + "\n")
+    _say(format_table1(rows))
     return 0
 
 
 def _run_figures(args: argparse.Namespace) -> int:
     from exactquads.paper.experiments import figures
 
-    for path in figures(args.out, seed=args.seed, quick=args.quick):
-        print(path)
+    with Outputs():  # every figure file, or none
+        paths = figures(args.out, seed=args.seed, quick=args.quick)
+    for path in paths:
+        _say(str(path))
     return 0
 
 
 def _run_demo(args: argparse.Namespace) -> int:
+    from exactquads.io.plot import _picture_format
     from exactquads.paper.experiments import demo
 
-    print(demo(plot=args.plot, seed=args.seed))
+    _picture_format(args.plot)
+    with Outputs([args.plot]):
+        text = demo(plot=args.plot, seed=args.seed)
+    _say(text)
     return 0
 
 
 def _run_bench(args: argparse.Namespace) -> int:
     from exactquads.paper.experiments import bench
 
-    print(bench(args.n, iterations=args.iterations, seed=args.seed))
+    _say(bench(args.n, iterations=args.iterations, seed=args.seed))
     return 0
 
 

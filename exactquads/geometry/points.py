@@ -23,6 +23,7 @@ import csv
 import io
 import json
 import math
+import os
 import re
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
@@ -52,12 +53,16 @@ _NUMBER = re.compile(
       | \.\d+([eE][+-]?\d+)?         # .5
       | \d+\s*/\s*\d+                # 1/3
     )""",
-    re.VERBOSE,
+    re.VERBOSE | re.ASCII,  # ASCII digits only: int() would also read Arabic-Indic ones
 )
 #: Largest decimal exponent accepted ("1e10000"): 10**exponent is built exactly,
 #: and an exponent of a billion would take hours and gigabytes.
 MAX_EXPONENT = 10_000
-_EXPONENT = re.compile(r"[eE]([+-]?\d+)$")
+_EXPONENT = re.compile(r"[eE]([+-]?[0-9]+)$")
+#: Largest points file read, in bytes (1 GiB, some 50 million points): the bound
+#: that keeps an endless or special file (/dev/zero, a pipe) from eating memory.
+MAX_INPUT_BYTES = 2**30
+_CHUNK = 2**20
 _SPECIAL = re.compile(r"[+-]?(nan|inf|infinity)", re.IGNORECASE)
 
 
@@ -449,17 +454,33 @@ def _table_rows(path: Path, text: str, columns: int) -> list[tuple[Fraction, ...
     return rows
 
 
-def _read_text(path: Path) -> str:
+def _read_bytes(path: Path) -> bytes:
+    """The bytes of a text input, at most MAX_INPUT_BYTES, read in chunks so an
+    endless or binary stream is refused early.  Other OS errors (permission,
+    I/O) propagate: they are the system's, not the input's."""
     try:
-        data = path.read_bytes()
+        with open(path, "rb") as handle:
+            if os.fstat(handle.fileno()).st_size > MAX_INPUT_BYTES:
+                raise InputError(f"{path}: larger than {MAX_INPUT_BYTES:,} bytes")
+            chunks, size = [], 0
+            while chunk := handle.read(_CHUNK):
+                if b"\0" in chunk:
+                    raise InputError(f"{path}: binary data, not a text file")
+                size += len(chunk)
+                if size > MAX_INPUT_BYTES:
+                    raise InputError(
+                        f"{path}: more than {MAX_INPUT_BYTES:,} bytes (an endless or special file?)"
+                    )
+                chunks.append(chunk)
     except FileNotFoundError:
         raise InputError(f"{path}: no such file") from None
     except IsADirectoryError:
         raise InputError(f"{path}: is a directory, not a file") from None
-    except OSError as error:
-        raise InputError(f"{path}: cannot read ({error.strerror})") from None
-    if b"\0" in data:
-        raise InputError(f"{path}: binary data, not a text file")
+    return b"".join(chunks)
+
+
+def _read_text(path: Path) -> str:
+    data = _read_bytes(path)
     try:
         return data.decode("utf-8-sig")
     except UnicodeDecodeError as error:
@@ -478,7 +499,7 @@ def _text_lines(text: str) -> Iterable[tuple[int, list[str]]]:
 
 def _csv_lines(text: str, path: Path) -> Iterable[tuple[int, list[str]]]:
     first = True
-    for number, row in enumerate(csv.reader(io.StringIO(text)), start=1):
+    for number, row in enumerate(_csv_rows(text, path), start=1):
         fields = [f.strip() for f in row if f.strip()]
         if not fields or fields[0].startswith("#"):
             continue
@@ -487,6 +508,15 @@ def _csv_lines(text: str, path: Path) -> Iterable[tuple[int, list[str]]]:
             if not any(_NUMBER.fullmatch(f) or _SPECIAL.fullmatch(f) for f in fields):
                 continue  # a header line such as "x,y" (possibly after comments)
         yield number, fields
+
+
+def _csv_rows(text: str, path: Path) -> Iterable[list[str]]:
+    """csv.reader's rows; its errors (a field over the size limit) name the line."""
+    reader = csv.reader(io.StringIO(text))
+    try:
+        yield from reader
+    except csv.Error as error:
+        raise InputError(f"{path}:{reader.line_num}: not a readable CSV row ({error})") from None
 
 
 def load_points(source: str | Path) -> list[tuple[Fraction, ...]] | np.ndarray:
@@ -544,12 +574,15 @@ def _integer_pairs(text: str) -> np.ndarray | None:
 
 
 def _json_points(path: Path) -> list[tuple[Fraction, ...]]:
+    text = _read_text(path)
     try:
-        data = json.loads(_read_text(path), parse_float=Decimal)
+        data = json.loads(text, parse_float=Decimal)
     except json.JSONDecodeError as error:
         raise InputError(f"{path}:{error.lineno}: invalid JSON ({error.msg})") from None
     except ValueError as error:  # an integer literal over the int-conversion digit limit
         raise InputError(f"{path}: unreadable JSON number ({error})") from None
+    except RecursionError:
+        raise InputError(f"{path}: JSON nested too deeply") from None
     if isinstance(data, dict):
         if "points" not in data:
             raise InputError(f"{path}: JSON object has no 'points' key")

@@ -13,7 +13,9 @@ from exactquads.io.files import write_text_atomic
 
 __all__ = ["read_quads", "write_quads"]
 
-_INDEX = re.compile(r"\+?\d+")
+_INDEX = re.compile(r"\+?[0-9]+")  # ASCII digits only
+#: Indices are int64: the largest has 19 digits.
+_MAX_INDEX = 2**63 - 1
 
 
 def read_quads(source: str | Path) -> np.ndarray:
@@ -28,12 +30,18 @@ def read_quads(source: str | Path) -> np.ndarray:
             raise InputError(f"{path}:{number}: expected 4 point indices, got {len(fields)}")
         for field in fields:
             if not _INDEX.fullmatch(field):
-                raise InputError(f"{path}:{number}: {field!r} is not a zero-based point index")
+                shown = field if len(field) <= 40 else field[:37] + "..."
+                raise InputError(f"{path}:{number}: {shown!r} is not a zero-based point index")
+            if len(field.lstrip("+0")) > 19 or int(field) > _MAX_INDEX:
+                raise InputError(
+                    f"{path}:{number}: index {field[:25]}{'...' if len(field) > 25 else ''} "
+                    f"is too large (at most {_MAX_INDEX:,})"
+                )
         rows.append([int(v) for v in fields])
     return np.array(rows, dtype=np.int64).reshape(-1, 4)
 
 
 def write_quads(target: str | Path, quads: np.ndarray) -> None:
-    """Write quads atomically, one ``i j k l`` line each."""
+    """Write quads, one ``i j k l`` line each (atomically, see :mod:`exactquads.io.files`)."""
     lines = [" ".join(map(str, row)) for row in np.asarray(quads, dtype=np.int64).tolist()]
     write_text_atomic(target, "".join(line + "\n" for line in lines))
