@@ -236,7 +236,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except ExactQuadsError as error:
         return _fail(_one_line(error), EXIT_BAD_INPUT)
     except OSError as error:
-        if error.filename == _STDOUT or (error.filename is None and isinstance(error, BrokenPipeError)):
+        if error.filename == _STDOUT or (
+            error.filename is None and isinstance(error, BrokenPipeError)
+        ):
             _silence_stdout()
             if isinstance(error, BrokenPipeError):
                 return EXIT_STDOUT_CLOSED
@@ -349,7 +351,11 @@ def _workers(text: str) -> int | None:
     """argparse type of ``--workers``: a count of 1..MAX_WORKERS, or None for auto."""
     if text == "auto":
         return None
-    return _count("workers", 1, check.MAX_WORKERS)(text)
+    try:
+        count = check.parse_integer(text)
+    except InputError:
+        raise argparse.ArgumentTypeError(f"expected a number or auto, got {text!r}") from None
+    return _count("workers", 1, check.MAX_WORKERS)(str(count))
 
 
 @contextlib.contextmanager

@@ -30,6 +30,7 @@ from typing import Any, Literal
 import networkx as nx
 import numpy as np
 
+from exactquads import _validate as check
 from exactquads import mis
 from exactquads.errors import InputError
 from exactquads.geometry.hull import hull
@@ -135,7 +136,8 @@ def pair_triangles(
     """
     if method not in METHODS:
         raise InputError(f"method must be one of {', '.join(METHODS)}; got {method!r}")
-    ps = as_point_set(points, duplicates=duplicates)
+    seed, time_limit = check.seed(seed), check.seconds(time_limit)
+    ps = as_point_set(points, duplicates=duplicates).require(4)  # as quadrangulate
     timings: dict[str, float] = {}
 
     start = time.perf_counter()

@@ -18,6 +18,7 @@ from typing import Any
 
 import numpy as np
 
+from exactquads import _validate as check
 from exactquads import mis as mis_solvers
 from exactquads.errors import CertificationError, InputError
 from exactquads.geometry.hull import hull
@@ -350,6 +351,8 @@ def quadrangulate(
     InputError
         Fewer than 4 distinct points, or an unknown or malformed option.
     """
+    iterations = check.integer(iterations, "iterations", low=0, high=check.MAX_ITERATIONS)
+    seed, time_limit = check.seed(seed), check.seconds(time_limit)
     if mis not in MIS_SOLVERS:
         raise InputError(f"mis must be one of {', '.join(MIS_SOLVERS)}; got {mis!r}")
     source = candidate_source(candidates)

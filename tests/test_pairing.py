@@ -137,7 +137,8 @@ def test_collinear_and_tiny_inputs():
     r = pair_triangles(line)
     assert len(r.quads) == 0 and r.q is None and r.rate is None and r.h == 6
     assert r.to_json()["rate"] is None
-    assert len(pair_triangles([(0, 0), (1, 0), (0, 1)]).quads) == 0
+    with pytest.raises(InputError, match="at least 4 distinct points"):  # as quadrangulate
+        pair_triangles([(0, 0), (1, 0), (0, 1)])
 
 
 def test_conflict_cliques_cover_shared_triangles():

@@ -66,9 +66,7 @@ class _Target:
             raise InputError(f"{self.path}: is a directory, not a file")
         self.special = info is not None and not stat.S_ISREG(info.st_mode)
         self.mode = None if info is None or self.special else stat.S_IMODE(info.st_mode)
-        self.identity = (
-            (info.st_dev, info.st_ino) if info is not None else ("new", str(self.final))
-        )
+        self.identity = (info.st_dev, info.st_ino) if info is not None else ("new", str(self.final))
         if not self.special and not self.final.parent.is_dir():
             raise InputError(f"{self.path}: folder {self.path.parent} does not exist")
 

@@ -68,6 +68,7 @@ import scipy.sparse as sp
 from scipy.optimize import Bounds, LinearConstraint, milp
 from scipy.sparse.csgraph import connected_components
 
+from exactquads import _validate as check
 from exactquads.errors import InputError
 from exactquads.mis._graph import CSRGraph, gather_rows, to_csr_graph
 from exactquads.mis.bound import lagrangian_bound
@@ -425,6 +426,7 @@ def exact(
     (3, 'optimal', 3)
     """
     clock = time.perf_counter()
+    time_limit = check.seconds(time_limit)
     if backend not in BACKENDS:
         raise InputError(f"backend must be one of {', '.join(BACKENDS)}; got {backend!r}")
     if backend == "scip" and importlib.util.find_spec("pyscipopt") is None:

@@ -34,6 +34,7 @@ from typing import Any
 
 import numpy as np
 
+from exactquads import _validate as check
 from exactquads.errors import InputError
 from exactquads.mis._graph import CSRGraph, gather_rows, to_csr_graph
 from exactquads.mis.greedy import greedy_vertices
@@ -234,10 +235,9 @@ def local_search(
     clock = time.perf_counter()
     if time_limit is None and max_iterations is None:
         raise InputError("local_search needs a finite time_limit or max_iterations")
-    if time_limit is not None and not time_limit >= 0:
-        raise InputError(f"time_limit must be >= 0 seconds, got {time_limit}")
-    if max_iterations is not None and max_iterations < 0:
-        raise InputError(f"max_iterations must be >= 0, got {max_iterations}")
+    time_limit = check.seconds(time_limit)
+    if max_iterations is not None:
+        max_iterations = check.integer(max_iterations, "max_iterations", low=0)
     csr = to_csr_graph(graph)
     initial = _start_set(csr, start)
     seed = integer_seed(seed)

@@ -12,6 +12,7 @@ from typing import Any
 
 import numpy as np
 
+from exactquads import _validate as check
 from exactquads.errors import InputError
 from exactquads.geometry.points import as_point_set
 from exactquads.pairing import pair_triangles
@@ -42,8 +43,15 @@ def demo(*, plot: str | Path | None = "exactquads-demo.png", seed: int = 1) -> s
     """QUADs (paper settings and improved) vs pairing on the embedded set.
 
     Every result is certified independently; a picture of the improved
-    result is written to `plot` (None: no picture).
+    result is written to `plot` (None: no picture), checked before any work.
     """
+    seed = check.seed(seed)
+    if plot is not None:
+        from exactquads.io.files import check_outputs
+        from exactquads.io.plot import _picture_format
+
+        _picture_format(plot)
+        check_outputs([plot])
     points = demo_points()
     runs: list[tuple[str, Any, float]] = []
     for name, run in (
@@ -80,6 +88,11 @@ def demo(*, plot: str | Path | None = "exactquads-demo.png", seed: int = 1) -> s
 
 def bench(sizes: list[int], *, iterations: int = 10, seed: int = 0) -> str:
     """Per-stage times of QUADs on uniform random points, as a markdown table."""
+    if isinstance(sizes, (str, bytes)) or not hasattr(sizes, "__iter__"):
+        raise InputError(f"sizes must be a list of point counts, got {sizes!r}")
+    sizes = [check.integer(n, "n", low=4, high=check.MAX_POINTS) for n in sizes]
+    iterations = check.integer(iterations, "iterations", low=1, high=check.MAX_ITERATIONS)
+    seed = check.integer(seed, "seed", low=0, high=check.MAX_SEED)
     rows = ["| n | stage | seconds |", "|---:|---|---:|"]
     for n in sizes:
         rng = np.random.default_rng(seed)
@@ -138,6 +151,20 @@ def table1(
     these two columns depend on the machine's speed and load.  Returns one
     JSON-able dict per family, with the paper's numbers beside ours.
     """
+    runs, random_sets, iterations = (
+        check.integer(value, name, low=1, high=check.MAX_ITERATIONS)
+        for value, name in (
+            (runs, "runs"),
+            (random_sets, "random_sets"),
+            (iterations, "iterations"),
+        )
+    )
+    # every seed used, seed + 1000 * set + run, stays a valid seed
+    seed = check.integer(seed, "seed", low=0, high=check.MAX_SEED - 1000 * random_sets - runs)
+    local_time, exact_time = (
+        check.seconds(local_time, "local_time"),
+        check.seconds(exact_time, "exact_time"),
+    )
     unknown = sorted(set(families or ()) - set(PAPER_FAMILIES))
     if unknown:
         raise InputError(
@@ -437,6 +464,7 @@ def figure9(out: Path, *, seed: int, samples: int) -> list[Path]:
 
 def figures(out: str | Path, *, seed: int = 0, quick: bool = False) -> list[Path]:
     """Write the data (JSON) and PNG plots of the paper's Figs. 5-9 into `out`."""
+    seed = check.integer(seed, "seed", low=0, high=check.MAX_SEED)
     out = Path(out)
     try:
         out.mkdir(parents=True, exist_ok=True)
