@@ -196,3 +196,16 @@ def test_auto_workers_only_for_large_lifting_jobs(monkeypatch, tmp_path, capsys)
     status, out, _ = run(["quadrangulate", points, "-k", "3", "--json"], capsys)
     summary = json.loads(out)
     assert status == 0 and summary["workers"] == 1 and summary["timings"]["read"] >= 0
+
+
+def test_exit_statuses_are_documented():
+    from exactquads import cli
+
+    table = (Path(__file__).resolve().parents[1] / "docs" / "cli.md").read_text()
+    table = table[table.index("| status | meaning |") :].split("\n\n", 1)[0]
+    documented = {line.split("|")[1].strip() for line in table.splitlines()[2:]}
+    statuses = {name: getattr(cli, name) for name in cli.__all__ if name.startswith("EXIT_")}
+    assert len(set(statuses.values())) == len(statuses)  # distinct meanings
+    for name, status in statuses.items():
+        shown = "128 + N" if name == "EXIT_SIGNAL_BASE" else str(status)
+        assert shown in documented, name

@@ -6,8 +6,8 @@ What happens to a target depends on what it is:
   is then renamed over it (atomic: readers see the old or the new content);
 - a symbolic link is followed, and its final target replaced that way (the
   link stays a link);
-- a character device, FIFO or socket (``/dev/null``, a named pipe) is written
-  to directly, never replaced;
+- a character device, FIFO or socket (``/dev/null``, a named pipe), and any
+  path under ``/dev`` (``/dev/stdout``), is written to directly, never replaced;
 - a directory, a missing folder, or a file that is also an input is refused
   with :class:`~exactquads.errors.InputError`.
 
@@ -57,14 +57,17 @@ class _Target:
         self.path = Path(target)
         if not str(target):
             raise InputError("an output file name is empty")
-        self.final = Path(os.path.realpath(self.path))  # symlinks followed
         try:
-            info = os.stat(self.final)
+            info = os.stat(self.path)  # symlinks followed
         except FileNotFoundError:
             info = None
         if info is not None and stat.S_ISDIR(info.st_mode):
             raise InputError(f"{self.path}: is a directory, not a file")
-        self.special = info is not None and not stat.S_ISREG(info.st_mode)
+        # /dev/stdout and friends are written through, whatever they point at
+        self.special = info is not None and (
+            not stat.S_ISREG(info.st_mode) or self.path.absolute().parts[1:2] == ("dev",)
+        )
+        self.final = self.path if self.special else Path(os.path.realpath(self.path))
         self.mode = None if info is None or self.special else stat.S_IMODE(info.st_mode)
         self.identity = (info.st_dev, info.st_ino) if info is not None else ("new", str(self.final))
         if not self.special and not self.final.parent.is_dir():
