@@ -136,7 +136,7 @@ def pair_triangles(
     """
     if method not in METHODS:
         raise InputError(f"method must be one of {', '.join(METHODS)}; got {method!r}")
-    seed, time_limit = check.seed(seed), check.seconds(time_limit)
+    time_limit = check.seconds(time_limit)  # seeds are checked by exactquads.seeds
     ps = as_point_set(points, duplicates=duplicates).require(4)  # as quadrangulate
     timings: dict[str, float] = {}
 

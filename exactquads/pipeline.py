@@ -352,7 +352,7 @@ def quadrangulate(
         Fewer than 4 distinct points, or an unknown or malformed option.
     """
     iterations = check.integer(iterations, "iterations", low=0, high=check.MAX_ITERATIONS)
-    seed, time_limit = check.seed(seed), check.seconds(time_limit)
+    time_limit = check.seconds(time_limit)  # seeds are checked by exactquads.seeds
     if mis not in MIS_SOLVERS:
         raise InputError(f"mis must be one of {', '.join(MIS_SOLVERS)}; got {mis!r}")
     source = candidate_source(candidates)
