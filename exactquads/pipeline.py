@@ -18,6 +18,7 @@ from typing import Any
 
 import numpy as np
 
+from exactquads import _validate as check
 from exactquads import mis as mis_solvers
 from exactquads.errors import InputError
 from exactquads.geometry.hull import hull
@@ -167,6 +168,8 @@ def quadrangulate(
     InputError
         Fewer than 4 distinct points, or an unknown or malformed option.
     """
+    iterations = check.integer(iterations, "iterations", low=0, high=check.MAX_ITERATIONS)
+    time_limit = check.seconds(time_limit)  # seeds are checked by exactquads.seeds
     if not callable(mis) and mis not in MIS_SOLVERS:
         raise InputError(f"mis must be one of {', '.join(MIS_SOLVERS)}; got {mis!r}")
     source = candidate_source(candidates)
