@@ -11,9 +11,10 @@ along either diagonal into two closed-empty triangles, and conversely two
 closed-empty triangles on opposite sides of a common edge whose union is
 strictly convex form a valid quad (a point on the shared edge would lie in both
 closed triangles).  So the closed-empty triangles are found first -- every
-triple, each tested against the points in its x range (a contiguous run of the
-x-sorted points; rounding to float64 is monotone, so the float range test never
-drops a point that could lie in the triangle) by exact orientations -- and then
+non-degenerate triple, its emptiness decided exactly by
+:func:`exactquads.quads.validity.empty_mask` as the quad (a, b, c, a): the
+repeated vertex adds the edge a -> a, whose test (a zero cross product >= 0)
+every point passes, so the closed "quad" is the closed triangle -- and then
 joined along their edges.  Work and memory grow like n^3, hence the size limit.
 
 Examples
@@ -31,15 +32,15 @@ import numpy as np
 from exactquads.errors import InputError
 from exactquads.geometry.points import PointSet, as_point_set
 from exactquads.geometry.predicates import canonical_rotation, orient2d
-from exactquads.quads.validity import _ranks_within
+from exactquads.quads.validity import PointIndex, _ranks_within, empty_mask
 
 __all__ = ["MAX_POINTS", "all_valid_quads", "empty_triangles"]
 
 #: Default limit on the number of distinct points (n^3 / 6 triangles are tested).
 MAX_POINTS = 200
 
-#: Triangles tested per chunk (bounds the memory of the (triangle, point) pairs).
-_TRIANGLES_PER_CHUNK = 1 << 14
+#: Triples tested per chunk (bounds the memory of their orientation tests).
+_TRIPLES_PER_CHUNK = 1 << 14
 
 
 def _check_size(ps: PointSet, max_points: int) -> None:
@@ -60,29 +61,6 @@ def _triples(n: int) -> np.ndarray:
     return np.stack([i, j, k], axis=1).astype(np.int64)
 
 
-def _closed_empty(ps: PointSet, triangles: np.ndarray, order: np.ndarray, xs: np.ndarray):
-    """Which CCW triangles hold no other point of S in their closed region."""
-    x = ps.floats[:, 0][triangles]
-    y = ps.floats[:, 1][triangles]
-    low = np.searchsorted(xs, x.min(axis=1), side="left")
-    high = np.searchsorted(xs, x.max(axis=1), side="right")
-    sizes = high - low
-    which = np.repeat(np.arange(len(triangles)), sizes)
-    point = order[_ranks_within(sizes) + np.repeat(low, sizes)]
-    py = ps.floats[point, 1]
-    keep = (py >= y.min(axis=1)[which]) & (py <= y.max(axis=1)[which])
-    rows = triangles[which]
-    keep &= (rows != point[:, None]).all(axis=1)
-    which, point, rows = which[keep], point[keep], rows[keep]
-    inside = np.ones(len(which), dtype=bool)
-    for corner in range(3):
-        a, b = rows[:, corner], rows[:, (corner + 1) % 3]
-        inside[inside] = orient2d(ps, a[inside], b[inside], point[inside]) >= 0
-    empty = np.ones(len(triangles), dtype=bool)
-    empty[which[inside]] = False
-    return empty
-
-
 def empty_triangles(points: Any, *, max_points: int = MAX_POINTS) -> np.ndarray:
     """All closed-empty triangles of the distinct points, counter-clockwise.
 
@@ -92,27 +70,30 @@ def empty_triangles(points: Any, *, max_points: int = MAX_POINTS) -> np.ndarray:
     """
     ps = as_point_set(points)
     _check_size(ps, max_points)
-    order = np.argsort(ps.floats[:, 0], kind="stable")
-    xs = ps.floats[order, 0]
+    index = PointIndex(ps)
     found = []
     triples = _triples(ps.n)
-    for begin in range(0, len(triples), _TRIANGLES_PER_CHUNK):
-        part = triples[begin : begin + _TRIANGLES_PER_CHUNK]
+    for begin in range(0, len(triples), _TRIPLES_PER_CHUNK):
+        part = triples[begin : begin + _TRIPLES_PER_CHUNK]
         turn = orient2d(ps, part[:, 0], part[:, 1], part[:, 2])
         part, clockwise = part[turn != 0], turn[turn != 0] < 0
         part[clockwise] = part[clockwise][:, [0, 2, 1]]
-        found.append(part[_closed_empty(ps, part, order, xs)])
+        found.append(part[empty_mask(ps, part[:, [0, 1, 2, 0]], index=index)])
     if not found:
         return np.zeros((0, 3), dtype=np.int64)
     return np.concatenate(found)
 
 
-def all_valid_quads(points: Any, *, max_points: int = MAX_POINTS) -> np.ndarray:
+def all_valid_quads(
+    points: Any, *, max_points: int = MAX_POINTS, triangles: np.ndarray | None = None
+) -> np.ndarray:
     """Every valid quad of the distinct points.
 
     Returns a (m, 4) int64 array, rows counter-clockwise with the smallest
     index first, sorted lexicographically (the row form of
-    :func:`exactquads.quads.candidates.candidate_quads`).
+    :func:`exactquads.quads.candidates.candidate_quads`).  `triangles`, if
+    given, must be :func:`empty_triangles` of the same points (spares
+    computing them again).
 
     Raises
     ------
@@ -121,7 +102,8 @@ def all_valid_quads(points: Any, *, max_points: int = MAX_POINTS) -> np.ndarray:
     """
     ps = as_point_set(points)
     _check_size(ps, max_points)
-    triangles = empty_triangles(ps, max_points=max_points)
+    if triangles is None:
+        triangles = empty_triangles(ps, max_points=max_points)
     n = ps.n
     # Each triangle (a, b, c) offers its directed edges (u, v) with apex w on the left.
     u = triangles.reshape(-1)
