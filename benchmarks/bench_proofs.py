@@ -1,0 +1,105 @@
+"""Benchmark: proven optima over all valid quads (exactquads.optimum), per set.
+
+For each set it prints n, h, the quads found / the proven bound over every
+valid quad, the status ("optimal" or "feasible"), the wall-clock seconds of
+:func:`exactquads.optimum.maximum_quadrangulation`, the formulation size
+(empty triangles, valid quads, side rows) and, for comparison, what the
+default pipeline (:func:`exactquads.quadrangulate`, greedy over 100 liftings'
+tetrahedra) finds on the same input and seed.  Targets: n <= 40 optimal
+within 60 s each; n = 100 optimal or a gap of at most one within 10 minutes.
+
+Run: ``python3 benchmarks/bench_proofs.py [--large] [--time-limit 60]
+[--large-time-limit 600] [--json out.json]`` (``--large`` adds n = 100).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+
+import numpy as np
+
+from exactquads import quadrangulate
+from exactquads.optimum import maximum_quadrangulation
+from exactquads.paper import pointsets
+
+
+def _with_centre(n: int) -> np.ndarray:
+    """n - 1 cocircular points and the circle's centre."""
+    return np.vstack([pointsets.cocircular(n - 1), [[0, 0]]])
+
+
+SMALL = {
+    **{
+        f"uniform-{seed}": (lambda s=seed: pointsets.random_uniform(40, seed=s))
+        for seed in range(4)
+    },
+    "extreme": lambda: pointsets.extreme(40),
+    "double_circle": lambda: pointsets.double_circle(40),
+    "grid 6x6": lambda: pointsets.grid(36),
+    "cocircular+centre": lambda: _with_centre(31),
+    "convex position": lambda: pointsets.cocircular(40),
+    "duplicates": lambda: pointsets.duplicated(40),
+}
+LARGE = {
+    "extreme": lambda: pointsets.extreme(100),
+    "cross": lambda: pointsets.cross(100),
+    "uniform": lambda: pointsets.random_uniform(100, seed=0),
+}
+
+
+def measure(name: str, points, time_limit: float) -> dict:
+    clock = time.perf_counter()
+    found = maximum_quadrangulation(points, time_limit=time_limit)
+    seconds = time.perf_counter() - clock
+    default = quadrangulate(points, seed=0)
+    stats = found.stats
+    return {
+        "set": name,
+        "n": found.n,
+        "h": found.h,
+        "quads": len(found.quads),
+        "bound": stats["bound"],
+        "status": stats["status"],
+        "seconds": seconds,
+        "start": stats["start"],
+        "default": len(default.quads),
+        "formulation": stats["proof"].get("formulation"),
+        "method": stats["proof"]["method"],
+    }
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--large", action="store_true", help="also n = 100")
+    parser.add_argument("--time-limit", type=float, default=60.0)
+    parser.add_argument("--large-time-limit", type=float, default=600.0)
+    parser.add_argument("--json", default=None)
+    args = parser.parse_args()
+    runs = [(name, make, args.time_limit) for name, make in SMALL.items()]
+    if args.large:
+        runs += [(name, make, args.large_time_limit) for name, make in LARGE.items()]
+    print(
+        f"{'set':>18} {'n':>4} {'h':>3} {'opt/bound':>9} {'status':>8} {'s':>6} "
+        f"{'start':>5} {'default':>7}  formulation"
+    )
+    rows = []
+    for name, make, limit in runs:
+        row = measure(name, make(), limit)
+        rows.append(row)
+        size = row["formulation"] or {}
+        shape = " ".join(f"{k} {v}" for k, v in size.items()) or row["method"]
+        print(
+            f"{name:>18} {row['n']:>4} {row['h']:>3} {row['quads']:>4}/{row['bound']:<4} "
+            f"{row['status']:>8} {row['seconds']:>6.1f} {row['start']:>5} {row['default']:>7}  "
+            f"{shape}",
+            flush=True,
+        )
+    if args.json:
+        with open(args.json, "w") as out:
+            json.dump(rows, out, indent=1)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,182 @@
+"""The proven optimum against brute force over every subset of valid quads.
+
+The oracle here never calls exactquads: valid quads are the 4-subsets in
+strictly convex position (oracles.convex_order) with no other point in the
+closed quad (oracles.locate), two quads conflict unless an edge of one has
+the other in its closed outer half-plane (convex polygons with disjoint
+interiors are separated by an edge line), and the largest conflict-free
+subset is found by exhaustive branching, all in Fractions.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from oracles import convex_order, exact_point, locate, orient_fraction
+from strategies import cocircular_points, convex_position, integer_grids, points_on_few_lines
+
+from exactquads import InputError, certify
+from exactquads.optimum import maximum_quadrangulation
+
+MAX_N = 10
+
+
+def _distinct(points):
+    """Exact distinct points, in first-occurrence order."""
+    return list(dict.fromkeys(exact_point(p) for p in points))
+
+
+def _valid_quads(pts):
+    found = []
+    for four in itertools.combinations(range(len(pts)), 4):
+        order = convex_order([pts[i] for i in four])
+        if order is None:
+            continue
+        polygon = [pts[four[i]] for i in order]
+        others = (p for k, p in enumerate(pts) if k not in four)
+        if all(locate(polygon, p) < 0 for p in others):
+            found.append(polygon)
+    return found
+
+
+def _separated(a, b) -> bool:
+    """Disjoint interiors: some edge of one polygon has the other on its closed right."""
+    for p, q in ((a, b), (b, a)):
+        for i in range(len(p)):
+            u, v = p[i], p[(i + 1) % len(p)]
+            if all(orient_fraction(u, v, w) <= 0 for w in q):
+                return True
+    return False
+
+
+def _brute_force_maximum(pts) -> int:
+    quads = _valid_quads(pts)
+    conflicts = [
+        sum(1 << j for j, other in enumerate(quads) if j != i and not _separated(quad, other))
+        for i, quad in enumerate(quads)
+    ]
+
+    def best(candidates: int) -> int:
+        if candidates == 0:
+            return 0
+        i = (candidates & -candidates).bit_length() - 1
+        rest = candidates & ~(1 << i)
+        take = 1 + best(rest & ~conflicts[i])
+        if take > rest.bit_count():  # excluding i cannot do better
+            return take
+        return max(take, best(rest))
+
+    return best((1 << len(quads)) - 1)
+
+
+def _floor_q(pts) -> int:
+    """floor(n - h/2 - 1) with h counted by brute force (0 when collinear)."""
+    n = len(pts)
+    on_hull = 0
+    for p in pts:
+        # p is on the hull boundary iff some line through p has every point on one side
+        if any(
+            all(orient_fraction(p, q, r) >= 0 for r in pts)
+            or all(orient_fraction(p, q, r) <= 0 for r in pts)
+            for q in pts
+            if q != p
+        ):
+            on_hull += 1
+    flat = all(orient_fraction(*three) == 0 for three in itertools.combinations(pts, 3))
+    return 0 if flat or n < 3 else (2 * n - on_hull - 2) // 2
+
+
+def _check_against_brute_force(points, **options) -> None:
+    pts = _distinct(points)
+    result = maximum_quadrangulation(points, time_limit=60, **options)
+    assert certify(points, result.quads).valid
+    found = [[exact_point(points[i]) for i in row] for row in result.quads.tolist()]
+    assert all(convex_order(quad) is not None for quad in found)
+    assert all(_separated(a, b) for a, b in itertools.combinations(found, 2))
+    maximum = _brute_force_maximum(pts)
+    stats = result.stats
+    assert stats["bound"] >= maximum  # the bound is a bound
+    assert stats["bound"] <= _floor_q(pts)
+    if stats["status"] == "optimal":  # re-checked: equal to the brute-force maximum
+        assert len(result.quads) == stats["bound"] == maximum
+    assert len(result.quads) == maximum  # small sets are always proven
+    assert stats["gap"] == stats["bound"] - len(result.quads)
+
+
+@st.composite
+def small_sets(draw: st.DrawFn):
+    """At most MAX_N distinct points: lattice clouds, grids, lines, circles, duplicates."""
+    family = draw(
+        st.one_of(
+            st.lists(st.tuples(st.integers(0, 4), st.integers(0, 4)), min_size=4, max_size=14),
+            integer_grids(max_side=4),
+            points_on_few_lines(max_lines=3, max_per_line=4),
+            cocircular_points(),
+        )
+    )
+    points = list(family)
+    kept, seen = [], set()
+    for p in points:  # keep duplicates, but at most MAX_N distinct points
+        key = exact_point(p)
+        if key in seen or len(seen) < MAX_N:
+            seen.add(key)
+            kept.append(p)
+    copies = draw(st.integers(0, 2))
+    kept += [kept[draw(st.integers(0, len(kept) - 1))] for _ in range(copies)]
+    return kept
+
+
+@settings(max_examples=30)
+@given(small_sets())
+def test_proof_path_equals_brute_force(points):
+    # an empty start forces the LP bound and the search (no shortcut by the start)
+    _check_against_brute_force(points, start=np.zeros((0, 4), dtype=np.int64))
+
+
+@settings(max_examples=15)
+@given(small_sets())
+def test_default_start_equals_brute_force(points):
+    _check_against_brute_force(points)
+
+
+@settings(max_examples=15)
+@given(convex_position(max_size=16))
+def test_convex_position_is_the_closed_form(points):
+    pts = _distinct(points)
+    result = maximum_quadrangulation(points, start=np.zeros((0, 4), dtype=np.int64))
+    assert certify(points, result.quads).valid
+    assert len(result.quads) == result.stats["bound"] == (len(pts) - 2) // 2 == _floor_q(pts)
+    assert result.stats["status"] == "optimal"
+
+
+def test_never_fewer_than_the_start():
+    # a 3 x 3 grid: four unit squares; a start of two of them must come back as four
+    grid = [(x, y) for x in range(3) for y in range(3)]
+    start = [[0, 3, 4, 1], [4, 7, 8, 5]]
+    result = maximum_quadrangulation(grid, start=start, time_limit=30)
+    assert len(result.quads) == 4 and result.stats["start"] >= 2
+    assert result.stats["status"] == "optimal"
+
+
+def test_bad_start_is_refused():
+    grid = [(x, y) for x in range(3) for y in range(3)]
+    with pytest.raises(InputError, match="start"):
+        maximum_quadrangulation(grid, start=[[0, 2, 8, 6]])  # holds points: not valid
+
+
+@pytest.mark.parametrize("limit", [-1.0, 0.0, math.nan, math.inf, -math.inf, "soon"])
+def test_bad_time_limit(limit):
+    with pytest.raises(InputError, match="time_limit"):
+        maximum_quadrangulation([(0, 0), (1, 0), (1, 1), (0, 1)], time_limit=limit)
+
+
+def test_too_few_or_collinear_points_have_no_quads():
+    for points in ([(0, 0), (1, 1), (2, 2), (3, 3), (5, 5)], [(0, 0), (1, 0), (0, 1)]):
+        result = maximum_quadrangulation(points)
+        assert len(result.quads) == 0 and result.stats["bound"] == 0
+        assert result.stats["status"] == "optimal"
