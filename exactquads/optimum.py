@@ -47,16 +47,24 @@ triangles are paired), and every answer is certified with
 convex position (every point a strict hull vertex) have the closed form
 floor((n - 2) / 2): a fan of quads reaches floor(q).
 
-Measured (2 shared cores): 40 uniform points 2,300 triangles + 3,000 quads,
-780 rows, LP floor = optimum on every set tried, proven in about 2 s; the
-40-point double circle (78,220 quads) 18 quads (the heuristics find 15-16).
+Measured (benchmarks/bench_proofs.py, 2 cores shared with heavy other load,
+so seconds are upper bounds): on every set tried the optimum equals the
+floor of the LP bound, so the first restricted MILP (one node) closes the
+proof.  40 uniform points (4 seeds; 2,300 triangles, 3,000 quads, 780 rows):
+33, 34, 35, 33 quads proven in 2-12 s (the default pipeline: 32, 33, 35, 31);
+extreme(40) 29 in 0.8 s (default 27); the 40-point double circle (78,220
+quads) 18 in 57 s (default 15); 40 points with duplicates (32 distinct) 25 in
+2.4 s; 6 x 6 grid, 30-gon plus centre and 40 cocircular points reach floor(q)
+at once (start or closed form).
 
 Examples
 --------
 >>> grid = [(x, y) for x in range(3) for y in range(3)]
->>> result = maximum_quadrangulation(grid, time_limit=30)
+>>> result = maximum_quadrangulation(grid, start=[], time_limit=30)  # no head start
 >>> len(result.quads), result.stats["status"], result.stats["bound"]
 (4, 'optimal', 4)
+>>> result.stats["proof"]["formulation"]
+{'triangles': 32, 'quads': 12, 'rows': 28}
 """
 
 from __future__ import annotations
@@ -78,8 +86,8 @@ from exactquads.result import Quadrangulation
 
 __all__ = ["maximum_quadrangulation"]
 
-#: Liftings of the default heuristic start.
-START_ITERATIONS = 20
+#: Liftings of the default heuristic start (the default pipeline's count).
+START_ITERATIONS = 100
 #: Share of the time limit kept back for extracting and certifying the answer.
 _RESERVE = 0.03
 #: Reduced costs are rounded to multiples of 2**-_DUAL_BITS (as exact integers).
@@ -91,6 +99,7 @@ def maximum_quadrangulation(
     *,
     time_limit: float = 60.0,
     start: Any = None,
+    seed: int | None = 0,
     max_points: int = MAX_POINTS,
 ) -> Quadrangulation:
     """The largest partial convex quadrangulation of `points`, proven when time allows.
@@ -105,7 +114,10 @@ def maximum_quadrangulation(
     start
         (m, 4) caller point indices of a partial convex quadrangulation to
         start from (never returns fewer quads); by default
-        :func:`exactquads.quadrangulate` (greedy, tetra + pairing candidates).
+        the better of :func:`exactquads.quadrangulate` with tetra candidates
+        (the default pipeline) and with tetra + pairing candidates, greedy.
+    seed
+        Seed of the default start's liftings.
     max_points
         Limit on the distinct points (faces are enumerated, about n^3 work).
 
@@ -133,14 +145,15 @@ def maximum_quadrangulation(
     proof: dict[str, Any] = {"ceiling": ceiling, "method": None, "seconds": {}}
     seconds = proof["seconds"]
 
-    best = _start(ps, start, collinear, ceiling)
+    convex = ps.n >= 4 and len(vertices) == ps.n
+    best = _start(ps, start, collinear, ceiling, heuristic=not convex, seed=seed)
     start_count = len(best)
     seconds["start"] = time.perf_counter() - clock
     bound, tiling = ceiling, None
-    if len(best) >= ceiling:
-        proof["method"] = "start reaches floor(q)"
-    elif len(vertices) == ps.n:
+    if convex:  # no heuristic needed: the fan reaches floor(q)
         best, proof["method"] = _fan(vertices, ceiling), "convex position: fan of floor(q) quads"
+    elif len(best) >= ceiling:
+        proof["method"] = "start reaches floor(q)"
     else:
         if ps.n > max_points:
             raise InputError(
@@ -163,24 +176,37 @@ def _deadline(time_limit: Any) -> float:
     return time.perf_counter() + limit * (1 - _RESERVE)
 
 
-def _start(ps: PointSet, start: Any, collinear: bool, ceiling: int) -> np.ndarray:
-    """The start as (m, 4) distinct-point quads, certified."""
+def _start(
+    ps: PointSet, start: Any, collinear: bool, ceiling: int, *, heuristic: bool, seed: int | None
+) -> np.ndarray:
+    """The start as (m, 4) distinct-point quads, certified (without `start`, the
+    heuristic's answer if `heuristic`, else none)."""
     if collinear or ps.n < 4:
         if start is not None and len(np.asarray(start).reshape(-1)):
             raise InputError("start has quads, but the points have none (collinear or n < 4)")
         return np.zeros((0, 4), dtype=np.int64)
+    if start is None and not heuristic:
+        return np.zeros((0, 4), dtype=np.int64)
     if start is None:
         from exactquads.pipeline import quadrangulate
 
-        found = quadrangulate(ps, iterations=START_ITERATIONS, seed=0, candidates="both")
-        quads = found.quads
+        # the default pipeline (so never fewer than it, same seed) and the richer candidates
+        quads = max(
+            (
+                quadrangulate(ps, iterations=START_ITERATIONS, seed=seed, candidates=source).quads
+                for source in ("tetra", "both")
+            ),
+            key=len,
+        )
     else:
         quads = np.asarray(start)
+        if quads.size == 0:
+            return np.zeros((0, 4), dtype=np.int64)
         report = certify(ps, quads)
         if not report.valid:
             raise InputError(f"start is not a partial convex quadrangulation: {report.summary()}")
     quads = ps.inverse[np.asarray(quads, dtype=np.int64).reshape(-1, 4)]
-    if 0 < len(quads) < ceiling:  # leftover triangles paired: often a few quads more
+    if heuristic and 0 < len(quads) < ceiling:  # leftover triangles paired: often a few quads more
         from exactquads.mesh import complete_mesh
 
         quads = ps.inverse[complete_mesh(ps, ps.original[quads]).quads]
@@ -273,10 +299,13 @@ def _lp_duals(faces: _Faces, deadline: float, proof: dict) -> np.ndarray | None:
     solver.setOptionValue("solver", "ipm")
     solver.setOptionValue("run_crossover", "off")
     solver.run()
+    duals = -np.asarray(solver.getSolution().row_dual)  # of the maximisation
     if solver.getModelStatus() != solver.getModelStatus().kOptimal:
         return None
+    if not np.all(np.abs(duals) < 2.0**40):  # never seen; would not scale exactly
+        return None
     proof["lp"] = {"value": -solver.getInfo().objective_function_value}
-    return -np.asarray(solver.getSolution().row_dual)  # of the maximisation
+    return duals
 
 
 def _exact_bound(faces: _Faces, duals: np.ndarray) -> tuple[int, int, np.ndarray]:

@@ -11,6 +11,7 @@ subset is found by exhaustive branching, all in Fractions.
 from __future__ import annotations
 
 import itertools
+import json
 import math
 
 import numpy as np
@@ -161,6 +162,7 @@ def test_never_fewer_than_the_start():
     result = maximum_quadrangulation(grid, start=start, time_limit=30)
     assert len(result.quads) == 4 and result.stats["start"] >= 2
     assert result.stats["status"] == "optimal"
+    assert json.loads(json.dumps(result.to_json()))["bound"] == 4
 
 
 def test_bad_start_is_refused():
