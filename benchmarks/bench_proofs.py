@@ -66,6 +66,8 @@ def measure(name: str, points, time_limit: float) -> dict:
         "start": stats["start"],
         "default": len(default.quads),
         "formulation": stats["proof"].get("formulation"),
+        "lp_bound": stats["proof"].get("lp", {}).get("bound"),
+        "stages": stats["proof"].get("stages"),
         "method": stats["proof"]["method"],
     }
 
@@ -90,6 +92,10 @@ def main() -> None:
         rows.append(row)
         size = row["formulation"] or {}
         shape = " ".join(f"{k} {v}" for k, v in size.items()) or row["method"]
+        if row["lp_bound"] is not None:
+            shape += f", LP {row['lp_bound']:.3f}, stages " + " ".join(
+                f"{s['target']}:{s['outcome']}" for s in row["stages"]
+            )
         print(
             f"{name:>18} {row['n']:>4} {row['h']:>3} {row['quads']:>4}/{row['bound']:<4} "
             f"{row['status']:>8} {row['seconds']:>6.1f} {row['start']:>5} {row['default']:>7}  "
