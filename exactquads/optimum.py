@@ -90,6 +90,8 @@ __all__ = ["maximum_quadrangulation"]
 START_ITERATIONS = 100
 #: Share of the time limit kept back for extracting and certifying the answer.
 _RESERVE = 0.03
+#: Share of the remaining time a target stage gets before maximising instead.
+_TARGET_SHARE = 0.4
 #: Reduced costs are rounded to multiples of 2**-_DUAL_BITS (as exact integers).
 _DUAL_BITS = 30
 
@@ -347,14 +349,27 @@ def _prove(ps, boundary, best, ceiling, deadline, proof):
         forced = reduced[keep] > slack
         stage = {"target": target, "columns": len(keep), "forced": int(forced.sum())}
         stages.append(stage)
-        found, outcome, nodes = _restricted_milp(faces, keep, forced, target, deadline)
+        share = time.perf_counter() + _TARGET_SHARE * (deadline - time.perf_counter())
+        found, outcome, nodes = _restricted_milp(faces, keep, forced, target, share)
         stage.update(outcome=outcome, nodes=nodes)
+        if outcome == "time":  # hard to decide: maximise instead, with HiGHS's bound
+            goal = len(best) + 1
+            slack = total - goal * scale
+            keep = np.flatnonzero(reduced >= -slack)
+            forced = reduced[keep] > slack
+            stage = {"target": f">={goal}", "columns": len(keep), "forced": int(forced.sum())}
+            stages.append(stage)
+            found, upper, nodes = _best_milp(faces, keep, forced, goal, deadline)
+            stage.update(outcome="found" if found is not None else "time", nodes=nodes)
+            # every tiling with >= goal quads was in this MILP, so the optimum is
+            # at most max(start, its bound)
+            bound = min(bound, max(len(best), upper))
         if found is not None:
             best = faces.quads[found[found >= len(faces.triangles)] - len(faces.triangles)]
             tiling = faces.triangles[found[found < len(faces.triangles)]]
             break
         if outcome != "infeasible":
-            break  # out of time: target stays the bound
+            break
         target -= 1
         bound = target
     seconds["search"] = time.perf_counter() - clock
@@ -399,6 +414,38 @@ def _restricted_milp(faces, keep, forced, target, deadline):
             return chosen, "found", nodes
         raise CertificationError("internal error: HiGHS returned a tiling that is not one")
     return None, "time", nodes
+
+
+def _best_milp(faces, keep, forced, goal, deadline):
+    """The most quads over the kept faces, until `deadline`: (the quad and
+    triangle columns of the best tiling with at least `goal` quads or None,
+    an upper bound on its quads, nodes)."""
+    import highspy
+
+    solver = _highs(deadline)
+    _add_rows(solver, faces)
+    _add_columns(solver, faces, keep, lower=forced)
+    count = len(keep)
+    everything = np.arange(count, dtype=np.int32)
+    solver.changeColsIntegrality(count, everything, np.full(count, highspy.HighsVarType.kInteger))
+    solver.setOptionValue("objective_bound", -goal + 0.5)  # cut off tilings below goal
+    solver.run()
+    info = solver.getInfo()
+    nodes = int(info.mip_node_count)
+    if solver.getModelStatus() == highspy.HighsModelStatus.kInfeasible:
+        return None, goal - 1, nodes
+    upper = math.floor(-info.mip_dual_bound + 1e-6) if math.isfinite(info.mip_dual_bound) else None
+    values = np.asarray(solver.getSolution().col_value)
+    chosen = None
+    if info.primal_solution_status == 2 and len(values) == count:
+        chosen = keep[values > 0.5]
+        rounded = np.zeros(faces.count, dtype=np.int64)
+        rounded[chosen] = 1
+        if not np.array_equal(faces.A @ rounded, faces.b) or faces.gain[chosen].sum() < goal:
+            raise CertificationError("internal error: HiGHS returned a tiling that is not one")
+    if upper is None:
+        upper = faces.quads.shape[0]
+    return chosen, upper, nodes
 
 
 def _result(ps, best, tiling, h, collinear, status, bound, start_count, proof):
