@@ -47,15 +47,18 @@ triangles are paired), and every answer is certified with
 convex position (every point a strict hull vertex) have the closed form
 floor((n - 2) / 2): a fan of quads reaches floor(q).
 
-Measured (benchmarks/bench_proofs.py, 2 cores shared with heavy other load,
-so seconds are upper bounds): on every set tried the optimum equals the
-floor of the LP bound, so the first restricted MILP (one node) closes the
-proof.  40 uniform points (4 seeds; 2,300 triangles, 3,000 quads, 780 rows):
-33, 34, 35, 33 quads proven in 2-12 s (the default pipeline: 32, 33, 35, 31);
-extreme(40) 29 in 0.8 s (default 27); the 40-point double circle (78,220
-quads) 18 in 57 s (default 15); 40 points with duplicates (32 distinct) 25 in
-2.4 s; 6 x 6 grid, 30-gon plus centre and 40 cocircular points reach floor(q)
-at once (start or closed form).
+Measured (benchmarks/bench_proofs.py, 2 cores shared with other work, so
+seconds are upper bounds): on every set of up to 40 points tried the optimum
+equals the floor of the LP bound, so the first restricted MILP (one node)
+closes the proof.  40 uniform points (4 seeds; 2,300 triangles, 3,000 quads,
+780 rows): 33, 34, 35, 33 quads proven in 1-10 s (the default pipeline: 32,
+33, 35, 31); extreme(40) 29 in 1.7 s (default 27); the 40-point double circle
+(78,220 quads) 18 in 26 s (default 15); 40 points with duplicates (32
+distinct) 25 in 1.9 s; the 6 x 6 grid, a 30-gon plus centre and 40
+cocircular points reach floor(q) at once (start or closed form).  At 100
+points: extreme 77 proven in 23 s (default 72); uniform and cross stayed
+open under heavy load (uniform 88 of bound 90, LP 90.5, in 90 s; cross 95 of
+97 in 300 s).
 
 Examples
 --------
