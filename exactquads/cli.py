@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import importlib
 import json
 import os
 import signal
@@ -19,6 +20,7 @@ import sys
 import time
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 from exactquads import __version__
 from exactquads import _validate as check
@@ -82,15 +84,27 @@ def _build_parser() -> argparse.ArgumentParser:
     )
     quadrangulate.add_argument(
         "--mis",
-        choices=("greedy", "local", "exact"),
+        type=_plugin,
         default="greedy",
-        help="independent-set solver (default greedy)",
+        metavar="SOLVER",
+        help="independent-set solver: greedy (default), local, exact, or module:function "
+        "(a solver of exactquads.mis.register_solver's form)",
     )
     quadrangulate.add_argument(
         "--candidates",
-        choices=("tetra", "pairing", "both", "all"),
+        type=_plugin,
         default="tetra",
-        help="candidate quads (default tetra; all = every valid quad, small sets only)",
+        metavar="SOURCE",
+        help="candidate quads: tetra (default), pairing, both, all (every valid quad, small "
+        "sets only), or module:function (a source of candidates.register_source's form)",
+    )
+    quadrangulate.add_argument(
+        "--heights",
+        type=_plugin,
+        default="uniform",
+        metavar="LAW",
+        help="height law of the liftings: uniform (default, the paper's) or module:function "
+        "(a law of lifting.register_height_law's form)",
     )
     quadrangulate.add_argument(
         "--time-limit",
@@ -347,6 +361,21 @@ _SEED = _typed(check.parse_integer, check.seed)
 _SECONDS = _typed(check.parse_real, check.seconds)
 
 
+def _plugin(text: str) -> Any:
+    """argparse type of ``--mis``, ``--candidates`` and ``--heights``: a name, checked by
+    the library against its registry, or ``module:function``, imported here."""
+    if ":" not in text:
+        return text
+    module_name, _, attribute = text.partition(":")
+    try:
+        function = getattr(importlib.import_module(module_name), attribute)
+    except (ImportError, AttributeError, ValueError) as error:
+        raise argparse.ArgumentTypeError(f"cannot load {text!r}: {error}") from None
+    if not callable(function):
+        raise argparse.ArgumentTypeError(f"{text!r} is not callable")
+    return function
+
+
 def _workers(text: str) -> int | None:
     """argparse type of ``--workers``: a count of 1..MAX_WORKERS, or None for auto."""
     if text == "auto":
@@ -386,6 +415,9 @@ def _worker_pool(workers: int):
 def _worker_setup(parent: int) -> None:
     """Pool initializer: default signal handling (a SIGTERM ends the worker; Ctrl-C
     is the parent's to handle) and, on Linux, death with the parent process."""
+    from exactquads.quads.lifting import allow_capped_writes
+
+    allow_capped_writes()  # the worker is the command's own process
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     if hasattr(signal, "SIGHUP"):
@@ -399,9 +431,11 @@ def _worker_setup(parent: int) -> None:
         os._exit(EXIT_SIGNAL_BASE + signal.SIGTERM)
 
 
-def _auto_workers(n: int, iterations: int, candidates: str) -> int:
+def _auto_workers(n: int, iterations: int, candidates: Any) -> int:
     """How many processes ``--workers auto`` runs the liftings in."""
-    if candidates not in ("tetra", "both") or n * iterations < AUTO_WORKERS_FROM:
+    from exactquads.quads.candidates import candidate_source
+
+    if not candidate_source(candidates).lifts or n * iterations < AUTO_WORKERS_FROM:
         return 1
     try:
         cpus = len(os.sched_getaffinity(0))
@@ -426,7 +460,9 @@ def _outputs(args: argparse.Namespace) -> Outputs:
 def _run_quadrangulate(args: argparse.Namespace) -> int:
     from exactquads.geometry.points import as_point_set
     from exactquads.pipeline import quadrangulate
+    from exactquads.quads.lifting import allow_capped_writes
 
+    allow_capped_writes()  # this process is the command's own: its liftings may cap writes
     outputs = _outputs(args)
     progress = None if args.quiet or args.json or not sys.stderr.isatty() else _progress_bar()
     duplicates = "error" if args.strict_duplicates else "merge"
@@ -443,6 +479,7 @@ def _run_quadrangulate(args: argparse.Namespace) -> int:
             seed=args.seed,
             mis=args.mis,
             candidates=args.candidates,
+            heights=args.heights,
             time_limit=args.time_limit,
             duplicates=duplicates,
             progress=progress,
