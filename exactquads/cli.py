@@ -459,9 +459,10 @@ def _outputs(args: argparse.Namespace) -> Outputs:
 
 def _run_quadrangulate(args: argparse.Namespace) -> int:
     from exactquads.geometry.points import as_point_set
-    from exactquads.pipeline import quadrangulate
+    from exactquads.pipeline import check_methods, quadrangulate
     from exactquads.quads.lifting import allow_capped_writes
 
+    check_methods(mis=args.mis, candidates=args.candidates, heights=args.heights)
     allow_capped_writes()  # this process is the command's own: its liftings may cap writes
     outputs = _outputs(args)
     progress = None if args.quiet or args.json or not sys.stderr.isatty() else _progress_bar()

@@ -25,6 +25,7 @@ from exactquads.geometry.hull import hull
 from exactquads.geometry.points import as_point_set
 from exactquads.pairing import maximum_matching
 from exactquads.quads.candidates import (
+    CandidateSource,
     Lifting,
     SourceFunction,
     _row_keys,
@@ -32,12 +33,12 @@ from exactquads.quads.candidates import (
     candidate_source,
 )
 from exactquads.quads.graph import diagonal_cliques, intersection_graph
-from exactquads.quads.lifting import HeightLaw
+from exactquads.quads.lifting import HeightLaw, height_law
 from exactquads.quads.metrics import quad_count_bound
 from exactquads.result import Quadrangulation, certified
 from exactquads.seeds import Seed, integer_seed
 
-__all__ = ["MIS_SOLVERS", "quadrangulate"]
+__all__ = ["MIS_SOLVERS", "check_methods", "quadrangulate"]
 
 #: The solvers ``mis=`` names: the live registry :data:`exactquads.mis.SOLVERS`.
 MIS_SOLVERS = mis_solvers.SOLVERS
@@ -94,6 +95,16 @@ def _layers(found, n: int) -> dict[int, np.ndarray]:
         in_pairing[rows[rows >= 0]] = True
     iterations = int(first.max()) + 1 if first.size else 0
     return {k: np.flatnonzero((first < k) | in_pairing) for k in _LAYERS if k < iterations}
+
+
+def check_methods(*, mis: Any, candidates: Any, heights: Any = "uniform") -> CandidateSource:
+    """Refuse an unknown solver, candidate source or height law before any work;
+    returns the candidate source."""
+    if not callable(mis) and mis not in MIS_SOLVERS:
+        raise InputError(f"mis must be one of {', '.join(MIS_SOLVERS)}; got {mis!r}")
+    if isinstance(heights, str) or callable(heights):
+        height_law(heights)
+    return candidate_source(candidates)
 
 
 def quadrangulate(
@@ -170,9 +181,7 @@ def quadrangulate(
     """
     iterations = check.integer(iterations, "iterations", low=0, high=check.MAX_ITERATIONS)
     time_limit = check.seconds(time_limit)  # seeds are checked by exactquads.seeds
-    if not callable(mis) and mis not in MIS_SOLVERS:
-        raise InputError(f"mis must be one of {', '.join(MIS_SOLVERS)}; got {mis!r}")
-    source = candidate_source(candidates)
+    source = check_methods(mis=mis, candidates=candidates, heights=heights)
     seed = integer_seed(seed)
     timings: dict[str, float] = {}
     clock = time.perf_counter()
