@@ -451,9 +451,9 @@ def _outputs(args: argparse.Namespace) -> Outputs:
 
         _picture_format(args.plot)
     if args.mesh is not None:
-        from exactquads.mesh import _format_of
+        from exactquads.io.meshfile import mesh_format
 
-        _format_of(args.mesh)
+        mesh_format(args.mesh)
     return Outputs([args.output, args.plot, args.mesh], inputs=[args.points])
 
 
@@ -513,7 +513,8 @@ def _finish(result, args: argparse.Namespace, outputs: Outputs) -> int:
     mesh = None
     with outputs:
         if args.mesh is not None:
-            from exactquads.mesh import complete_mesh, write_mesh
+            from exactquads.io.meshfile import write_mesh
+            from exactquads.mesh import complete_mesh
 
             mesh = complete_mesh(result.points, result.quads)
             write_mesh(args.mesh, mesh)

@@ -1,4 +1,4 @@
-"""Completion of a partial quadrangulation to a conforming tri/quad mesh, and export.
+"""Completion of a partial quadrangulation to a conforming tri/quad mesh.
 
 :func:`complete_mesh` keeps the given quads and triangulates the rest of the
 convex hull with CGAL's constrained Delaunay triangulation (the quad edges are
@@ -13,8 +13,7 @@ the whole mesh is re-checked by :func:`exactquads.certify` in mesh mode; a
 mesh that fails raises :class:`~exactquads.errors.CertificationError` and is
 never returned.
 
-:func:`write_mesh` / :func:`read_mesh` go through meshio, format chosen by the
-file's suffix (see :data:`MESH_FORMATS`).
+Mesh files are written and read by :mod:`exactquads.io.meshfile` (meshio).
 
 Examples
 --------
@@ -28,7 +27,6 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -37,53 +35,8 @@ from exactquads.errors import CertificationError, InputError
 from exactquads.geometry.points import PointSet, as_point_set
 from exactquads.geometry.predicates import canonical_rotation, convex_quads, orient2d
 from exactquads.geometry.triangulation import constrained_triangulation
-from exactquads.io.files import atomic_path
 
-__all__ = [
-    "MESH_FORMATS",
-    "Mesh",
-    "caller_coordinates",
-    "complete_mesh",
-    "read_mesh",
-    "write_mesh",
-]
-
-#: Suffix -> meshio format name, for every format whose mixed triangle + quad
-#: cells were checked to round-trip (tests/test_mesh.py).  XDMF is written with
-#: its data inline (one self-contained file, so the write stays atomic); Exodus
-#: needs netCDF4, CGNS fails and H5M drops quads; OFF, STL, WKT and Dolfin
-#: XML keep triangles only; Tecplot turns triangles into quads; UGRID and
-#: FLAC3D fail on 2D cells; ``.vol.gz`` is left out because the temporary file
-#: of an atomic write ends in ``.gz`` only (gzip a ``.vol`` instead).
-_FORMATS: dict[str, str] = {
-    ".vtk": "vtk",
-    ".vtu": "vtu",
-    ".xdmf": "xdmf",
-    ".xmf": "xdmf",
-    ".obj": "obj",
-    ".msh": "gmsh22",
-    ".mesh": "medit",
-    ".meshb": "medit",
-    ".ply": "ply",
-    ".su2": "su2",
-    ".avs": "avsucd",
-    ".inp": "abaqus",
-    ".nas": "nastran",
-    ".bdf": "nastran",
-    ".fem": "nastran",
-    ".vol": "netgen",
-    ".mdpa": "mdpa",
-    ".post": "permas",
-    ".dato": "permas",
-}
-MESH_FORMATS: tuple[str, ...] = tuple(_FORMATS)
-
-#: Gmsh: version 2.2 ASCII (meshio's 4.1 writer wants one entity per cell type).
-_GMSH = "gmsh22"
-#: Formats whose writer wants 2D points (SU2 fails on 3D points of a 2D mesh).
-_PLANAR_POINTS = {"su2"}
-#: Formats storing 32-bit indices (meshio warns when given int64).
-_INT32_CELLS = {"ply"}
+__all__ = ["Mesh", "caller_coordinates", "complete_mesh"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -112,27 +65,6 @@ class Mesh:
     triangles: np.ndarray
     added_quads: int
     stats: dict[str, Any] = field(default_factory=dict)
-
-    def to_meshio(self, *, dimension: int = 3):
-        """The mesh as a :class:`meshio.Mesh` (caller's points and indices).
-
-        Points are the caller's points (duplicates included, so every caller
-        index is a node) as float64, with a zero z column when `dimension` is
-        3.  Empty cell blocks are left out.
-        """
-        import meshio
-
-        xy = caller_coordinates(self.points)
-        if dimension == 3:
-            xy = np.column_stack([xy, np.zeros(len(xy))])
-        elif dimension != 2:
-            raise InputError(f"dimension must be 2 or 3, not {dimension!r}")
-        cells = [
-            (kind, rows)
-            for kind, rows in (("quad", self.quads), ("triangle", self.triangles))
-            if len(rows)
-        ]
-        return meshio.Mesh(xy, cells)
 
     def certificate(self):
         """Independent exact check of the whole mesh (``.mesh_valid``)."""
@@ -389,87 +321,3 @@ def _sorted_rows(rows: np.ndarray) -> np.ndarray:
         return rows.reshape(0, rows.shape[1] if rows.ndim == 2 else 0)
     rows = canonical_rotation(rows)
     return rows[np.lexsort(rows.T[::-1])]
-
-
-# ---------------------------------------------------------------- export / import
-
-
-def _format_of(path: Path) -> str:
-    name = path.name.lower()
-    for suffix in sorted(_FORMATS, key=len, reverse=True):
-        if name.endswith(suffix):
-            return _FORMATS[suffix]
-    raise InputError(
-        f"{path}: unknown mesh format {path.suffix or '(no suffix)'!r}; "
-        f"supported: {', '.join(MESH_FORMATS)}"
-    )
-
-
-def write_mesh(path: str | Path, mesh: Mesh) -> None:
-    """Write `mesh` through meshio, atomically; the format comes from the suffix.
-
-    Raises InputError for a suffix not in :data:`MESH_FORMATS`.
-    """
-    import meshio
-
-    path = Path(path)
-    kind = _format_of(path)
-    data = mesh.to_meshio(dimension=2 if kind in _PLANAR_POINTS else 3)
-    if kind in _INT32_CELLS:
-        data = meshio.Mesh(
-            data.points, [(block.type, block.data.astype(np.int32)) for block in data.cells]
-        )
-    options: dict[str, Any] = {}
-    if kind == _GMSH:
-        ones = [np.ones(len(block.data), dtype=np.int64) for block in data.cells]
-        data.cell_data = {"gmsh:physical": ones, "gmsh:geometrical": ones}
-        options["binary"] = False
-    if kind == "xdmf":
-        options["data_format"] = "XML"
-    with atomic_path(path) as temporary:
-        meshio.write(temporary, data, file_format=kind, **options)
-
-
-def read_mesh(path: str | Path) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Read a mesh file written in one of :data:`MESH_FORMATS`.
-
-    Returns
-    -------
-    points, quads, triangles
-        (N, 2) float64 coordinates, (m, 4) and (t, 3) int64 point indices as
-        stored.  Cells other than quads and triangles (lines, vertices) are
-        ignored.
-
-    Raises
-    ------
-    InputError
-        Unknown suffix, unreadable file, or points that are not planar (z != 0).
-    """
-    import meshio
-
-    path = Path(path)
-    kind = _format_of(path)
-    if not path.is_file():
-        raise InputError(f"{path}: no such file")
-    try:
-        # the format's own reader: meshio.read prints and exits on a bad file
-        reader = getattr(meshio, "gmsh" if kind == _GMSH else kind).read
-        data = reader(str(path))
-    except Exception as error:  # meshio raises many types on a bad file
-        raise InputError(f"{path}: cannot read as {kind} ({error})") from None
-    points = np.asarray(data.points, dtype=np.float64)
-    if points.ndim != 2 or points.shape[1] not in (2, 3):
-        raise InputError(f"{path}: points of shape {points.shape} are not planar")
-    if points.shape[1] == 3:
-        if np.any(points[:, 2] != 0):
-            raise InputError(f"{path}: points with z != 0 are not a planar mesh")
-        points = points[:, :2]
-    blocks: dict[str, list[np.ndarray]] = {"quad": [], "triangle": []}
-    for block in data.cells:
-        if block.type in blocks:
-            blocks[block.type].append(np.asarray(block.data, dtype=np.int64))
-    quads = np.vstack(blocks["quad"]) if blocks["quad"] else np.zeros((0, 4), dtype=np.int64)
-    triangles = (
-        np.vstack(blocks["triangle"]) if blocks["triangle"] else np.zeros((0, 3), dtype=np.int64)
-    )
-    return points, quads, triangles

@@ -204,6 +204,7 @@ def _enospc(*args, **kwargs):
 
 @pytest.mark.parametrize("failing", ["quads", "plot", "mesh"])
 def test_a_failed_write_leaves_no_output(tmp_path, grid, monkeypatch, failing):
+    import exactquads.io.meshfile
     import exactquads.io.plot
     import exactquads.io.quadfile
     import exactquads.mesh
@@ -211,7 +212,7 @@ def test_a_failed_write_leaves_no_output(tmp_path, grid, monkeypatch, failing):
     module, name = {
         "quads": (exactquads.io.quadfile, "write_quads"),
         "plot": (exactquads.io.plot, "plot_result"),
-        "mesh": (exactquads.mesh, "write_mesh"),
+        "mesh": (exactquads.io.meshfile, "write_mesh"),
     }[failing]
     monkeypatch.setattr(module, name, _enospc)
     outputs = [tmp_path / "q.txt", tmp_path / "p.svg", tmp_path / "m.vtu"]
@@ -538,6 +539,7 @@ def test_fuzzed_quads_files(grid, content):
     fail=st.sampled_from([None, "quads", "plot", "mesh"]),
 )
 def test_fuzzed_environments(grid, kind, which, fail):
+    import exactquads.io.meshfile
     import exactquads.io.plot
     import exactquads.io.quadfile
     import exactquads.mesh
@@ -565,7 +567,7 @@ def test_fuzzed_environments(grid, kind, which, fail):
             module, name = {
                 "quads": (exactquads.io.quadfile, "write_quads"),
                 "plot": (exactquads.io.plot, "plot_result"),
-                "mesh": (exactquads.mesh, "write_mesh"),
+                "mesh": (exactquads.io.meshfile, "write_mesh"),
             }[fail]
             patch.setattr(module, name, _enospc)
         others = {"-o": "--plot", "--plot": "--mesh", "--mesh": "-o"}

@@ -16,14 +16,8 @@ from hypothesis import strategies as st
 
 from exactquads.errors import CertificationError, InputError
 from exactquads.geometry.points import as_point_set
-from exactquads.mesh import (
-    MESH_FORMATS,
-    Mesh,
-    caller_coordinates,
-    complete_mesh,
-    read_mesh,
-    write_mesh,
-)
+from exactquads.io.meshfile import MESH_FORMATS, read_mesh, write_mesh
+from exactquads.mesh import Mesh, caller_coordinates, complete_mesh
 from exactquads.quads.lifting import constrained_triangles
 from exactquads.testing.strategies import lattice_circle, point_sets
 

@@ -2,6 +2,7 @@
 
 - :mod:`~exactquads.io.files`: the one atomic output writer;
 - :mod:`~exactquads.io.quadfile`: QUADS text files;
+- :mod:`~exactquads.io.meshfile`: mesh files through meshio (extra ``mesh``);
 - :mod:`~exactquads.io.segmentfile`: segment files for `exactquads intersections`;
 - :mod:`~exactquads.io.plot`: pictures (matplotlib).
 """
@@ -9,5 +10,5 @@
 from exactquads._lazy import lazy_modules
 
 __getattr__, __dir__ = lazy_modules(
-    __name__, ("files", "quadfile", "plot", "segmentfile"), globals()
+    __name__, ("files", "quadfile", "meshfile", "plot", "segmentfile"), globals()
 )

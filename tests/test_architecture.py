@@ -1,0 +1,113 @@
+"""The layers of docs/architecture.md, checked on the source: each module imports
+only from its own room and the rooms below it, CGAL is imported by one module,
+and the certificate shares nothing with what it checks but the geometry layer."""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+import pytest
+
+PACKAGE = Path(__file__).resolve().parent.parent / "exactquads"
+
+# Room of a module -> rank; a module may import rooms of lower rank and its own room.
+RANKS = {
+    "base": 0,  # errors, _lazy, seeds: used by everyone
+    "geometry": 1,
+    "mis": 1,  # any graph: knows nothing of geometry
+    "quads": 2,
+    "methods": 3,  # pipeline, pairing, mesh, certificate, result, optimum, tiling
+    "io": 4,
+    "paper": 5,  # Table 1, figures, demo: pictures and files from io
+    "testing": 6,  # the test kit builds on the paper's families
+    "cli": 7,
+    "top": 8,  # the package's __init__ and __main__
+}
+BASE = {"errors", "_lazy", "seeds", "_validate", "__version__"}
+
+
+def room(module: str) -> str:
+    """The room of ``exactquads.a.b``."""
+    parts = module.split(".")[1:]
+    if not parts or parts[0] in ("__init__", "__main__"):
+        return "top"
+    head = parts[0]
+    if head in BASE:
+        return "base"
+    if head in ("geometry", "mis", "quads", "io", "paper", "testing"):
+        return head
+    if head == "cli":
+        return "cli"
+    return "methods"
+
+
+def module_name(path: Path) -> str:
+    relative = path.relative_to(PACKAGE.parent).with_suffix("")
+    parts = list(relative.parts)
+    if parts[-1] == "__init__" and len(parts) > 1:
+        parts.pop()
+    return ".".join(parts)
+
+
+def imports_of(path: Path) -> set[str]:
+    """Every module named by an import anywhere in the file (functions included)."""
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    names = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            names.update(alias.name for alias in node.names)
+        elif isinstance(node, ast.ImportFrom) and node.module == "exactquads":
+            names.update(f"exactquads.{alias.name}" for alias in node.names)  # import mis
+        elif isinstance(node, ast.ImportFrom) and node.module:
+            names.add(node.module)
+    return names
+
+
+SOURCES = sorted(p for p in PACKAGE.rglob("*.py"))
+MODULES = {module_name(p): p for p in SOURCES}
+
+
+@pytest.mark.parametrize("name", sorted(MODULES))
+def test_imports_only_from_rooms_below(name: str) -> None:
+    here = room(name)
+    if here == "top":
+        return
+    wrong = []
+    for imported in imports_of(MODULES[name]):
+        if not imported.startswith("exactquads"):
+            continue
+        there = room(imported)
+        if there == "top":
+            wrong.append(imported)  # the package's lazy surface is for users only
+        elif there != here and RANKS[there] >= RANKS[here]:
+            wrong.append(imported)
+    assert not wrong, f"{name} ({here}) imports {sorted(wrong)} from its own rank or above"
+
+
+def test_cgal_is_imported_by_one_module() -> None:
+    importers = sorted(
+        name
+        for name, path in MODULES.items()
+        if any(m == "CGAL" or m.startswith("CGAL.") for m in imports_of(path))
+    )
+    assert importers == ["exactquads.quads.lifting"]
+
+
+def test_geometry_and_mis_are_independent_of_each_other() -> None:
+    for name, path in MODULES.items():
+        if room(name) in ("geometry", "mis"):
+            other = "mis" if room(name) == "geometry" else "geometry"
+            assert not any(room(m) == other for m in imports_of(path) if m.startswith("exactquads"))
+
+
+def test_the_certificate_uses_only_the_geometry_layer() -> None:
+    used = {m for m in imports_of(MODULES["exactquads.certificate"]) if m.startswith("exactquads.")}
+    assert {room(m) for m in used} <= {"base", "geometry"}, used
+
+
+def test_the_room_rule_catches_an_upward_import() -> None:
+    # the check itself can fail: a geometry module importing the pipeline is caught
+    assert RANKS[room("exactquads.pipeline")] > RANKS[room("exactquads.geometry.points")]
+    assert room("exactquads.quads.graph") == "quads"
+    assert room("exactquads") == "top"
