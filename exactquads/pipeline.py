@@ -19,6 +19,7 @@ from typing import Any
 import numpy as np
 
 from exactquads import mis as mis_solvers
+from exactquads import tiling
 from exactquads.certificate import hull
 from exactquads.errors import CertificationError, InputError
 from exactquads.geometry.points import as_point_set
@@ -281,6 +282,7 @@ def quadrangulate(
     time_limit: float | None = None,
     duplicates: str = "merge",
     progress: Callable[[int, int], None] | None = None,
+    tile_size: int | None = None,
 ) -> Quadrangulation:
     """Compute a large certified partial convex quadrangulation with QUADs.
 
@@ -305,6 +307,12 @@ def quadrangulate(
         Optional :class:`concurrent.futures.Executor` for the liftings (and, when
         given, the graph's crossing rule runs in a thread of its own); the
         result is identical to the serial run for the same seed.
+    tile_size
+        Tiled QUADs (:mod:`exactquads.tiling`, greedy MIS; the executor, a dask
+        ``Client`` too, then runs tiles): None tiles with greedy above
+        :data:`~exactquads.tiling.AUTO_TILE_POINTS` points, 0 never tiles, else
+        the own points per tile. Points in convex position get the optimal fan
+        (:mod:`exactquads.convex`) whatever the options.
     """
     if mis not in MIS_SOLVERS:
         raise InputError(f"mis must be one of {', '.join(MIS_SOLVERS)}; got {mis!r}")
@@ -318,6 +326,12 @@ def quadrangulate(
     vertices, boundary = hull(points)
     h, collinear = len(boundary), len(vertices) < 3
     timings["input"] = time.perf_counter() - clock
+    tiles = tiling.auto_tile_size(points.n, tile_size if mis == "greedy" else tile_size or 0)
+    if tiles is not None or len(vertices) == points.n:
+        return tiling.tiled_quadrangulate(
+            points, tile_size=tiles or points.n, iterations=iterations, seed=seed, mis=mis,
+            candidates=candidates, executor=executor, height_scale=height_scale, progress=progress,
+        )  # fmt: skip
 
     found = candidate_quads(
         points,
