@@ -52,7 +52,8 @@ from exactquads.errors import CertificationError, InputError
 from exactquads.geometry.points import PointSet, as_point_set
 from exactquads.mis._graph import CSRGraph
 from exactquads.mis.greedy import greedy_vertices
-from exactquads.quads.candidates import candidate_quads
+from exactquads.mis.reduce import induced_subgraph
+from exactquads.quads.candidates import CANDIDATE_SOURCES, candidate_quads
 from exactquads.quads.graph import intersection_graph
 from exactquads.quads.metrics import quad_count_bound
 from exactquads.result import Quadrangulation
@@ -231,28 +232,24 @@ def solve_tile(task: TileTask) -> dict[str, Any]:
     theirs = rows[len(ints) :].reshape(-1, 4)
     graph = intersection_graph(combined, np.concatenate([ours, theirs]))
     k = len(ours)
-    degree = np.diff(graph.indptr)
-    owner = np.repeat(np.arange(graph.n), degree)
+    csr = CSRGraph(indptr=np.asarray(graph.indptr, dtype=np.int64), indices=graph.indices)
+    del graph
+    # The neighbours' quads are the last rows: their neighbour lists are one slice.
+    touched = csr.indices[csr.indptr[k] :]
     blocked = np.zeros(k, dtype=bool)
-    hit = (owner >= k) & (graph.indices < k)
-    blocked[graph.indices[hit]] = True
+    blocked[touched[touched < k]] = True
     blocked |= _same_rows(ours, theirs)
     free = np.flatnonzero(~blocked)
-    # The subgraph of the free quads (their edges among themselves).
-    position = np.full(graph.n, -1, dtype=np.int64)
-    position[free] = np.arange(len(free))
-    keep = (position[owner] >= 0) & (position[graph.indices] >= 0)
-    counts = np.bincount(position[owner[keep]], minlength=len(free))
-    indptr = np.zeros(len(free) + 1, dtype=np.int64)
-    np.cumsum(counts, out=indptr[1:])
-    sub = CSRGraph(indptr=indptr, indices=position[graph.indices[keep]].astype(graph.indices.dtype))
+    stats["edges"] = int(csr.indices.size // 2)
+    sub = induced_subgraph(csr, free)
+    del csr
     # The greedy runs over every quad in the rectangle, so the degrees of quads
     # near the own points are those of the whole set; only quads with an own
     # vertex are handed back (rates: 95.3 % keeping only those before the
     # greedy, 96.4 % = untiled after it; 2e4 uniform points, 10 tiles).
     chosen = quads[free[greedy_vertices(sub)]]
     chosen = chosen[task.owned[chosen].any(1)]
-    stats |= {"chosen": len(chosen), "edges": int(graph.m), "seconds": time.perf_counter() - clock}
+    stats |= {"chosen": len(chosen), "seconds": time.perf_counter() - clock}
     return {"quads": chosen.astype(np.int64), "stats": stats}
 
 
@@ -302,6 +299,11 @@ def tiled_quadrangulate(
     Tiles use the greedy independent set; another `mis` is accepted only for
     points in convex position, whose optimum needs no solver (:mod:`exactquads.convex`).
     """
+    if candidates not in CANDIDATE_SOURCES:
+        raise InputError(
+            f"candidates must be one of {', '.join(map(repr, CANDIDATE_SOURCES))}; "
+            f"got {candidates!r}"
+        )
     if seed is None:
         seed = int(np.random.SeedSequence().entropy % 2**63)
     pool = _as_executor(executor)
@@ -426,6 +428,8 @@ def _finish(
     quads = quads[np.lexsort(quads.T[::-1])] if len(quads) else quads
     bound = quad_count_bound(ps.n, h, collinear=collinear)
     stats["mis_bound"] = bound
+    for key, value in (("valid_quads", 0), ("graph_edges", 0), ("per_iteration", [])):
+        stats.setdefault(key, value)  # the untiled pipeline's keys
     if len(quads) == bound:
         stats["mis_status"] = "optimal"
     result = Quadrangulation(
