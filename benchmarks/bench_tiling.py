@@ -104,9 +104,9 @@ def certify_grid(side: int) -> dict:
     points = np.stack([x, y], axis=1)
     corner = (x * side + y).reshape(side, side)[:-1, :-1].ravel()
     quads = np.stack([corner, corner + side, corner + side + 1, corner + 1], axis=1)
-    clock = time.perf_counter()
+    clock, cpu = time.perf_counter(), time.process_time()
     report = certify(points, quads)
-    seconds = time.perf_counter() - clock
+    seconds, cpu = time.perf_counter() - clock, time.process_time() - cpu
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
     return {
         "points": len(points),
