@@ -113,6 +113,7 @@ def certify_grid(side: int) -> dict:
         "quads": len(quads),
         "valid": report.valid,
         "certify_s": seconds,
+        "certify_cpu_s": cpu,
         "peak_bytes": peak,
     }
 
