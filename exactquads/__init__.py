@@ -42,16 +42,21 @@ _SUBMODULES = {
     for name in (
         "certificate",
         "cli",
+        "convex",
         "errors",
         "geometry",
         "io",
         "mesh",
         "mis",
+        "optimum",
         "pairing",
         "paper",
         "pipeline",
         "quads",
         "result",
+        "seeds",
+        "testing",
+        "tiling",
     )
 } | {"sweep": "exactquads.geometry.sweep", "pointsets": "exactquads.paper.pointsets"}
 

@@ -20,6 +20,7 @@ import numpy as np
 
 from exactquads import _validate as check
 from exactquads import mis as mis_solvers
+from exactquads import tiling
 from exactquads.errors import InputError
 from exactquads.geometry.hull import hull
 from exactquads.geometry.points import as_point_set
@@ -120,6 +121,7 @@ def quadrangulate(
     time_limit: float | None = None,
     duplicates: str = "merge",
     progress: Callable[[int, int], None] | None = None,
+    tile_size: int | None = None,
 ) -> Quadrangulation:
     """Compute a large certified partial convex quadrangulation with QUADs.
 
@@ -164,7 +166,13 @@ def quadrangulate(
     duplicates
         "merge" (equal points count once) or "error" (they raise InputError).
     progress
-        Called as ``progress(done, K)`` after each lifting.
+        Called as ``progress(done, K)`` after each lifting (each tile when tiled).
+    tile_size
+        Tiled QUADs (:mod:`exactquads.tiling`, greedy MIS; the executor, a dask
+        ``Client`` too, then runs tiles): None tiles with greedy above
+        :data:`~exactquads.tiling.AUTO_TILE_POINTS` points, 0 never tiles, else
+        the own points per tile. Points in convex position get the optimal fan
+        (:mod:`exactquads.convex`) whatever the options.
 
     Returns
     -------
@@ -189,6 +197,13 @@ def quadrangulate(
     vertices, boundary = hull(points)
     h, collinear = len(boundary), len(vertices) < 3
     timings["input"] = time.perf_counter() - clock
+    plain = mis == "greedy" and isinstance(candidates, str) and heights == "uniform"
+    tiles = tiling.auto_tile_size(points.n, tile_size if plain else tile_size or 0)
+    if tiles is not None or len(vertices) == points.n:
+        return tiling.tiled_quadrangulate(
+            points, tile_size=tiles or points.n, iterations=iterations, seed=seed, mis=mis,
+            candidates=candidates, executor=executor, height_scale=height_scale, progress=progress,
+        )  # fmt: skip
 
     lifting = Lifting(
         iterations=iterations,
