@@ -121,6 +121,20 @@ def _build_parser() -> argparse.ArgumentParser:
         help="run the liftings in N processes (same result as 1); default auto: "
         f"one per usable CPU from {AUTO_WORKERS_FROM:,} point-liftings (n x K) on, else 1",
     )
+    quadrangulate.add_argument(
+        "--tile-size",
+        type=_count("tile-size", 0, 10**12),
+        default=None,
+        metavar="N",
+        help="tiled QUADs with N own points a tile (0: never tile); default: tiles of "
+        "10,000 above 50,000 points with --mis greedy (docs/scaling.md)",
+    )
+    quadrangulate.add_argument(
+        "--scheduler",
+        default=None,
+        metavar="ADDRESS",
+        help="run the tiles (or liftings) on the dask cluster at ADDRESS (extra: dask)",
+    )
     quadrangulate.add_argument("--quiet", "-q", action="store_true", help="no progress bar")
 
     pair = add("pair", "baseline: maximum matching of adjacent Delaunay triangles")
@@ -465,15 +479,20 @@ def _run_quadrangulate(args: argparse.Namespace) -> int:
     check_methods(mis=args.mis, candidates=args.candidates, heights=args.heights)
     allow_capped_writes()  # this process is the command's own: its liftings may cap writes
     outputs = _outputs(args)
-    progress = None if args.quiet or args.json or not sys.stderr.isatty() else _progress_bar()
+    if args.scheduler is not None and args.workers is not None:
+        raise InputError("--scheduler and --workers exclude each other")
     duplicates = "error" if args.strict_duplicates else "merge"
     clock = time.perf_counter()
     points = as_point_set(args.points, duplicates=duplicates)
     seconds_read = time.perf_counter() - clock
+    tiled = _tiled(points.n, args)
+    show = not (args.quiet or args.json or not sys.stderr.isatty())
+    progress = _progress_bar("tiles" if tiled else "liftings") if show else None
     workers = args.workers
     if workers is None:
-        workers = _auto_workers(points.n, args.iterations, args.candidates)
-    with _worker_pool(workers) as executor:
+        workers = 1 if args.scheduler else _auto_workers(points.n, args.iterations, args.candidates)
+    pool = _cluster(args.scheduler) if args.scheduler else _worker_pool(workers)
+    with pool as executor:
         result = quadrangulate(
             points,
             iterations=args.iterations,
@@ -485,8 +504,9 @@ def _run_quadrangulate(args: argparse.Namespace) -> int:
             duplicates=duplicates,
             progress=progress,
             executor=executor,
+            tile_size=args.tile_size,
         )
-    result.stats["workers"] = workers
+    result.stats["workers"] = args.scheduler or workers
     result.stats["timings"]["read"] = seconds_read
     return _finish(result, args, outputs)
 
@@ -612,14 +632,39 @@ def _run_bench(args: argparse.Namespace) -> int:
     return 0
 
 
-def _progress_bar():
-    """A minimal stderr progress bar for iterations (only used on a terminal)."""
+def _tiled(n: int, args: argparse.Namespace) -> bool:
+    """Does quadrangulate run tile by tile for these options (the progress bar's word)?"""
+    from exactquads import tiling
+
+    plain = args.mis == "greedy" and isinstance(args.candidates, str)
+    return tiling.auto_tile_size(n, args.tile_size if plain else args.tile_size or 0) is not None
+
+
+@contextlib.contextmanager
+def _cluster(address: str):
+    """The executor of the dask cluster at `address`, closed with the run."""
+    try:
+        from distributed import Client
+    except ImportError:
+        raise InputError("--scheduler needs dask: pip install 'exactquads[dask]'") from None
+    try:
+        client = Client(address, timeout=30)
+    except (OSError, TimeoutError) as error:
+        raise InputError(f"--scheduler {address}: cannot connect ({error})") from None
+    try:
+        yield client.get_executor()
+    finally:
+        client.close()
+
+
+def _progress_bar(word: str = "liftings"):
+    """A minimal stderr progress bar of liftings or tiles (only used on a terminal)."""
 
     def show(done: int, total: int) -> None:
         width = 30
         filled = width * done // max(total, 1)
         end = "\n" if done >= total else ""
-        sys.stderr.write(f"\rliftings [{'#' * filled}{'.' * (width - filled)}] {done}/{total}{end}")
+        sys.stderr.write(f"\r{word} [{'#' * filled}{'.' * (width - filled)}] {done}/{total}{end}")
         sys.stderr.flush()
 
     return show
