@@ -9,11 +9,11 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from tests.strategies import in_route, point_lists
 
 from exactquads import certificate
 from exactquads.geometry.hull import hull, hull_boundary_count
 from exactquads.geometry.points import as_point_set
+from exactquads.testing.strategies import in_route, point_sets
 from tests import oracles
 
 
@@ -68,7 +68,7 @@ def check(points) -> None:
 
 
 @settings(max_examples=300, deadline=None)
-@given(point_lists(), st.sampled_from([1, 2, 3]))
+@given(point_sets(form="mixed"), st.sampled_from([1, 2, 3]))
 def test_hull_matches_brute_force(points, route):
     check(in_route(points[:24], route))
 
