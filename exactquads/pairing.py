@@ -179,6 +179,10 @@ def pair_triangles(
     bound = min(bound, ceiling)
     if len(chosen) == bound:
         status = "optimal"
+    if candidates.stats["image"] != "exact" and scope == "candidates":
+        # CGAL triangulated a stand-in of the points (2**53 or more): its pairs are
+        # valid quads, but not those of the Delaunay triangulation of S
+        status = "feasible"
 
     rows = canonical_rotation(ps.original[candidates.quads[chosen]].reshape(-1, 4))
     rows = rows[np.lexsort(rows.T[::-1])] if len(rows) else rows.reshape(0, 4)
@@ -199,6 +203,7 @@ def pair_triangles(
             "mis_bound": bound,
             "candidates": "pairing",
             "triangles": t,
+            "image": candidates.stats["image"],
             "adjacent": candidates.stats.get("adjacent"),
             "convex": candidates.stats.get("convex"),
             "valid_quads": len(candidates.pairs),

@@ -45,6 +45,7 @@ from typing import Any
 import numpy as np
 
 from exactquads.errors import InputError
+from exactquads.geometry.image import float_image
 from exactquads.geometry.kernel import Route, coordinate_bound, route_for
 from exactquads.geometry.points import PointSet, as_point_set, index_rows
 from exactquads.geometry.predicates import convex_quads, orient2d
@@ -380,9 +381,10 @@ def _lifting(lifting: Lifting | None, options: dict[str, Any]) -> Lifting:
     return replace(lifting, **options) if options else lifting
 
 
-def _closest_distance(ps: PointSet) -> float:
-    """c: distance of the closest pair, in the units of ``ps.floats``."""
-    squared = lifting_module.closest_pair_squared(ps.ints)
+def _closest_distance(ps: PointSet, xy: np.ndarray) -> float:
+    """c: distance of the closest pair of `xy`, the image CGAL sees of `ps`."""
+    exact = xy is ps.floats
+    squared = lifting_module.closest_pair_squared(ps.ints if exact else xy.astype(np.int64))
     try:
         return math.sqrt(squared)
     except OverflowError:
@@ -390,13 +392,16 @@ def _closest_distance(ps: PointSet) -> float:
 
 
 def _lift_and_project(task: tuple) -> dict[str, Any]:
-    """One iteration: heights, CGAL tetrahedra, exact projection (picklable)."""
-    ps, seed, heights, law, c, index = task
+    """One iteration: heights, CGAL tetrahedra, exact projection (picklable).
+
+    `image` is None when CGAL sees the points themselves (``ps.floats``)."""
+    ps, image, seed, heights, law, c, index = task
+    xy = ps.floats if image is None else image
     clock = time.perf_counter()
     if heights is None:
         name, function = law
-        heights = _law_heights(function(ps.floats, c, np.random.default_rng(seed)), ps.n, name)
-    xyz = np.column_stack([ps.floats, heights])
+        heights = _law_heights(function(xy, c, np.random.default_rng(seed)), ps.n, name)
+    xyz = np.column_stack([xy, heights])
     lifted = time.perf_counter()
     tetrahedra, slow = lifting_module._tetrahedra(xyz, index)
     built = time.perf_counter()
@@ -548,13 +553,19 @@ def tetra_candidates(
         results = [_no_tetrahedra() for _ in range(count)]
     else:
         clock = time.perf_counter()
-        c = 0.0 if law is None else _closest_distance(ps)
+        image = float_image(ps)  # what CGAL sees: the points, or a faithful stand-in
+        if not image.exact and law is None:
+            raise InputError(
+                f"explicit heights need coordinates below 2**53 (CGAL sees a {image.kind} "
+                "image of these points); use a height law"
+            )
+        c = 0.0 if law is None else _closest_distance(ps, image.coordinates)
         timings["closest_pair"] = time.perf_counter() - clock
-        if not np.isfinite(ps.floats).all() or not math.isfinite(c):
-            raise InputError("coordinates beyond the float64 range cannot be lifted for CGAL")
-        index = lifting_module.RowIndex(ps.floats)  # CGAL vertex -> row, shared by the liftings
+        index = lifting_module.RowIndex(image.coordinates)  # CGAL vertex -> row, all liftings
+        shipped = None if image.exact else image.coordinates
         tasks = [
-            (ps, s, h, law, c * scale, index) for s, h in zip(seeds, height_arrays, strict=True)
+            (ps, shipped, s, h, law, c * scale, index)
+            for s, h in zip(seeds, height_arrays, strict=True)
         ]
         mapper = map if executor is None else executor.map
         for result in mapper(_lift_and_project, tasks):
@@ -934,19 +945,21 @@ def _empty_all(ps: PointSet, quads: np.ndarray, executor: Executor | None) -> np
 def pairing_candidates(points: Any) -> PairingCandidates:
     """Valid quads formed by two adjacent triangles of the 2D Delaunay triangulation.
 
-    CGAL triangulates ``ps.floats``; every union is then re-checked exactly:
-    the two opposite vertices lie strictly on either side of the shared
-    edge, the four points are in strictly convex position, and no other
-    point lies in the closed quad.
+    CGAL triangulates the float image of the points
+    (:func:`~exactquads.geometry.image.float_image`: the points themselves below
+    2**53, else a faithful stand-in, and then ``stats["image"]`` says which and
+    the triangles are those of the stand-in); every union is then re-checked
+    exactly: the two opposite vertices lie strictly on either side of the shared
+    edge, the four points are in strictly convex position, and no other point
+    lies in the closed quad.
     """
     ps = as_point_set(points)
     clock = time.perf_counter()
-    if ps.n < 3 or not np.isfinite(ps.floats).all():
+    image = float_image(ps)
+    if ps.n < 3:
         triangles = np.zeros((0, 3), dtype=np.int64)
-        if ps.n >= 3:
-            raise InputError("coordinates beyond the float64 range cannot be triangulated by CGAL")
     else:
-        triangles = lifting_module.delaunay_triangles_2d(ps.floats)
+        triangles = lifting_module.delaunay_triangles_2d(image.coordinates)
     cgal = time.perf_counter() - clock
     clock = time.perf_counter()
     t = len(triangles)
@@ -970,6 +983,7 @@ def pairing_candidates(points: Any) -> PairingCandidates:
     pairs, quads = pairs[keep], ordered[keep]
     order = np.lexsort((pairs[:, 1], pairs[:, 0]))
     stats = {
+        "image": image.kind,
         "triangles": t,
         "adjacent": len(shared),
         "convex": int((separated & convex).sum()),
