@@ -68,7 +68,7 @@ def check(points) -> None:
 
 
 @settings(max_examples=300, deadline=None)
-@given(point_sets(form="mixed"), st.sampled_from([1, 2, 3]))
+@given(point_sets(min_size=1, max_size=24, form="mixed"), st.sampled_from([1, 2, 3]))
 def test_hull_matches_brute_force(points, route):
     check(in_route(points[:24], route))
 
