@@ -32,11 +32,12 @@ import numpy as np
 
 from exactquads import _validate as check
 from exactquads import mis
+from exactquads.certificate import certify
 from exactquads.errors import InputError
 from exactquads.geometry.hull import hull
-from exactquads.geometry.points import as_point_set
+from exactquads.geometry.points import PointSet, as_point_set
 from exactquads.geometry.predicates import canonical_rotation
-from exactquads.quads.candidates import pairing_candidates
+from exactquads.quads.candidates import PairingCandidates, pairing_candidates
 from exactquads.quads.metrics import quad_count_bound
 from exactquads.result import Quadrangulation, certified
 from exactquads.seeds import generator
@@ -99,6 +100,15 @@ def _exact(pairs: np.ndarray, triangles: int, seed: int | None, time_limit: floa
 
     adjacency = sp.csr_array((np.ones(len(rows), dtype=np.int8), (rows, cols)), shape=(k, k))
     return mis.exact(adjacency, cliques=cliques or None, seed=seed, time_limit=time_limit)
+
+
+def _triangulates(ps: PointSet, candidates: PairingCandidates) -> bool:
+    """Are CGAL's triangles a triangulation of S? Always when it saw the points
+    themselves; else decided exactly (the certificate's mesh mode)."""
+    if candidates.stats["image"] == "exact":
+        return True
+    none = np.zeros((0, 4), dtype=np.int64)
+    return bool(certify(ps, none, triangles=ps.original[candidates.triangles]).mesh_valid)
 
 
 def pair_triangles(
@@ -179,9 +189,9 @@ def pair_triangles(
     bound = min(bound, ceiling)
     if len(chosen) == bound:
         status = "optimal"
-    if candidates.stats["image"] != "exact" and scope == "candidates":
-        # CGAL triangulated a stand-in of the points (2**53 or more): its pairs are
-        # valid quads, but not those of the Delaunay triangulation of S
+    if scope == "candidates" and not _triangulates(ps, candidates):
+        # CGAL triangulated a stand-in of the points (2**53 or more) and its triangles
+        # are no triangulation of S: the pairs are valid quads, the optimum unproven
         status = "feasible"
 
     rows = canonical_rotation(ps.original[candidates.quads[chosen]].reshape(-1, 4))

@@ -19,6 +19,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from exactquads.errors import InputError
+from exactquads.geometry.image import float_image
 from exactquads.geometry.points import as_point_set
 from exactquads.paper import pointsets
 from exactquads.quads import candidates, lifting
@@ -353,7 +354,8 @@ def test_pairing_candidates_are_exactly_the_valid_adjacent_pairs(points, route):
     ps = as_point_set(points)
     P = distinct_coordinates(points, ps)
     found = pairing_candidates(ps)
-    triangles = lifting.delaunay_triangles_2d(ps.floats)
+    # CGAL triangulates the float image (the points' doubles, or a faithful stand-in)
+    triangles = lifting.delaunay_triangles_2d(float_image(ps).coordinates)
     assert np.array_equal(found.triangles, triangles)
     expected = set()
     for i, j in itertools.combinations(range(len(triangles)), 2):

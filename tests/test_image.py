@@ -24,7 +24,8 @@ def _check(points) -> None:
     image = float_image(ps)
     xy = image.coordinates
     assert xy.shape == (ps.n, 2) and xy.dtype == np.float64
-    assert np.all(xy >= 0) and np.all(xy < 2.0**53) and np.all(xy == np.floor(xy))
+    assert np.all(xy >= 0) and np.all(np.isfinite(xy)) and np.all(xy == np.floor(xy))
+    assert image.kind == "rounded" or np.all(xy < 2.0**53)
     assert len(np.unique(xy, axis=0)) == ps.n  # distinct points stay distinct
     exact = [(int(x), int(y)) for x, y in ps.ints.tolist()]
     if image.exact:
@@ -50,10 +51,12 @@ def test_images_are_injective_integral_and_monotone(points) -> None:
 def test_each_kind_is_reached() -> None:
     assert float_image(as_point_set([(0, 0), (3, 1), (1, 5)])).kind == "exact"
     far = [(0, 0), (2**70, 0), (0, 2**70), (2**70, 2**70 + 1)]
-    assert float_image(as_point_set(far)).kind == "scaled"
+    assert float_image(as_point_set(far)).kind == "rounded"
+    beyond = [(0, 0), (2**1100, 0), (0, 2**1100), (2**1100, 2**1100 + 1)]
+    assert float_image(as_point_set(beyond)).kind == "scaled"
     unit_apart = [(2**60, 2**60), (2**60 + 1, 2**60), (2**60, 2**60 + 1), (0, 0)]
     assert float_image(as_point_set(unit_apart)).kind == "ranks"
-    for points in (far, unit_apart):
+    for points in (far, beyond, unit_apart):
         _check(points)
 
 
@@ -61,3 +64,60 @@ def test_decimals_far_below_the_float_range() -> None:
     points = [("0", "0"), ("1e-400", "0"), ("4", "0"), ("4", "4"), ("0", "4")]
     _check(points)
     assert float_image(as_point_set(points)).kind == "ranks"
+
+
+# ------------------------------------------------------- through the methods
+
+
+def test_any_magnitude_is_quadrangulated_and_certified() -> None:
+    from exactquads import certify, quadrangulate
+
+    cases = [
+        [("0", "0"), ("1e-400", "0"), ("4", "0"), ("4", "4"), ("0", "4"), ("2", "1e-400"), (1, 3)],
+        [(10**400 + 7 * i, 3 * j) for i in range(3) for j in range(3)] + [(0, 10**401)],
+        [(2**600 + i, j) for i in range(4) for j in range(4)] + [(0, 2**601)],
+    ]
+    for points in cases:
+        assert float_image(as_point_set(points)).kind != "exact"
+        result = quadrangulate(points, iterations=4, seed=1)
+        assert len(result.quads) > 0 and certify(points, result.quads).valid
+
+
+def test_pairing_on_a_stand_in_claims_no_optimum() -> None:
+    from exactquads import certify, pair_triangles
+    from exactquads.certificate import hull_boundary_count
+
+    # one unit apart at 2**60: every 53-bit image merges points, the rank image does not
+    points = [(2**60 + i, 2**60 + j) for i in range(3) for j in range(3)]
+    points += [(0, 0), (2**61, 0), (0, 2**61)]
+    result = pair_triangles(points)
+    assert result.stats["image"] == "ranks"
+    h = hull_boundary_count(points)
+    assert result.stats["triangles"] == 2 * 12 - h - 2  # all 12 points triangulated
+    assert len(result.quads) > 0 and certify(points, result.quads).valid
+    # optimal over its pairs only if CGAL's triangles triangulate S, checked independently
+    none = np.zeros((0, 4), dtype=np.int64)
+    tiles = certify(points, none, triangles=result.points.original[_triangles(points)]).mesh_valid
+    assert (result.status == "optimal") == tiles
+    exact = pair_triangles([(i, j) for i in range(3) for j in range(3)])
+    assert exact.stats["image"] == "exact" and exact.status == "optimal"
+
+
+def _triangles(points):
+    from exactquads.quads.candidates import pairing_candidates
+
+    return pairing_candidates(points).triangles
+
+
+def test_pairing_on_a_stand_in_that_is_no_triangulation_claims_nothing() -> None:
+    from exactquads import certify, pair_triangles
+
+    far = 2**60
+    points = [(far + 1, far + 3), (far, far + 1), (far, far + 2), (0, 0), (2 * far, 3)]
+    points.append((5, 2 * far))
+    none = np.zeros((0, 4), dtype=np.int64)
+    ps = as_point_set(points)
+    assert not certify(points, none, triangles=ps.original[_triangles(points)]).mesh_valid
+    result = pair_triangles(points)
+    assert result.status == "feasible" and result.certified
+    assert certify(points, result.quads).valid

@@ -4,10 +4,13 @@ CGAL only *proposes* candidates (tetrahedra, triangles); every one is re-checked
 exactly on the integer coordinates of :class:`~exactquads.geometry.points.PointSet`.
 So CGAL may see any image of the points, as long as distinct points stay
 distinct (a merged vertex loses its row) and the image is close enough to the
-real geometry to propose good candidates. Three images, tried in order:
+real geometry to propose good candidates. Four images, tried in order:
 
 - ``"exact"``: every integer coordinate is below 2**53, so its float64 is the
   integer itself and CGAL sees the true points;
+- ``"rounded"``: the nearest float64 of each coordinate, if all are finite and
+  no two distinct points round to the same pair (each is within a relative
+  2**-53 of the point);
 - ``"scaled"``: the coordinates shifted right by the k bits that bring the
   largest below 2**53 (``x >> k``, exact on integers): the points up to a
   rounding of 2**k, if no two distinct points collide;
@@ -16,8 +19,9 @@ real geometry to propose good candidates. Three images, tried in order:
   order-preserving along each axis, but not shape-preserving: the candidates
   are still valid (re-checked exactly), only fewer or different.
 
-Every image is a float64 array of integers below 2**53, so CGAL's vertices map
-back to rows by exact integer keys.
+Every image is a float64 array of integers (below 2**53 but for "rounded",
+whose floats of 2**53 and more are integers too), so CGAL's vertices map back
+to rows by exact integer keys.
 
 Examples
 --------
@@ -39,14 +43,15 @@ from exactquads.geometry.points import PointSet
 
 __all__ = ["FloatImage", "float_image"]
 
-ImageKind = Literal["exact", "scaled", "ranks"]
+ImageKind = Literal["exact", "rounded", "scaled", "ranks"]
 
 
 @dataclass(frozen=True, eq=False)
 class FloatImage:
-    """What CGAL triangulates: (n, 2) float64 integers below 2**53, one row per point.
+    """What CGAL triangulates: (n, 2) float64 integers, one row per point.
 
-    ``kind`` says how faithful it is ("exact", "scaled" or "ranks", see the module).
+    ``kind`` says how faithful it is ("exact", "rounded", "scaled" or "ranks",
+    see the module).
     """
 
     coordinates: np.ndarray
@@ -62,6 +67,8 @@ def float_image(ps: PointSet) -> FloatImage:
     """The most faithful injective float64 image of `ps` (see the module)."""
     if ps.float_exact:
         return FloatImage(ps.floats, "exact")
+    if np.isfinite(ps.floats).all() and len(np.unique(ps.floats, axis=0)) == ps.n:
+        return FloatImage(ps.floats, "rounded")
     top = max(int(ps.ints[:, 0].max()), int(ps.ints[:, 1].max())) if ps.n else 0
     shift = max(top.bit_length() - (FLOAT_COORDINATES.bit_length() - 1), 0)
     if ps.ints.dtype == object:

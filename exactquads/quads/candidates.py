@@ -383,8 +383,9 @@ def _lifting(lifting: Lifting | None, options: dict[str, Any]) -> Lifting:
 
 def _closest_distance(ps: PointSet, xy: np.ndarray) -> float:
     """c: distance of the closest pair of `xy`, the image CGAL sees of `ps`."""
-    exact = xy is ps.floats
-    squared = lifting_module.closest_pair_squared(ps.ints if exact else xy.astype(np.int64))
+    squared = lifting_module.closest_pair_squared(
+        ps.ints if xy is ps.floats else xy.astype(np.int64)
+    )
     try:
         return math.sqrt(squared)
     except OverflowError:
@@ -553,16 +554,15 @@ def tetra_candidates(
         results = [_no_tetrahedra() for _ in range(count)]
     else:
         clock = time.perf_counter()
-        image = float_image(ps)  # what CGAL sees: the points, or a faithful stand-in
-        if not image.exact and law is None:
-            raise InputError(
-                f"explicit heights need coordinates below 2**53 (CGAL sees a {image.kind} "
-                "image of these points); use a height law"
-            )
-        c = 0.0 if law is None else _closest_distance(ps, image.coordinates)
+        # What CGAL sees: with a height law, the points or a faithful stand-in; with
+        # explicit heights (in the caller's units), the nearest doubles of the points.
+        xy = float_image(ps).coordinates if law is not None else ps.floats
+        if not np.isfinite(xy).all():
+            raise InputError("explicit heights need coordinates within the float64 range")
+        c = 0.0 if law is None else _closest_distance(ps, xy)
         timings["closest_pair"] = time.perf_counter() - clock
-        index = lifting_module.RowIndex(image.coordinates)  # CGAL vertex -> row, all liftings
-        shipped = None if image.exact else image.coordinates
+        index = lifting_module.RowIndex(xy)  # CGAL vertex -> row, shared by the liftings
+        shipped = None if xy is ps.floats else xy
         tasks = [
             (ps, shipped, s, h, law, c * scale, index)
             for s, h in zip(seeds, height_arrays, strict=True)
