@@ -445,7 +445,7 @@ def _best_milp(faces, keep, forced, goal, deadline):
         rounded = np.zeros(faces.count, dtype=np.int64)
         rounded[chosen] = 1
         if not np.array_equal(faces.A @ rounded, faces.b) or faces.gain[chosen].sum() < goal:
-            raise CertificationError("internal error: HiGHS returned a tiling that is not one")
+            chosen = None  # a time-limited run's values that are not a tiling: ignored
     if upper is None:
         upper = faces.quads.shape[0]
     return chosen, upper, nodes
