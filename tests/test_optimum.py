@@ -19,10 +19,10 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from oracles import convex_order, exact_point, locate, orient_fraction
-from strategies import cocircular_points, convex_position, integer_grids, points_on_few_lines
 
 from exactquads import InputError, certify
 from exactquads.optimum import maximum_quadrangulation
+from exactquads.testing.strategies import grids, lattice_circle, point_sets
 
 MAX_N = 10
 
@@ -115,9 +115,9 @@ def small_sets(draw: st.DrawFn):
     family = draw(
         st.one_of(
             st.lists(st.tuples(st.integers(0, 4), st.integers(0, 4)), min_size=4, max_size=14),
-            integer_grids(max_side=4),
-            points_on_few_lines(max_lines=3, max_per_line=4),
-            cocircular_points(),
+            grids(min_size=4, max_size=MAX_N, max_side=5, form="int"),
+            point_sets(min_size=4, max_size=MAX_N),
+            st.lists(st.sampled_from(lattice_circle(1105)), min_size=4, max_size=MAX_N),
         )
     )
     points = list(family)
@@ -146,7 +146,7 @@ def test_default_start_equals_brute_force(points):
 
 
 @settings(max_examples=15)
-@given(convex_position(max_size=16))
+@given(st.lists(st.sampled_from(lattice_circle(1105)), min_size=4, max_size=16, unique=True))
 def test_convex_position_is_the_closed_form(points):
     pts = _distinct(points)
     result = maximum_quadrangulation(points, start=np.zeros((0, 4), dtype=np.int64))
