@@ -137,6 +137,16 @@ def _build_parser() -> argparse.ArgumentParser:
     )
     quadrangulate.add_argument("--quiet", "-q", action="store_true", help="no progress bar")
 
+    optimum = add("optimum", "the largest partial convex quadrangulation there is, with its proof")
+    _add_result_options(optimum)
+    optimum.add_argument(
+        "--time-limit",
+        type=_SECONDS,
+        default=60.0,
+        metavar="SECONDS",
+        help="wall-clock budget of the whole proof (default 60)",
+    )
+
     pair = add("pair", "baseline: maximum matching of adjacent Delaunay triangles")
     _add_result_options(pair)
     pair.add_argument(
@@ -511,6 +521,18 @@ def _run_quadrangulate(args: argparse.Namespace) -> int:
     return _finish(result, args, outputs)
 
 
+def _run_optimum(args: argparse.Namespace) -> int:
+    from exactquads.geometry.points import as_point_set
+    from exactquads.optimum import maximum_quadrangulation
+
+    outputs = _outputs(args)
+    duplicates = "error" if args.strict_duplicates else "merge"
+    points = as_point_set(args.points, duplicates=duplicates)
+    seed = 0 if args.seed is None else args.seed
+    result = maximum_quadrangulation(points, time_limit=args.time_limit, seed=seed)
+    return _finish(result, args, outputs)
+
+
 def _run_pair(args: argparse.Namespace) -> int:
     from exactquads.pairing import pair_triangles
 
@@ -672,6 +694,7 @@ def _progress_bar(word: str = "liftings"):
 
 _COMMANDS = {
     "quadrangulate": _run_quadrangulate,
+    "optimum": _run_optimum,
     "pair": _run_pair,
     "certify": _run_certify,
     "intersections": _run_intersections,

@@ -11,8 +11,7 @@ floor((n-2)/2) is the counting bound floor(q(n, n)): the fan is optimal.
 
 Examples
 --------
->>> from exactquads.geometry.hull import hull
-from exactquads.geometry.points import as_point_set
+>>> from exactquads.geometry.points import as_point_set
 >>> octagon = as_point_set([(2, 0), (4, 0), (6, 2), (6, 4), (4, 6), (2, 6), (0, 4), (0, 2)])
 >>> fan = convex_fan(octagon)
 >>> fan.tolist()  # v0 = (0, 2), the lexicographically smallest point

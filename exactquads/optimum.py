@@ -79,8 +79,9 @@ from typing import Any
 import numpy as np
 from scipy import sparse
 
-from exactquads.certificate import certify, hull
+from exactquads.certificate import certify
 from exactquads.errors import CertificationError, InputError
+from exactquads.geometry.hull import hull
 from exactquads.geometry.points import PointSet, as_point_set
 from exactquads.geometry.predicates import canonical_rotation
 from exactquads.quads.allquads import MAX_POINTS, all_valid_quads, empty_triangles
@@ -467,7 +468,15 @@ def _result(ps, best, tiling, h, collinear, status, bound, start_count, proof):
         method="optimum",
         h=h,
         collinear=collinear,
+        status=status,
+        bound=int(bound),
+        bound_scope="points",  # over every valid quad of S, not a candidate set
+        certified=True,
         stats={
+            "mis": "optimum",  # the keys of quadrangulate's stats, for one JSON shape
+            "mis_status": status,
+            "mis_bound": int(bound),
+            "candidates": "all",
             "status": status,
             "bound": int(bound),
             "gap": int(bound) - len(quads),

@@ -24,6 +24,7 @@ from exactquads import tiling
 from exactquads.errors import InputError
 from exactquads.geometry.hull import hull
 from exactquads.geometry.points import as_point_set
+from exactquads.optimum import maximum_quadrangulation
 from exactquads.pairing import maximum_matching
 from exactquads.quads.candidates import (
     CandidateSource,
@@ -197,6 +198,11 @@ def quadrangulate(
     vertices, boundary = hull(points)
     h, collinear = len(boundary), len(vertices) < 3
     timings["input"] = time.perf_counter() - clock
+    if mis == "exact" and source.name == "all":
+        # over every valid quad: the proof of exactquads.optimum, started from the
+        # default pipeline, so never fewer quads than it
+        budget = 60.0 if time_limit is None else time_limit
+        return maximum_quadrangulation(points, time_limit=budget, seed=seed)
     plain = mis == "greedy" and isinstance(candidates, str) and heights == "uniform"
     tiles = tiling.auto_tile_size(points.n, tile_size if plain else tile_size or 0)
     if tiles is not None or len(vertices) == points.n:

@@ -114,6 +114,9 @@ class Quadrangulation:
         ]
         if self.points.merged:
             lines.append(f"merged {len(self.points.merged)} groups of duplicate points")
+        if self.bound is not None:
+            over = "all valid quads" if self.bound_scope == "points" else "these candidates"
+            lines.append(f"{self.status}: at most {self.bound} quads over {over}")
         timings = self.stats.get("timings")
         if timings:
             lines.append("timings: " + ", ".join(f"{k} {v:.3f}s" for k, v in timings.items()))

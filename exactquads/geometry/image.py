@@ -26,9 +26,9 @@ to rows by exact integer keys.
 Examples
 --------
 >>> from exactquads.geometry.points import as_point_set
->>> image = float_image(as_point_set([(0, 0), (2**60, 0), (2**60 + 1, 1), (0, 2**60)]))
->>> image.kind, image.coordinates.tolist()
-('ranks', [[0.0, 0.0], [1.0, 0.0], [2.0, 1.0], [0.0, 2.0]])
+>>> image = float_image(as_point_set([(0, 0), (2**60, 0), (2**60 + 1, 0), (0, 2**60)]))
+>>> image.kind, image.coordinates.tolist()  # 2**60 + 1 rounds to 2**60 as a double
+('ranks', [[0.0, 0.0], [1.0, 0.0], [2.0, 0.0], [0.0, 1.0]])
 """
 
 from __future__ import annotations
