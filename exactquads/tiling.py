@@ -296,10 +296,6 @@ def tiled_quadrangulate(
     Tiles use the greedy independent set; another `mis` is accepted only for
     points in convex position, whose optimum needs no solver (:mod:`exactquads.convex`).
     """
-    if not isinstance(candidates, str) or not candidate_source(candidates).lifts:
-        raise InputError(
-            f"tiled QUADs need candidates from a named source that lifts, got {candidates!r}"
-        )
     seed = integer_seed(seed)
     pool = _as_executor(executor)
     timings: dict[str, float] = {}
@@ -323,6 +319,10 @@ def tiled_quadrangulate(
         return _finish(ps, fan, h, collinear, stats)
     if mis != "greedy":
         raise InputError(f'tiled QUADs solve each tile with mis="greedy", not {mis!r}')
+    if not isinstance(candidates, str) or not candidate_source(candidates).lifts:
+        raise InputError(
+            f"tiled QUADs need candidates from a named source that lifts, got {candidates!r}"
+        )
     if candidates not in TILED_SOURCES:
         raise InputError(
             f"tiled candidates must be one of {', '.join(TILED_SOURCES)}; got {candidates!r}"
