@@ -482,12 +482,23 @@ def _outputs(args: argparse.Namespace) -> Outputs:
 
 
 def _run_quadrangulate(args: argparse.Namespace) -> int:
-    from exactquads.geometry.points import as_point_set
-    from exactquads.pipeline import check_methods, quadrangulate
+    from exactquads.pipeline import check_methods
     from exactquads.quads.lifting import allow_capped_writes
 
     check_methods(mis=args.mis, candidates=args.candidates, heights=args.heights)
-    allow_capped_writes()  # this process is the command's own: its liftings may cap writes
+    # this run is the command's own: its liftings may cap writes (restored after,
+    # for a caller that runs main() in its own process)
+    previous = allow_capped_writes()
+    try:
+        return _quadrangulate(args)
+    finally:
+        allow_capped_writes(previous)
+
+
+def _quadrangulate(args: argparse.Namespace) -> int:
+    from exactquads.geometry.points import as_point_set
+    from exactquads.pipeline import quadrangulate
+
     outputs = _outputs(args)
     if args.scheduler is not None and args.workers is not None:
         raise InputError("--scheduler and --workers exclude each other")
