@@ -7,7 +7,7 @@ memory (``resource.getrusage``, so one size per process) and, in the same
 process, the CGAL insertion time alone: ``lifting._delaunay_3`` (bulk insert,
 no extraction) on lifted copies of the same points, timed on
 ``--insert-samples`` liftings and scaled to K.  Then the ratio total /
-insertion (issue 6 target at n = 1e4, K = 100: at most 4) and the growth
+insertion (target at n = 1e4, K = 100: at most 4) and the growth
 exponent a of total time ~ n^a, least squares on log-log over the sizes
 (target a <= 1.15 over 1e3 ... 1e5).
 

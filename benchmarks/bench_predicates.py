@@ -27,8 +27,6 @@ sys.path.insert(0, str(ROOT))  # run from a checkout without installing
 from exactquads.geometry.points import as_point_set, read_table  # noqa: E402
 from exactquads.geometry.predicates import orient2d  # noqa: E402
 
-UNIFORM = Path("/work/shared/data/cgshop/uniform-0100000-1.txt")
-
 
 def loop_orient(ints: list[tuple[int, int]], a, b, c) -> list[int]:
     """The plain Python-int loop every vectorised route is measured against."""
@@ -119,13 +117,11 @@ def check_adversarial(rng: np.random.Generator) -> bool:
 
 
 def time_parser() -> None:
-    if UNIFORM.exists():
-        path = UNIFORM
-    else:  # fall back to a generated file of the same shape
-        rng = np.random.default_rng(1)
-        values = rng.integers(0, 10**7, size=(100_000, 2))
-        path = Path(tempfile.mkdtemp()) / "uniform.txt"
-        path.write_text("# generated\n" + "\n".join(f"{x} {y}" for x, y in values) + "\n")
+    # a file of the shape of the CG:SHOP uniform instances: 100,000 integer points
+    rng = np.random.default_rng(1)
+    values = rng.integers(0, 10**7, size=(100_000, 2))
+    path = Path(tempfile.mkdtemp()) / "uniform.txt"
+    path.write_text("# generated\n" + "\n".join(f"{x} {y}" for x, y in values) + "\n")
     start = time.perf_counter()
     ps = as_point_set(path)
     fast = time.perf_counter() - start

@@ -200,14 +200,14 @@ def test_integer_fast_path_matches_general_path(tmp_path):
     ]
 
 
-def test_shared_uniform_file_if_present():
-    from pathlib import Path
-
-    path = Path("/work/shared/data/cgshop/uniform-0100000-1.txt")
-    if not path.exists():
-        pytest.skip("shared data not present")
+def test_a_cgshop_sized_file(tmp_path):
+    # 100,000 integer points below 10**7, the shape of the CG:SHOP uniform instances
+    values = np.random.default_rng(1).integers(0, 10**7, size=(100_000, 2))
+    path = tmp_path / "uniform.txt"
+    path.write_text("# generated\n" + "\n".join(f"{x} {y}" for x, y in values.tolist()) + "\n")
     ps = as_point_set(path)
     assert ps.n_input == 100_000 and ps.int64_safe
+    assert ps.n == len({tuple(row) for row in values.tolist()})
 
 
 # --------------------------------------------------------------- bad forms

@@ -250,7 +250,7 @@ def test_many_segments_through_one_point():
 
 
 def test_concurrent_at_rational_point():
-    """bentley-ottmann with integer coordinates gets these relations wrong (FACTS.md)."""
+    """bentley-ottmann with integer coordinates gets these relations wrong (measured on 9.0.1)."""
     result = check([[0, 0, 3, 1], [1, 0, 1, 1], [0, 1, 3, -1], [0, 0, 2, 1]])
     assert (1, Fraction(1, 3), (0, 1, 2)) in [tuple(point) for point in result.points]
 
@@ -273,13 +273,13 @@ def test_collinear_overlaps_and_touch():
 
 
 def test_overlap_plus_crossing_segment():
-    """bentley-ottmann misses the crossing of the shared part (FACTS.md)."""
+    """bentley-ottmann misses the crossing of the shared part (measured on 9.0.1)."""
     result = check([[0, 0, 4, 0], [1, 0, 5, 0], [2, -1, 3, 1]])
     assert relations(result) == {(0, 1): "overlap", (0, 2): "cross", (1, 2): "cross"}
 
 
 def test_duplicate_plus_crossing_segment():
-    """bentley-ottmann misses 2 of the 3 crossings (FACTS.md)."""
+    """bentley-ottmann misses 2 of the 3 crossings (measured on 9.0.1)."""
     result = check([[0, 0, 2, 2], [0, 0, 2, 2], [0, 2, 2, 0]])
     assert relations(result) == {(0, 1): "overlap", (0, 2): "cross", (1, 2): "cross"}
 
