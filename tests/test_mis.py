@@ -774,3 +774,16 @@ def test_solve_stops_at_the_upper_bound_and_rejects_a_wrong_one():
     called = []
     greedy_only = solve(cycle, "greedy", starts=lambda: called.append(1), layers=called.append)
     assert called == [] and greedy_only.log == {} and greedy_only.size == 5
+
+
+def test_local_search_stops_at_a_proven_upper_bound():
+    # a perfect matching on 2k vertices: independence number k; with the bound given,
+    # an unbounded iteration budget ends as soon as a set of size k is found
+    import time
+
+    k = 50
+    graph = nx.Graph([(2 * i, 2 * i + 1) for i in range(k)])
+    clock = time.perf_counter()
+    result = local_search(graph, start=[], time_limit=600, upper_bound=k, seed=0)
+    assert result.size == k and result.status == "optimal"
+    assert time.perf_counter() - clock < 60

@@ -201,6 +201,7 @@ def local_search(
     time_limit: float | None = 10.0,
     max_iterations: int | None = None,
     seed: Seed = None,
+    upper_bound: int | None = None,
 ) -> MISResult:
     """Improve an independent set by ARW-style iterated (1,2)-swap local search.
 
@@ -218,6 +219,9 @@ def local_search(
     seed : None, int, numpy Generator or SeedSequence
         Seed of the perturbations (:mod:`exactquads.seeds`); ``None`` draws
         one.  ``stats["seed"]`` is the int that reproduces the run.
+    upper_bound : int or None
+        A proven bound on the independence number: the search stops when it
+        reaches it (nothing larger exists).
 
     Returns
     -------
@@ -257,7 +261,8 @@ def local_search(
 
     iterations = accepted = 0
     in_solution, tight = state.in_solution, state.tight
-    while n > state.size and (max_iterations is None or iterations < max_iterations):
+    ceiling = n if upper_bound is None else min(n, int(upper_bound))
+    while best_size < ceiling and (max_iterations is None or iterations < max_iterations):
         if deadline is not None and time.perf_counter() >= deadline:
             break
         iterations += 1
@@ -312,7 +317,7 @@ def local_search(
                 state.undo(mark)
     vertices = np.flatnonzero(np.frombuffer(best, dtype=np.uint8))
     seconds = time.perf_counter() - clock
-    optimal = best_size == n or csr.m == 0
+    optimal = best_size >= ceiling or csr.m == 0  # nothing larger exists
     return make_result(
         csr,
         vertices,
