@@ -571,12 +571,7 @@ def _finish(result, args: argparse.Namespace, outputs: Outputs) -> int:
 
             mesh = complete_mesh(result.points, result.quads)
             write_mesh(args.mesh, mesh)
-            summary["mesh"] = {
-                "file": str(args.mesh),
-                "quads": len(mesh.quads),
-                "added_quads": mesh.added_quads,
-                "triangles": len(mesh.triangles),
-            }
+            summary["mesh"] = {"file": str(args.mesh), **_mesh_counts(mesh)}
         if args.plot is not None:
             from exactquads.io.plot import plot_result
 
@@ -588,11 +583,13 @@ def _finish(result, args: argparse.Namespace, outputs: Outputs) -> int:
     else:
         _say(result.summary())
         if mesh is not None:
-            _say(
-                f"mesh: {len(mesh.quads)} quads ({mesh.added_quads} added by pairing "
-                f"leftover triangles), {len(mesh.triangles)} triangles -> {args.mesh}"
-            )
+            _say(f"{mesh.summary()} -> {args.mesh}")
     return 0
+
+
+def _mesh_counts(mesh) -> dict:
+    """The counts of --json's "mesh" entry (the keys docs/cli.md lists)."""
+    return {k: v for k, v in mesh.to_json().items() if k in ("quads", "added_quads", "triangles")}
 
 
 def _run_certify(args: argparse.Namespace) -> int:

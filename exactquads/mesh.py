@@ -72,6 +72,22 @@ class Mesh:
 
         return certify(self.points, self.quads, triangles=self.triangles)
 
+    def to_json(self) -> dict[str, Any]:
+        """JSON-able counts (not the cells), as the other results' ``to_json``."""
+        return {
+            "quads": len(self.quads),
+            "added_quads": self.added_quads,
+            "triangles": len(self.triangles),
+            **self.stats,
+        }
+
+    def summary(self) -> str:
+        """One human-readable line."""
+        return (
+            f"mesh: {len(self.quads)} quads ({self.added_quads} added by pairing leftover "
+            f"triangles), {len(self.triangles)} triangles"
+        )
+
 
 def caller_coordinates(points: PointSet) -> np.ndarray:
     """(N, 2) float64 caller coordinates of every input point, correctly rounded.

@@ -306,3 +306,11 @@ def test_unknown_suffixes_are_refused_with_the_list(tmp_path, sample_mesh):
     (tmp_path / "broken.vtu").write_text("not xml")
     with pytest.raises(InputError, match="cannot read"):
         read_mesh(tmp_path / "broken.vtu")
+
+
+def test_mesh_summary_and_json_name_the_counts():
+    grid = [(x, y) for y in range(3) for x in range(3)]
+    mesh = complete_mesh(grid, [[0, 1, 4, 3]])
+    data = mesh.to_json()
+    assert (data["quads"], data["added_quads"], data["triangles"]) == (4, 3, 0)
+    assert mesh.summary() == "mesh: 4 quads (3 added by pairing leftover triangles), 0 triangles"
