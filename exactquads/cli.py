@@ -17,6 +17,7 @@ import json
 import os
 import signal
 import sys
+import threading
 import time
 from collections.abc import Sequence
 from pathlib import Path
@@ -284,7 +285,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except MemoryError:
         return _fail("out of memory", EXIT_SYSTEM)
     except _Signalled as signalled:
-        return _fail(f"interrupted by {signal.Signals(signalled.signum).name}", signalled.status)
+        status = _fail(f"interrupted by {signal.Signals(signalled.signum).name}", signalled.status)
+        _reported.set()
+        return status
     except KeyboardInterrupt:
         return _fail("interrupted by SIGINT", EXIT_SIGNAL_BASE + signal.SIGINT)
 
@@ -334,7 +337,27 @@ class _Signalled(BaseException):
         self.status = EXIT_SIGNAL_BASE + signum
 
 
+#: Seconds a signalled run has to unwind (cancel work, end workers, remove
+#: temporary files) before it is ended at once: a thread still computing (the
+#: graph's crossing rule) or the interpreter's exit joining a pool's manager
+#: thread must not keep a stopped command alive.
+_SIGNAL_GRACE = 10.0
+_reported = threading.Event()  # the one error line of a signalled run was written
+
+
 def _raise_signalled(signum: int, frame) -> None:
+    status = EXIT_SIGNAL_BASE + signum
+
+    def end_now() -> None:
+        if not _reported.is_set():
+            with contextlib.suppress(OSError):
+                name = signal.Signals(signum).name
+                os.write(2, f"exactquads: error: interrupted by {name}\n".encode())
+        os._exit(status)
+
+    watchdog = threading.Timer(_SIGNAL_GRACE, end_now)
+    watchdog.daemon = True
+    watchdog.start()
     raise _Signalled(signum)
 
 
@@ -342,8 +365,6 @@ def _raise_signalled(signum: int, frame) -> None:
 def _signals_raise():
     """SIGTERM and SIGHUP raise :class:`_Signalled` while the CLI runs (only in
     the main thread, where Python runs handlers); the old handlers come back."""
-    import threading
-
     if threading.current_thread() is not threading.main_thread():
         yield
         return

@@ -607,3 +607,25 @@ def test_fuzzed_environments(grid, kind, which, fail):
             assert target.is_symlink()
             if status == 0:
                 assert (folder / f"real{suffix}").read_text() != "old\n"
+
+
+def test_a_signalled_run_that_cannot_unwind_is_ended_by_the_watchdog():
+    # a thread that will not stop keeps the interpreter from exiting after the
+    # signal; the watchdog ends the process with 128 + N and one error line
+    code = (
+        "import os, signal, threading, time\n"
+        "from exactquads import cli\n"
+        "cli._SIGNAL_GRACE = 1.0\n"
+        "threading.Thread(target=time.sleep, args=(120,)).start()\n"
+        "try:\n"
+        "    with cli._signals_raise():\n"
+        "        os.kill(os.getpid(), signal.SIGTERM)\n"
+        "        time.sleep(120)\n"
+        "except cli._Signalled:\n"
+        "    pass  # unwound; the exit now waits for the thread\n"
+    )
+    clock = time.monotonic()
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, timeout=60)
+    assert time.monotonic() - clock < 30
+    assert done.returncode == 128 + signal.SIGTERM
+    assert done.stderr.decode() == "exactquads: error: interrupted by SIGTERM\n"
