@@ -687,8 +687,10 @@ def _tiled(n: int, args: argparse.Namespace) -> bool:
     """Does quadrangulate run tile by tile for these options (the progress bar's word)?"""
     from exactquads import tiling
 
-    plain = args.mis == "greedy" and isinstance(args.candidates, str)
-    return tiling.auto_tile_size(n, args.tile_size if plain else args.tile_size or 0) is not None
+    tiles = tiling.auto_tile_size(
+        n, args.tile_size, mis=args.mis, candidates=args.candidates, heights=args.heights
+    )
+    return tiles is not None
 
 
 @contextlib.contextmanager

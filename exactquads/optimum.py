@@ -381,6 +381,19 @@ def _prove(ps, boundary, best, ceiling, deadline, proof):
     return best, bound, tiling
 
 
+def _integer_model(faces, keep, forced, deadline):
+    """HiGHS with the tiling rows over the kept faces as integer columns: (solver, columns)."""
+    import highspy
+
+    solver = _highs(deadline)
+    _add_rows(solver, faces)
+    _add_columns(solver, faces, keep, lower=forced)
+    count = len(keep)
+    everything = np.arange(count, dtype=np.int32)
+    solver.changeColsIntegrality(count, everything, np.full(count, highspy.HighsVarType.kInteger))
+    return solver, count
+
+
 def _restricted_milp(faces, keep, forced, target, deadline):
     """A tiling with exactly `target` quads over the kept faces: (its quad
     columns or None, "found" | "infeasible" | "time", nodes).
@@ -393,13 +406,8 @@ def _restricted_milp(faces, keep, forced, target, deadline):
 
     if deadline - time.perf_counter() <= 0:
         return None, "time", 0
-    solver = _highs(deadline)
-    _add_rows(solver, faces)
-    _add_columns(solver, faces, keep, lower=forced)
-    count = len(keep)
-    everything = np.arange(count, dtype=np.int32)
-    solver.changeColsIntegrality(count, everything, np.full(count, highspy.HighsVarType.kInteger))
-    solver.changeColsCost(count, everything, np.zeros(count))
+    solver, count = _integer_model(faces, keep, forced, deadline)
+    solver.changeColsCost(count, np.arange(count, dtype=np.int32), np.zeros(count))
     quads = np.flatnonzero(faces.gain[keep] == 1).astype(np.int32)
     solver.addRow(target, target, len(quads), quads, np.ones(len(quads)))
     solver.setOptionValue("presolve", "off")
@@ -426,12 +434,7 @@ def _best_milp(faces, keep, forced, goal, deadline):
     an upper bound on its quads, nodes)."""
     import highspy
 
-    solver = _highs(deadline)
-    _add_rows(solver, faces)
-    _add_columns(solver, faces, keep, lower=forced)
-    count = len(keep)
-    everything = np.arange(count, dtype=np.int32)
-    solver.changeColsIntegrality(count, everything, np.full(count, highspy.HighsVarType.kInteger))
+    solver, count = _integer_model(faces, keep, forced, deadline)
     solver.setOptionValue("objective_bound", -goal + 0.5)  # cut off tilings below goal
     solver.run()
     info = solver.getInfo()

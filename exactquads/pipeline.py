@@ -203,8 +203,9 @@ def quadrangulate(
         # default pipeline, so never fewer quads than it
         budget = 60.0 if time_limit is None else time_limit
         return maximum_quadrangulation(points, time_limit=budget, seed=seed)
-    plain = mis == "greedy" and isinstance(candidates, str) and heights == "uniform"
-    tiles = tiling.auto_tile_size(points.n, tile_size if plain else tile_size or 0)
+    tiles = tiling.auto_tile_size(
+        points.n, tile_size, mis=mis, candidates=candidates, heights=heights
+    )
     if tiles is not None or len(vertices) == points.n:
         return tiling.tiled_quadrangulate(
             points, tile_size=tiles or points.n, iterations=iterations, seed=seed, mis=mis,

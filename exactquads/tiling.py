@@ -50,6 +50,7 @@ from exactquads.convex import convex_fan
 from exactquads.errors import InputError
 from exactquads.geometry.hull import hull
 from exactquads.geometry.points import PointSet, as_point_set
+from exactquads.geometry.predicates import canonical_rotation
 from exactquads.mis.greedy import greedy_vertices
 from exactquads.quads.candidates import candidate_quads, candidate_source
 from exactquads.quads.graph import intersection_graph
@@ -98,14 +99,23 @@ class Tile:
     rect: tuple[int, int, int, int]
 
 
-def auto_tile_size(n: int, tile_size: int | None) -> int | None:
+def auto_tile_size(
+    n: int,
+    tile_size: int | None,
+    *,
+    mis: Any = "greedy",
+    candidates: Any = "tetra",
+    heights: Any = "uniform",
+) -> int | None:
     """The tile size quadrangulate() uses for n points: None means untiled.
 
     ``tile_size=None`` tiles with :data:`DEFAULT_TILE_SIZE` above
-    :data:`AUTO_TILE_POINTS` points; 0 never tiles; any other value tiles.
+    :data:`AUTO_TILE_POINTS` points, but only for what tiles run (greedy, a
+    named source, the default height law); 0 never tiles; any other value tiles.
     """
     if tile_size is None:
-        return DEFAULT_TILE_SIZE if n > AUTO_TILE_POINTS else None
+        plain = mis == "greedy" and isinstance(candidates, str) and heights == "uniform"
+        return DEFAULT_TILE_SIZE if plain and n > AUTO_TILE_POINTS else None
     if not isinstance(tile_size, (int, np.integer)) or tile_size < 0:
         raise InputError(f"tile_size must be a non-negative integer or None, got {tile_size!r}")
     return int(tile_size) or None
@@ -417,9 +427,7 @@ def _finish(
     ps: PointSet, rows: np.ndarray, h: int, collinear: bool, stats: dict
 ) -> Quadrangulation:
     """The certified Quadrangulation of distinct-point rows (sorted, caller's indices)."""
-    quads = ps.original[rows.astype(np.int64)].reshape(-1, 4)
-    first = np.argmin(quads, axis=1)[:, None]  # rotate: smallest index first
-    quads = np.take_along_axis(quads, (first + np.arange(4)) % 4, axis=1)
+    quads = canonical_rotation(ps.original[rows.astype(np.int64)].reshape(-1, 4))
     quads = quads[np.lexsort(quads.T[::-1])] if len(quads) else quads
     bound = quad_count_bound(ps.n, h, collinear=collinear)
     stats["mis_bound"] = bound

@@ -38,6 +38,7 @@ import numpy as np
 
 from exactquads.errors import InputError
 from exactquads.geometry.points import PointSet
+from exactquads.geometry.predicates import canonical_rotation
 
 __all__ = ["constrained_triangulation"]
 
@@ -164,6 +165,5 @@ def constrained_triangulation(ps: PointSet, edges: Any) -> np.ndarray:
     for a, b in np.asarray(edges, dtype=np.int64).reshape(-1, 2).tolist():
         _insert(tri, a, b)
     kept = np.array([t for t in tri.triangles if t is not None], dtype=np.int64).reshape(-1, 3)
-    first = np.argmin(kept, axis=1)
-    rotated = kept[np.arange(len(kept))[:, None], (first[:, None] + np.arange(3)) % 3]
+    rotated = canonical_rotation(kept)
     return rotated[np.lexsort(rotated.T[::-1])]
