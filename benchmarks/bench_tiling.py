@@ -40,6 +40,14 @@ def _points(source: str, seed: int):
     return load_points(source)
 
 
+def _cpu_seconds() -> float:
+    """User + system CPU seconds of this process and its finished children."""
+    own, kids = (
+        resource.getrusage(who) for who in (resource.RUSAGE_SELF, resource.RUSAGE_CHILDREN)
+    )
+    return own.ru_utime + own.ru_stime + kids.ru_utime + kids.ru_stime
+
+
 def measure(source: str, mode: str, iterations: int, tile_size: int, workers: int) -> dict:
     """One run, in this process."""
     from concurrent.futures import ProcessPoolExecutor
@@ -48,7 +56,7 @@ def measure(source: str, mode: str, iterations: int, tile_size: int, workers: in
     from exactquads.tiling import tiled_quadrangulate
 
     points = _points(source, seed=1)
-    wall = time.perf_counter()
+    wall, cpu = time.perf_counter(), _cpu_seconds()
     pool = ProcessPoolExecutor(workers) if workers > 1 else None
     try:
         if mode == "untiled":
@@ -60,7 +68,7 @@ def measure(source: str, mode: str, iterations: int, tile_size: int, workers: in
     finally:
         if pool is not None:
             pool.shutdown()
-    wall = time.perf_counter() - wall
+    wall, cpu = time.perf_counter() - wall, _cpu_seconds() - cpu
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
     children = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss * 1024
     clock = time.perf_counter()
@@ -76,6 +84,7 @@ def measure(source: str, mode: str, iterations: int, tile_size: int, workers: in
         "quads": len(result.quads),
         "rate": result.rate,
         "wall_s": wall,
+        "cpu_s": cpu,
         "peak_bytes": peak,
         "peak_children_bytes": children,
         "peak_max_bytes": max(peak, children),
@@ -157,7 +166,7 @@ def main() -> None:
         name = Path(source).name
         print(
             f"{name:>24} {mode:>8} n={row['n']:>8} quads={row['quads']:>8} "
-            f"rate={row['rate']:.3f} wall={row['wall_s']:8.1f}s "
+            f"rate={row['rate']:.3f} wall={row['wall_s']:8.1f}s cpu={row['cpu_s']:8.1f}s "
             f"peak={max(row['peak_bytes'], row['peak_children_bytes']) / 2**30:6.2f}GiB "
             f"{row['bytes_per_point'] / 1e3:6.1f}kB/pt {row['seconds_per_point'] * 1e3:6.3f}ms/pt "
             f"tiles={row.get('tiles', '-')} certified={row['certified']} "

@@ -24,7 +24,7 @@ def test_table1_rows_and_markdown():
     )
     assert [row["family"] for row in rows] == ["Extreme", "DoubleCircle"]
     for row in rows:
-        assert row["paper"] == PAPER_TABLE1[row["family"]].as_dict()
+        assert row["paper"] == PAPER_TABLE1[row["family"]].to_json()
         for method in ("quads", "pairing", "local_both", "exact_both"):
             assert 0 < row[method]["rate"] <= 100
             assert 0 < row[method]["f"] <= 1 and row[method]["alpha"] >= 90 >= row[method]["beta"]

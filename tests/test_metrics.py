@@ -59,7 +59,8 @@ def test_square():
     assert m.inradius[0] == pytest.approx(0.5) and m.circumradius[0] == pytest.approx(
         math.sqrt(0.5)
     )
-    summary = m.summary()
+    assert m.summary() == "1 quads: alpha 90, beta 90, e 1, f 1"
+    summary = m.to_json()
     assert summary == pytest.approx(
         {"count": 1, "alpha": 90.0, "beta": 90.0, "e": 1.0, "f": 1.0, "e_distances": math.sqrt(2)}
     )
@@ -280,7 +281,8 @@ def test_summary_aggregates():
     quads = random_convex_quads(51, seed=7)
     points, rows = flat(quads)
     m = quad_metrics(points, rows)
-    s = m.summary()
+    s = m.to_json()
+    assert m.summary().startswith("51 quads: alpha ")
     assert s["count"] == 51
     assert s["alpha"] == pytest.approx(sum(m.max_angle) / 51)
     assert s["beta"] == pytest.approx(sum(m.min_angle) / 51)
@@ -288,8 +290,9 @@ def test_summary_aggregates():
     assert s["f"] == pytest.approx(sum(m.f) / 51)
     assert s["e_distances"] == sorted(m.distance_ratio)[25]
     assert (m.distance_ratio >= m.edge_ratio - 1e-12).all()
-    empty = quad_metrics(points, np.zeros((0, 4), dtype=int)).summary()
-    assert empty["count"] == 0 and empty["f"] is None
+    empty = quad_metrics(points, np.zeros((0, 4), dtype=int))
+    assert empty.summary() == "0 quads measured"
+    assert empty.to_json()["count"] == 0 and empty.to_json()["f"] is None
 
 
 def test_rate_and_q():

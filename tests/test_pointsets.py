@@ -49,10 +49,11 @@ def test_paper_table_copied():
     family, row = PAPER_FAMILIES["Random"]
     assert family.n == row.n == 700
     assert row.quads == (97.08, 0.31, 142, 44, 3.4) and row.pairing[0] == 95.91
-    assert PAPER_FAMILIES["Cross"][1].as_dict()["pairing"] == {
+    assert PAPER_FAMILIES["Cross"][1].to_json()["pairing"] == {
         "rate": 97.91, "f": 0.05, "alpha": 142, "beta": 40, "e": 20.0,
     }  # fmt: skip
     assert PAPER_FAMILIES["DoubleCircle"][1].quads[0] == 51.72
+    assert row.summary() == "n 700: QUADs 97.08 %, pairing 95.91 %"
     assert all(PAPER_FAMILIES[k][0].n == PAPER_FAMILIES[k][1].n for k in PAPER_FAMILIES)
 
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+from collections import Counter
 from decimal import Decimal
 from fractions import Fraction
 from itertools import combinations
@@ -414,3 +415,32 @@ def test_pairs_are_reported_once_on_long_collinear_bundles():
     assert result.stats["overlap"] == math.comb(n, 2)
     assert result.stats["cross"] == n * n
     assert len(set((p.first, p.second) for p in result.pairs)) == len(result.pairs)
+
+
+def test_one_relation_encoding_shared_with_the_predicates():
+    from exactquads.geometry import predicates
+
+    assert Relation is predicates.Relation
+    for relation in Relation:
+        assert Relation(str(relation)) is relation
+        assert f"{relation}" == str(relation) == relation.name.lower()
+    for bad in ("CROSS", "crosses", ""):
+        with pytest.raises(ValueError):
+            Relation(bad)
+    # the vectorised predicate's int8 codes are the same members the sweep reports
+    from exactquads.geometry.points import as_point_set
+
+    square = as_point_set([(0, 0), (2, 2), (0, 2), (2, 0)])
+    codes = predicates.segment_relation(square, *(np.array([k]) for k in range(4)))
+    (pair,) = intersections([[0, 0, 2, 2], [0, 2, 2, 0]]).pairs
+    assert Relation(int(codes[0])) is pair.relation is Relation.CROSS
+
+
+def test_summary_counts_each_relation():
+    segments = [[0, 0, 2, 2], [0, 2, 2, 0], [2, 2, 3, 2], [1, 1, 3, 3]]
+    pairs, points = oracle(segments)
+    truth = Counter(pair[2] for pair in pairs)
+    assert intersections(segments).summary() == (
+        f"{len(pairs)} intersecting pairs ({truth['cross']} cross, {truth['touch']} touch, "
+        f"{truth['overlap']} overlap) at {len(points)} points"
+    )

@@ -55,12 +55,30 @@ Point = tuple[Number, Number]
 
 
 class Relation(IntEnum):
-    """How two closed segments meet."""
+    """How two closed segments meet: the one encoding of the package.
+
+    The vectorised predicates store it as ``int8`` codes, the exact sweep
+    reports it per pair, and text and JSON spell it in lower case
+    (``str(Relation.CROSS) == "cross"``; ``Relation("cross")`` reads it back).
+    """
 
     DISJOINT = 0
     CROSS = 1  # one common point, interior to both
     TOUCH = 2  # one common point, an endpoint of at least one
     OVERLAP = 3  # collinear with a common part of positive length
+
+    def __str__(self) -> str:
+        return self.name.lower()
+
+    def __format__(self, spec: str) -> str:
+        return format(str(self), spec)
+
+    @classmethod
+    def _missing_(cls, value: object) -> Relation | None:
+        """Read the lower-case spelling: ``Relation("touch") is Relation.TOUCH``."""
+        if isinstance(value, str) and value.islower() and value.upper() in cls.__members__:
+            return cls[value.upper()]
+        return None
 
 
 class Location(IntEnum):

@@ -116,7 +116,7 @@ def _measure(result) -> dict[str, Any]:
     from exactquads.quads.metrics import quad_metrics
 
     ps = result.points
-    summary = quad_metrics(ps, ps.inverse[result.quads]).summary()
+    summary = quad_metrics(ps, ps.inverse[result.quads]).to_json()
     return {"rate": result.rate, "quads": len(result.quads), **summary}
 
 
@@ -215,7 +215,7 @@ def table1(
             "sets": sets,
             "runs": runs,
             "iterations": iterations,
-            "paper": paper.as_dict(),
+            "paper": paper.to_json(),
         }
         for key, measured in per_set.items():
             if measured:

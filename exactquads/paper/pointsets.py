@@ -396,7 +396,11 @@ class PaperRow:
     quads: tuple[float, float, float, float, float]
     pairing: tuple[float, float, float, float, float]
 
-    def as_dict(self) -> dict[str, dict[str, float]]:
+    def summary(self) -> str:
+        """One line: n and both methods' rates as the paper printed them."""
+        return f"n {self.n}: QUADs {self.quads[0]:g} %, pairing {self.pairing[0]:g} %"
+
+    def to_json(self) -> dict[str, dict[str, float]]:
         """``{"quads": {...}, "pairing": {...}}`` keyed rate, f, alpha, beta, e."""
         keys = ("rate", "f", "alpha", "beta", "e")
         return {

@@ -38,8 +38,10 @@ Examples
 >>> m = quad_metrics([(0, 0), (2, 0), (2, 2), (0, 2)], [[0, 1, 2, 3]])
 >>> round(float(m.f[0]), 12), float(m.max_angle[0]), float(m.edge_ratio[0])
 (1.0, 90.0, 1.0)
->>> m.summary()["alpha"]
+>>> m.to_json()["alpha"]
 90.0
+>>> m.summary()
+'1 quads: alpha 90, beta 90, e 1, f 1'
 """
 
 from __future__ import annotations
@@ -149,7 +151,16 @@ class QuadMetrics:
         """Number of quads measured."""
         return len(self.f)
 
-    def summary(self) -> dict[str, Any]:
+    def summary(self) -> str:
+        """One line: the count and Table 1's aggregates (see :meth:`to_json`)."""
+        if self.count == 0:
+            return "0 quads measured"
+        values = self.to_json()
+        return f"{self.count} quads: " + ", ".join(
+            f"{key} {values[key]:.4g}" for key in ("alpha", "beta", "e", "f")
+        )
+
+    def to_json(self) -> dict[str, Any]:
         """Table 1's aggregates: ``alpha``, ``beta``, ``e``, ``f`` (None when empty),
         and ``e_distances``, the median of `distance_ratio`."""
         if self.count == 0:
@@ -274,7 +285,7 @@ def quad_metrics(points: Any, quads: Any) -> QuadMetrics:
     Returns
     -------
     QuadMetrics
-        Per-quad arrays; ``.summary()`` gives α, β, e, f of Table 1.
+        Per-quad arrays; ``.to_json()`` gives α, β, e, f of Table 1.
     """
     ps = as_point_set(points)
     quads = index_rows(quads, 4, count=ps.n)

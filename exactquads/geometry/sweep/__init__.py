@@ -16,19 +16,20 @@ Examples
 2 3 touch
 >>> overlap = result.pairs[2]
 >>> overlap.relation, overlap.start, overlap.end
-(<Relation.OVERLAP: 'overlap'>, (Fraction(1, 1), Fraction(1, 1)), (Fraction(2, 1), Fraction(2, 1)))
+(<Relation.OVERLAP: 3>, (Fraction(1, 1), Fraction(1, 1)), (Fraction(2, 1), Fraction(2, 1)))
 """
 
 from __future__ import annotations
 
 import gc
+from collections import Counter
 from dataclasses import dataclass, field
-from enum import StrEnum
 from fractions import Fraction
 from typing import NamedTuple
 
 import numpy as np
 
+from exactquads.geometry.predicates import Relation
 from exactquads.geometry.sweep._engine import sweep as _sweep
 from exactquads.geometry.sweep._grid import to_integer_grid
 
@@ -42,19 +43,6 @@ __all__ = [
     "format_pairs",
 ]
 
-
-class Relation(StrEnum):
-    """How two segments meet."""
-
-    CROSS = "cross"
-    """One common point, interior to both."""
-    TOUCH = "touch"
-    """One common point, an endpoint of at least one of them."""
-    OVERLAP = "overlap"
-    """Collinear, sharing a part of positive length."""
-
-
-_RELATIONS = (Relation.CROSS, Relation.TOUCH, Relation.OVERLAP)
 
 Point = tuple[Fraction, Fraction]
 
@@ -101,6 +89,11 @@ class SweepResult:
     points: tuple[IntersectionPoint, ...]
     pairs: tuple[SegmentPair, ...]
     stats: dict[str, int] = field(default_factory=dict)
+
+    def summary(self) -> str:
+        """One line: the pairs by relation and the points on two or more segments."""
+        counts = ", ".join(f"{self.stats.get(str(r), 0)} {r}" for r in Relation if r)
+        return f"{len(self.pairs)} intersecting pairs ({counts}) at {len(self.points)} points"
 
     def to_json(self) -> dict:
         """A JSON-ready dict; coordinates are exact strings such as ``"1/3"``."""
@@ -157,7 +150,7 @@ def intersections(segments: object, /) -> SweepResult:
     >>> result.points[0]
     IntersectionPoint(x=Fraction(1, 2), y=Fraction(1, 2), segments=(0, 1))
     >>> result.pairs[0].relation
-    <Relation.CROSS: 'cross'>
+    <Relation.CROSS: 1>
     """
     rows, scale = to_integer_grid(segments)
     collecting = gc.isenabled()
@@ -181,22 +174,19 @@ def _to_result(
         d *= scale
         point = exact[key] = (Fraction(xn, d), Fraction(yn, d))
         points.append(IntersectionPoint(*point, tuple(through)))
-    relations = _RELATIONS
     pairs = tuple(
-        SegmentPair(first, second, relations[relation], exact[start], exact[end])
+        SegmentPair(first, second, relation, exact[start], exact[end])
         for first, second, relation, start, end in raw_pairs
     )
-    counts = [0, 0, 0]
-    for pair in raw_pairs:
-        counts[pair[2]] += 1
+    counts = Counter(pair[2] for pair in raw_pairs)
     stats = {
         "segments": len(rows),
         **stats,
         "points": len(points),
         "pairs": len(pairs),
-        "cross": counts[0],
-        "touch": counts[1],
-        "overlap": counts[2],
+        "cross": counts[Relation.CROSS],
+        "touch": counts[Relation.TOUCH],
+        "overlap": counts[Relation.OVERLAP],
     }
     return SweepResult(tuple(points), pairs, stats)
 

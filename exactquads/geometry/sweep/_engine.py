@@ -24,12 +24,13 @@ from math import gcd
 
 from sortedcontainers import SortedList
 
+from exactquads.geometry.predicates import Relation
 from exactquads.geometry.sweep._events import crossing_event, initial_events
 from exactquads.geometry.sweep._status import StatusKey, SweepPosition
 
-__all__ = ["CROSS", "TOUCH", "OVERLAP", "sweep"]
+__all__ = ["sweep"]
 
-CROSS, TOUCH, OVERLAP = 0, 1, 2
+CROSS, TOUCH, OVERLAP = Relation.CROSS, Relation.TOUCH, Relation.OVERLAP
 
 # kinds of a segment at an event point
 _INTERIOR, _ENDS, _STARTS, _POINT = 0, 1, 2, 3
@@ -44,7 +45,7 @@ def sweep(rows: list[tuple[int, int, int, int]]) -> tuple[list, list, dict[str, 
         Event points on two or more segments, in sweep order, with the sorted
         rows through them; ``key`` is ``(xn, yn, d)``, the point ``(xn / d, yn / d)``.
     pairs : list of (i, j, relation, start, end)
-        ``i < j``, sorted; ``relation`` is ``CROSS``, ``TOUCH`` or ``OVERLAP``
+        ``i < j``, sorted; ``relation`` a :class:`~exactquads.geometry.predicates.Relation`
         and ``start``, ``end`` are the keys of the common part's endpoints.
     stats : dict
         ``events`` processed and ``crossings`` queued.
