@@ -106,3 +106,19 @@ def test_hull_large_sets_match_the_certificate():
         expected = certificate.hull(ps)
         assert vertices.tolist() == expected[0].tolist()
         assert boundary.tolist() == expected[1].tolist()
+
+
+def test_a_point_sets_hull_is_computed_once_on_the_tiled_path(monkeypatch):
+    from exactquads import quadrangulate
+    from exactquads.geometry import hull as hull_module
+
+    calls = []
+    original = hull_module._hull
+    monkeypatch.setattr(hull_module, "_hull", lambda ps: calls.append(ps) or original(ps))
+    xy = np.random.default_rng(3).integers(0, 10**6, size=(400, 2))
+    result = quadrangulate(xy, iterations=3, seed=1, tile_size=100)
+    assert result.stats["tiles"] == 4 and len(calls) == 1
+    vertices, boundary = hull_module.hull(result.points)
+    assert len(calls) == 1 and result.h == len(boundary)
+    with pytest.raises(ValueError):
+        vertices[0] = 1  # shared, so read-only

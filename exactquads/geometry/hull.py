@@ -23,6 +23,7 @@ Examples
 from __future__ import annotations
 
 from typing import Any
+from weakref import WeakKeyDictionary
 
 import numpy as np
 
@@ -39,6 +40,11 @@ from exactquads.geometry.predicates import orient2d
 __all__ = ["hull", "hull_boundary_count"]
 
 
+#: Each PointSet's hull, computed once: the pipeline, its tiles, pairing and the
+#: proofs all ask for it (PointSets are immutable; the entry dies with its set).
+_HULLS: WeakKeyDictionary[PointSet, tuple[np.ndarray, np.ndarray]] = WeakKeyDictionary()
+
+
 def hull(points: Any) -> tuple[np.ndarray, np.ndarray]:
     """Exact convex hull: ``(vertices, boundary)`` as distinct-point indices.
 
@@ -46,9 +52,22 @@ def hull(points: Any) -> tuple[np.ndarray, np.ndarray]:
     lexicographically smallest point; ``boundary``: every point on the hull
     boundary (vertices and points inside hull edges) in the same cyclic
     order.  For collinear sets the vertices are the two ends and the
-    boundary is every point, sorted along the line.
+    boundary is every point, sorted along the line.  Both arrays are
+    read-only: a PointSet's hull is computed once and shared.
     """
     ps = as_point_set(points)
+    known = _HULLS.get(ps)
+    if known is None:
+        known = _HULLS[ps] = tuple(_read_only(a) for a in _hull(ps))
+    return known
+
+
+def _read_only(values: np.ndarray) -> np.ndarray:
+    values.setflags(write=False)
+    return values
+
+
+def _hull(ps: PointSet) -> tuple[np.ndarray, np.ndarray]:
     n = ps.n
     if n <= 2:
         everything = np.arange(n, dtype=np.int64)
