@@ -246,15 +246,15 @@ def solve_tile(task: TileTask) -> dict[str, Any]:
     blocked = np.zeros(k, dtype=bool)
     blocked[touched[touched < k]] = True
     blocked |= _same_rows(ours, theirs)
-    free = np.flatnonzero(~blocked)
     stats["edges"] = int(csr.indices.size // 2)
-    sub = csr.subgraph(free)
-    del csr
     # The greedy runs over every quad in the rectangle, so the degrees of quads
     # near the own points are those of the whole set; only quads with an own
     # vertex are handed back (rates: 95.3 % keeping only those before the
-    # greedy, 96.4 % = untiled after it; 2e4 uniform points, 10 tiles).
-    chosen = quads[free[greedy_vertices(sub)]]
+    # greedy, 96.4 % = untiled after it; 2e4 uniform points, 10 tiles).  The
+    # neighbours' quads and the blocked ones are excluded in place: a subgraph
+    # copy would double the tile's peak memory.
+    excluded = np.concatenate([blocked, np.ones(len(theirs), dtype=bool)])
+    chosen = quads[greedy_vertices(csr, excluded=excluded)]
     chosen = chosen[task.owned[chosen].any(1)]
     stats |= {"chosen": len(chosen), "seconds": time.perf_counter() - clock}
     return {"quads": chosen.astype(np.int64), "stats": stats}

@@ -28,8 +28,15 @@ from exactquads.mis.result import MISResult, make_result
 __all__ = ["greedy", "greedy_vertices"]
 
 
-def greedy_vertices(graph: Graph, *, seed: int | None = None) -> np.ndarray:
-    """The min-degree greedy independent set of a normalised graph (unsorted, unchecked)."""
+def greedy_vertices(
+    graph: Graph, *, seed: int | None = None, excluded: np.ndarray | None = None
+) -> np.ndarray:
+    """The min-degree greedy independent set of a normalised graph (unsorted, unchecked).
+
+    ``excluded`` (bool per vertex) leaves vertices out: the answer is the greedy
+    set of the induced subgraph on the others, in this graph's numbering, without
+    building that subgraph (a copy of nearly every edge when few are excluded).
+    """
     n = graph.n
     indptr, indices = graph.indptr, graph.indices
     bounds = indptr.tolist()  # row slices without numpy scalar indexing
@@ -44,11 +51,19 @@ def greedy_vertices(graph: Graph, *, seed: int | None = None) -> np.ndarray:
         vertex_of_rank = vertex_of_rank.tolist()
 
     alive = np.ones(n, dtype=bool)
+    gone = 0
+    if excluded is not None and excluded.any():
+        out = np.flatnonzero(excluded)
+        rows = [indices[bounds[x] : bounds[x + 1]] for x in out.tolist()]
+        np.subtract.at(degree, np.concatenate(rows).astype(np.intp), 1)
+        alive[out] = False
+        degree[out] = _DELETED
+        gone = out.size
     isolated = np.flatnonzero(degree == 0)
     alive[isolated] = False
     chosen: list[np.ndarray] = [isolated]
     picked: list[int] = []
-    remaining = n - isolated.size
+    remaining = n - gone - isolated.size
 
     # The heap holds the current key of every live vertex of degree below
     # `threshold` (plus stale keys, skipped when popped); live vertices of
