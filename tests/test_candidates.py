@@ -175,11 +175,14 @@ def test_tetra_candidates_are_exactly_the_valid_projected_tetrahedra(points, rou
         for t in tetra - seen:
             first[t] = i
         seen |= tetra
-    returned = [tuple(sorted(q)) for q in result.quads.tolist()]
+    # the caller's indices: the first row of each distinct point
+    assert np.isin(result.quads, ps.original).all()
+    quads = ps.inverse[result.quads]
+    returned = [tuple(sorted(q)) for q in quads.tolist()]
     assert set(returned) == valid & seen
     assert len(returned) == len(set(returned))
     assert result.first_iteration.tolist() == [first[q] for q in returned]
-    assert_canonical_ccw(P, result.quads)
+    assert_canonical_ccw(P, quads)
     assert result.quads.tolist() == sorted(result.quads.tolist())
 
 

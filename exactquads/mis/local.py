@@ -21,9 +21,21 @@ random non-solution vertices instead of a uniform one (on a 1,500-vertex random
 geometric graph, 20,000 iterations: 274-277 uniform, 284 with the tournament; the
 optimum is 285), so most perturbations are plateau (1,1)-swaps.
 
+When it stops: at the time limit, after ``max_iterations``, or when nothing larger
+can exist: the best set reaches a proven bound.  The bound is the caller's
+``upper_bound``, capped (with a finite ``time_limit``) by what an exact solve of the
+small connected components proves first: the components of at most
+:data:`EXACT_COMPONENT` vertices go to :func:`exactquads.mis.exact.exact` together
+(within half the time limit), which gives their optimum (or a bound) and their
+best set; the large components add their vertex count.  So a small graph (7 points'
+quads) is solved, proven and returned at once whatever the time limit, instead of
+searching for a larger set that does not exist.  ``stats["stopped"]`` says why the
+search ended: ``"bound"``, ``"time_limit"`` or ``"max_iterations"``.
+
 Pure Python over flat lists, with per-move cost proportional to the degrees of the
 vertices involved. Deterministic for a fixed seed and iteration budget (pass
-``time_limit=None``); with a time limit, the number of iterations depends on speed.
+``time_limit=None``, which also skips the exact stage); with a time limit, the number
+of iterations depends on speed.
 """
 
 from __future__ import annotations
@@ -33,6 +45,7 @@ import time
 from typing import Any
 
 import numpy as np
+from scipy.sparse.csgraph import connected_components
 
 from exactquads import _validate as check
 from exactquads.errors import InputError
@@ -41,7 +54,12 @@ from exactquads.mis.greedy import greedy_vertices
 from exactquads.mis.result import MISResult, make_result
 from exactquads.seeds import Seed, integer_seed
 
-__all__ = ["local_search"]
+__all__ = ["EXACT_COMPONENT", "local_search"]
+
+#: Connected components of at most this many vertices are solved exactly before the
+#: search (HiGHS proves such quad graphs in milliseconds to a second).
+EXACT_COMPONENT = 300
+_EXACT_SHARE = 0.5  # of the time limit, at most, for that exact stage
 
 _TOURNAMENT = 16  # random non-solution candidates drawn per perturbation; least tight wins
 
@@ -227,7 +245,10 @@ def local_search(
     -------
     MISResult
         ``solver="local"``, the best set found (never smaller than ``start``);
-        ``progress`` lists ``(seconds, size)`` at every improvement.
+        ``progress`` lists ``(seconds, size)`` at every improvement; ``bound`` the
+        proven bound the search knew (None if only the vertex count);
+        ``stats["stopped"]`` why it ended, ``stats["exact_stage"]`` what the exact
+        solve of the small components gave (module notes).
 
     Examples
     --------
@@ -246,10 +267,17 @@ def local_search(
     initial = _start_set(csr, start)
     seed = integer_seed(seed)
     rng = random.Random(seed)
-    state = _State(csr, initial)
     n = csr.n
-
+    ceiling = n if upper_bound is None else min(n, int(upper_bound))
     deadline = None if time_limit is None else clock + time_limit
+    exact_stage: dict[str, Any] = {}
+    if time_limit is not None and csr.m and initial.size < ceiling:
+        initial, proven, exact_stage = _solve_small_components(
+            csr, initial, _EXACT_SHARE * time_limit, seed
+        )
+        ceiling = min(ceiling, proven)
+    state = _State(csr, initial)
+
     state.queue.extend(initial.tolist())
     state.local_search(deadline=deadline)
     state.log.clear()
@@ -261,9 +289,13 @@ def local_search(
 
     iterations = accepted = 0
     in_solution, tight = state.in_solution, state.tight
-    ceiling = n if upper_bound is None else min(n, int(upper_bound))
-    while best_size < ceiling and (max_iterations is None or iterations < max_iterations):
+    stopped = "bound"
+    while best_size < ceiling:
+        if max_iterations is not None and iterations >= max_iterations:
+            stopped = "max_iterations"
+            break
         if deadline is not None and time.perf_counter() >= deadline:
+            stopped = "time_limit"
             break
         iterations += 1
         current = state.size
@@ -318,12 +350,14 @@ def local_search(
     vertices = np.flatnonzero(np.frombuffer(best, dtype=np.uint8))
     seconds = time.perf_counter() - clock
     optimal = best_size >= ceiling or csr.m == 0  # nothing larger exists
+    if optimal:
+        stopped = "bound"
     return make_result(
         csr,
         vertices,
         solver="local",
         status="optimal" if optimal else "feasible",
-        bound=n if optimal else None,
+        bound=best_size if optimal else (ceiling if ceiling < n else None),
         seconds=seconds,
         progress=progress,
         stats={
@@ -333,5 +367,41 @@ def local_search(
             "iterations": iterations,
             "accepted": accepted,
             "seed": seed,
+            "stopped": stopped,
+            "exact_stage": exact_stage,
         },
     )
+
+
+def _solve_small_components(
+    graph: Graph, start: np.ndarray, time_limit: float, seed: int
+) -> tuple[np.ndarray, int, dict[str, Any]]:
+    """Solve the components of at most :data:`EXACT_COMPONENT` vertices exactly.
+
+    Returns the start with its part in those components replaced by the exact
+    solver's set (never smaller: the solver starts from it), a proven bound on the
+    whole graph (theirs plus the large components' vertex count), and a summary.
+    """
+    from exactquads.mis.exact import exact  # exact imports this module
+
+    _, label = connected_components(graph.to_scipy(), directed=False)
+    sizes = np.bincount(label)
+    small = sizes[label] <= EXACT_COMPONENT
+    members = np.flatnonzero(small)
+    if members.size == 0:
+        return start, graph.n, {}
+    position = np.full(graph.n, -1, dtype=np.int64)
+    position[members] = np.arange(members.size)
+    mapped = position[start]
+    result = exact(
+        graph.subgraph(members), start=mapped[mapped >= 0], time_limit=time_limit, seed=seed
+    )
+    chosen = np.union1d(start[~small[start]], members[result.vertices])
+    summary = {
+        "vertices": int(members.size),
+        "size": result.size,
+        "bound": result.bound,
+        "status": result.status,
+        "seconds": result.seconds,
+    }
+    return chosen, int(result.bound) + graph.n - int(members.size), summary

@@ -278,9 +278,11 @@ def _local(problem: Problem) -> MISResult:
         share = _LAYER_SHARE["local"]
         start, _ = _layered(problem, cliques, sub_deadline, final=False, share=share)
     remaining = max(deadline - time.perf_counter(), 0.0)
-    return local_search(
+    result = local_search(
         graph, start=start, time_limit=remaining, seed=problem.seed, upper_bound=problem.upper_bound
     )
+    problem.log["local"] = {k: result.stats[k] for k in ("stopped", "iterations", "exact_stage")}
+    return result
 
 
 def _exact(problem: Problem) -> MISResult:

@@ -21,6 +21,8 @@ Examples
 --------
 >>> all_valid_quads([(0, 0), (4, 0), (4, 4), (0, 4), (1, 2)]).tolist()
 [[0, 1, 2, 4], [1, 2, 3, 4]]
+>>> all_valid_quads([(0, 0), (4, 0), (4, 0), (4, 4), (0, 4)]).tolist()  # row 2 repeats 1
+[[0, 1, 3, 4]]
 """
 
 from __future__ import annotations
@@ -30,9 +32,9 @@ from typing import Any
 import numpy as np
 
 from exactquads.errors import InputError
-from exactquads.geometry.points import PointSet, as_point_set
+from exactquads.geometry.points import PointSet
 from exactquads.geometry.predicates import canonical_rotation, orient2d
-from exactquads.quads.validity import PointIndex, _ranks_within, empty_mask
+from exactquads.quads.validity import CallerRows, PointIndex, _ranks_within, empty_mask
 
 __all__ = ["MAX_POINTS", "all_valid_quads", "empty_triangles"]
 
@@ -64,11 +66,17 @@ def _triples(n: int) -> np.ndarray:
 def empty_triangles(points: Any, *, max_points: int = MAX_POINTS) -> np.ndarray:
     """All closed-empty triangles of the distinct points, counter-clockwise.
 
-    Returns a (t, 3) int64 array of indices into the distinct points (rows
-    start at their smallest index), lexicographically sorted.  Collinear
-    triples are not triangles.
+    Returns a (t, 3) int64 array of point indices (rows start at their
+    smallest index), in the lexicographic order of their sorted triples: the
+    first row of each point of
+    the caller's input, or a PointSet's rows (:mod:`exactquads.quads.validity`
+    notes).  Collinear triples are not triangles.
     """
-    ps = as_point_set(points)
+    door = CallerRows(points)
+    return door.caller(_empty_triangles(door.points, max_points))
+
+
+def _empty_triangles(ps: PointSet, max_points: int) -> np.ndarray:
     _check_size(ps, max_points)
     index = PointIndex(ps)
     found = []
@@ -91,19 +99,27 @@ def all_valid_quads(
 
     Returns a (m, 4) int64 array, rows counter-clockwise with the smallest
     index first, sorted lexicographically (the row form of
-    :func:`exactquads.quads.candidates.candidate_quads`).  `triangles`, if
-    given, must be :func:`empty_triangles` of the same points (spares
-    computing them again).
+    :func:`exactquads.quads.candidates.candidate_quads`); indices as
+    :func:`empty_triangles`'.  `triangles`, if given, must be
+    :func:`empty_triangles` of the same points (spares computing them again).
 
     Raises
     ------
     InputError
         With more than `max_points` distinct points.
     """
-    ps = as_point_set(points)
+    door = CallerRows(points)
+    ps = door.points
     _check_size(ps, max_points)
     if triangles is None:
-        triangles = empty_triangles(ps, max_points=max_points)
+        triangles = _empty_triangles(ps, max_points)
+    else:
+        triangles = door.distinct(door.rows(triangles, 3, what="triangle"))
+    return door.caller(_joined(ps, triangles))
+
+
+def _joined(ps: PointSet, triangles: np.ndarray) -> np.ndarray:
+    """The valid quads: pairs of the closed-empty `triangles` across an edge."""
     n = ps.n
     # Each triangle (a, b, c) offers its directed edges (u, v) with apex w on the left.
     u = triangles.reshape(-1)

@@ -13,8 +13,11 @@ The second source, used by the triangle-pairing baseline, is the set of
 unions of two adjacent triangles of the 2D Delaunay triangulation that are
 strictly convex and valid, both re-checked exactly.
 
-All indices are rows of the :class:`~exactquads.geometry.points.PointSet` (distinct
-points); the caller's indices are ``ps.original[...]``.
+Indices are rows of the points as the caller passed them (the notes of
+:mod:`exactquads.quads.validity`): for raw points with duplicates, the first
+row of each distinct point; for a :class:`~exactquads.geometry.points.PointSet`,
+its rows (distinct points; the caller's are ``ps.original[...]``).  Sources
+always work on a PointSet.
 
 Examples
 --------
@@ -47,10 +50,10 @@ import numpy as np
 from exactquads.errors import InputError
 from exactquads.geometry.image import float_image
 from exactquads.geometry.kernel import Route, coordinate_bound, route_for
-from exactquads.geometry.points import PointSet, as_point_set, index_rows
+from exactquads.geometry.points import PointSet, index_rows
 from exactquads.geometry.predicates import convex_quads, orient2d
 from exactquads.quads import lifting as lifting_module
-from exactquads.quads.validity import empty_mask
+from exactquads.quads.validity import CallerRows, empty_mask
 from exactquads.seeds import Seed, seed_sequence
 
 __all__ = [
@@ -121,7 +124,8 @@ def project_tetrahedra(points: Any, tetrahedra: Any) -> tuple[np.ndarray, np.nda
         rows with ``kinds == QUAD``, in their order, counter-clockwise with
         the smallest index first.  DEGENERATE takes precedence: a projection
         with three collinear points (including a point on an edge of the
-        triangle of the others) is DEGENERATE, not TRIANGLE.
+        triangle of the others, or two rows of one point) is DEGENERATE, not
+        TRIANGLE.
 
     Examples
     --------
@@ -131,9 +135,9 @@ def project_tetrahedra(points: Any, tetrahedra: Any) -> tuple[np.ndarray, np.nda
     >>> [Projection(k).name for k in kinds], quads.tolist()
     (['QUAD', 'TRIANGLE', 'DEGENERATE'], [[0, 1, 2, 3]])
     """
-    ps = as_point_set(points)
-    tetra = index_rows(tetrahedra, 4, count=ps.n, what="tetrahedra row")
-    kinds, quads = _project(ps, tetra)
+    door = CallerRows(points)
+    tetra = door.rows(tetrahedra, 4, what="tetrahedra row")
+    kinds, quads = _project(door.given(), tetra)  # the caller's own indices, reordered
     return kinds, quads.astype(np.int64)
 
 
@@ -531,7 +535,8 @@ def tetra_candidates(
     """
     clock = time.perf_counter()
     drawn = _lifting(lifting, options)
-    ps = as_point_set(points)
+    door = CallerRows(points)
+    ps = door.points
     scale = _check_scale(drawn.height_scale)
     law = None
     if _is_law(drawn.heights):
@@ -604,11 +609,8 @@ def tetra_candidates(
         "height_scale": scale,
         "heights": "caller" if law is None else law[0],
     }
-    return CandidateResult(
-        quads=valid_quads,
-        first_iteration=valid_first,
-        stats=stats,
-    )
+    found = CandidateResult(quads=valid_quads, first_iteration=valid_first, stats=stats)
+    return _to_caller(door, found)
 
 
 def _runs(ordered: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -953,7 +955,8 @@ def pairing_candidates(points: Any) -> PairingCandidates:
     edge, the four points are in strictly convex position, and no other point
     lies in the closed quad.
     """
-    ps = as_point_set(points)
+    door = CallerRows(points)
+    ps = door.points
     clock = time.perf_counter()
     image = float_image(ps)
     if ps.n < 3:
@@ -992,7 +995,10 @@ def pairing_candidates(points: Any) -> PairingCandidates:
         "seconds_exact": time.perf_counter() - clock,
     }
     return PairingCandidates(
-        triangles=triangles, pairs=pairs[order], quads=quads[order], stats=stats
+        triangles=door.caller(triangles),
+        pairs=pairs[order],
+        quads=door.caller(quads[order]),
+        stats=stats,
     )
 
 
@@ -1070,11 +1076,11 @@ def candidate_quads(
     fields as keywords) say how a source that lifts draws its liftings.
     """
     source = candidate_source(candidates)
-    ps = as_point_set(points)
-    found = source.function(ps, _lifting(lifting, options))
-    if isinstance(found, CandidateResult):
-        return found
-    return checked_candidates(ps, found)
+    door = CallerRows(points)
+    found = source.function(door.points, _lifting(lifting, options))
+    if not isinstance(found, CandidateResult):
+        found = checked_candidates(door.points, found)
+    return _to_caller(door, found)
 
 
 def checked_candidates(points: Any, quads: Any) -> CandidateResult:
@@ -1085,16 +1091,29 @@ def checked_candidates(points: Any, quads: Any) -> CandidateResult:
     quad holds another point, are dropped (a source only proposes);
     ``stats["totals"]["candidates"]`` counts the rows proposed.
     """
-    ps = as_point_set(points)
+    door = CallerRows(points)
+    ps = door.points
     clock = time.perf_counter()
-    rows = index_rows(quads, 4, count=ps.n, what="candidate quad")
+    rows = door.distinct(door.rows(quads, 4, what="candidate quad"))
     convex, ordered = convex_quads(ps, rows)
     ordered = ordered[convex]
     ordered = ordered[empty_mask(ps, ordered)].astype(np.int64)
     distinct = np.unique(ordered, axis=0).reshape(-1, 4)
     found = _fixed_source(ps, distinct, {"checked": time.perf_counter() - clock})
     found.stats["totals"]["candidates"] = len(rows)
-    return found
+    return _to_caller(door, found)
+
+
+def _to_caller(door: CallerRows, found: CandidateResult) -> CandidateResult:
+    """`found` (on the distinct points) in the caller's indices."""
+    if not door.mapped:
+        return found
+    pairing = found.pairing
+    if pairing is not None:
+        pairing = replace(
+            pairing, triangles=door.caller(pairing.triangles), quads=door.caller(pairing.quads)
+        )
+    return replace(found, quads=door.caller(found.quads), pairing=pairing)
 
 
 def _pairing_source(ps: PointSet, lifting: Lifting) -> CandidateResult:

@@ -67,10 +67,10 @@ import numpy as np
 
 from exactquads.errors import InputError
 from exactquads.geometry.kernel import Route, coordinate_bound, route_for
-from exactquads.geometry.points import PointSet, as_point_set, index_rows
+from exactquads.geometry.points import PointSet
 from exactquads.geometry.predicates import orient2d
 from exactquads.mis.graph import Graph
-from exactquads.quads.validity import _ranks_within
+from exactquads.quads.validity import CallerRows, _ranks_within
 
 __all__ = [
     "METHODS",
@@ -104,12 +104,16 @@ def _csr_from_keys(n: int, holder: list) -> Graph:
 
 
 def _prepare(points: Any, quads: Any) -> tuple[PointSet, np.ndarray]:
-    ps = points if isinstance(points, PointSet) else as_point_set(points)
-    array = index_rows(quads, 4, count=ps.n)
+    """The distinct points and the quads as their rows, from the caller's points
+    and rows (:class:`~exactquads.quads.validity.CallerRows`): a row naming one
+    point twice is not strictly convex."""
+    door = CallerRows(points)
+    array = door.rows(quads, 4)
     if not len(array):
-        return ps, array
+        return door.points, array
+    g = door.given()
     turns = np.min(
-        [orient2d(ps, array[:, i], array[:, (i + 1) % 4], array[:, (i + 2) % 4]) for i in range(4)],
+        [orient2d(g, array[:, i], array[:, (i + 1) % 4], array[:, (i + 2) % 4]) for i in range(4)],
         axis=0,
     )
     if (turns <= 0).any():
@@ -117,7 +121,7 @@ def _prepare(points: Any, quads: Any) -> tuple[PointSet, np.ndarray]:
         raise InputError(
             f"quad {row} {array[row].tolist()} is not strictly convex and counter-clockwise"
         )
-    return ps, array
+    return door.points, door.distinct(array)
 
 
 def _check_method(method: str) -> None:
@@ -847,7 +851,8 @@ def overlap_pairs(points: Any, quads: Any, *, method: str = "vectorized") -> np.
     ----------
     points
         A PointSet (or anything ``as_point_set`` accepts); quads index its
-        distinct points.
+        rows as given (the caller's, duplicates included: see
+        :mod:`exactquads.quads.validity`).
     quads
         (m, 4) rows, each a *valid* quad of the points (strictly convex,
         counter-clockwise, no other point in the closed quad): both methods
@@ -868,7 +873,8 @@ def intersection_graph(
     ----------
     points
         A PointSet (or anything ``as_point_set`` accepts); quads index its
-        distinct points.
+        rows as given (the caller's, duplicates included: see
+        :mod:`exactquads.quads.validity`).
     quads
         (m, 4) point indices, each row a *valid* quad: strictly convex,
         counter-clockwise, no other point of the set in the closed quad (the

@@ -20,6 +20,16 @@ rows.  Skipping the points outside a quad's cell rectangle (or, on the slower
 exact routes, outside its rounded bounding box) therefore never skips a point
 that could lie in the quad; only the pairs tried are decided, exactly.
 
+Point indices at the public functions of :mod:`exactquads.quads` are rows of
+the `points` as the caller passed them (:class:`CallerRows` is the door): for
+a sequence, array or file, its rows, duplicates included; a
+:class:`~exactquads.geometry.points.PointSet` is already the distinct points,
+so its indices are its rows 0 .. n-1.  A quad (or tetrahedron, triangle)
+naming two rows that are one point is degenerate: not strictly convex, never
+valid.  Indices a function finds itself (valid quads, triangles) name the
+first row of each distinct point, as ``Quadrangulation.quads`` does; rows the
+caller gave and a function only reorders keep the caller's own indices.
+
 Examples
 --------
 >>> import numpy as np
@@ -29,10 +39,14 @@ Examples
 [False, True]
 >>> is_valid_quad(ps, [3, 1, 0, 2])  # any order of four indices
 False
+>>> square = [(0, 0), (0, 0), (1, 0), (1, 1), (0, 1)]  # row 1 repeats row 0
+>>> is_valid_quad(square, [0, 2, 3, 4]), is_valid_quad(square, [0, 1, 2, 3])
+(True, False)
 """
 
 from __future__ import annotations
 
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
@@ -42,7 +56,14 @@ from exactquads.geometry.kernel import Route, coordinate_bound, filtered_differe
 from exactquads.geometry.points import PointSet, as_point_set, index_rows
 from exactquads.geometry.predicates import convex_quads, orient2d
 
-__all__ = ["PointIndex", "classify_quads", "empty_mask", "is_valid_quad", "valid_mask"]
+__all__ = [
+    "CallerRows",
+    "PointIndex",
+    "classify_quads",
+    "empty_mask",
+    "is_valid_quad",
+    "valid_mask",
+]
 
 #: (quad, point) pairs decided per chunk: bounds the memory of one pass.
 PAIRS_PER_CHUNK = 1 << 21
@@ -50,6 +71,51 @@ PAIRS_PER_CHUNK = 1 << 21
 QUADS_PER_CHUNK = 1 << 12
 #: Points per cell of the probe grid (the first pass tries one cell per quad).
 PROBE_CELL = 3.0
+
+
+class CallerRows:
+    """The door between the caller's point rows and the distinct points.
+
+    ``points`` is the PointSet the work runs on.  When the caller passed raw
+    points holding duplicates (``mapped``), :meth:`rows` checks indices
+    against the caller's N rows, :meth:`distinct` maps them in and
+    :meth:`caller` maps indices found on the distinct points out, to the first
+    row of each; otherwise all three leave indices as they are.
+    """
+
+    def __init__(self, points: Any) -> None:
+        self.points = ps = as_point_set(points)
+        self.mapped = bool(ps.merged) and not isinstance(points, PointSet)
+        self.count = ps.n_input if self.mapped else ps.n
+        self._given: PointSet | None = None
+
+    def rows(self, rows: Any, width: int, *, what: str = "quad") -> np.ndarray:
+        """The caller's index rows, checked (:func:`index_rows`)."""
+        return index_rows(rows, width, count=self.count, what=what)
+
+    def distinct(self, rows: np.ndarray) -> np.ndarray:
+        """Caller rows -> rows of distinct points (equal points become equal indices)."""
+        return self.points.inverse[rows] if self.mapped else rows
+
+    def caller(self, rows: np.ndarray) -> np.ndarray:
+        """Distinct-point indices -> the caller's first row of each point.  The
+        map is increasing, so sorted rows and smallest-first rows stay so."""
+        return self.points.original[rows] if self.mapped else rows
+
+    def given(self) -> PointSet:
+        """The caller's rows as a point set, equal points kept apart: for
+        orientation decisions (ordering a caller's row keeps its indices; two
+        rows that are one point have orientation 0, so degenerate).  Never for
+        emptiness, where a copy of a corner is not another point."""
+        if not self.mapped:
+            return self.points
+        if self._given is None:
+            ps, every = self.points, np.arange(self.points.n_input, dtype=np.int64)
+            self._given = replace(
+                ps, ints=ps.ints[ps.inverse], floats=ps.floats[ps.inverse],
+                original=every, inverse=every, merged=(),
+            )  # fmt: skip
+        return self._given
 
 
 class PointIndex:
@@ -340,7 +406,7 @@ def valid_mask(points: Any, quads: Any) -> np.ndarray:
     ----------
     points
         A PointSet or anything :func:`exactquads.geometry.points.as_point_set` accepts;
-        quads index its distinct points.
+        quads index its rows (module notes: the caller's, duplicates included).
     quads
         (m, 4) point indices, each row strictly convex and counter-clockwise
         (any rotation), e.g. the ``ordered`` output of
@@ -357,11 +423,12 @@ def valid_mask(points: Any, quads: Any) -> np.ndarray:
         If a row is not a strictly convex counter-clockwise quad (naming it), or
         an index is out of range.  Use :func:`classify_quads` for arbitrary rows.
     """
-    ps = as_point_set(points)
-    quads = index_rows(quads, 4, count=ps.n)
+    door = CallerRows(points)
+    quads = door.rows(quads, 4)
     if len(quads):
+        given = door.given()
         turns = [
-            orient2d(ps, quads[:, i], quads[:, (i + 1) % 4], quads[:, (i + 2) % 4])
+            orient2d(given, quads[:, i], quads[:, (i + 1) % 4], quads[:, (i + 2) % 4])
             for i in range(4)
         ]
         bad = np.flatnonzero(np.min(turns, axis=0) <= 0)
@@ -370,7 +437,7 @@ def valid_mask(points: Any, quads: Any) -> np.ndarray:
                 f"quad {int(bad[0])} {quads[bad[0]].tolist()} is not strictly convex and "
                 "counter-clockwise (use classify_quads for arbitrary 4-tuples)"
             )
-    return empty_mask(ps, quads)
+    return empty_mask(door.points, door.distinct(quads))
 
 
 def classify_quads(points: Any, quads: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -382,13 +449,14 @@ def classify_quads(points: Any, quads: Any) -> tuple[np.ndarray, np.ndarray, np.
         ``convex`` (m,) bool: strictly convex position; ``ordered`` (m, 4):
         convex rows counter-clockwise with the smallest index first (others
         as given); ``valid`` (m,) bool: convex and no other point in the
-        closed quad.  Rows with a repeated index are neither.
+        closed quad.  Rows naming one point twice (a repeated index, or two
+        rows of a duplicated point) are neither; indices are the caller's.
     """
-    ps = as_point_set(points)
-    quads = index_rows(quads, 4, count=ps.n)
-    convex, ordered = convex_quads(ps, quads)
+    door = CallerRows(points)
+    quads = door.rows(quads, 4)
+    convex, ordered = convex_quads(door.given(), quads)
     valid = np.zeros(len(quads), dtype=bool)
-    valid[convex] = empty_mask(ps, ordered[convex])
+    valid[convex] = empty_mask(door.points, door.distinct(ordered[convex]))
     return convex, ordered, valid
 
 
