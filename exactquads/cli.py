@@ -328,7 +328,7 @@ def _silence_stdout() -> None:
 
 
 class _Signalled(BaseException):
-    """SIGTERM or SIGHUP arrived: unwinds like Ctrl-C (pools and temporary
+    """SIGTERM, SIGHUP or SIGINT arrived: unwinds like Ctrl-C (pools and temporary
     files are cleaned up on the way out)."""
 
     def __init__(self, signum: int) -> None:
@@ -338,15 +338,36 @@ class _Signalled(BaseException):
 
 
 #: Seconds a signalled run has to unwind (cancel work, end workers, remove
-#: temporary files) before it is ended at once: a thread still computing (the
-#: graph's crossing rule) or the interpreter's exit joining a pool's manager
-#: thread must not keep a stopped command alive.
+#: temporary files) before it is ended at once: the last resort, should anything
+#: still keep a stopped command alive.
 _SIGNAL_GRACE = 10.0
+#: Seconds after which a signal whose exception has not reached the CLI's own
+#: handlers is delivered again.  Python drops an exception raised where nothing
+#: can take it (an at-fork hook of the pool's process start, a finaliser: "Exception
+#: ignored in ..."), and the run would go on computing.
+_REDELIVERY = 0.5
+_SIGNALS = ("SIGTERM", "SIGHUP", "SIGINT")
+_first: list[int] = []  # the run's first signal: its status is the exit status
+_unwinding = threading.Event()  # its exception reached the CLI: later signals wait
 _reported = threading.Event()  # the one error line of a signalled run was written
 
 
 def _raise_signalled(signum: int, frame) -> None:
-    status = EXIT_SIGNAL_BASE + signum
+    """The handler: raise :class:`_Signalled` for the run's first signal until
+    the run is unwinding; then every signal is ignored, so that a second one
+    cannot cut short the cleanup of the first."""
+    if _unwinding.is_set():
+        return
+    if not _first:
+        _first.append(signum)
+        _start_signal_threads(signum)
+    raise _Signalled(_first[0])
+
+
+def _start_signal_threads(signum: int) -> None:
+    """The watchdog (ends the process after :data:`_SIGNAL_GRACE`) and the
+    redelivery of the signal to the main thread until its exception is taken."""
+    status, main_thread = EXIT_SIGNAL_BASE + signum, threading.main_thread().ident
 
     def end_now() -> None:
         if not _reported.is_set():
@@ -355,26 +376,41 @@ def _raise_signalled(signum: int, frame) -> None:
                 os.write(2, f"exactquads: error: interrupted by {name}\n".encode())
         os._exit(status)
 
-    watchdog = threading.Timer(_SIGNAL_GRACE, end_now)
-    watchdog.daemon = True
-    watchdog.start()
-    raise _Signalled(signum)
+    def redeliver() -> None:
+        while not _unwinding.wait(_REDELIVERY):
+            with contextlib.suppress(OSError, ValueError):
+                signal.pthread_kill(main_thread, signum)
+
+    for target, delay in ((end_now, _SIGNAL_GRACE), (redeliver, 0.0)):
+        thread = threading.Timer(delay, target)
+        thread.daemon = True
+        thread.start()
 
 
 @contextlib.contextmanager
 def _signals_raise():
-    """SIGTERM and SIGHUP raise :class:`_Signalled` while the CLI runs (only in
-    the main thread, where Python runs handlers); the old handlers come back."""
+    """SIGTERM, SIGHUP and SIGINT raise :class:`_Signalled` while the CLI runs (only
+    in the main thread, where Python runs handlers); the old handlers come back
+    unless a signal arrived: then later ones are ignored (SIG_IGN, which, unlike a
+    Python handler, the interpreter's finalisation keeps) so the exit status is
+    the first signal's."""
     if threading.current_thread() is not threading.main_thread():
         yield
         return
-    names = [name for name in ("SIGTERM", "SIGHUP") if hasattr(signal, name)]
+    _first.clear()
+    _unwinding.clear()
+    _reported.clear()
+    names = [name for name in _SIGNALS if hasattr(signal, name)]
     previous = {name: signal.signal(getattr(signal, name), _raise_signalled) for name in names}
     try:
         yield
+    except _Signalled:
+        _unwinding.set()
+        raise
     finally:
+        _unwinding.set()  # also ends the redelivery of a signal the run never saw
         for name, handler in previous.items():
-            signal.signal(getattr(signal, name), handler)
+            signal.signal(getattr(signal, name), signal.SIG_IGN if _first else handler)
 
 
 # ----------------------------------------------------------------------- commands
@@ -447,14 +483,43 @@ def _worker_pool(workers: int):
     try:
         yield pool
     except BaseException:
-        pool.shutdown(wait=False, cancel_futures=True)
-        children = multiprocessing.active_children()
-        for child in children:
-            child.terminate()
-        for child in children:
-            child.join(timeout=5)
+        _unwinding.set()  # a signal now must not cut the cleanup short
+        _stop_pool(pool, multiprocessing.active_children)
         raise
     pool.shutdown()
+
+
+def _stop_pool(pool: Any, children: Any) -> None:
+    """End the pool's workers now and leave no thread the interpreter's exit waits for.
+
+    Terminating a worker can cut a result it was writing: the pool's manager thread
+    then waits for the rest forever, and the interpreter's exit joins that thread
+    (``concurrent.futures.process._python_exit``); the call queue's feeder thread
+    can also wait forever to write a call no worker will read.  So, once the
+    workers are gone: the parent closes its end of the result pipe (the manager's
+    read then ends with EOF, the pool breaks and cleans up) and the call queue's
+    feeder is not joined (a daemon thread, it dies with the process).  These are
+    CPython's ProcessPoolExecutor attributes (3.9 to 3.13); without them, the
+    pool's processes are found as `children()`.
+    """
+    processes = list((getattr(pool, "_processes", None) or {}).values()) or children()
+    call_queue = getattr(pool, "_call_queue", None)
+    result_queue = getattr(pool, "_result_queue", None)
+    manager = getattr(pool, "_executor_manager_thread", None)
+    pool.shutdown(wait=False, cancel_futures=True)
+    for process in processes:
+        process.terminate()
+    for process in processes:
+        process.join(timeout=2)
+        if process.is_alive():
+            process.kill()
+            process.join(timeout=2)
+    with contextlib.suppress(AttributeError, OSError):
+        call_queue.cancel_join_thread()
+    with contextlib.suppress(AttributeError, OSError):
+        result_queue._writer.close()
+    if manager is not None:
+        manager.join(timeout=5)
 
 
 def _worker_setup(parent: int) -> None:
