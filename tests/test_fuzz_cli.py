@@ -295,32 +295,47 @@ def _alive(pid: int) -> bool:
 
 
 @pytest.mark.skipif(not Path("/proc/self/task").is_dir(), reason="needs /proc")
-@pytest.mark.parametrize("signum", [signal.SIGTERM, signal.SIGHUP, signal.SIGKILL])
-def test_workers_end_with_the_run(tmp_path, signum):
+@pytest.mark.parametrize(
+    ("signum", "followers"),
+    [(signal.SIGTERM, [1]), (signal.SIGHUP, [0, 2]), (signal.SIGINT, [1]), (signal.SIGKILL, [0])],
+)
+def test_workers_end_with_the_run(tmp_path, signum, followers):
+    # one run per entry of `followers`, signalled at a random moment once its pool
+    # is up and then sent that many more signals (a second Ctrl-C, a SIGTERM after
+    # a SIGHUP): it ends well before the watchdog would (10 s), with the first
+    # signal's status
     import random
 
-    rng = random.Random(5)
+    rng = random.Random(signum)
     points = tmp_path / "points.txt"
     points.write_text(
         "".join(f"{rng.randrange(10**6)} {rng.randrange(10**6)}\n" for _ in range(3000))
     )
     output = tmp_path / "q.txt"
-    process = _cli("quadrangulate", points, "-k", "400", "--workers", "2", "-q", "-o", output)
-    deadline = time.monotonic() + 60
-    workers: set[int] = set()
-    while len(workers) < 2 and time.monotonic() < deadline and process.poll() is None:
-        time.sleep(0.2)
-        workers = _descendants(process.pid)
-    assert len(workers) >= 2, "the pool did not start"
-    process.send_signal(signum)
-    _, err = process.communicate(timeout=30)
-    deadline = time.monotonic() + 10
-    while any(_alive(pid) for pid in workers) and time.monotonic() < deadline:
-        time.sleep(0.1)
-    assert not any(_alive(pid) for pid in workers), "a worker outlived the run"
-    assert not output.exists() and leftovers(tmp_path) == []
-    if signum != signal.SIGKILL:  # SIGKILL: the workers die with their parent
-        assert process.returncode == 128 + signum and one_error_line(err.decode()), err
+    for count in followers:
+        process = _cli("quadrangulate", points, "-k", "400", "--workers", "2", "-q", "-o", output)
+        deadline = time.monotonic() + 60
+        workers: set[int] = set()
+        while len(workers) < 2 and time.monotonic() < deadline and process.poll() is None:
+            time.sleep(0.2)
+            workers = _descendants(process.pid)
+        assert len(workers) >= 2, "the pool did not start"
+        time.sleep(rng.uniform(0, 1.5))
+        later = [rng.choice([signal.SIGTERM, signal.SIGHUP, signal.SIGINT]) for _ in range(count)]
+        clock = time.monotonic()
+        for s in [signum, *later]:
+            process.send_signal(s)
+            time.sleep(rng.uniform(0, 0.05))
+        _, err = process.communicate(timeout=30)
+        assert time.monotonic() - clock < 8, "the run did not unwind (the watchdog ended it)"
+        deadline = time.monotonic() + 10
+        while any(_alive(pid) for pid in workers) and time.monotonic() < deadline:
+            time.sleep(0.1)
+        assert not any(_alive(pid) for pid in workers), "a worker outlived the run"
+        assert not output.exists() and leftovers(tmp_path) == []
+        if signum != signal.SIGKILL:  # SIGKILL: the workers die with their parent
+            assert process.returncode == 128 + signum, err
+            assert err.decode() == f"exactquads: error: interrupted by {signum.name}\n", err
 
 
 # ----------------------------------------------------------------- argument checks
@@ -629,3 +644,22 @@ def test_a_signalled_run_that_cannot_unwind_is_ended_by_the_watchdog():
     assert time.monotonic() - clock < 30
     assert done.returncode == 128 + signal.SIGTERM
     assert done.stderr.decode() == "exactquads: error: interrupted by SIGTERM\n"
+
+
+def test_local_search_stops_when_nothing_can_improve(tmp_path):
+    # 7 points whose optimum (3) is below floor(q) = 4: the local search proves it
+    # (its components are solved exactly first) instead of searching for an hour
+    points = tmp_path / "seven.txt"
+    points.write_text("0 0\n10 0\n5 9\n5 3\n4 2\n6 2\n5 1\n")
+    sizes = {}
+    for mis in ("exact", "local"):
+        clock = time.monotonic()
+        status, out, err = run("quadrangulate", points, "--mis", mis, "--time-limit", "3600",
+                               "--seed", "0", "--json")  # fmt: skip
+        assert status == 0 and err == "", err
+        assert time.monotonic() - clock < 60
+        report = json.loads(out)
+        sizes[mis] = report["quads"]
+        assert report["mis_status"] == "optimal" and report["mis_bound"] == report["quads"]
+    assert sizes["local"] == sizes["exact"] < math.floor(json.loads(out)["q"])
+    assert report["mis_detail"]["local"]["stopped"] == "bound"
