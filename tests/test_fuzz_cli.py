@@ -31,6 +31,7 @@ from hypothesis import strategies as st
 
 from exactquads import certify
 from exactquads.cli import main
+from exactquads.io.meshfile import MESH_FORMATS
 from exactquads.io.quadfile import read_quads
 
 GRID = "".join(f"{x} {y}\n" for x in range(4) for y in range(4))
@@ -663,3 +664,26 @@ def test_local_search_stops_when_nothing_can_improve(tmp_path):
         assert report["mis_status"] == "optimal" and report["mis_bound"] == report["quads"]
     assert sizes["local"] == sizes["exact"] < math.floor(json.loads(out)["q"])
     assert report["mis_detail"]["local"]["stopped"] == "bound"
+
+
+@pytest.mark.parametrize("suffix", MESH_FORMATS)
+def test_collinear_mesh_reads_back(tmp_path, suffix):
+    # a collinear input's mesh has no triangles or quads (its hull is a segment):
+    # every format stores its points (and the segments between them) and reads
+    # back as those points with no cells, or refuses it in one line, writing nothing
+    pytest.importorskip("meshio")
+    from exactquads.io.meshfile import read_mesh
+
+    points = tmp_path / "line.txt"
+    points.write_text("0 0\n3 3\n1 1\n2 2\n1 1\n5 5\n")
+    mesh, quads = tmp_path / f"line{suffix}", tmp_path / "line.quads"
+    status, _, err = run("quadrangulate", points, "--seed", "0", "-q", "-o", quads, "--mesh", mesh)
+    if suffix == ".su2":
+        assert status == EXIT_BAD_INPUT and one_error_line(err) and "collinear" in err, err
+        assert not mesh.exists() and not quads.exists()
+        return
+    assert status == 0 and err == "", err
+    xy, mesh_quads, triangles = read_mesh(mesh)
+    expected = [tuple(map(float, line.split())) for line in points.read_text().splitlines()]
+    assert [tuple(p) for p in xy.tolist()] == expected
+    assert mesh_quads.shape == (0, 4) and triangles.shape == (0, 3)

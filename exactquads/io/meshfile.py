@@ -62,6 +62,11 @@ _GMSH = "gmsh22"
 _PLANAR_POINTS = {"su2"}
 #: Formats storing 32-bit indices (meshio warns when given int64).
 _INT32_CELLS = {"ply"}
+#: Formats that cannot store a mesh without triangles or quads (collinear points):
+#: meshio's SU2 writer fails on line cells and its reader on a file with none.
+_CELLS_2D_ONLY = {"su2"}
+#: Formats without line cells, whose points-only file reads back.
+_NO_1D_CELLS = {"obj"}
 
 
 def _meshio() -> Any:
@@ -78,7 +83,12 @@ def to_meshio(mesh: Mesh, *, dimension: int = 3):
 
     Points are the caller's points (duplicates included, so every caller
     index is a node) as float64, with a zero z column when `dimension` is
-    3.  Empty cell blocks are left out.
+    3.  Empty cell blocks are left out.  A mesh without triangles and quads
+    (collinear points: its hull is a segment) holds the chain of segments
+    between consecutive points along the line as ``line`` cells (one
+    ``vertex`` cell for a single point): a file with no cells at all cannot
+    be read back in several formats (VTU, VTK, SU2), and :func:`read_mesh`
+    skips lines, so the read-back is the points with no quads or triangles.
     """
     meshio = _meshio()
 
@@ -92,7 +102,19 @@ def to_meshio(mesh: Mesh, *, dimension: int = 3):
         for kind, rows in (("quad", mesh.quads), ("triangle", mesh.triangles))
         if len(rows)
     ]
-    return meshio.Mesh(xy, cells)
+    return meshio.Mesh(xy, cells or [_chain(mesh)])
+
+
+def _chain(mesh: Mesh) -> tuple[str, np.ndarray]:
+    """The cells of a mesh of collinear points: its distinct points in
+    lexicographic order (exact: that is their order along the line) joined by
+    segments, as the caller's first row of each."""
+    ps = mesh.points
+    order = np.lexsort((ps.ints[:, 1], ps.ints[:, 0])) if ps.n else np.zeros(0, dtype=np.int64)
+    rows = ps.original[order.astype(np.int64)]
+    if len(rows) < 2:
+        return "vertex", rows.reshape(-1, 1)
+    return "line", np.column_stack([rows[:-1], rows[1:]])
 
 
 def mesh_format(path: Path) -> str:
@@ -117,6 +139,14 @@ def write_mesh(path: str | Path, mesh: Mesh) -> None:
     path = Path(path)
     kind = mesh_format(path)
     data = to_meshio(mesh, dimension=2 if kind in _PLANAR_POINTS else 3)
+    if not (len(mesh.quads) or len(mesh.triangles)):
+        if kind in _CELLS_2D_ONLY:
+            raise InputError(
+                f"{path}: {kind} files need triangles or quads, and this mesh has none "
+                "(collinear points); use .vtu, .vtk, .xdmf or .msh"
+            )
+        if kind in _NO_1D_CELLS:
+            data = meshio.Mesh(data.points, [])  # a points-only file reads back there
     if kind in _INT32_CELLS:
         data = meshio.Mesh(
             data.points, [(block.type, block.data.astype(np.int32)) for block in data.cells]
