@@ -13,8 +13,10 @@ from __future__ import annotations
 import argparse
 import contextlib
 import importlib
+import io
 import json
 import os
+import select
 import signal
 import sys
 import threading
@@ -313,12 +315,34 @@ _STDOUT = "standard output"
 
 def _say(text: str, end: str = "\n") -> None:
     """Print to stdout, flushed, so that its OS errors surface here, named."""
+    stream = sys.stdout
     try:
-        sys.stdout.write(text + end)
-        sys.stdout.flush()
+        raw = getattr(stream, "buffer", None)
+        if isinstance(raw, io.RawIOBase):
+            _write_all(stream, raw, text + end)
+        else:
+            stream.write(text + end)
+            stream.flush()
     except OSError as error:
         error.filename = _STDOUT
         raise
+
+
+def _write_all(stream: Any, raw: io.RawIOBase, text: str) -> None:
+    """Write `text` to the unbuffered binary layer of `stream` until all of it is
+    written.  Under PYTHONUNBUFFERED (or ``python -u``) stdout's text layer hands
+    each write to the raw file once and drops what a short write left over: a
+    reader closing the pipe mid-write makes ``write(2)`` return the bytes it took,
+    not EPIPE, so the rest vanished and the run ended 0.  Writing the rest again
+    meets the closed pipe and raises BrokenPipeError (exit 141)."""
+    stream.flush()
+    data = memoryview(text.encode(stream.encoding, stream.errors or "strict"))
+    while data:
+        written = raw.write(data)
+        if written is None:  # non-blocking and full: wait until writable
+            select.select([], [raw], [])
+            continue
+        data = data[written:]
 
 
 def _silence_stdout() -> None:

@@ -74,10 +74,13 @@ def device(folder: Path, name: str, minor: int) -> Path:
     return path
 
 
-def subprocess_env() -> dict[str, str]:
-    # buffered stdout, as for a user: with PYTHONUNBUFFERED, CPython's text layer
-    # drops the rest of a write a closing pipe cut short instead of raising EPIPE
+def subprocess_env(unbuffered: bool = False) -> dict[str, str]:
+    # buffered stdout, as for most users, unless asked (PYTHONUNBUFFERED=1, as CI
+    # and containers often set: there a write cut by a closing pipe must still
+    # end the run with 141)
     env = {k: v for k, v in os.environ.items() if k != "PYTHONUNBUFFERED"}
+    if unbuffered:
+        env["PYTHONUNBUFFERED"] = "1"
     return {**env, "PYTHONPATH": str(ROOT)}
 
 
@@ -249,23 +252,36 @@ def test_table1_json_out_goes_through_the_writer(tmp_path, monkeypatch):
 # -------------------------------------------------------------- stdout and signals
 
 
-def _cli(*argv, **kwargs) -> subprocess.Popen:
+def _cli(*argv, unbuffered: bool = False, **kwargs) -> subprocess.Popen:
     return subprocess.Popen(
         [sys.executable, "-m", "exactquads", *map(str, argv)],
-        env=subprocess_env(),
+        env=subprocess_env(unbuffered),
         stderr=subprocess.PIPE,
         **kwargs,
     )
 
 
-def test_closed_stdout_is_quiet(tmp_path):
+@pytest.mark.parametrize("unbuffered", [False, True])
+def test_closed_stdout_is_quiet(tmp_path, unbuffered):
     segments = tmp_path / "segments.txt"  # 400 segments through one region: 79,800 crossings
     segments.write_text("".join(f"0 {k} 1000 {400 - k}\n" for k in range(400)))
-    process = _cli("intersections", segments, stdout=subprocess.PIPE)
+    process = _cli("intersections", segments, stdout=subprocess.PIPE, unbuffered=unbuffered)
     assert process.stdout.readline()
     process.stdout.close()  # | head -1
     _, err = process.communicate(timeout=60)
     assert process.returncode == EXIT_STDOUT_CLOSED and err == b"", err
+
+
+def test_unbuffered_stdout_is_complete(tmp_path):
+    segments = tmp_path / "segments.txt"
+    segments.write_text("".join(f"0 {k} 1000 {100 - k}\n" for k in range(100)))
+    outputs = []
+    for unbuffered in (False, True):
+        process = _cli("intersections", segments, stdout=subprocess.PIPE, unbuffered=unbuffered)
+        out, err = process.communicate(timeout=60)
+        assert process.returncode == 0 and err == b"", err
+        outputs.append(out)
+    assert outputs[0] == outputs[1] and outputs[0].count(b"\n") == 100 * 99 // 2
 
 
 def test_stdout_on_a_full_device_is_one_line(grid):
