@@ -362,8 +362,9 @@ class _Signalled(BaseException):
 
 
 #: Seconds a signalled run has to unwind (cancel work, end workers, remove
-#: temporary files) before it is ended at once: the last resort, should anything
-#: still keep a stopped command alive.
+#: temporary files) before it is ended at once: a thread still computing (the
+#: graph's crossing rule), which the interpreter's exit joins, must not keep a
+#: stopped command alive.
 _SIGNAL_GRACE = 10.0
 #: Seconds after which a signal whose exception has not reached the CLI's own
 #: handlers is delivered again.  Python drops an exception raised where nothing
@@ -402,13 +403,23 @@ def _start_signal_threads(signum: int) -> None:
 
     def redeliver() -> None:
         while not _unwinding.wait(_REDELIVERY):
-            with contextlib.suppress(OSError, ValueError):
-                signal.pthread_kill(main_thread, signum)
+            if not _handling_signal(main_thread):
+                with contextlib.suppress(OSError, ValueError):
+                    signal.pthread_kill(main_thread, signum)
 
     for target, delay in ((end_now, _SIGNAL_GRACE), (redeliver, 0.0)):
         thread = threading.Timer(delay, target)
         thread.daemon = True
         thread.start()
+
+
+def _handling_signal(thread: int | None) -> bool:
+    """Whether `thread` is unwinding from a signal: in an ``except``, ``finally`` or
+    ``__exit__`` that has the :class:`_Signalled` at hand (a pool joining its
+    threads, the writer removing its temporary file), which a second delivery
+    would cut short."""
+    current = sys._current_exceptions().get(thread)
+    return isinstance(current[1] if isinstance(current, tuple) else current, _Signalled)
 
 
 @contextlib.contextmanager
@@ -417,7 +428,9 @@ def _signals_raise():
     in the main thread, where Python runs handlers); the old handlers come back
     unless a signal arrived: then later ones are ignored (SIG_IGN, which, unlike a
     Python handler, the interpreter's finalisation keeps) so the exit status is
-    the first signal's."""
+    the first handled signal's (Python handles signals that arrive together in
+    the order of their numbers).  A :class:`_Signalled` that Python drops is not
+    reported (it is delivered again)."""
     if threading.current_thread() is not threading.main_thread():
         yield
         return
@@ -426,13 +439,18 @@ def _signals_raise():
     _reported.clear()
     names = [name for name in _SIGNALS if hasattr(signal, name)]
     previous = {name: signal.signal(getattr(signal, name), _raise_signalled) for name in names}
+    hook = sys.unraisablehook
+
+    def quiet(unraisable: Any) -> None:  # a dropped signal is delivered again: no report
+        if not isinstance(unraisable.exc_value, _Signalled):
+            hook(unraisable)
+
+    sys.unraisablehook = quiet
     try:
         yield
-    except _Signalled:
-        _unwinding.set()
-        raise
     finally:
         _unwinding.set()  # also ends the redelivery of a signal the run never saw
+        sys.unraisablehook = hook
         for name, handler in previous.items():
             signal.signal(getattr(signal, name), signal.SIG_IGN if _first else handler)
 

@@ -351,8 +351,11 @@ def test_workers_end_with_the_run(tmp_path, signum, followers):
         assert not any(_alive(pid) for pid in workers), "a worker outlived the run"
         assert not output.exists() and leftovers(tmp_path) == []
         if signum != signal.SIGKILL:  # SIGKILL: the workers die with their parent
-            assert process.returncode == 128 + signum, err
-            assert err.decode() == f"exactquads: error: interrupted by {signum.name}\n", err
+            # the first signal Python handles (of signals pending together, the
+            # lowest-numbered) gives the status; the others change nothing
+            assert process.returncode - 128 in {signum, *later}, err
+            name = signal.Signals(process.returncode - 128).name
+            assert err.decode() == f"exactquads: error: interrupted by {name}\n", err
 
 
 # ----------------------------------------------------------------- argument checks
