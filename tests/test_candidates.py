@@ -300,8 +300,9 @@ def test_statistics_add_up_and_quads_are_valid():
     assert set(result.timings) >= {"cgal", "projection", "validity", "dedup"}
     P = distinct_coordinates(points.tolist(), ps)
     sample = rng.choice(len(result.quads), 60, replace=False)
-    assert all(brute_valid(P, tuple(q)) for q in result.quads[sample].tolist())
-    assert_canonical_ccw(P, result.quads[sample])
+    assert np.isin(result.quads, ps.original).all()  # the caller's rows (first of each point)
+    assert all(brute_valid(P, tuple(q)) for q in ps.inverse[result.quads[sample]].tolist())
+    assert_canonical_ccw(P, ps.inverse[result.quads[sample]])
     as_json = json.loads(json.dumps(result.to_json()))
     assert as_json["quads"] == result.quads.tolist()
 
