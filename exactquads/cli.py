@@ -13,8 +13,10 @@ from __future__ import annotations
 import argparse
 import contextlib
 import importlib
+import io
 import json
 import os
+import select
 import signal
 import sys
 import threading
@@ -313,12 +315,34 @@ _STDOUT = "standard output"
 
 def _say(text: str, end: str = "\n") -> None:
     """Print to stdout, flushed, so that its OS errors surface here, named."""
+    stream = sys.stdout
     try:
-        sys.stdout.write(text + end)
-        sys.stdout.flush()
+        raw = getattr(stream, "buffer", None)
+        if isinstance(raw, io.RawIOBase):
+            _write_all(stream, raw, text + end)
+        else:
+            stream.write(text + end)
+            stream.flush()
     except OSError as error:
         error.filename = _STDOUT
         raise
+
+
+def _write_all(stream: Any, raw: io.RawIOBase, text: str) -> None:
+    """Write `text` to the unbuffered binary layer of `stream` until all of it is
+    written.  Under PYTHONUNBUFFERED (or ``python -u``) stdout's text layer hands
+    each write to the raw file once and drops what a short write left over: a
+    reader closing the pipe mid-write makes ``write(2)`` return the bytes it took,
+    not EPIPE, so the rest vanished and the run ended 0.  Writing the rest again
+    meets the closed pipe and raises BrokenPipeError (exit 141)."""
+    stream.flush()
+    data = memoryview(text.encode(stream.encoding, stream.errors or "strict"))
+    while data:
+        written = raw.write(data)
+        if written is None:  # non-blocking and full: wait until writable
+            select.select([], [raw], [])
+            continue
+        data = data[written:]
 
 
 def _silence_stdout() -> None:
@@ -328,7 +352,7 @@ def _silence_stdout() -> None:
 
 
 class _Signalled(BaseException):
-    """SIGTERM or SIGHUP arrived: unwinds like Ctrl-C (pools and temporary
+    """SIGTERM, SIGHUP or SIGINT arrived: unwinds like Ctrl-C (pools and temporary
     files are cleaned up on the way out)."""
 
     def __init__(self, signum: int) -> None:
@@ -339,14 +363,36 @@ class _Signalled(BaseException):
 
 #: Seconds a signalled run has to unwind (cancel work, end workers, remove
 #: temporary files) before it is ended at once: a thread still computing (the
-#: graph's crossing rule) or the interpreter's exit joining a pool's manager
-#: thread must not keep a stopped command alive.
+#: graph's crossing rule), which the interpreter's exit joins, must not keep a
+#: stopped command alive.
 _SIGNAL_GRACE = 10.0
+#: Seconds after which a signal whose exception has not reached the CLI's own
+#: handlers is delivered again.  Python drops an exception raised where nothing
+#: can take it (an at-fork hook of the pool's process start, a finaliser: "Exception
+#: ignored in ..."), and the run would go on computing.
+_REDELIVERY = 0.5
+_SIGNALS = ("SIGTERM", "SIGHUP", "SIGINT")
+_first: list[int] = []  # the run's first signal: its status is the exit status
+_unwinding = threading.Event()  # its exception reached the CLI: later signals wait
 _reported = threading.Event()  # the one error line of a signalled run was written
 
 
 def _raise_signalled(signum: int, frame) -> None:
-    status = EXIT_SIGNAL_BASE + signum
+    """The handler: raise :class:`_Signalled` for the run's first signal until
+    the run is unwinding; then every signal is ignored, so that a second one
+    cannot cut short the cleanup of the first."""
+    if _unwinding.is_set():
+        return
+    if not _first:
+        _first.append(signum)
+        _start_signal_threads(signum)
+    raise _Signalled(_first[0])
+
+
+def _start_signal_threads(signum: int) -> None:
+    """The watchdog (ends the process after :data:`_SIGNAL_GRACE`) and the
+    redelivery of the signal to the main thread until its exception is taken."""
+    status, main_thread = EXIT_SIGNAL_BASE + signum, threading.main_thread().ident
 
     def end_now() -> None:
         if not _reported.is_set():
@@ -355,26 +401,58 @@ def _raise_signalled(signum: int, frame) -> None:
                 os.write(2, f"exactquads: error: interrupted by {name}\n".encode())
         os._exit(status)
 
-    watchdog = threading.Timer(_SIGNAL_GRACE, end_now)
-    watchdog.daemon = True
-    watchdog.start()
-    raise _Signalled(signum)
+    def redeliver() -> None:
+        while not _unwinding.wait(_REDELIVERY):
+            if not _handling_signal(main_thread):
+                with contextlib.suppress(OSError, ValueError):
+                    signal.pthread_kill(main_thread, signum)
+
+    for target, delay in ((end_now, _SIGNAL_GRACE), (redeliver, 0.0)):
+        thread = threading.Timer(delay, target)
+        thread.daemon = True
+        thread.start()
+
+
+def _handling_signal(thread: int | None) -> bool:
+    """Whether `thread` is unwinding from a signal: in an ``except``, ``finally`` or
+    ``__exit__`` that has the :class:`_Signalled` at hand (a pool joining its
+    threads, the writer removing its temporary file), which a second delivery
+    would cut short."""
+    current = sys._current_exceptions().get(thread)
+    return isinstance(current[1] if isinstance(current, tuple) else current, _Signalled)
 
 
 @contextlib.contextmanager
 def _signals_raise():
-    """SIGTERM and SIGHUP raise :class:`_Signalled` while the CLI runs (only in
-    the main thread, where Python runs handlers); the old handlers come back."""
+    """SIGTERM, SIGHUP and SIGINT raise :class:`_Signalled` while the CLI runs (only
+    in the main thread, where Python runs handlers); the old handlers come back
+    unless a signal arrived: then later ones are ignored (SIG_IGN, which, unlike a
+    Python handler, the interpreter's finalisation keeps) so the exit status is
+    the first handled signal's (Python handles signals that arrive together in
+    the order of their numbers).  A :class:`_Signalled` that Python drops is not
+    reported (it is delivered again)."""
     if threading.current_thread() is not threading.main_thread():
         yield
         return
-    names = [name for name in ("SIGTERM", "SIGHUP") if hasattr(signal, name)]
+    _first.clear()
+    _unwinding.clear()
+    _reported.clear()
+    names = [name for name in _SIGNALS if hasattr(signal, name)]
     previous = {name: signal.signal(getattr(signal, name), _raise_signalled) for name in names}
+    hook = sys.unraisablehook
+
+    def quiet(unraisable: Any) -> None:  # a dropped signal is delivered again: no report
+        if not isinstance(unraisable.exc_value, _Signalled):
+            hook(unraisable)
+
+    sys.unraisablehook = quiet
     try:
         yield
     finally:
+        _unwinding.set()  # also ends the redelivery of a signal the run never saw
+        sys.unraisablehook = hook
         for name, handler in previous.items():
-            signal.signal(getattr(signal, name), handler)
+            signal.signal(getattr(signal, name), signal.SIG_IGN if _first else handler)
 
 
 # ----------------------------------------------------------------------- commands
@@ -447,14 +525,43 @@ def _worker_pool(workers: int):
     try:
         yield pool
     except BaseException:
-        pool.shutdown(wait=False, cancel_futures=True)
-        children = multiprocessing.active_children()
-        for child in children:
-            child.terminate()
-        for child in children:
-            child.join(timeout=5)
+        _unwinding.set()  # a signal now must not cut the cleanup short
+        _stop_pool(pool, multiprocessing.active_children)
         raise
     pool.shutdown()
+
+
+def _stop_pool(pool: Any, children: Any) -> None:
+    """End the pool's workers now and leave no thread the interpreter's exit waits for.
+
+    Terminating a worker can cut a result it was writing: the pool's manager thread
+    then waits for the rest forever, and the interpreter's exit joins that thread
+    (``concurrent.futures.process._python_exit``); the call queue's feeder thread
+    can also wait forever to write a call no worker will read.  So, once the
+    workers are gone: the parent closes its end of the result pipe (the manager's
+    read then ends with EOF, the pool breaks and cleans up) and the call queue's
+    feeder is not joined (a daemon thread, it dies with the process).  These are
+    CPython's ProcessPoolExecutor attributes (3.9 to 3.13); without them, the
+    pool's processes are found as `children()`.
+    """
+    processes = list((getattr(pool, "_processes", None) or {}).values()) or children()
+    call_queue = getattr(pool, "_call_queue", None)
+    result_queue = getattr(pool, "_result_queue", None)
+    manager = getattr(pool, "_executor_manager_thread", None)
+    pool.shutdown(wait=False, cancel_futures=True)
+    for process in processes:
+        process.terminate()
+    for process in processes:
+        process.join(timeout=2)
+        if process.is_alive():
+            process.kill()
+            process.join(timeout=2)
+    with contextlib.suppress(AttributeError, OSError):
+        call_queue.cancel_join_thread()
+    with contextlib.suppress(AttributeError, OSError):
+        result_queue._writer.close()
+    if manager is not None:
+        manager.join(timeout=5)
 
 
 def _worker_setup(parent: int) -> None:

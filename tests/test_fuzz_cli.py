@@ -31,6 +31,7 @@ from hypothesis import strategies as st
 
 from exactquads import certify
 from exactquads.cli import main
+from exactquads.io.meshfile import MESH_FORMATS
 from exactquads.io.quadfile import read_quads
 
 GRID = "".join(f"{x} {y}\n" for x in range(4) for y in range(4))
@@ -73,10 +74,13 @@ def device(folder: Path, name: str, minor: int) -> Path:
     return path
 
 
-def subprocess_env() -> dict[str, str]:
-    # buffered stdout, as for a user: with PYTHONUNBUFFERED, CPython's text layer
-    # drops the rest of a write a closing pipe cut short instead of raising EPIPE
+def subprocess_env(unbuffered: bool = False) -> dict[str, str]:
+    # buffered stdout, as for most users, unless asked (PYTHONUNBUFFERED=1, as CI
+    # and containers often set: there a write cut by a closing pipe must still
+    # end the run with 141)
     env = {k: v for k, v in os.environ.items() if k != "PYTHONUNBUFFERED"}
+    if unbuffered:
+        env["PYTHONUNBUFFERED"] = "1"
     return {**env, "PYTHONPATH": str(ROOT)}
 
 
@@ -248,23 +252,36 @@ def test_table1_json_out_goes_through_the_writer(tmp_path, monkeypatch):
 # -------------------------------------------------------------- stdout and signals
 
 
-def _cli(*argv, **kwargs) -> subprocess.Popen:
+def _cli(*argv, unbuffered: bool = False, **kwargs) -> subprocess.Popen:
     return subprocess.Popen(
         [sys.executable, "-m", "exactquads", *map(str, argv)],
-        env=subprocess_env(),
+        env=subprocess_env(unbuffered),
         stderr=subprocess.PIPE,
         **kwargs,
     )
 
 
-def test_closed_stdout_is_quiet(tmp_path):
+@pytest.mark.parametrize("unbuffered", [False, True])
+def test_closed_stdout_is_quiet(tmp_path, unbuffered):
     segments = tmp_path / "segments.txt"  # 400 segments through one region: 79,800 crossings
     segments.write_text("".join(f"0 {k} 1000 {400 - k}\n" for k in range(400)))
-    process = _cli("intersections", segments, stdout=subprocess.PIPE)
+    process = _cli("intersections", segments, stdout=subprocess.PIPE, unbuffered=unbuffered)
     assert process.stdout.readline()
     process.stdout.close()  # | head -1
     _, err = process.communicate(timeout=60)
     assert process.returncode == EXIT_STDOUT_CLOSED and err == b"", err
+
+
+def test_unbuffered_stdout_is_complete(tmp_path):
+    segments = tmp_path / "segments.txt"
+    segments.write_text("".join(f"0 {k} 1000 {100 - k}\n" for k in range(100)))
+    outputs = []
+    for unbuffered in (False, True):
+        process = _cli("intersections", segments, stdout=subprocess.PIPE, unbuffered=unbuffered)
+        out, err = process.communicate(timeout=60)
+        assert process.returncode == 0 and err == b"", err
+        outputs.append(out)
+    assert outputs[0] == outputs[1] and outputs[0].count(b"\n") == 100 * 99 // 2
 
 
 def test_stdout_on_a_full_device_is_one_line(grid):
@@ -295,32 +312,50 @@ def _alive(pid: int) -> bool:
 
 
 @pytest.mark.skipif(not Path("/proc/self/task").is_dir(), reason="needs /proc")
-@pytest.mark.parametrize("signum", [signal.SIGTERM, signal.SIGHUP, signal.SIGKILL])
-def test_workers_end_with_the_run(tmp_path, signum):
+@pytest.mark.parametrize(
+    ("signum", "followers"),
+    [(signal.SIGTERM, [1]), (signal.SIGHUP, [0, 2]), (signal.SIGINT, [1]), (signal.SIGKILL, [0])],
+)
+def test_workers_end_with_the_run(tmp_path, signum, followers):
+    # one run per entry of `followers`, signalled at a random moment once its pool
+    # is up and then sent that many more signals (a second Ctrl-C, a SIGTERM after
+    # a SIGHUP): it ends well before the watchdog would (10 s), with the first
+    # signal's status
     import random
 
-    rng = random.Random(5)
+    rng = random.Random(signum)
     points = tmp_path / "points.txt"
     points.write_text(
         "".join(f"{rng.randrange(10**6)} {rng.randrange(10**6)}\n" for _ in range(3000))
     )
     output = tmp_path / "q.txt"
-    process = _cli("quadrangulate", points, "-k", "400", "--workers", "2", "-q", "-o", output)
-    deadline = time.monotonic() + 60
-    workers: set[int] = set()
-    while len(workers) < 2 and time.monotonic() < deadline and process.poll() is None:
-        time.sleep(0.2)
-        workers = _descendants(process.pid)
-    assert len(workers) >= 2, "the pool did not start"
-    process.send_signal(signum)
-    _, err = process.communicate(timeout=30)
-    deadline = time.monotonic() + 10
-    while any(_alive(pid) for pid in workers) and time.monotonic() < deadline:
-        time.sleep(0.1)
-    assert not any(_alive(pid) for pid in workers), "a worker outlived the run"
-    assert not output.exists() and leftovers(tmp_path) == []
-    if signum != signal.SIGKILL:  # SIGKILL: the workers die with their parent
-        assert process.returncode == 128 + signum and one_error_line(err.decode()), err
+    for count in followers:
+        process = _cli("quadrangulate", points, "-k", "400", "--workers", "2", "-q", "-o", output)
+        deadline = time.monotonic() + 60
+        workers: set[int] = set()
+        while len(workers) < 2 and time.monotonic() < deadline and process.poll() is None:
+            time.sleep(0.2)
+            workers = _descendants(process.pid)
+        assert len(workers) >= 2, "the pool did not start"
+        time.sleep(rng.uniform(0, 1.5))
+        later = [rng.choice([signal.SIGTERM, signal.SIGHUP, signal.SIGINT]) for _ in range(count)]
+        clock = time.monotonic()
+        for s in [signum, *later]:
+            process.send_signal(s)
+            time.sleep(rng.uniform(0, 0.05))
+        _, err = process.communicate(timeout=30)
+        assert time.monotonic() - clock < 8, "the run did not unwind (the watchdog ended it)"
+        deadline = time.monotonic() + 10
+        while any(_alive(pid) for pid in workers) and time.monotonic() < deadline:
+            time.sleep(0.1)
+        assert not any(_alive(pid) for pid in workers), "a worker outlived the run"
+        assert not output.exists() and leftovers(tmp_path) == []
+        if signum != signal.SIGKILL:  # SIGKILL: the workers die with their parent
+            # the first signal Python handles (of signals pending together, the
+            # lowest-numbered) gives the status; the others change nothing
+            assert process.returncode - 128 in {signum, *later}, err
+            name = signal.Signals(process.returncode - 128).name
+            assert err.decode() == f"exactquads: error: interrupted by {name}\n", err
 
 
 # ----------------------------------------------------------------- argument checks
@@ -629,3 +664,45 @@ def test_a_signalled_run_that_cannot_unwind_is_ended_by_the_watchdog():
     assert time.monotonic() - clock < 30
     assert done.returncode == 128 + signal.SIGTERM
     assert done.stderr.decode() == "exactquads: error: interrupted by SIGTERM\n"
+
+
+def test_local_search_stops_when_nothing_can_improve(tmp_path):
+    # 7 points whose optimum (3) is below floor(q) = 4: the local search proves it
+    # (its components are solved exactly first) instead of searching for an hour
+    points = tmp_path / "seven.txt"
+    points.write_text("0 0\n10 0\n5 9\n5 3\n4 2\n6 2\n5 1\n")
+    sizes = {}
+    for mis in ("exact", "local"):
+        clock = time.monotonic()
+        status, out, err = run("quadrangulate", points, "--mis", mis, "--time-limit", "3600",
+                               "--seed", "0", "--json")  # fmt: skip
+        assert status == 0 and err == "", err
+        assert time.monotonic() - clock < 60
+        report = json.loads(out)
+        sizes[mis] = report["quads"]
+        assert report["mis_status"] == "optimal" and report["mis_bound"] == report["quads"]
+    assert sizes["local"] == sizes["exact"] < math.floor(json.loads(out)["q"])
+    assert report["mis_detail"]["local"]["stopped"] == "bound"
+
+
+@pytest.mark.parametrize("suffix", MESH_FORMATS)
+def test_collinear_mesh_reads_back(tmp_path, suffix):
+    # a collinear input's mesh has no triangles or quads (its hull is a segment):
+    # every format stores its points (and the segments between them) and reads
+    # back as those points with no cells, or refuses it in one line, writing nothing
+    pytest.importorskip("meshio")
+    from exactquads.io.meshfile import read_mesh
+
+    points = tmp_path / "line.txt"
+    points.write_text("0 0\n3 3\n1 1\n2 2\n1 1\n5 5\n")
+    mesh, quads = tmp_path / f"line{suffix}", tmp_path / "line.quads"
+    status, _, err = run("quadrangulate", points, "--seed", "0", "-q", "-o", quads, "--mesh", mesh)
+    if suffix == ".su2":
+        assert status == EXIT_BAD_INPUT and one_error_line(err) and "collinear" in err, err
+        assert not mesh.exists() and not quads.exists()
+        return
+    assert status == 0 and err == "", err
+    xy, mesh_quads, triangles = read_mesh(mesh)
+    expected = [tuple(map(float, line.split())) for line in points.read_text().splitlines()]
+    assert [tuple(p) for p in xy.tolist()] == expected
+    assert mesh_quads.shape == (0, 4) and triangles.shape == (0, 3)
