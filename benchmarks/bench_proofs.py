@@ -10,6 +10,14 @@ within 60 s each; n = 100 optimal or a gap of at most one within 10 minutes.
 
 Run: ``python3 benchmarks/bench_proofs.py [--large] [--time-limit 60]
 [--large-time-limit 600] [--json out.json]`` (``--large`` adds n = 100).
+
+``--mis700 SEEDS`` (e.g. ``0-9``) instead runs the candidate-graph proof:
+``quadrangulate(random_uniform(700, seed=s), seed=s, mis="exact",
+time_limit=--time-limit)`` (100 liftings' tetrahedra; target: optimal within
+60 s on 8 of 10 sets), printing quads, bound, status, the MIS stage's wall
+seconds against its limit, the whole call's seconds, the default pipeline's
+quads on the same input and seed, and how the search went (start sizes, LP
+bound, regions, improvements).
 """
 
 from __future__ import annotations
@@ -72,13 +80,75 @@ def measure(name: str, points, time_limit: float) -> dict:
     }
 
 
+def measure_mis(seed: int, time_limit: float) -> dict:
+    """The mis="exact" pipeline on random_uniform(700, seed), 100 liftings."""
+    points = pointsets.random_uniform(700, seed=seed)
+    clock = time.perf_counter()
+    found = quadrangulate(points, seed=seed, mis="exact", time_limit=time_limit)
+    seconds = time.perf_counter() - clock
+    default = quadrangulate(points, seed=seed)
+    detail = found.stats["mis_detail"]
+    lns = detail.get("lns", {})
+    return {
+        "set": f"uniform700-{seed}",
+        "quads": len(found.quads),
+        "bound": found.bound,
+        "status": found.status,
+        "proven_by": found.stats.get("proven_by"),
+        "mis_seconds": found.stats["timings"]["mis"],
+        "seconds": seconds,
+        "default": len(default.quads),
+        "start": detail.get("start"),
+        "local": detail.get("local"),
+        "layers": [(e["layer"], e["size"], e["status"]) for e in detail.get("layers", [])],
+        "lp": lns.get("lp"),
+        "regions": lns.get("regions"),
+        "improvements": lns.get("improvements"),
+    }
+
+
+def mis700(seeds: list[int], time_limit: float) -> list[dict]:
+    print(
+        f"{'set':>14} {'quads/bound':>11} {'status':>8} {'mis s':>6} {'call s':>6} "
+        f"{'default':>7}  search"
+    )
+    rows = []
+    for seed in seeds:
+        row = measure_mis(seed, time_limit)
+        rows.append(row)
+        lp = row["lp"] or {}
+        print(
+            f"{row['set']:>14} {row['quads']:>5}/{row['bound']:<5} {row['status']:>8} "
+            f"{row['mis_seconds']:>6.1f} {row['seconds']:>6.1f} {row['default']:>7}  "
+            f"start {row['start']} local {row['local']} layers {row['layers']} "
+            f"LP {lp.get('value', float('nan')):.2f} ({lp.get('seconds', float('nan')):.1f} s) "
+            f"regions {row['regions']} improvements {row['improvements']}",
+            flush=True,
+        )
+    optimal = sum(row["status"] == "optimal" for row in rows)
+    print(f"optimal on {optimal} of {len(rows)}")
+    return rows
+
+
+def _seeds(text: str) -> list[int]:
+    first, _, last = text.partition("-")
+    return list(range(int(first), int(last or first) + 1))
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--large", action="store_true", help="also n = 100")
     parser.add_argument("--time-limit", type=float, default=60.0)
     parser.add_argument("--large-time-limit", type=float, default=600.0)
     parser.add_argument("--json", default=None)
+    parser.add_argument("--mis700", type=_seeds, default=None, metavar="SEEDS")
     args = parser.parse_args()
+    if args.mis700 is not None:
+        rows = mis700(args.mis700, args.time_limit)
+        if args.json:
+            with open(args.json, "w") as out:
+                json.dump(rows, out, indent=1, default=str)
+        return
     runs = [(name, make, args.time_limit) for name, make in SMALL.items()]
     if args.large:
         runs += [(name, make, args.large_time_limit) for name, make in LARGE.items()]

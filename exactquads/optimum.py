@@ -47,6 +47,22 @@ triangles are paired), and every answer is certified with
 convex position (every point a strict hull vertex) have the closed form
 floor((n - 2) / 2): a fan of quads reaches floor(q).
 
+What is exact and what rests on HiGHS
+-------------------------------------
+``stats["proven_by"]`` (and ``stats["proof"]["bound_by"]`` for the bound of
+a "feasible" answer) names what the claim rests on:
+
+- ``"counting-bound"``: the answer has floor(q) quads (Euler's count, exact);
+- ``"exact-dual-bound"``: the answer has floor(B) quads, B the weak-duality
+  bound above, evaluated in integers from rounded duals: any duals give a
+  valid B, so HiGHS's floating point cannot make it wrong;
+- ``"milp"``: a larger target was declared infeasible, or the bound is the
+  dual bound of a branch and bound, by HiGHS in floating point (with its
+  tolerances), so the claim is only as good as that solver's verdict.
+
+The answer itself never rests on floats: every tiling HiGHS returns is
+checked in integers (rows met exactly) and the quads are certified.
+
 Measured (benchmarks/bench_proofs.py, 2 cores shared with other work, so
 seconds are upper bounds): on every set of up to 40 points tried the optimum
 equals the floor of the LP bound, so the first restricted MILP (one node)
@@ -155,7 +171,7 @@ def maximum_quadrangulation(
     best = _start(ps, start, collinear, ceiling, heuristic=not convex, seed=seed)
     start_count = len(best)
     seconds["start"] = time.perf_counter() - clock
-    bound, tiling = ceiling, None
+    bound, tiling, basis = ceiling, None, "counting-bound"
     if convex:  # no heuristic needed: the fan reaches floor(q)
         best, proof["method"] = _fan(vertices, ceiling), "convex position: fan of floor(q) quads"
     elif len(best) >= ceiling:
@@ -166,8 +182,9 @@ def maximum_quadrangulation(
                 f"the exact optimum enumerates every face, limited to {max_points} points; "
                 f"got {ps.n} distinct points"
             )
-        best, bound, tiling = _prove(ps, boundary, best, ceiling, deadline, proof)
+        best, bound, tiling, basis = _prove(ps, boundary, best, ceiling, deadline, proof)
     status = "optimal" if len(best) >= bound else "feasible"
+    proof["bound_by"] = basis
     seconds["total"] = time.perf_counter() - clock
     return _result(ps, best, tiling, h, collinear, status, bound, start_count, proof)
 
@@ -339,9 +356,10 @@ def _prove(ps, boundary, best, ceiling, deadline, proof):
     seconds["lp"] = time.perf_counter() - clock
     if duals is None:
         proof["method"] = "out of time in the LP"
-        return best, ceiling, None
+        return best, ceiling, None, "counting-bound"
     total, scale, reduced = _exact_bound(faces, duals)
     bound = min(ceiling, total // scale)
+    basis = "counting-bound" if bound == ceiling else "exact-dual-bound"
     proof["lp"]["bound"] = total / scale
     proof["method"] = "LP bound, then restricted MILPs by reduced cost"
     stages = proof["stages"] = []
@@ -367,7 +385,8 @@ def _prove(ps, boundary, best, ceiling, deadline, proof):
             stage.update(outcome="found" if found is not None else "time", nodes=nodes)
             # every tiling with >= goal quads was in this MILP, so the optimum is
             # at most max(start, its bound)
-            bound = min(bound, max(len(best), upper))
+            if max(len(best), upper) < bound:
+                bound, basis = max(len(best), upper), "milp"
         if found is not None:
             best = faces.quads[found[found >= len(faces.triangles)] - len(faces.triangles)]
             tiling = faces.triangles[found[found < len(faces.triangles)]]
@@ -375,10 +394,10 @@ def _prove(ps, boundary, best, ceiling, deadline, proof):
         if outcome != "infeasible":
             break
         target -= 1
-        bound = target
+        bound, basis = target, "milp"
     seconds["search"] = time.perf_counter() - clock
     proof["nodes"] = sum(s["nodes"] for s in stages)
-    return best, bound, tiling
+    return best, bound, tiling, basis
 
 
 def _integer_model(faces, keep, forced, deadline):
@@ -483,6 +502,7 @@ def _result(ps, best, tiling, h, collinear, status, bound, start_count, proof):
             "status": status,
             "bound": int(bound),
             "gap": int(bound) - len(quads),
+            "proven_by": proof["bound_by"] if status == "optimal" else None,
             "start": start_count,
             "proof": proof,
         },

@@ -86,6 +86,15 @@ def _pairing_start(found, n: int, graph: mis_solvers.Graph, seed: int | None):
     return members[mis_solvers.greedy(graph.subgraph(members)).vertices]
 
 
+def _tetra_start(found, graph: mis_solvers.Graph):
+    """The default pipeline's answer on these candidates: greedy over the tetrahedra's
+    quads alone (None when the candidates are only those or have none)."""
+    tetra = np.flatnonzero(found.first_iteration >= 0)
+    if tetra.size in (0, graph.n):
+        return None
+    return tetra[mis_solvers.greedy(graph.subgraph(tetra)).vertices]
+
+
 def _layers(found, n: int) -> dict[int, np.ndarray]:
     """Exact subproblems for the solver: liftings k -> the quads of the first k
     liftings plus the pairing's quads, for each k of _LAYERS below the liftings made."""
@@ -238,7 +247,10 @@ def quadrangulate(
     chosen = mis_solvers.solve(
         graph,
         mis,
-        starts=lambda: {"pairing": _pairing_start(found, points.n, graph, seed)},
+        starts=lambda: {
+            "pairing": _pairing_start(found, points.n, graph, seed),
+            "tetra": _tetra_start(found, graph),
+        },
         cliques=lambda: diagonal_cliques(points, found.quads, graph),
         layers=lambda: _layers(found, points.n),
         time_limit=time_limit,
@@ -252,6 +264,12 @@ def quadrangulate(
     # The counting bound holds for every partial quadrangulation of the points; a
     # solver's smaller bound only for the sets of these candidates.
     scope = "points" if chosen.bound == ceiling else "candidates"
+    proof = {}
+    if mis == "exact":  # what an "optimal" rests on (see exactquads.mis.lns)
+        proven = chosen.status == "optimal"
+        proof["proven_by"] = (
+            ("counting-bound" if scope == "points" else "exact-dual-bound") if proven else None
+        )
     result = Quadrangulation(
         points=points,
         quads=quads,
@@ -271,6 +289,7 @@ def quadrangulate(
             "seed": seed,
             "valid_quads": len(found.quads),
             "graph_edges": graph.m,
+            **proof,
             "mis_detail": chosen.log,
             "per_iteration": found.per_iteration,
             "timings": timings,

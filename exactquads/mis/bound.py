@@ -30,7 +30,9 @@ import time
 import numpy as np
 import scipy.sparse as sp
 
-__all__ = ["lagrangian_bound"]
+__all__ = ["dual_bound", "lagrangian_bound", "lp_relaxation"]
+
+_DUAL_BITS = 30  # multipliers are rounded down to multiples of 2**-_DUAL_BITS
 
 
 def _value(matrix_t: sp.csr_array, y: np.ndarray) -> tuple[float, np.ndarray]:
@@ -99,3 +101,67 @@ def lagrangian_bound(
                 stall = 0
     value, _ = _value(matrix_t, best_y)
     return int(math.floor(value + 1e-6))
+
+
+def dual_bound(matrix: sp.csr_array, duals: np.ndarray) -> int:
+    """``floor(L(y))`` for ``y`` = ``duals`` rounded down to multiples of ``2**-k``, exact.
+
+    Every ``y >= 0`` gives a valid bound, so rounding down (and clipping at 0) any
+    floats, an LP solver's duals included, keeps it sound; the sum is taken in
+    integers (``2**k y`` and ``A^T 2**k y`` fit int64), so no float rounding
+    decides the bound.
+
+    >>> import numpy as np, scipy.sparse as sp
+    >>> triangle = sp.csr_array(np.ones((1, 3)))  # one clique row
+    >>> dual_bound(triangle, np.array([1.0])), dual_bound(triangle, np.array([0.4]))
+    (1, 2)
+    """
+    matrix = sp.csr_array(matrix)
+    rows, n = matrix.shape
+    y = np.nan_to_num(np.asarray(duals, dtype=np.float64), nan=0.0, posinf=0.0)
+    y = np.clip(y, 0.0, 1.0)  # a multiplier above 1 never lowers L
+    per_column = int(np.bincount(matrix.indices, minlength=n).max()) if matrix.nnz else 0
+    bits = min(_DUAL_BITS, 61 - max(per_column, 1).bit_length())
+    scale = 1 << bits
+    scaled = np.floor(y * scale).astype(np.int64)
+    pattern = sp.csr_array(
+        (np.ones(matrix.nnz, dtype=np.int64), matrix.indices, matrix.indptr), shape=(rows, n)
+    )
+    covered = pattern.T @ scaled  # int64, no overflow: per_column * scale < 2**61
+    total = int(scaled.sum(dtype=object)) + int((scale - covered).clip(0).sum(dtype=object))
+    return total // scale
+
+
+def lp_relaxation(
+    matrix: sp.csr_array, *, deadline: float = math.inf
+) -> tuple[np.ndarray, np.ndarray, bool]:
+    """The LP relaxation of the clique program by HiGHS (interior point, no crossover).
+
+    Returns ``(x, y, solved)``: primal values, row duals (``>= 0`` up to float
+    noise) and whether HiGHS reached optimality before ``deadline``. The duals
+    of an unfinished run are still usable by :func:`dual_bound` (any ``y`` is).
+    """
+    import highspy
+
+    csc = sp.csc_array(matrix, dtype=np.float64)
+    rows, n = csc.shape
+    solver = highspy.Highs()
+    solver.setOptionValue("output_flag", False)
+    solver.setOptionValue("solver", "ipm")
+    solver.setOptionValue("run_crossover", "off")
+    solver.setOptionValue("time_limit", max(deadline - time.perf_counter(), 1e-3))
+    solver.addRows(
+        rows, np.full(rows, -np.inf), np.ones(rows), 0, np.zeros(rows, np.int32),
+        np.zeros(0, np.int32), np.zeros(0),
+    )  # fmt: skip
+    solver.addCols(
+        n, -np.ones(n), np.zeros(n), np.ones(n), csc.nnz, csc.indptr[:-1].astype(np.int32),
+        csc.indices.astype(np.int32), csc.data,
+    )  # fmt: skip
+    solver.run()
+    solution = solver.getSolution()
+    x = np.asarray(solution.col_value, dtype=np.float64)
+    y = -np.asarray(solution.row_dual, dtype=np.float64)  # of the maximisation
+    if x.size != n or y.size != rows:
+        return np.zeros(n), np.zeros(rows), False
+    return x, y, solver.getModelStatus() == highspy.HighsModelStatus.kOptimal

@@ -51,6 +51,7 @@ from exactquads.errors import InputError
 from exactquads.mis.exact import _cliques_to_csr, exact
 from exactquads.mis.graph import Graph, as_graph, check_independent
 from exactquads.mis.greedy import greedy, greedy_vertices
+from exactquads.mis.lns import lns
 from exactquads.mis.local import _start_set, local_search
 from exactquads.mis.result import MISResult, make_result
 
@@ -61,6 +62,8 @@ _EXACT_BUDGET = 60.0  # seconds of mis="exact" when no time_limit is given
 _LAYER_SHARE = {"local": 0.5, "exact": 0.75}  # of the remaining time, per subproblem
 _LOCAL_EXACT_SHARE = 0.5  # share of "local"'s time on exact subproblems
 _LOCAL_EXACT_MAX = 60_000  # "local" solves subproblems only below this many vertices
+_EXACT_LOCAL_SHARE = 0.05  # of "exact"'s time on local search from the start
+_EXACT_LAYER_SHARE = 0.3  # of "exact"'s time, at most, on the layered subproblems
 
 
 @dataclass(frozen=True, eq=False)
@@ -85,6 +88,9 @@ class Problem:
         Seed of the solver's random choices.
     log
         A dict the solver may add entries to; it becomes the result's ``log``.
+    started
+        ``time.perf_counter()`` when :func:`solve` was called: a solver whose time
+        limit is wall-clock for the whole call (``"exact"``) counts from here.
     """
 
     graph: Graph
@@ -95,6 +101,7 @@ class Problem:
     seed: int | None
     log: dict[str, Any]
     _cliques: Any = field(default=None, repr=False)
+    started: float = field(default_factory=time.perf_counter)
     _resolved: list = field(default_factory=list, repr=False)
 
     def cliques(self) -> Any:
@@ -202,7 +209,7 @@ def solve(
         On an unknown method, a start that is not independent, or a set larger
         than ``upper_bound``.
     """
-    clock = time.perf_counter()
+    clock = started = time.perf_counter()
     graph = as_graph(graph)
     name, function, warm = _lookup(method)
     log: dict[str, Any] = {}
@@ -230,7 +237,9 @@ def solve(
             )
             return _finish(graph, chosen, upper_bound, log)
         clock = time.perf_counter()
-    problem = Problem(graph, start, subsets, time_limit, upper_bound, seed, log, cliques)
+    problem = Problem(
+        graph, start, subsets, time_limit, upper_bound, seed, log, cliques, started=started
+    )
     answer = function(problem)
     if not isinstance(answer, MISResult):
         vertices = np.asarray(answer if isinstance(answer, np.ndarray) else list(answer))
@@ -284,11 +293,43 @@ def _local(problem: Problem) -> MISResult:
 
 
 def _exact(problem: Problem) -> MISResult:
+    """:func:`~exactquads.mis.lns.lns` on the whole graph, refined first (once its
+    bound is known) by local search from the start and exact solves of the small
+    layers; all within the time limit counted from the call of :func:`solve`."""
+    graph = problem.graph
     budget = _EXACT_BUDGET if problem.time_limit is None else problem.time_limit
-    deadline = time.perf_counter() + budget
+    deadline = problem.started + budget
     cliques = problem.cliques()
-    _, last = _layered(problem, cliques, deadline, final=True, share=_LAYER_SHARE["exact"])
-    return last
+
+    def refine(start: np.ndarray, bound: int, until: float) -> np.ndarray:
+        remaining = until - time.perf_counter()
+        searched = local_search(
+            graph,
+            start=start,
+            time_limit=_EXACT_LOCAL_SHARE * remaining,
+            seed=problem.seed,
+            upper_bound=bound,
+        )
+        problem.log["local"] = searched.size
+        best = _best(start, searched.vertices)
+        layered = replace(problem, start=best, upper_bound=bound)
+        share = time.perf_counter() + _EXACT_LAYER_SHARE * (until - time.perf_counter())
+        best, _ = _layered(layered, cliques, share, final=False, share=1.0)
+        return best
+
+    result = lns(
+        graph,
+        cliques=cliques,
+        start=problem.start,
+        time_limit=max(deadline - time.perf_counter(), 0.0),
+        upper_bound=problem.upper_bound,
+        seed=problem.seed,
+        refine=refine,
+    )
+    problem.log["lns"] = {
+        key: result.stats.get(key) for key in ("lp", "regions", "improvements", "proof")
+    }
+    return replace(result, solver="exact")
 
 
 def _restrict_cliques(cliques: Any, members: np.ndarray, n: int) -> tuple:

@@ -1,0 +1,337 @@
+"""Large-neighbourhood search for a maximum independent set, closed by an exact LP bound.
+
+Why: on quad graphs the LP relaxation of the clique program is nearly tight (700
+random points, 100 liftings: LP 682.0-682.25, optimum 682), but a MILP solver on
+the whole graph spends its minute at the root and rarely finds the optimum, so
+it proves nothing. Finding the optimum *is* the proof here, and small regions
+are solved exactly in well under a second.
+
+:func:`lns` works on the kernel of :func:`~exactquads.mis.reduce.kernelize`:
+
+1. **Bound.** The LP relaxation of the clique rows (HiGHS, interior point); its
+   duals give ``floor(L(y))`` by weak duality in exact integers
+   (:func:`~exactquads.mis.bound.dual_bound`), sound whatever HiGHS's float
+   objective says.
+2. **Search.** Repeatedly free a region, a breadth-first ball of the graph
+   around a vertex where the LP solution and the incumbent disagree (on quad
+   graphs a ball is a patch of the plane); the incumbent outside the ball is
+   fixed, the ball's vertices with a fixed neighbour are dropped, and the rest
+   is solved exactly by HiGHS with the incumbent's part as its start and the
+   cutoff "at least one more". A better set replaces the incumbent's part. The
+   ball grows after fast solves and shrinks after time-outs.
+3. **Stop** when the incumbent reaches the bound (``"optimal"``) or time is up.
+
+The graph is never geometry: only CSR adjacency and clique rows.
+
+Examples
+--------
+>>> import networkx as nx
+>>> r = lns(nx.cycle_graph(9), time_limit=10, seed=0)
+>>> r.size, r.status, r.bound, r.stats["proof"]
+(4, 'optimal', 4, 'exact-dual-bound')
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+import scipy.sparse as sp
+
+from exactquads import _validate as check
+from exactquads.mis.bound import dual_bound, lp_relaxation
+from exactquads.mis.exact import _checked_cliques, _kernel_start, _program, clique_cover
+from exactquads.mis.graph import Graph, as_graph, gather_rows
+from exactquads.mis.local import _start_set
+from exactquads.mis.reduce import kernelize
+from exactquads.mis.result import MISResult, make_result
+
+__all__ = ["lns"]
+
+_REDUCE_SHARE = 0.15  # of the time limit, at most, on the reductions
+_LP_SHARE = 0.5  # of the time left, at most, on the LP relaxation
+_REGION = 1500  # vertices of the first ball
+_REGION_MIN, _REGION_MAX = 200, 6000
+_SUB_SECONDS = 4.0  # time limit of one region's MILP
+_FAST = 0.5  # a region solved faster than this lets the ball grow
+_PLATEAU = 0.5  # chance of a same-size move in a region with no larger set
+_CUT_POOL = 100  # HiGHS's cut pool soft limit in region MILPs (default 10,000: 2x slower)
+
+
+def lns(
+    graph: Any,
+    *,
+    cliques: Any = None,
+    start: Any = None,
+    time_limit: float | None = 60.0,
+    upper_bound: int | None = None,
+    seed: int | None = None,
+    refine: Callable[[np.ndarray, int, float], Any] | None = None,
+) -> MISResult:
+    """A maximum independent set by region MILPs, proven by an exact LP dual bound.
+
+    Parameters
+    ----------
+    graph
+        Anything :func:`~exactquads.mis.graph.as_graph` accepts.
+    cliques
+        Known cliques (as :func:`~exactquads.mis.exact.exact` takes them, checked);
+        uncovered edges get greedy cliques.
+    start
+        An independent set to start from (the result is never smaller); default
+        none (the kernel's greedy set).
+    time_limit
+        Wall-clock seconds for the whole call (None: no limit).
+    upper_bound
+        A bound the caller proves (trusted): the search stops on reaching it and
+        the reported bound is at most it.
+    seed
+        Seed of the region choices.
+    refine
+        Called once the bound is known as ``refine(start, bound, deadline)``
+        (vertices of `graph`, the proven bound, a ``time.perf_counter()``
+        deadline); returns an independent set to search from instead, if
+        larger (checked), e.g. the result of other heuristics that stop at the
+        bound.
+
+    Returns
+    -------
+    MISResult
+        ``solver="lns"``; ``bound`` the least of the exact LP bound and
+        ``upper_bound``; ``stats["proof"]`` says what an ``"optimal"`` rests on:
+        ``"exact-dual-bound"`` (the LP bound, checked in integers) or
+        ``"upper_bound"`` (the caller's); ``stats["regions"]``,
+        ``stats["improvements"]`` and ``stats["lp"]`` tell how it went.
+    """
+    clock = time.perf_counter()
+    time_limit = check.seconds(time_limit)
+    deadline = math.inf if time_limit is None else clock + time_limit
+    original = as_graph(graph)
+    incumbent = np.zeros(0, dtype=np.int64) if start is None else _start_set(original, start)
+    given = None if cliques is None else _checked_cliques(original, cliques)
+    stats: dict[str, Any] = {"n": original.n, "m": original.m}
+    progress: list[tuple[float, int]] = []
+
+    def finish(vertices: np.ndarray, bound: int) -> MISResult:
+        proof = None
+        if upper_bound is not None and upper_bound <= bound:
+            bound, proof = int(upper_bound), "upper_bound"
+        elif vertices.size >= bound:
+            proof = "exact-dual-bound"
+        if vertices.size < bound:
+            proof = None
+        stats["proof"] = proof
+        seconds = time.perf_counter() - clock
+        return make_result(
+            original,
+            vertices,
+            solver="lns",
+            status="optimal" if proof else "feasible",
+            bound=int(bound),
+            seconds=seconds,
+            progress=progress or [(seconds, int(vertices.size))],
+            stats=stats,
+        )
+
+    if upper_bound is not None and incumbent.size >= upper_bound:
+        return finish(incumbent, int(upper_bound))
+    share = math.inf if time_limit is None else clock + _REDUCE_SHARE * time_limit
+    kernel = kernelize(original, deadline=share)
+    csr, taken = kernel.kernel, int(kernel.taken.size)
+    if given is not None:
+        given = sp.csr_array(given[:, kernel.kept])
+        given = given[np.diff(given.indptr) >= 2]
+    rows, left = clique_cover(csr, given, deadline=deadline)
+    if given is not None and given.shape[0]:
+        rows.extend(np.split(given.indices.astype(np.int64), given.indptr[1:-1]))
+    rows.extend(left)
+    rows.extend(np.flatnonzero(csr.degrees() == 0)[:, None])  # isolated: x_v <= 1
+    matrix = sp.csr_array(_program(rows, csr.n)) if rows else sp.csr_array((0, csr.n))
+    stats.update(kernel_n=csr.n, kernel_m=csr.m, taken=taken, rows=matrix.shape[0])
+
+    lp_clock = time.perf_counter()
+    lp_deadline = lp_clock + _LP_SHARE * (deadline - lp_clock)
+    x, y, solved = lp_relaxation(matrix, deadline=lp_deadline)
+    bound = taken + dual_bound(matrix, y)
+    stats["lp"] = {
+        "value": taken + float(x.sum()),
+        "solved": solved,
+        "bound": bound,
+        "seconds": time.perf_counter() - lp_clock,
+    }
+    if upper_bound is not None:
+        bound = min(bound, int(upper_bound))
+    if refine is not None and incumbent.size < bound and time.perf_counter() < deadline:
+        better = refine(incumbent, bound, deadline)
+        if better is not None:
+            better = _start_set(original, better)
+            incumbent = better if better.size > incumbent.size else incumbent
+            stats["refined"] = int(better.size)
+    if incumbent.size >= bound:
+        return finish(incumbent, bound)
+
+    current = _kernel_start(kernel, incumbent, original.n)
+    search = _Search(csr, matrix, current, x, seed)
+    progress.append((time.perf_counter() - clock, taken + search.size))
+    while taken + search.size < bound and time.perf_counter() < deadline:
+        if search.step(deadline):
+            progress.append((time.perf_counter() - clock, taken + search.size))
+    stats.update(search.stats)
+    found = kernel.lift(search.chosen())
+    return finish(found if found.size >= incumbent.size else incumbent, bound)
+
+
+class _Search:
+    """The incumbent on the kernel and one region MILP per :meth:`step`."""
+
+    def __init__(self, graph: Graph, matrix, start: np.ndarray, lp: np.ndarray, seed) -> None:
+        self.graph = graph
+        self.columns = sp.csc_array(matrix)
+        self.member = np.zeros(graph.n, dtype=bool)
+        self.member[start] = True
+        self.lp = lp
+        self.rng = np.random.default_rng(seed)
+        self.region = _REGION
+        self.stats: dict[str, Any] = {"regions": 0, "improvements": 0}
+
+    @property
+    def size(self) -> int:
+        return int(self.member.sum())
+
+    def chosen(self) -> np.ndarray:
+        return np.flatnonzero(self.member)
+
+    def _centre(self) -> int:
+        """A random vertex of least tightness outside the set (where a hole is)."""
+        graph = self.graph
+        tight = np.bincount(
+            gather_rows(graph.indptr, graph.indices, self.chosen()), minlength=graph.n
+        )
+        tight[self.member] = graph.n
+        pool = np.flatnonzero(tight <= max(int(tight.min()), 1))
+        return int(self.rng.choice(pool)) if pool.size else int(self.rng.integers(graph.n))
+
+    def _ball(self, centre: int) -> np.ndarray:
+        """The first `self.region` vertices of a breadth-first search from `centre`."""
+        graph = self.graph
+        seen = np.zeros(graph.n, dtype=bool)
+        seen[centre] = True
+        frontier = np.array([centre], dtype=np.int64)
+        layers = [frontier]
+        total = 1
+        while total < self.region and frontier.size:
+            reached = np.unique(gather_rows(graph.indptr, graph.indices, frontier))
+            frontier = reached[~seen[reached]].astype(np.int64)
+            seen[frontier] = True
+            layers.append(self.rng.permutation(frontier))
+            total += frontier.size
+        return np.sort(np.concatenate(layers)[: self.region])
+
+    def step(self, deadline: float) -> bool:
+        """Solve one region; True if the incumbent grew.
+
+        A region with no larger set gets, with probability ``_PLATEAU``, a
+        different set of the same size instead (HiGHS's first one): the
+        boundaries of the regions around it move, which is what lets later
+        regions improve.
+        """
+        graph = self.graph
+        ball = self._ball(self._centre())
+        inside = np.zeros(graph.n, dtype=bool)
+        inside[ball] = True
+        fixed = np.flatnonzero(self.member & ~inside)
+        blocked = np.zeros(graph.n, dtype=bool)
+        blocked[gather_rows(graph.indptr, graph.indices, fixed)] = True
+        free = ball[~blocked[ball]]
+        have = int(self.member[free].sum())
+        seconds = min(_SUB_SECONDS, deadline - time.perf_counter())
+        if seconds <= 0:
+            return False
+        clock = time.perf_counter()
+        columns = self.columns[:, free]
+        found, outcome = _region_milp(columns, have + 1, seconds)
+        took = time.perf_counter() - clock
+        self.stats["regions"] += 1
+        self.stats[outcome] = self.stats.get(outcome, 0) + 1
+        if outcome == "time":
+            self.region = max(_REGION_MIN, int(self.region / 1.5))
+        elif took < _FAST:
+            self.region = min(_REGION_MAX, int(self.region * 1.25))
+        if found is None and outcome != "time" and self.rng.random() < _PLATEAU:
+            seconds = min(_SUB_SECONDS, deadline - time.perf_counter())
+            found, outcome = _region_milp(columns, have, seconds, lp=False)
+            self.stats["plateau"] = self.stats.get("plateau", 0) + (found is not None)
+        if found is None:
+            return False
+        self.member[free] = False
+        self.member[free[found]] = True
+        if found.size <= have:
+            return False
+        self.stats["improvements"] += 1
+        return True
+
+
+def _region_milp(
+    columns: sp.csc_array, goal: int, seconds: float, *, lp: bool = True
+) -> tuple[np.ndarray | None, str]:
+    """An independent set of at least `goal` vertices of one region, by HiGHS.
+
+    ``columns`` are the clique rows restricted to the region's vertices (rows
+    with fewer than two members are dropped). First (with `lp`) the LP
+    relaxation: a region whose LP stays below `goal` has no such set; then a
+    feasibility MILP (zero objective, the row ``sum x >= goal``: HiGHS stops at
+    the first solution; 5-10x faster than maximising with a start and a cutoff,
+    measured on regions of 1,500 vertices). Returns (chosen positions or None,
+    outcome: "found", "lp_below" or "infeasible" (none exists), "time").
+    These are search decisions: nothing here is part of a proof.
+    """
+    import highspy
+
+    n = columns.shape[1]
+    columns = sp.csc_array(columns)
+    counts = np.bincount(columns.indices, minlength=columns.shape[0])
+    keep = np.flatnonzero(counts >= 2)
+    if keep.size == 0:  # no edge inside
+        return (np.arange(n), "found") if n >= goal else (None, "infeasible")
+    renumber = np.full(columns.shape[0], -1, dtype=np.int64)
+    renumber[keep] = np.arange(keep.size)
+    rows = renumber[columns.indices]
+    alive = rows >= 0
+    owner = np.repeat(np.arange(n), np.diff(columns.indptr))[alive]
+    pattern = sp.csc_array((np.ones(int(alive.sum())), (rows[alive], owner)), shape=(keep.size, n))
+    clock = time.perf_counter()
+    solver = highspy.Highs()
+    solver.setOptionValue("output_flag", False)
+    solver.setOptionValue("time_limit", max(seconds, 1e-3))
+    m = keep.size
+    solver.addRows(m, np.full(m, -np.inf), np.ones(m), 0, np.zeros(m, np.int32),
+                   np.zeros(0, np.int32), np.zeros(0))  # fmt: skip
+    solver.addCols(n, -np.ones(n), np.zeros(n), np.ones(n), pattern.nnz,
+                   pattern.indptr[:-1].astype(np.int32), pattern.indices.astype(np.int32),
+                   pattern.data)  # fmt: skip
+    if lp:
+        solver.run()
+        if solver.getModelStatus() != highspy.HighsModelStatus.kOptimal:
+            return None, "time"
+        if -solver.getInfo().objective_function_value < goal - 1e-6:
+            return None, "lp_below"
+    everything = np.arange(n, dtype=np.int32)
+    solver.changeColsCost(n, everything, np.zeros(n))
+    solver.addRow(goal, np.inf, n, everything, np.ones(n))
+    solver.changeColsIntegrality(n, everything, np.full(n, highspy.HighsVarType.kInteger))
+    solver.setOptionValue("mip_pool_soft_limit", _CUT_POOL)
+    solver.setOptionValue("time_limit", max(seconds - (time.perf_counter() - clock), 1e-3))
+    solver.run()
+    if solver.getModelStatus() == highspy.HighsModelStatus.kInfeasible:
+        return None, "infeasible"
+    values = np.asarray(solver.getSolution().col_value)
+    if solver.getInfo().primal_solution_status != 2 or values.size != n:
+        return None, "time"
+    chosen = np.flatnonzero(values > 0.5)
+    # independence is checked exactly on the integral pattern, not trusted from floats
+    if chosen.size < goal or (pattern[:, chosen].sum(axis=1) > 1).any():
+        return None, "time"
+    return chosen, "found"
