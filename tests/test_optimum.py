@@ -105,6 +105,15 @@ def _check_against_brute_force(points, **options) -> None:
     assert stats["bound"] <= _floor_q(pts)
     if stats["status"] == "optimal":  # re-checked: equal to the brute-force maximum
         assert len(result.quads) == stats["bound"] == maximum
+        # and what it rests on holds independently
+        if stats["proven_by"] == "counting-bound":
+            assert maximum == _floor_q(pts)
+        elif stats["proven_by"] == "exact-dual-bound":
+            assert math.floor(stats["proof"]["lp"]["bound"]) == maximum
+        else:
+            assert stats["proven_by"] == "milp"
+    else:
+        assert stats["proven_by"] is None
     assert len(result.quads) == maximum  # small sets are always proven
     assert stats["gap"] == stats["bound"] - len(result.quads)
 

@@ -1,0 +1,115 @@
+"""The large-neighbourhood search and its exact LP bound, against brute force.
+
+Every "optimal" claim is re-checked against the brute-force independence number
+(test_mis's branch and bound over bitmasks), every bound against it too.
+"""
+
+from __future__ import annotations
+
+import math
+
+import networkx as nx
+import numpy as np
+import pytest
+import scipy.sparse as sp
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.optimize import linprog
+from test_mis import brute_force_alpha, csr_of, is_independent, small_graphs, structured_graphs
+
+from exactquads import quadrangulate
+from exactquads.mis import solve
+from exactquads.mis.bound import dual_bound
+from exactquads.mis.lns import lns
+from exactquads.pairing import pair_triangles
+from exactquads.paper import pointsets
+
+
+def _edge_rows(n: int, edges: list[tuple[int, int]]) -> sp.csr_array:
+    """One row x_u + x_v <= 1 per edge, and x_v <= 1 per vertex."""
+    rows = [(u, v) for u, v in edges] + [(v,) for v in range(n)]
+    indptr = np.cumsum([0] + [len(r) for r in rows])
+    members = np.array([v for r in rows for v in r], dtype=np.int64)
+    return sp.csr_array((np.ones(members.size), members, indptr), shape=(len(rows), n))
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.one_of(small_graphs(max_n=16), structured_graphs(max_n=16)))
+def test_lns_equals_brute_force(graph):
+    if isinstance(graph, nx.Graph):
+        n, edges = graph.number_of_nodes(), list(graph.edges())
+    else:
+        n, edges = graph
+    alpha = brute_force_alpha(n, edges)
+    result = lns(csr_of(n, edges), time_limit=30, seed=0)
+    assert is_independent(edges, result.vertices)
+    assert result.bound >= alpha  # the exact dual bound is a bound
+    assert result.size == alpha  # small graphs: one region is the whole graph
+    if result.status == "optimal":  # re-checked
+        assert result.bound == alpha
+        assert result.stats["proof"] in ("exact-dual-bound", "upper_bound")
+
+
+@settings(max_examples=40, deadline=None)
+@given(small_graphs(max_n=12), st.data())
+def test_dual_bound_of_any_multipliers_is_a_bound(graph, data):
+    n, edges = graph
+    matrix = _edge_rows(n, edges)
+    values = st.one_of(st.floats(-2, 3), st.just(math.nan), st.just(math.inf), st.just(1e300))
+    y = np.array(data.draw(st.lists(values, min_size=matrix.shape[0], max_size=matrix.shape[0])))
+    assert dual_bound(matrix, y) >= brute_force_alpha(n, edges)
+
+
+@settings(max_examples=25, deadline=None)
+@given(small_graphs(max_n=12))
+def test_dual_bound_of_lp_duals_is_the_lp_floor(graph):
+    n, edges = graph
+    if n == 0:
+        return
+    matrix = _edge_rows(n, edges)
+    lp = linprog(-np.ones(n), A_ub=matrix, b_ub=np.ones(matrix.shape[0]), bounds=(0, None))
+    duals = -lp.ineqlin.marginals
+    assert dual_bound(matrix, duals) == math.floor(-lp.fun + 1e-7)
+
+
+def test_lns_start_and_refine_never_lose():
+    graph = nx.random_geometric_graph(300, 0.12, seed=3)
+    edges = list(graph.edges())
+    csr = csr_of(300, edges)
+    start = np.array(sorted(nx.maximal_independent_set(graph, seed=1)))
+    calls = []
+
+    def refine(incumbent, bound, deadline):
+        calls.append((incumbent.size, bound))
+        return incumbent[:-1]  # smaller: ignored
+
+    result = lns(csr, start=start, time_limit=20, seed=0, refine=refine)
+    assert is_independent(edges, result.vertices)
+    assert result.size >= start.size
+    if calls:  # called once, with the start and the bound
+        assert calls == [(start.size, calls[0][1])] and calls[0][1] >= result.size
+
+
+def test_exact_solver_is_wall_clock_limited_and_proves_on_cycles():
+    result = solve(nx.cycle_graph(101), "exact", time_limit=10)
+    assert result.size == 50 and result.status == "optimal" and result.bound == 50
+    assert result.log["lns"]["proof"] == "exact-dual-bound"
+
+
+@pytest.mark.parametrize("candidates", ["tetra", "both"])
+def test_exact_pipeline_never_returns_less_than_the_heuristics(candidates):
+    points = pointsets.random_uniform(50, seed=4)
+    exact = quadrangulate(points, seed=2, mis="exact", candidates=candidates, time_limit=8)
+    rivals = {
+        "default": len(quadrangulate(points, seed=2).quads),  # greedy over tetrahedra
+        "greedy": len(quadrangulate(points, seed=2, candidates=candidates).quads),
+        "local": len(
+            quadrangulate(points, seed=2, candidates=candidates, mis="local", time_limit=1).quads
+        ),
+    }
+    if candidates == "both":  # the pairing's quads are candidates only here
+        rivals["pairing"] = len(pair_triangles(points, seed=2).quads)
+    assert len(exact.quads) >= max(rivals.values()), rivals
+    if exact.status == "optimal":
+        assert exact.stats["proven_by"] in ("counting-bound", "exact-dual-bound")
+        assert exact.bound == len(exact.quads)
