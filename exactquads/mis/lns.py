@@ -57,6 +57,8 @@ _REGION = 1500  # vertices of the first ball
 _REGION_MIN, _REGION_MAX = 200, 6000
 _SUB_SECONDS = 4.0  # time limit of one region's MILP
 _FAST = 0.5  # a region solved faster than this lets the ball grow
+_TUBE = 0.7  # chance of a region between two holes instead of a ball around one
+_HOLE_APART, _HOLE_REACH = 3, 10  # graph distances of the second hole
 _PLATEAU = 0.5  # chance of a same-size move in a region with no larger set
 _CUT_POOL = 100  # HiGHS's cut pool soft limit in region MILPs (default 10,000: 2x slower)
 
@@ -204,31 +206,50 @@ class _Search:
     def chosen(self) -> np.ndarray:
         return np.flatnonzero(self.member)
 
-    def _centre(self) -> int:
-        """A random vertex of least tightness outside the set (where a hole is)."""
+    def _holes(self) -> np.ndarray:
+        """Vertices outside the set of least tightness (at most 1 when there are
+        such): on quad graphs, quads over the uncovered triangles."""
         graph = self.graph
         tight = np.bincount(
             gather_rows(graph.indptr, graph.indices, self.chosen()), minlength=graph.n
         )
         tight[self.member] = graph.n
-        pool = np.flatnonzero(tight <= max(int(tight.min()), 1))
-        return int(self.rng.choice(pool)) if pool.size else int(self.rng.integers(graph.n))
+        return np.flatnonzero(tight <= max(int(tight.min()), 1))
 
-    def _ball(self, centre: int) -> np.ndarray:
-        """The first `self.region` vertices of a breadth-first search from `centre`."""
+    def _distances(self, source: int) -> np.ndarray:
+        """Breadth-first distances from `source` (-1: unreached)."""
         graph = self.graph
-        seen = np.zeros(graph.n, dtype=bool)
-        seen[centre] = True
-        frontier = np.array([centre], dtype=np.int64)
-        layers = [frontier]
-        total = 1
-        while total < self.region and frontier.size:
+        distance = np.full(graph.n, -1, dtype=np.int64)
+        distance[source] = 0
+        frontier = np.array([source], dtype=np.int64)
+        level = 0
+        while frontier.size:
+            level += 1
             reached = np.unique(gather_rows(graph.indptr, graph.indices, frontier))
-            frontier = reached[~seen[reached]].astype(np.int64)
-            seen[frontier] = True
-            layers.append(self.rng.permutation(frontier))
-            total += frontier.size
-        return np.sort(np.concatenate(layers)[: self.region])
+            frontier = reached[distance[reached] < 0].astype(np.int64)
+            distance[frontier] = level
+        return distance
+
+    def _region(self) -> np.ndarray:
+        """A region around two holes: the vertices on near-shortest paths between
+        them (an improvement by one needs two holes that meet), or a ball around
+        one when no second hole is in reach; `self.region` vertices at most."""
+        holes = self._holes()
+        if holes.size == 0:
+            holes = np.arange(self.graph.n)
+        a = int(self.rng.choice(holes))
+        from_a = self._distances(a)
+        score = from_a.astype(np.float64)
+        apart = from_a[holes]
+        others = holes[(apart >= _HOLE_APART) & (apart <= _HOLE_REACH)]
+        if others.size and self.rng.random() < _TUBE:
+            b = int(self.rng.choice(others))
+            from_b = self._distances(b)
+            score = np.where(from_b >= 0, from_a + from_b - from_a[b], -1).astype(np.float64)
+        score[score < 0] = np.inf
+        score += self.rng.random(score.size)  # random order within a level
+        order = np.argsort(score)[: self.region]
+        return np.sort(order[np.isfinite(score[order])])
 
     def step(self, deadline: float) -> bool:
         """Solve one region; True if the incumbent grew.
@@ -239,7 +260,7 @@ class _Search:
         regions improve.
         """
         graph = self.graph
-        ball = self._ball(self._centre())
+        ball = self._region()
         inside = np.zeros(graph.n, dtype=bool)
         inside[ball] = True
         fixed = np.flatnonzero(self.member & ~inside)
@@ -256,6 +277,7 @@ class _Search:
         took = time.perf_counter() - clock
         self.stats["regions"] += 1
         self.stats[outcome] = self.stats.get(outcome, 0) + 1
+        self.stats[outcome + "_s"] = self.stats.get(outcome + "_s", 0) + took
         if outcome == "time":
             self.region = max(_REGION_MIN, int(self.region / 1.5))
         elif took < _FAST:
