@@ -63,7 +63,6 @@ _LAYER_SHARE = {"local": 0.5, "exact": 0.75}  # of the remaining time, per subpr
 _LOCAL_EXACT_SHARE = 0.5  # share of "local"'s time on exact subproblems
 _LOCAL_EXACT_MAX = 60_000  # "local" solves subproblems only below this many vertices
 _EXACT_LOCAL_SHARE = 0.05  # of "exact"'s time on local search from the start
-_EXACT_LAYER_SHARE = 0.3  # of "exact"'s time, at most, on the layered subproblems
 
 
 @dataclass(frozen=True, eq=False)
@@ -313,8 +312,7 @@ def _exact(problem: Problem) -> MISResult:
         problem.log["local"] = searched.size
         best = _best(start, searched.vertices)
         layered = replace(problem, start=best, upper_bound=bound)
-        share = time.perf_counter() + _EXACT_LAYER_SHARE * (until - time.perf_counter())
-        best, _ = _layered(layered, cliques, share, final=False, share=1.0)
+        best, _ = _layered(layered, cliques, until, final=False, share=_LAYER_SHARE["exact"])
         return best
 
     result = lns(
