@@ -3,23 +3,30 @@
 Why: on quad graphs the LP relaxation of the clique program is nearly tight (700
 random points, 100 liftings: LP 682.0-682.25, optimum 682), but a MILP solver on
 the whole graph spends its minute at the root and rarely finds the optimum, so
-it proves nothing. Finding the optimum *is* the proof here, and small regions
-are solved exactly in well under a second.
+it proves nothing. Finding the optimum *is* the proof there.
 
 :func:`lns` works on the kernel of :func:`~exactquads.mis.reduce.kernelize`:
 
 1. **Bound.** The LP relaxation of the clique rows (HiGHS, interior point); its
    duals give ``floor(L(y))`` by weak duality in exact integers
-   (:func:`~exactquads.mis.bound.dual_bound`), sound whatever HiGHS's float
-   objective says.
-2. **Search.** Repeatedly free a region, a breadth-first ball of the graph
-   around a vertex where the LP solution and the incumbent disagree (on quad
-   graphs a ball is a patch of the plane); the incumbent outside the ball is
-   fixed, the ball's vertices with a fixed neighbour are dropped, and the rest
-   is solved exactly by HiGHS with the incumbent's part as its start and the
-   cutoff "at least one more". A better set replaces the incumbent's part. The
-   ball grows after fast solves and shrinks after time-outs.
-3. **Stop** when the incumbent reaches the bound (``"optimal"``) or time is up.
+   (:func:`~exactquads.mis.bound.dual_bound`), sound whatever HiGHS's floats
+   say. The caller's ``refine`` then improves the start up to that bound.
+2. **Search.** Repeatedly free a region: the vertices on near-shortest paths
+   between two *holes* (vertices outside the set with at most one neighbour in
+   it; on quad graphs, quads over uncovered triangles, and growing by one quad
+   needs two uncovered triangles that meet), or a breadth-first ball around
+   one. The incumbent outside is fixed, the region's vertices with a fixed
+   neighbour are dropped, and HiGHS decides whether the rest holds one more
+   vertex (its LP first, then a feasibility MILP); a region with none gets,
+   half of the time, another set of the same size, which moves the
+   boundaries of later regions. Regions grow after fast solves and shrink
+   after time-outs.
+3. **Stop** when the incumbent reaches the bound (``"optimal"``, proven by the
+   exact bound alone) or time is up (``"feasible"``, with that bound).
+
+Measured (benchmarks/bench_proofs.py --mis700, under the CPU lock of a shared
+2-core machine): see that benchmark; on 700 random points it closes part of
+the gap between the layered solve and the bound, not all of it in 60 s.
 
 The graph is never geometry: only CSR adjacency and clique rows.
 
@@ -53,7 +60,7 @@ __all__ = ["lns"]
 
 _REDUCE_SHARE = 0.15  # of the time limit, at most, on the reductions
 _LP_SHARE = 0.5  # of the time left, at most, on the LP relaxation
-_REGION = 1500  # vertices of the first ball
+_REGION = 1500  # vertices of the first region
 _REGION_MIN, _REGION_MAX = 200, 6000
 _SUB_SECONDS = 4.0  # time limit of one region's MILP
 _FAST = 0.5  # a region solved faster than this lets the ball grow
@@ -176,7 +183,7 @@ def lns(
         return finish(incumbent, bound)
 
     current = _kernel_start(kernel, incumbent, original.n)
-    search = _Search(csr, matrix, current, x, seed)
+    search = _Search(csr, matrix, current, seed)
     progress.append((time.perf_counter() - clock, taken + search.size))
     while taken + search.size < bound and time.perf_counter() < deadline:
         if search.step(deadline):
@@ -189,12 +196,11 @@ def lns(
 class _Search:
     """The incumbent on the kernel and one region MILP per :meth:`step`."""
 
-    def __init__(self, graph: Graph, matrix, start: np.ndarray, lp: np.ndarray, seed) -> None:
+    def __init__(self, graph: Graph, matrix: sp.csr_array, start: np.ndarray, seed) -> None:
         self.graph = graph
         self.columns = sp.csc_array(matrix)
         self.member = np.zeros(graph.n, dtype=bool)
         self.member[start] = True
-        self.lp = lp
         self.rng = np.random.default_rng(seed)
         self.region = _REGION
         self.stats: dict[str, Any] = {"regions": 0, "improvements": 0}

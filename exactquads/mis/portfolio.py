@@ -20,8 +20,13 @@ callable, like networkx's ``flow_func=``) inside one strategy:
 Built-in solvers: ``"greedy"`` (the min-degree heuristic alone, no start, no
 budget), ``"local"`` (subproblems in half of the time when the graph has at most
 60,000 vertices, then iterated local search from the best set; 10 s by default)
-and ``"exact"`` (subproblems, then the whole graph, all by
-:func:`~exactquads.mis.exact.exact`; 60 s by default).
+and ``"exact"`` (60 s by default, wall-clock from the call of :func:`solve`,
+starts and cliques included): :func:`~exactquads.mis.lns.lns`, whose exact LP
+bound is computed first; then local search from the best start and the layers
+solved exactly, each stopping at that bound; then the region search with the
+time left. Its answer is never smaller than any start, and an ``"optimal"``
+rests on the caller's ``upper_bound`` or on the exact dual bound
+(``log["lns"]["proof"]``), never on a MILP solver's float verdict.
 
 A solver is a function of one :class:`Problem` returning an :class:`MISResult`
 or the vertices of an independent set; :func:`register_solver` names it.
@@ -63,6 +68,7 @@ _LAYER_SHARE = {"local": 0.5, "exact": 0.75}  # of the remaining time, per subpr
 _LOCAL_EXACT_SHARE = 0.5  # share of "local"'s time on exact subproblems
 _LOCAL_EXACT_MAX = 60_000  # "local" solves subproblems only below this many vertices
 _EXACT_LOCAL_SHARE = 0.05  # of "exact"'s time on local search from the start
+_EXACT_LAYER_SHARE = 0.3  # of "exact"'s time, at most, on the layered subproblems
 
 
 @dataclass(frozen=True, eq=False)
@@ -312,7 +318,8 @@ def _exact(problem: Problem) -> MISResult:
         problem.log["local"] = searched.size
         best = _best(start, searched.vertices)
         layered = replace(problem, start=best, upper_bound=bound)
-        best, _ = _layered(layered, cliques, until, final=False, share=_LAYER_SHARE["exact"])
+        share = time.perf_counter() + _EXACT_LAYER_SHARE * (until - time.perf_counter())
+        best, _ = _layered(layered, cliques, share, final=False, share=1.0)
         return best
 
     result = lns(
