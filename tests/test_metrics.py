@@ -11,6 +11,7 @@ import pytest
 import sympy
 from scipy.optimize import linprog
 
+from exactquads.errors import InputError
 from exactquads.quads.metrics import (
     enclosing_radius,
     full_quad_count,
@@ -341,3 +342,13 @@ def test_counting_bound_is_reached_on_a_grid_and_zero_when_collinear():
     best, h, _ = _max_disjoint_quads(grid)
     assert best == quad_count_bound(16, h) == 9
     assert quad_count_bound(5, 5, collinear=True) == 0 and quad_count_bound(2, 2) == 0
+
+
+def test_indices_are_the_callers_rows_with_duplicates():
+    square = [(0, 0), (0, 0), (2, 0), (2, 2), (0, 2)]  # row 1 repeats row 0
+    caller = quad_metrics(square, [[1, 2, 3, 4]])
+    distinct = quad_metrics([(0, 0), (2, 0), (2, 2), (0, 2)], [[0, 1, 2, 3]])
+    assert caller.to_json() == distinct.to_json()
+    assert caller.max_angle[0] == pytest.approx(90.0) and caller.f[0] == pytest.approx(1.0)
+    with pytest.raises(InputError, match="row 0 names one point twice"):
+        quad_metrics(square, [[0, 1, 2, 3]])

@@ -53,7 +53,8 @@ from typing import Any
 import numpy as np
 
 from exactquads.errors import InputError
-from exactquads.geometry.points import PointSet, as_point_set, index_rows
+from exactquads.geometry.points import PointSet
+from exactquads.quads.validity import CallerRows
 
 __all__ = [
     "QuadMetrics",
@@ -256,18 +257,29 @@ def _enclosing(V: np.ndarray) -> np.ndarray:
     return radii.min(axis=1)
 
 
+def _distinct_quads(points: Any, quads: Any) -> tuple[PointSet, np.ndarray]:
+    """The distinct points and the quads on them: indices are the caller's rows
+    (:class:`~exactquads.quads.validity.CallerRows`); a row naming one point twice
+    is not a quad."""
+    door = CallerRows(points)
+    rows = door.distinct(door.rows(quads, 4))
+    ordered = np.sort(rows, axis=1)
+    repeated = np.flatnonzero((ordered[:, 1:] == ordered[:, :-1]).any(axis=1))
+    if repeated.size:
+        raise InputError(f"quad row {int(repeated[0])} names one point twice: not a quad")
+    return door.points, rows
+
+
 def inscribed_radius(points: Any, quads: Any) -> np.ndarray:
     """Radius of the largest circle inside each strictly convex CCW quad (caller's units)."""
-    ps = as_point_set(points)
-    quads = index_rows(quads, 4, count=ps.n)
+    ps, quads = _distinct_quads(points, quads)
     V, scale = _edge_vectors(ps, quads)
     return _inscribed(V) * scale * float(ps.unit)
 
 
 def enclosing_radius(points: Any, quads: Any) -> np.ndarray:
     """Radius of the smallest circle enclosing each quad's 4 points (caller's units)."""
-    ps = as_point_set(points)
-    quads = index_rows(quads, 4, count=ps.n)
+    ps, quads = _distinct_quads(points, quads)
     V, scale = _edge_vectors(ps, quads)
     return _enclosing(V) * scale * float(ps.unit)
 
@@ -280,15 +292,15 @@ def quad_metrics(points: Any, quads: Any) -> QuadMetrics:
     points
         A PointSet or anything :func:`exactquads.geometry.points.as_point_set` accepts.
     quads
-        (m, 4) rows of distinct-point indices, counter-clockwise, strictly convex.
+        (m, 4) point indices (the caller's rows; see :mod:`exactquads.quads.validity`),
+        counter-clockwise, strictly convex.
 
     Returns
     -------
     QuadMetrics
         Per-quad arrays; ``.to_json()`` gives α, β, e, f of Table 1.
     """
-    ps = as_point_set(points)
-    quads = index_rows(quads, 4, count=ps.n)
+    ps, quads = _distinct_quads(points, quads)
     V, scale = _edge_vectors(ps, quads)
     edge = np.roll(V, -1, axis=1) - V  # edge i runs from vertex i to i + 1
     length = np.sqrt((edge**2).sum(axis=2))
