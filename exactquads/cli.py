@@ -22,6 +22,7 @@ import sys
 import threading
 import time
 from collections.abc import Sequence
+from concurrent.futures import InvalidStateError
 from pathlib import Path
 from typing import Any
 
@@ -542,12 +543,17 @@ def _stop_pool(pool: Any, children: Any) -> None:
     read then ends with EOF, the pool breaks and cleans up) and the call queue's
     feeder is not joined (a daemon thread, it dies with the process).  These are
     CPython's ProcessPoolExecutor attributes (3.9 to 3.13); without them, the
-    pool's processes are found as `children()`.
+    pool's processes are found as `children()`.  The broken pool's manager then
+    sets an error on every pending future, and CPython 3.11 raises (and prints)
+    InvalidStateError in that thread for the ones just cancelled: that one
+    report is silenced, so the run still ends with its one error line.
     """
     processes = list((getattr(pool, "_processes", None) or {}).values()) or children()
     call_queue = getattr(pool, "_call_queue", None)
     result_queue = getattr(pool, "_result_queue", None)
     manager = getattr(pool, "_executor_manager_thread", None)
+    report = threading.excepthook
+    _silence_cancelled_futures(manager)
     pool.shutdown(wait=False, cancel_futures=True)
     for process in processes:
         process.terminate()
@@ -562,6 +568,23 @@ def _stop_pool(pool: Any, children: Any) -> None:
         result_queue._writer.close()
     if manager is not None:
         manager.join(timeout=5)
+        if not manager.is_alive():
+            threading.excepthook = report
+
+
+def _silence_cancelled_futures(manager: threading.Thread | None) -> None:
+    """Drop the InvalidStateError a broken pool's `manager` thread raises for
+    cancelled futures (see :func:`_stop_pool`); every other thread error is reported."""
+    if manager is None:
+        return
+    report = threading.excepthook
+
+    def hook(args: Any) -> None:
+        if args.thread is manager and issubclass(args.exc_type, InvalidStateError):
+            return
+        report(args)
+
+    threading.excepthook = hook
 
 
 def _worker_setup(parent: int) -> None:
