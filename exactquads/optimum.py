@@ -248,8 +248,9 @@ class _Faces:
     """Every closed-empty triangle and valid quad, and the side rows over them."""
 
     def __init__(self, ps: PointSet, boundary: np.ndarray) -> None:
-        self.triangles = empty_triangles(ps, max_points=ps.n)
-        self.quads = all_valid_quads(ps, max_points=ps.n, triangles=self.triangles)
+        view = ps.distinct_view  # distinct-point indices
+        self.triangles = empty_triangles(view, max_points=ps.n)
+        self.quads = all_valid_quads(view, max_points=ps.n, triangles=self.triangles)
         n, t = ps.n, len(self.triangles)
         columns, keys, signs = [], [], []
         for offset, faces in ((0, self.triangles), (t, self.quads)):

@@ -169,7 +169,7 @@ def pair_triangles(
     timings["hull"] = time.perf_counter() - start
 
     start = time.perf_counter()
-    candidates = pairing_candidates(ps)
+    candidates = pairing_candidates(ps.distinct_view)  # distinct-point indices
     timings["candidates"] = time.perf_counter() - start
     t = len(candidates.triangles)
 

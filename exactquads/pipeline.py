@@ -268,18 +268,19 @@ def quadrangulate(
         executor=executor,
         progress=progress,
     )
-    found = candidate_quads(points, candidates=source.function, lifting=lifting)
+    work = points.distinct_view  # the quads functions on distinct-point indices
+    found = candidate_quads(work, candidates=source.function, lifting=lifting)
     timings.update(found.timings)
-    found, capped = _within_edge_budget(points, found, seed)
+    found, capped = _within_edge_budget(work, found, seed)
 
     clock = time.perf_counter()
     if executor is None:
-        graph = intersection_graph(points, found.quads)
+        graph = intersection_graph(work, found.quads)
     else:
         # The crossing rule in a thread beside the shared-vertex rule (numpy releases
         # the GIL); through a process pool its keys would be pickled back (slower).
         with ThreadPoolExecutor(1) as threads:
-            graph = intersection_graph(points, found.quads, executor=threads)
+            graph = intersection_graph(work, found.quads, executor=threads)
     timings["graph"] = time.perf_counter() - clock
 
     clock = time.perf_counter()
@@ -291,7 +292,7 @@ def quadrangulate(
             "pairing": _pairing_start(found, points.n, graph, seed),
             "tetra": _tetra_start(found, graph),
         },
-        cliques=lambda: diagonal_cliques(points, found.quads, graph),
+        cliques=lambda: diagonal_cliques(work, found.quads, graph),
         layers=lambda: _layers(found, points.n),
         time_limit=time_limit,
         upper_bound=ceiling,

@@ -239,7 +239,8 @@ def solve_tile(task: TileTask) -> dict[str, Any]:
     rows = combined.inverse
     ours = rows[quads]
     theirs = rows[len(ints) :].reshape(-1, 4)
-    csr = intersection_graph(combined, np.concatenate([ours, theirs]))  # a canonical mis.Graph
+    # a canonical mis.Graph, on the distinct rows of the combined points
+    csr = intersection_graph(combined.distinct_view, np.concatenate([ours, theirs]))
     k = len(ours)
     # The neighbours' quads are the last rows: their neighbour lists are one slice.
     touched = csr.indices[csr.indptr[k] :]

@@ -48,7 +48,7 @@ def _brute_triangles(ps) -> set[tuple[int, ...]]:
 
 
 def _check(points) -> None:
-    ps = as_point_set(points)
+    ps = as_point_set(points).distinct_view
     quads = all_valid_quads(ps)
     assert quads.shape[1] == 4 and len({tuple(r) for r in quads.tolist()}) == len(quads)
     assert {tuple(sorted(r)) for r in quads.tolist()} == _brute_quads(ps)

@@ -226,12 +226,22 @@ def test_candidate_sources_return_first_rows(data):
     assert [tuple(q) for q in checked.quads.tolist()] == sorted(expected)
 
 
-def test_a_point_set_keeps_its_distinct_rows():
+def test_a_point_set_speaks_its_callers_rows_and_its_view_the_distinct_ones():
     rows = [(0, 0), (0, 0), (1, 0), (1, 1), (0, 1)]
     ps = as_point_set(rows)
-    assert all_valid_quads(ps).tolist() == [[0, 1, 2, 3]]
-    assert all_valid_quads(rows).tolist() == [[0, 2, 3, 4]]
-    assert is_valid_quad(ps, [0, 1, 2, 3])
+    assert all_valid_quads(ps).tolist() == all_valid_quads(rows).tolist() == [[0, 2, 3, 4]]
+    assert is_valid_quad(ps, [0, 2, 3, 4]) and not is_valid_quad(ps, [0, 1, 2, 3])
+    view = ps.distinct_view
+    assert all_valid_quads(view).tolist() == [[0, 1, 2, 3]] and is_valid_quad(view, [0, 1, 2, 3])
+    # a result's points and quads are in one index space, whatever takes them
+    from exactquads import certify, quadrangulate
+    from exactquads.quads.graph import intersection_graph
+
+    result = quadrangulate(rows + [(2, 0), (2, 1), (1, 2)], iterations=3, seed=0)
+    assert len(result.quads) and certify(result.points, result.quads).valid
+    assert all(is_valid_quad(result.points, quad) for quad in result.quads)
+    graph = intersection_graph(result.points, result.quads)
+    assert graph.n == len(result.quads) and graph.m == 0
 
 
 # ------------------------------------------------------------------ graph

@@ -91,7 +91,7 @@ def counts(result):
 @given(small_sets, st.sampled_from([1, 1, 2, 3]), st.integers(0, 2**32))
 def test_projection_matches_brute_force(points, route, shuffle):
     points = in_route(points, route)
-    ps = as_point_set(points)
+    ps = as_point_set(points).distinct_view
     P = distinct_coordinates(points, ps)
     rows = all_quads(ps.n)
     if len(rows) == 0:
@@ -117,7 +117,7 @@ def test_projection_near_degenerate_at_the_route_limits(top):
         (top * a // 2**20, min(max(top * a // 2**20 + b, 0), top))
         for a, b in zip(k, d, strict=True)
     ]
-    ps = as_point_set(points)
+    ps = as_point_set(points).distinct_view
     assert int(ps.ints.max()) == top
     P = distinct_coordinates(points, ps)
     rows = np.random.default_rng(1).permuted(all_quads(ps.n), axis=1)
@@ -151,7 +151,7 @@ def test_projection_examples_and_errors():
 @given(small_sets, st.sampled_from([1, 1, 2, 3]), st.integers(0, 2**32), st.integers(1, 3))
 def test_tetra_candidates_are_exactly_the_valid_projected_tetrahedra(points, route, seed, k):
     points = in_route(points, route)
-    ps = as_point_set(points)
+    ps = as_point_set(points).distinct_view
     P = distinct_coordinates(points, ps)
     span = float(max(max(abs(x), abs(y)) for x, y in P) or 1) * float(ps.unit)
     rng = np.random.default_rng(seed)
@@ -191,7 +191,7 @@ def test_seed_recipe_is_spawned_children():
     rng = np.random.default_rng(5)
     cells = rng.choice(np.arange(2, 1600), 120, replace=False)
     points = np.concatenate([[[0, 0], [0, 1]], np.column_stack([cells // 40, cells % 40])])
-    ps = as_point_set(points)
+    ps = as_point_set(points).distinct_view
     assert ps.unit == 1 and ps.n == ps.n_input
     c = math.sqrt(lifting.closest_pair_squared(ps.ints))
     children = np.random.SeedSequence(2024).spawn(4)
@@ -278,7 +278,7 @@ def test_quad_keys_are_injective_and_ordered():
 def test_statistics_add_up_and_quads_are_valid():
     rng = np.random.default_rng(3)
     points = rng.integers(0, 25, (400, 2))  # many collinear and cocircular points
-    ps = as_point_set(points)
+    ps = as_point_set(points).distinct_view
     seen = []
     result = tetra_candidates(
         points, iterations=5, seed=1, progress=lambda done, total: seen.append((done, total))
@@ -355,7 +355,7 @@ pairing_sets = st.one_of(
 @given(pairing_sets, st.sampled_from([1, 1, 2, 3]))
 def test_pairing_candidates_are_exactly_the_valid_adjacent_pairs(points, route):
     points = in_route(points, route)
-    ps = as_point_set(points)
+    ps = as_point_set(points).distinct_view
     P = distinct_coordinates(points, ps)
     found = pairing_candidates(ps)
     # CGAL triangulates the float image (the points' doubles, or a faithful stand-in)

@@ -103,7 +103,7 @@ small_sets = st.one_of(
 @given(small_sets, st.sampled_from([1, 1, 2, 3]))
 def test_classify_all_4_subsets_matches_brute_force(points, route):
     points = in_route(points, route)
-    ps = as_point_set(points)
+    ps = as_point_set(points).distinct_view
     P = distinct_coordinates(points, ps)
     quads = all_quads(ps.n)
     convex, ordered, valid = classify_quads(ps, quads)
@@ -129,7 +129,7 @@ def test_classify_all_4_subsets_matches_brute_force(points, route):
 def test_grid_quads_vs_brute_force(shape):
     """Grids: points on quad edges everywhere; sample many 4-subsets."""
     points = [(3 * i - 7, 2 * j + 5) for i in range(shape[0]) for j in range(shape[1])]
-    ps = as_point_set(points)
+    ps = as_point_set(points).distinct_view
     P = distinct_coordinates(points, ps)
     rng = np.random.default_rng(sum(shape))
     near = rng.integers(0, ps.n, (3000, 1)) + rng.integers(-8, 9, (3000, 4))
@@ -178,7 +178,7 @@ def test_cocircular_lattice_points():
 def test_chunking_does_not_change_the_answer(monkeypatch):
     rng = np.random.default_rng(7)
     points = rng.integers(0, 60, (400, 2))
-    ps = as_point_set(points)
+    ps = as_point_set(points).distinct_view
     lifted = np.column_stack([ps.floats, rng.random(ps.n)])
     quads = lifting.delaunay_tetrahedra(lifted)  # local 4-tuples, many valid
     convex, ordered, valid = classify_quads(ps, quads)
@@ -192,7 +192,7 @@ def test_point_index_cells_cover_their_boxes():
     """Every point inside a quad's bounding box is among its candidate pairs."""
     rng = np.random.default_rng(3)
     points = np.concatenate([rng.integers(0, 5, (200, 2)), rng.integers(0, 10**6, (200, 2))])
-    ps = as_point_set(points)
+    ps = as_point_set(points).distinct_view
     for per_row in (1.0, 7.0, None):
         index = PointIndex(ps, per_row=per_row)
         quads = rng.integers(0, ps.n, (300, 4))
@@ -224,7 +224,7 @@ def test_small_and_int64_routes_match_brute_force(points, bits):
     # coordinates below 2**26 take the float64 edge tests (2 * 2**52 = 2**53),
     # below 2**31 the int64 ones (2 * 2**62 = 2**63)
     points = _anchored(points, bits)
-    ps = as_point_set(points)
+    ps = as_point_set(points).distinct_view
     route = validity._Edges(ps, PointIndex(ps), np.zeros((4, 1), dtype=np.int64)).route
     top = int(ps.ints.max())
     if top < 2**31:  # (spans of more than 2**50 units leave both routes)
@@ -247,7 +247,7 @@ def test_near_degenerate_quads_at_the_route_limits(top):
         for k, d in zip(t.tolist(), rng.integers(-2, 3, 14).tolist(), strict=True)
     ]
     points = [(x, min(max(y, 0), top)) for x, y in points]
-    ps = as_point_set(points)
+    ps = as_point_set(points).distinct_view
     assert int(ps.ints.max()) == top
     P = distinct_coordinates(points, ps)
     quads = all_quads(ps.n)

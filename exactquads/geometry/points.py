@@ -26,9 +26,10 @@ import math
 import os
 import re
 from collections.abc import Iterable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from decimal import Decimal
 from fractions import Fraction
+from functools import cached_property
 from numbers import Rational
 from pathlib import Path
 from typing import Any
@@ -191,6 +192,18 @@ class PointSet:
     def n_input(self) -> int:
         """Number of points the caller gave (duplicates included)."""
         return len(self.inverse)
+
+    @cached_property
+    def distinct_view(self) -> PointSet:
+        """The same points whose indices are read as distinct rows.
+
+        At the public functions a PointSet's indices are its caller's rows (its
+        `merged` groups say which rows are one point); this view has no merged
+        groups, so indices pass as distinct rows, while `original` and
+        `inverse` still lead back to the caller (per-input heights keep
+        working).  The library passes it where it works on distinct-point
+        indices (see :class:`exactquads.quads.validity.CallerRows`)."""
+        return replace(self, merged=()) if self.merged else self
 
     def to_exact(self, k: int) -> tuple[Fraction, Fraction]:
         """Exact caller coordinates of distinct point `k`."""

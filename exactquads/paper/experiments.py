@@ -116,7 +116,7 @@ def _measure(result) -> dict[str, Any]:
     from exactquads.quads.metrics import quad_metrics
 
     ps = result.points
-    summary = quad_metrics(ps, ps.inverse[result.quads]).to_json()
+    summary = quad_metrics(ps, result.quads).to_json()
     return {"rate": result.rate, "quads": len(result.quads), **summary}
 
 
@@ -416,7 +416,7 @@ def figure8(out: Path, *, seed: int, iterations: int) -> list[Path]:
         family, _ = PAPER_FAMILIES[name]
         points = as_point_set(family.generate(seed=seed))
         found = tetra_candidates(points, iterations=iterations, seed=seed)
-        caller = points.original[found.quads]
+        caller = found.quads  # the caller's rows of `points`
         path = out / f"fig8-{name.lower()}.png"
         plot_density(points, caller, path, title=f"Fig. 8: overlap density, {name}")
         xy = points.floats

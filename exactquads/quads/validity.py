@@ -22,9 +22,11 @@ that could lie in the quad; only the pairs tried are decided, exactly.
 
 Point indices at the public functions of :mod:`exactquads.quads` are rows of
 the `points` as the caller passed them (:class:`CallerRows` is the door): for
-a sequence, array or file, its rows, duplicates included; a
-:class:`~exactquads.geometry.points.PointSet` is already the distinct points,
-so its indices are its rows 0 .. n-1.  A quad (or tetrahedron, triangle)
+a sequence, array or file, its rows, duplicates included, and the same for a
+:class:`~exactquads.geometry.points.PointSet` made from them (so a result's
+``points`` and ``quads`` go together); a PointSet's ``distinct_view`` reads
+indices as its distinct rows 0 .. n-1, which is how the library calls these
+functions.  A quad (or tetrahedron, triangle)
 naming two rows that are one point is degenerate: not strictly convex, never
 valid.  Indices a function finds itself (valid quads, triangles) name the
 first row of each distinct point, as ``Quadrangulation.quads`` does; rows the
@@ -76,16 +78,20 @@ PROBE_CELL = 3.0
 class CallerRows:
     """The door between the caller's point rows and the distinct points.
 
-    ``points`` is the PointSet the work runs on.  When the caller passed raw
-    points holding duplicates (``mapped``), :meth:`rows` checks indices
-    against the caller's N rows, :meth:`distinct` maps them in and
-    :meth:`caller` maps indices found on the distinct points out, to the first
-    row of each; otherwise all three leave indices as they are.
+    ``points`` is the PointSet the work runs on (its distinct rows are its
+    indices).  When the caller's points hold duplicates (``mapped``; raw points,
+    or a PointSet that merged some), :meth:`rows` checks indices against the
+    caller's N rows, :meth:`distinct` maps them in and :meth:`caller` maps
+    indices found on the distinct points out, to the first row of each;
+    otherwise all three leave indices as they are.  A PointSet's
+    :attr:`~exactquads.geometry.points.PointSet.distinct_view` speaks distinct
+    rows: the library's own calls pass it.
     """
 
     def __init__(self, points: Any) -> None:
-        self.points = ps = as_point_set(points)
-        self.mapped = bool(ps.merged) and not isinstance(points, PointSet)
+        self.source = ps = as_point_set(points)
+        self.mapped = bool(ps.merged)
+        self.points = ps.distinct_view
         self.count = ps.n_input if self.mapped else ps.n
         self._given: PointSet | None = None
 
@@ -95,12 +101,12 @@ class CallerRows:
 
     def distinct(self, rows: np.ndarray) -> np.ndarray:
         """Caller rows -> rows of distinct points (equal points become equal indices)."""
-        return self.points.inverse[rows] if self.mapped else rows
+        return self.source.inverse[rows] if self.mapped else rows
 
     def caller(self, rows: np.ndarray) -> np.ndarray:
         """Distinct-point indices -> the caller's first row of each point.  The
         map is increasing, so sorted rows and smallest-first rows stay so."""
-        return self.points.original[rows] if self.mapped else rows
+        return self.source.original[rows] if self.mapped else rows
 
     def given(self) -> PointSet:
         """The caller's rows as a point set, equal points kept apart: for
@@ -110,7 +116,7 @@ class CallerRows:
         if not self.mapped:
             return self.points
         if self._given is None:
-            ps, every = self.points, np.arange(self.points.n_input, dtype=np.int64)
+            ps, every = self.source, np.arange(self.source.n_input, dtype=np.int64)
             self._given = replace(
                 ps, ints=ps.ints[ps.inverse], floats=ps.floats[ps.inverse],
                 original=every, inverse=every, merged=(),
