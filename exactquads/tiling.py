@@ -228,7 +228,7 @@ def solve_tile(task: TileTask) -> dict[str, Any]:
         seed=task.seed,
         height_scale=task.height_scale,
     )
-    quads = local.original[found.quads]  # rows of ints, counter-clockwise
+    quads = found.quads  # rows of ints (the caller's rows of `local`), counter-clockwise
     x0, x1, y0, y1 = task.box
     xs, ys = ints[:, 0][quads], ints[:, 1][quads]
     inside = (xs.min(1) >= x0) & (xs.max(1) <= x1) & (ys.min(1) >= y0) & (ys.max(1) <= y1)

@@ -54,8 +54,11 @@ def greedy_vertices(
     gone = 0
     if excluded is not None and excluded.any():
         out = np.flatnonzero(excluded)
-        rows = [indices[bounds[x] : bounds[x + 1]] for x in out.tolist()]
-        np.subtract.at(degree, np.concatenate(rows).astype(np.intp), 1)
+        # the excluded rows' entries, gathered at once: each row's slice of indices
+        lengths = indptr[out + 1] - indptr[out]
+        starts = np.repeat(indptr[out] - np.cumsum(lengths) + lengths, lengths)
+        entries = indices[starts + np.arange(int(lengths.sum()), dtype=np.int64)]
+        degree -= np.bincount(entries, minlength=n).astype(degree.dtype, copy=False)
         alive[out] = False
         degree[out] = _DELETED
         gone = out.size
