@@ -20,11 +20,19 @@ set) and may only choose quads that
   (built on the tile's points plus those quads' vertices) joins it to one.
 
 Quads of two tiles of one class lie in disjoint rectangles, so they cannot
-overlap; with the rule above no two chosen quads overlap at all, and the
-union is certified by :func:`exactquads.certify` as in the untiled pipeline.
-Each tile's seed is ``SeedSequence(seed).spawn(tiles)[tile]`` and results are
-gathered in tile order, so serial runs, process pools and dask clusters give
-the same quads.
+overlap; with the rule above no two chosen quads overlap at all.
+
+A later tile fills around the quads its neighbours fixed, which costs a few
+quads along the seams. So the seams are then re-solved (:func:`seam_windows`):
+windows straddling each k-d split line release the chosen quads lying in them
+and improve them by local search over their own candidates, with the chosen
+quads around them fixed, by the same exact rules as a tile; a window never
+returns fewer quads than it released. The union is certified by
+:func:`exactquads.certify` as in the untiled pipeline.
+
+Each tile's seed is ``SeedSequence(seed).spawn(tiles + windows)[tile]`` (the
+windows' follow), and results are gathered in tile (window) order, so serial
+runs, process pools and dask clusters give the same quads.
 
 Examples
 --------
@@ -52,6 +60,7 @@ from exactquads.geometry.hull import hull
 from exactquads.geometry.points import PointSet, as_point_set
 from exactquads.geometry.predicates import canonical_rotation
 from exactquads.mis.greedy import greedy_vertices
+from exactquads.mis.local import local_search
 from exactquads.quads.candidates import candidate_quads, candidate_source
 from exactquads.quads.graph import intersection_graph
 from exactquads.quads.metrics import quad_count_bound
@@ -66,6 +75,7 @@ __all__ = [
     "auto_tile_size",
     "colour_classes",
     "make_tiles",
+    "seam_windows",
     "solve_tile",
     "tiled_quadrangulate",
 ]
@@ -77,6 +87,11 @@ DEFAULT_TILE_SIZE = 10_000
 AUTO_TILE_POINTS = 50_000
 #: Halo width in mean point spacings of the tile (in rank space).
 HALO = 4.0
+#: Seam windows (:func:`seam_windows`): length along the seam and reach to each
+#: side of it, in mean spacings, and local-search iterations per released quad.
+SEAM_LENGTH = 20.0
+SEAM_WIDTH = 6.0
+SEAM_ITERATIONS = 5
 #: Candidate sources a tile can compute on its own points.
 TILED_SOURCES = ("tetra", "pairing", "both")
 
@@ -126,22 +141,33 @@ def _dense_ranks(values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return distinct, rank.ravel().astype(np.int64)
 
 
-def _kd_leaves(rx: np.ndarray, ry: np.ndarray, tile_size: int) -> list[np.ndarray]:
-    """Rows split into leaves of at most `tile_size`, halving by rank along the wider side."""
-    leaves, stack = [], [np.arange(len(rx), dtype=np.int64)]
+def _kd_split(
+    rx: np.ndarray, ry: np.ndarray, tile_size: int
+) -> tuple[list[np.ndarray], list[tuple[int, int, int, int, float]]]:
+    """Rows split into leaves of at most `tile_size`, halving by rank along the wider side.
+
+    Also returns the seams, one per split: ``(axis, position, low, high, spacing)``,
+    the line ``rank[axis] = position`` from ``low`` to ``high`` along the other axis,
+    and the mean spacing of the split node (in ranks).
+    """
+    leaves, seams, stack = [], [], [np.arange(len(rx), dtype=np.int64)]
     while stack:
         rows = stack.pop()
         if len(rows) <= tile_size:
             leaves.append(np.sort(rows))
             continue
         x, y = rx[rows], ry[rows]
-        wide = (x.max() - x.min()) >= (y.max() - y.min())
+        width, height = x.max() - x.min(), y.max() - y.min()
+        wide = width >= height
         primary, secondary = (x, y) if wide else (y, x)
-        order = rows[np.lexsort((rows, secondary, primary))]
+        order = np.lexsort((rows, secondary, primary))
         parts = -(-len(rows) // tile_size)  # leaves needed; split them evenly
         cut = len(rows) * (parts // 2) // parts
-        stack.extend([order[cut:], order[:cut]])  # the lower half is popped first
-    return leaves
+        spacing = max(np.sqrt((width + 1) * (height + 1) / len(rows)), 1.0)
+        seam = (0 if wide else 1, int(primary[order[cut]]), int(secondary.min()))
+        seams.append((*seam, int(secondary.max()), float(spacing)))
+        stack.extend([rows[order[cut:]], rows[order[:cut]]])  # the lower half is popped first
+    return leaves, seams
 
 
 def make_tiles(points: Any, tile_size: int, *, halo: float = HALO) -> list[Tile]:
@@ -154,25 +180,63 @@ def make_tiles(points: Any, tile_size: int, *, halo: float = HALO) -> list[Tile]
     ps = as_point_set(points)
     if tile_size < 4:
         raise InputError(f"tile_size must be at least 4, got {tile_size}")
-    rx, ry = _dense_ranks(ps.ints[:, 0])[1], _dense_ranks(ps.ints[:, 1])[1]
-    leaves = _kd_leaves(rx, ry, tile_size)
-    by_x = np.argsort(rx, kind="stable")
-    sorted_rx = rx[by_x]
-    top_x, top_y = int(rx.max()), int(ry.max())
+    ranks = _Ranks(ps)
+    rx, ry = ranks.rx, ranks.ry
     tiles = []
-    for own in leaves:
+    for own in _kd_split(rx, ry, tile_size)[0]:
         x0, x1, y0, y1 = (
             int(v) for v in (rx[own].min(), rx[own].max(), ry[own].min(), ry[own].max())
         )
         width, height, count = x1 - x0 + 1, y1 - y0 + 1, len(own)
         spacing = max(np.sqrt(width * height / count), (width + height) / count, 1.0)
         grow = int(np.ceil(halo * spacing))
-        rect = (max(x0 - grow, 0), min(x1 + grow, top_x), max(y0 - grow, 0), min(y1 + grow, top_y))
-        begin, end = np.searchsorted(sorted_rx, [rect[0], rect[1] + 1])
-        slab = by_x[begin:end]
-        seen = np.sort(slab[(ry[slab] >= rect[2]) & (ry[slab] <= rect[3])])
-        tiles.append(Tile(own=own, seen=seen, rect=rect))
+        rect = ranks.clip((x0 - grow, x1 + grow, y0 - grow, y1 + grow))
+        tiles.append(Tile(own=own, seen=ranks.inside(rect), rect=rect))
     return tiles
+
+
+def seam_windows(
+    points: Any, tile_size: int, *, width: float = SEAM_WIDTH, length: float = SEAM_LENGTH
+) -> list[Tile]:
+    """Windows along the seams between the tiles of :func:`make_tiles`.
+
+    Each seam (a k-d split line) is cut into windows of `length` mean spacings,
+    reaching `width` spacings to each side of the line; a window owns every
+    point it sees.
+    """
+    ps = as_point_set(points)
+    ranks = _Ranks(ps)
+    windows = []
+    for axis, position, low, high, spacing in _kd_split(ranks.rx, ranks.ry, tile_size)[1]:
+        half, piece = int(np.ceil(width * spacing)), int(np.ceil(length * spacing))
+        across = (position - half, position + half)
+        for start in range(low, high + 1, piece):
+            along = (start, min(start + piece - 1, high))
+            rect = ranks.clip((*across, *along) if axis == 0 else (*along, *across))
+            seen = ranks.inside(rect)
+            windows.append(Tile(own=seen, seen=seen, rect=rect))
+    return windows
+
+
+class _Ranks:
+    """Dense ranks of a point set's coordinates, and the points in a closed rank rectangle."""
+
+    def __init__(self, ps: PointSet) -> None:
+        self.rx = _dense_ranks(ps.ints[:, 0])[1]
+        self.ry = _dense_ranks(ps.ints[:, 1])[1]
+        self.by_x = np.argsort(self.rx, kind="stable")
+        self.sorted_rx = self.rx[self.by_x]
+        self.top = (int(self.rx.max()), int(self.ry.max()))
+
+    def clip(self, rect: tuple[int, int, int, int]) -> tuple[int, int, int, int]:
+        x0, x1, y0, y1 = rect
+        return (max(x0, 0), min(x1, self.top[0]), max(y0, 0), min(y1, self.top[1]))
+
+    def inside(self, rect: tuple[int, int, int, int]) -> np.ndarray:
+        """Sorted rows of the points whose ranks lie in `rect`."""
+        begin, end = np.searchsorted(self.sorted_rx, [rect[0], rect[1] + 1])
+        slab = self.by_x[begin:end]
+        return np.sort(slab[(self.ry[slab] >= rect[2]) & (self.ry[slab] <= rect[3])])
 
 
 def _meet(rects: np.ndarray, a: int | slice, b: np.ndarray | slice) -> np.ndarray:
@@ -210,10 +274,17 @@ class TileTask:
     iterations: int
     candidates: str
     height_scale: float
+    start: np.ndarray  # (s, 4) rows of ints: quads chosen before, to improve on (a seam window)
+    polish: int  # local-search iterations per start quad (0: the greedy, for a tile)
 
 
 def solve_tile(task: TileTask) -> dict[str, Any]:
-    """QUADs on one tile: chosen quads as (c, 4) rows of ``task.ints``, and stats."""
+    """QUADs on one tile: chosen quads as (c, 4) rows of ``task.ints``, and stats.
+
+    A tile chooses by the greedy; a seam window (``task.start`` given) starts
+    from the quads chosen before and improves them by local search, so it never
+    returns fewer.
+    """
     clock = time.perf_counter()
     ints = task.ints
     stats = {"seen": len(ints), "own": int(task.owned.sum()), "fixed": len(task.fixed)}
@@ -233,6 +304,8 @@ def solve_tile(task: TileTask) -> dict[str, Any]:
     xs, ys = ints[:, 0][quads], ints[:, 1][quads]
     inside = (xs.min(1) >= x0) & (xs.max(1) <= x1) & (ys.min(1) >= y0) & (ys.max(1) <= y1)
     quads = quads[inside]
+    if len(task.start):  # the start quads first, once each
+        quads = np.concatenate([task.start, quads[~_same_rows(quads, task.start)]])
     stats |= {"valid": len(found.quads), "kept": len(quads)}
     # The exact graph over the kept quads and the neighbours' quads, on one point set.
     combined = as_point_set(np.concatenate([ints, task.fixed.reshape(-1, 2)]).astype(ints.dtype))
@@ -255,7 +328,18 @@ def solve_tile(task: TileTask) -> dict[str, Any]:
     # neighbours' quads and the blocked ones are excluded in place: a subgraph
     # copy would double the tile's peak memory.
     excluded = np.concatenate([blocked, np.ones(len(theirs), dtype=bool)])
-    chosen = quads[greedy_vertices(csr, excluded=excluded)]
+    if task.polish:
+        free = np.flatnonzero(~excluded)  # the start quads are its first rows
+        improved = local_search(
+            csr.subgraph(free),
+            start=np.arange(len(task.start)),
+            time_limit=None,
+            max_iterations=task.polish * len(task.start),
+            seed=task.seed,
+        )
+        chosen = quads[free[improved.vertices]]
+    else:
+        chosen = quads[greedy_vertices(csr, excluded=excluded)]
     chosen = chosen[task.owned[chosen].any(1)]
     stats |= {"chosen": len(chosen), "seconds": time.perf_counter() - clock}
     return {"quads": chosen.astype(np.int64), "stats": stats}
@@ -295,15 +379,20 @@ def tiled_quadrangulate(
     height_scale: float = 1.0,
     duplicates: str = "merge",
     halo: float = HALO,
+    seams: bool = True,
     progress: Callable[[int, int], None] | None = None,
 ) -> Quadrangulation:
     """QUADs with the greedy independent set, tile by tile (see the module notes).
 
     Parameters are those of :func:`exactquads.quadrangulate`, plus `tile_size`
-    (own points per tile), `halo` (see :func:`make_tiles`) and `executor`: any
+    (own points per tile), `halo` (see :func:`make_tiles`), `seams` (re-solve
+    the seam windows, :func:`seam_windows`; ``stats["seams"]`` counts what they
+    released and gained) and `executor`: any
     :class:`concurrent.futures.Executor` or a dask ``distributed.Client``; each
     task ships one tile's points and returns its quads. `progress` is called as
-    ``progress(tiles_done, tiles)``. Per-tile figures are in ``stats["per_tile"]``.
+    ``progress(done, tiles + windows)`` after each tile and each class of
+    windows. Per-tile figures are in ``stats["per_tile"]``, per window in
+    ``stats["per_window"]``.
     Tiles use the greedy independent set; another `mis` is accepted only for
     points in convex position, whose optimum needs no solver (:mod:`exactquads.convex`).
     """
@@ -344,7 +433,8 @@ def tiled_quadrangulate(
     clock = time.perf_counter()
     tiles = make_tiles(ps, tile_size, halo=halo)
     classes = colour_classes(tiles)
-    seeds = np.random.SeedSequence(seed).spawn(len(tiles))
+    windows = seam_windows(ps, tile_size) if seams else []
+    seeds = np.random.SeedSequence(seed).spawn(len(tiles) + len(windows))
     timings["tiling"] = time.perf_counter() - clock
 
     clock = time.perf_counter()
@@ -353,6 +443,8 @@ def tiled_quadrangulate(
     rx, ry = _dense_ranks(ps.ints[:, 0]), _dense_ranks(ps.ints[:, 1])
     rects = np.array([t.rect for t in tiles], dtype=np.int64)
     per_tile: list[dict[str, Any]] = [{}] * len(tiles)
+    mapper = map if pool is None else pool.map
+    tasks_total = len(tiles) + len(windows)
     done = 0
     for number, members in enumerate(classes):
         tasks = [
@@ -372,7 +464,6 @@ def tiled_quadrangulate(
             )
             for i in members
         ]
-        mapper = map if pool is None else pool.map
         for i, answer in zip(members, mapper(solve_tile, tasks), strict=True):
             quads = tiles[i].seen[answer["quads"]]
             chosen[i] = quads
@@ -380,8 +471,25 @@ def tiled_quadrangulate(
             per_tile[i] = answer["stats"] | {"tile": i, "class": number}
             done += 1
             if progress is not None:
-                progress(done, len(tiles))
+                progress(done, tasks_total)
     timings["tiles"] = time.perf_counter() - clock
+    quads = np.concatenate(chosen)
+    clock = time.perf_counter()
+    step = None if progress is None else (lambda k: progress(done + k, tasks_total))
+    quads, per_window = _repair_seams(
+        ps,
+        windows,
+        quads,
+        rx,
+        ry,
+        seeds[len(tiles) :],
+        mapper,
+        iterations,
+        candidates,
+        height_scale,
+        step,
+    )
+    timings["seams"] = time.perf_counter() - clock
     stats |= {
         "tiles": len(tiles),
         "classes": len(classes),
@@ -389,8 +497,15 @@ def tiled_quadrangulate(
         "valid_quads": sum(t["valid"] for t in per_tile),
         "graph_edges": sum(t.get("edges", 0) for t in per_tile),
         "per_tile": per_tile,
+        "seams": {
+            "windows": len(windows),
+            "solved": len(per_window),
+            "released": sum(w["released"] for w in per_window),
+            "gained": sum(w["chosen"] - w["released"] for w in per_window),
+        },
+        "per_window": per_window,
     }
-    return _finish(ps, np.concatenate(chosen), h, collinear, stats)
+    return _finish(ps, quads, h, collinear, stats)
 
 
 def _rank_boxes(rx: np.ndarray, ry: np.ndarray, quads: np.ndarray) -> np.ndarray:
@@ -409,19 +524,91 @@ def _task(ps, tiles, i, rects, chosen, boxes, rx, ry, seed, iterations, candidat
         if j != i and len(chosen[j])
     ]
     fixed_rows = np.concatenate(fixed) if fixed else np.zeros((0, 4), dtype=np.int64)
-    x_values, y_values = rx[0], ry[0]
-    x0, x1, y0, y1 = tile.rect
-    box = (x_values[x0], x_values[x1], y_values[y0], y_values[y1])
     return TileTask(
         ints=ps.ints[tile.seen],
         owned=np.isin(tile.seen, tile.own, assume_unique=True),
-        box=box,
+        box=_coordinate_box(tile.rect, rx, ry),
         fixed=ps.ints[fixed_rows].reshape(-1, 4, 2),
         seed=seed,
         iterations=iterations,
         candidates=candidates,
         height_scale=scale,
+        start=np.zeros((0, 4), dtype=np.int64),
+        polish=0,
     )
+
+
+def _coordinate_box(rect, rx: tuple, ry: tuple) -> tuple:
+    """Exact coordinate bounds (x0, x1, y0, y1) of a rank rectangle (rx, ry: _dense_ranks)."""
+    x0, x1, y0, y1 = rect
+    return (rx[0][x0], rx[0][x1], ry[0][y0], ry[0][y1])
+
+
+def _repair_seams(
+    ps: PointSet,
+    windows: list[Tile],
+    quads: np.ndarray,
+    rx: tuple[np.ndarray, np.ndarray],
+    ry: tuple[np.ndarray, np.ndarray],
+    seeds: list[np.random.SeedSequence],
+    mapper: Callable,
+    iterations: int,
+    candidates: str,
+    scale: float,
+    progress: Callable[[int], None] | None,
+) -> tuple[np.ndarray, list[dict[str, Any]]]:
+    """The chosen quads (distinct-point rows) after each seam window re-solved its own.
+
+    A window releases the chosen quads lying in its rectangle, keeps the others
+    meeting it fixed, and improves the released ones by local search over its
+    candidates (the released quads among them): as a tile, every decision is
+    exact for the whole set, and no window returns fewer quads than it released.
+    Windows run in colour classes, each class seeing what the earlier ones chose.
+    """
+    per_window: list[dict[str, Any]] = []
+    rects = np.array([w.rect for w in windows], dtype=np.int64).reshape(-1, 4)
+    done = 0
+    for members in colour_classes(windows) if windows else []:
+        boxes = _rank_boxes(rx[1], ry[1], quads)
+        released = np.zeros(len(quads), dtype=bool)
+        tasks, owners = [], []
+        for i in members:
+            rect = rects[i]
+            inside = (
+                (boxes[:, 0] >= rect[0])
+                & (boxes[:, 1] <= rect[1])
+                & (boxes[:, 2] >= rect[2])
+                & (boxes[:, 3] <= rect[3])
+            )
+            if not inside.any():
+                continue
+            meets = _meet(np.concatenate([rect[None], boxes]), 0, slice(1, None)) & ~inside
+            seen = windows[i].seen
+            tasks.append(
+                TileTask(
+                    ints=ps.ints[seen],
+                    owned=np.ones(len(seen), dtype=bool),
+                    box=_coordinate_box(rect, rx, ry),
+                    fixed=ps.ints[quads[meets]].reshape(-1, 4, 2),
+                    seed=seeds[i],
+                    iterations=iterations,
+                    candidates=candidates,
+                    height_scale=scale,
+                    start=np.searchsorted(seen, quads[inside]),
+                    polish=SEAM_ITERATIONS,
+                )
+            )
+            owners.append(i)
+            released |= inside
+        answers = list(mapper(solve_tile, tasks))
+        better = [windows[i].seen[a["quads"]] for i, a in zip(owners, answers, strict=True)]
+        quads = np.concatenate([quads[~released], *better])
+        for i, task, answer in zip(owners, tasks, answers, strict=True):
+            per_window.append(answer["stats"] | {"window": i, "released": len(task.start)})
+        done += len(members)
+        if progress is not None:
+            progress(done)
+    return quads, per_window
 
 
 def _finish(

@@ -13,7 +13,7 @@ from exactquads import InputError, certify, quadrangulate
 from exactquads.convex import convex_fan
 from exactquads.geometry.points import as_point_set
 from exactquads.paper import pointsets
-from exactquads.tiling import colour_classes, make_tiles, tiled_quadrangulate
+from exactquads.tiling import colour_classes, make_tiles, seam_windows, tiled_quadrangulate
 from tests.oracles import convex_order, locate
 
 INPUTS = {
@@ -169,16 +169,61 @@ def test_same_quads_on_a_dask_cluster():
     assert np.array_equal(serial.quads, through_pipeline.quads)
 
 
-def test_progress_counts_tiles():
+def test_progress_counts_tiles_then_seam_windows():
     calls = []
     points = pointsets.random_uniform(600, seed=4)
     result = tiled_quadrangulate(
         points, tile_size=100, iterations=2, seed=1, progress=lambda d, t: calls.append((d, t))
     )
-    tiles = result.stats["tiles"]
-    assert calls == [(k, tiles) for k in range(1, tiles + 1)]
+    tiles, windows = result.stats["tiles"], result.stats["seams"]["windows"]
+    total = tiles + windows
+    assert windows > 0
+    done = [d for d, t in calls]
+    assert all(t == total for d, t in calls)
+    assert done[:tiles] == list(range(1, tiles + 1))  # one call per tile
+    assert done == sorted(done) and done[-1] == total  # then per class of windows
     assert len(result.stats["per_tile"]) == tiles
-    assert sum(t["chosen"] for t in result.stats["per_tile"]) == len(result.quads)
+    chosen = sum(t["chosen"] for t in result.stats["per_tile"])
+    assert chosen + result.stats["seams"]["gained"] == len(result.quads)
+
+
+@pytest.mark.parametrize("name", sorted(INPUTS))
+def test_seam_windows_never_lose_quads(name):
+    points = INPUTS[name]()
+    plain = tiled_quadrangulate(points, tile_size=60, iterations=4, seed=3, seams=False)
+    repaired = tiled_quadrangulate(points, tile_size=60, iterations=4, seed=3)
+    assert certify(points, repaired.quads).valid
+    assert len(repaired.quads) >= len(plain.quads)
+    assert len(repaired.quads) - len(plain.quads) == repaired.stats["seams"]["gained"]
+    assert plain.stats["seams"]["windows"] == 0
+
+
+def test_seam_windows_straddle_every_seam():
+    # Every point with a point of another tile within one mean spacing (in
+    # ranks, both axes) lies in a seam window, and each window sees exactly the
+    # points in its rectangle, as a tile does.
+    ps = as_point_set(pointsets.blocks(1500, seed=5))
+    tiles = make_tiles(ps, 200)
+    windows = seam_windows(ps, 200)
+    rx = np.unique(ps.ints[:, 0], return_inverse=True)[1].ravel()
+    ry = np.unique(ps.ints[:, 1], return_inverse=True)[1].ravel()
+    tile_of = np.empty(ps.n, dtype=np.int64)
+    for k, tile in enumerate(tiles):
+        tile_of[tile.own] = k
+    for window in windows:
+        x0, x1, y0, y1 = window.rect
+        inside = (rx >= x0) & (rx <= x1) & (ry >= y0) & (ry <= y1)
+        assert np.array_equal(np.flatnonzero(inside), window.seen)
+    covered = np.zeros(ps.n, dtype=bool)
+    for window in windows:
+        covered[window.seen] = True
+    spacing = int(np.sqrt((rx.max() + 1) * (ry.max() + 1) / ps.n))
+    near = (np.abs(rx[:, None] - rx[None, :]) <= spacing) & (
+        np.abs(ry[:, None] - ry[None, :]) <= spacing
+    )
+    at_seam = (near & (tile_of[:, None] != tile_of[None, :])).any(1)
+    assert at_seam.sum() > 50
+    assert covered[at_seam].all()
 
 
 @pytest.mark.parametrize("n", [4, 5, 40, 60])
