@@ -88,10 +88,11 @@ AUTO_TILE_POINTS = 50_000
 #: Halo width in mean point spacings of the tile (in rank space).
 HALO = 4.0
 #: Seam windows (:func:`seam_windows`): length along the seam and reach to each
-#: side of it, in mean spacings, and local-search iterations per released quad.
+#: side of it, in mean spacings; local-search iterations per released quad; passes.
 SEAM_LENGTH = 20.0
 SEAM_WIDTH = 6.0
 SEAM_ITERATIONS = 5
+SEAM_PASSES = 2
 #: Candidate sources a tile can compute on its own points.
 TILED_SOURCES = ("tetra", "pairing", "both")
 
@@ -196,25 +197,32 @@ def make_tiles(points: Any, tile_size: int, *, halo: float = HALO) -> list[Tile]
 
 
 def seam_windows(
-    points: Any, tile_size: int, *, width: float = SEAM_WIDTH, length: float = SEAM_LENGTH
+    points: Any,
+    tile_size: int,
+    *,
+    width: float = SEAM_WIDTH,
+    length: float = SEAM_LENGTH,
+    passes: int = SEAM_PASSES,
 ) -> list[Tile]:
     """Windows along the seams between the tiles of :func:`make_tiles`.
 
     Each seam (a k-d split line) is cut into windows of `length` mean spacings,
     reaching `width` spacings to each side of the line; a window owns every
-    point it sees.
+    point it sees.  Each further pass cuts the seams again, shifted along them by
+    a fraction of a window, so the cuts of one pass lie inside windows of the next.
     """
     ps = as_point_set(points)
     ranks = _Ranks(ps)
     windows = []
-    for axis, position, low, high, spacing in _kd_split(ranks.rx, ranks.ry, tile_size)[1]:
-        half, piece = int(np.ceil(width * spacing)), int(np.ceil(length * spacing))
-        across = (position - half, position + half)
-        for start in range(low, high + 1, piece):
-            along = (start, min(start + piece - 1, high))
-            rect = ranks.clip((*across, *along) if axis == 0 else (*along, *across))
-            seen = ranks.inside(rect)
-            windows.append(Tile(own=seen, seen=seen, rect=rect))
+    for shift in range(passes):
+        for axis, position, low, high, spacing in _kd_split(ranks.rx, ranks.ry, tile_size)[1]:
+            half, piece = int(np.ceil(width * spacing)), int(np.ceil(length * spacing))
+            across = (position - half, position + half)
+            for start in range(low + shift * piece // passes, high + 1, piece):
+                along = (start, min(start + piece - 1, high))
+                rect = ranks.clip((*across, *along) if axis == 0 else (*along, *across))
+                seen = ranks.inside(rect)
+                windows.append(Tile(own=seen, seen=seen, rect=rect))
     return windows
 
 

@@ -383,3 +383,24 @@ def test_executor_gives_the_serial_graph(kind):
             assert np.array_equal(serial.indptr, parallel.indptr)
             assert np.array_equal(serial.indices, parallel.indices)
             assert serial.indices.dtype == parallel.indices.dtype
+
+
+def test_cliques_cut_short_by_a_deadline_are_still_cliques(monkeypatch):
+    # Chunks of 16 candidate pairs, and a deadline already past: only the first
+    # chunk is tested, and what it gathers are cliques inside the full ones.
+    from exactquads.quads import graph as graph_module
+
+    grid = [(x, y) for x in range(4) for y in range(4)]
+    ps, quads, expected = check(grid)
+    edges = {tuple(e) for e in expected}
+    graph = intersection_graph(ps, quads)
+    full = diagonal_cliques(ps, quads, graph, min_size=1)
+    monkeypatch.setattr(graph_module, "_CHUNK", 1)
+    in_time = diagonal_cliques(ps, quads, graph, min_size=1)
+    assert [c.tolist() for c in in_time] == [c.tolist() for c in full]
+    cut = diagonal_cliques(ps, quads, graph, min_size=1, deadline=0.0)
+    assert cut and sum(map(len, cut)) < sum(map(len, full))
+    for clique in cut:
+        members = set(clique.tolist())
+        assert any(members <= set(f.tolist()) for f in full)
+        assert all((a, b) in edges for a, b in combinations(sorted(members), 2))

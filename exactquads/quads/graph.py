@@ -59,6 +59,7 @@ Examples
 
 from __future__ import annotations
 
+import time
 from concurrent.futures import Executor
 from dataclasses import replace
 from typing import Any
@@ -914,7 +915,14 @@ def intersection_graph(
     return _csr_from_keys(m, holder)
 
 
-def diagonal_cliques(points: Any, quads: Any, graph: QuadGraph, *, min_size: int = 3) -> list:
+def diagonal_cliques(
+    points: Any,
+    quads: Any,
+    graph: QuadGraph,
+    *,
+    min_size: int = 3,
+    deadline: float | None = None,
+) -> list:
     """Cliques of the intersection graph for exact independent-set solvers.
 
     For every distinct quad diagonal, the quads whose interior contains the
@@ -924,6 +932,10 @@ def diagonal_cliques(points: Any, quads: Any, graph: QuadGraph, *, min_size: int
     candidates are therefore q and its graph neighbours, and each is tested
     exactly (doubled coordinates keep the midpoint on the integer grid).
     Every quad lies in the cliques of its own two diagonals.
+
+    With a `deadline` (a ``time.perf_counter()`` value) the candidates are
+    tested in chunks until it passes; the groups gathered by then are still
+    cliques (subsets of the full ones), only fewer and smaller.
 
     Returns
     -------
@@ -947,6 +959,8 @@ def diagonal_cliques(points: Any, quads: Any, graph: QuadGraph, *, min_size: int
     n = ps.n
     keys, members = [], []
     for begin in range(0, len(q), 16 * _CHUNK):  # bounded memory
+        if deadline is not None and keys and time.perf_counter() >= deadline:
+            break
         cq, cp, cs = (v[begin : begin + 16 * _CHUNK] for v in (q, p, slot))
         first, second = quads[cq, cs], quads[cq, cs + 2]  # the diagonal's ends
         mx, my = X[first] + X[second], Y[first] + Y[second]  # 2 * midpoint, exact
