@@ -27,6 +27,7 @@ from exactquads.geometry.hull import hull
 from exactquads.geometry.points import as_point_set
 from exactquads.optimum import maximum_quadrangulation
 from exactquads.pairing import maximum_matching
+from exactquads.quads.budget import within_edge_budget
 from exactquads.quads.candidates import (
     CandidateSource,
     Lifting,
@@ -49,13 +50,6 @@ MIS_SOLVERS = mis_solvers.SOLVERS
 
 _MATCHING_MAX_TRIANGLES = 6000  # networkx matching above this is slow (minutes at 2e4)
 _LAYERS = (5, 20, 40)  # liftings per exact subproblem, before the full graph
-#: Edge budget of the intersection graph: max(EDGE_BUDGET, EDGES_PER_POINT * n).
-#: A graph peaks at about 23 bytes an edge while built (12.4 GiB for 530 M edges);
-#: uniform points make about 2,500 edges a point at 100 liftings, double circles
-#: 560,000 (60 points) to 2.6 M (200 points), which the budget stops.
-EDGE_BUDGET = 50_000_000
-EDGES_PER_POINT = 10_000
-_EDGE_SAMPLE = 3000  # candidates whose exact graph estimates the whole graph's edges
 
 
 def _rows_in(quads: np.ndarray, targets: np.ndarray, n: int) -> np.ndarray:
@@ -101,37 +95,6 @@ def _tetra_start(found, graph: mis_solvers.Graph):
     if tetra.size in (0, graph.n):
         return None
     return tetra[mis_solvers.greedy(graph.subgraph(tetra)).vertices]
-
-
-def _within_edge_budget(points, found, seed: int) -> tuple[Any, dict[str, Any]]:
-    """The candidates whose graph fits the edge budget, and what was done.
-
-    When m candidates could make more than the budget's edges, the exact graph of
-    a random sample of them estimates the edge count (each of the m(m - 1)/2
-    pairs is an edge with the sample's frequency); above the budget, only the
-    first candidates in lifting order are kept (pairing's, then the first
-    lifting's, ...), as many as the estimate says fit.  Any subset of valid quads
-    still gives a certified answer; only dense inputs (double circles) get here.
-    """
-    clock = time.perf_counter()
-    m = len(found.quads)
-    budget = max(EDGE_BUDGET, EDGES_PER_POINT * points.n)
-    if m * (m - 1) // 2 <= budget:
-        return found, {}
-    rng = np.random.default_rng(seed)
-    sample = np.sort(rng.choice(m, size=min(m, _EDGE_SAMPLE), replace=False))
-    k = len(sample)
-    edges = intersection_graph(points, found.quads[sample]).m * (m * (m - 1)) / (k * (k - 1))
-    if edges <= budget:
-        return found, {}
-    keep = int(m * np.sqrt(budget / edges))
-    order = np.lexsort((np.arange(m), found.first_iteration))[:keep]
-    order.sort()  # rows stay lexicographically sorted
-    kept = replace(found, quads=found.quads[order], first_iteration=found.first_iteration[order])
-    seconds = time.perf_counter() - clock
-    return kept, {
-        "budget": budget, "estimated_edges": int(edges), "kept": keep, "of": m, "seconds": seconds,
-    }  # fmt: skip
 
 
 def _layers(found, n: int) -> dict[int, np.ndarray]:
@@ -271,7 +234,9 @@ def quadrangulate(
     work = points.distinct_view  # the quads functions on distinct-point indices
     found = candidate_quads(work, candidates=source.function, lifting=lifting)
     timings.update(found.timings)
-    found, capped = _within_edge_budget(work, found, seed)
+    rows, capped = within_edge_budget(work, found.quads, found.first_iteration, seed)
+    if rows is not None:  # rows stay lexicographically sorted
+        found = replace(found, quads=found.quads[rows], first_iteration=found.first_iteration[rows])
 
     clock = time.perf_counter()
     if executor is None:

@@ -61,6 +61,7 @@ from exactquads.geometry.points import PointSet, as_point_set
 from exactquads.geometry.predicates import canonical_rotation
 from exactquads.mis.greedy import greedy_vertices
 from exactquads.mis.local import local_search
+from exactquads.quads.budget import within_edge_budget
 from exactquads.quads.candidates import candidate_quads, candidate_source
 from exactquads.quads.graph import intersection_graph
 from exactquads.quads.metrics import quad_count_bound
@@ -312,6 +313,10 @@ def solve_tile(task: TileTask) -> dict[str, Any]:
     xs, ys = ints[:, 0][quads], ints[:, 1][quads]
     inside = (xs.min(1) >= x0) & (xs.max(1) <= x1) & (ys.min(1) >= y0) & (ys.max(1) <= y1)
     quads = quads[inside]
+    rows, capped = within_edge_budget(local, quads, found.first_iteration[inside], task.seed)
+    if rows is not None:  # a dense tile keeps its first candidates
+        quads = quads[rows]
+        stats["edge_budget"] = capped
     if len(task.start):  # the start quads first, once each
         quads = np.concatenate([task.start, quads[~_same_rows(quads, task.start)]])
     stats |= {"valid": len(found.quads), "kept": len(quads)}
