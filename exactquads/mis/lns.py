@@ -60,9 +60,9 @@ __all__ = ["lns"]
 
 _REDUCE_SHARE = 0.15  # of the time limit, at most, on the reductions
 _LP_SHARE = 0.5  # of the time left, at most, on the LP relaxation
-_REGION = 1500  # vertices of the first region
-_REGION_MIN, _REGION_MAX = 200, 6000
-_SUB_SECONDS = 4.0  # time limit of one region's MILP
+_REGION = 800  # vertices of the first region
+_REGION_MIN, _REGION_MAX = 200, 2000
+_SUB_SECONDS = 2.0  # time limit of one region's MILP
 _FAST = 0.5  # a region solved faster than this lets the ball grow
 _TUBE = 0.7  # chance of a region between two holes instead of a ball around one
 _HOLE_APART, _HOLE_REACH = 3, 10  # graph distances of the second hole
@@ -183,7 +183,7 @@ def lns(
         return finish(incumbent, bound)
 
     current = _kernel_start(kernel, incumbent, original.n)
-    search = _Search(csr, matrix, current, seed)
+    search = _Search(csr, matrix, current, seed, y)
     progress.append((time.perf_counter() - clock, taken + search.size))
     while taken + search.size < bound and time.perf_counter() < deadline:
         if search.step(deadline):
@@ -196,9 +196,17 @@ def lns(
 class _Search:
     """The incumbent on the kernel and one region MILP per :meth:`step`."""
 
-    def __init__(self, graph: Graph, matrix: sp.csr_array, start: np.ndarray, seed) -> None:
+    def __init__(
+        self, graph: Graph, matrix: sp.csr_array, start: np.ndarray, seed, duals: np.ndarray
+    ) -> None:
         self.graph = graph
+        self.rows = sp.csr_array(matrix)
         self.columns = sp.csc_array(matrix)
+        self.duals = np.clip(np.nan_to_num(duals, nan=0.0, posinf=0.0), 0.0, 1.0)
+        self.cover = self.columns.T @ self.duals  # (A^T y)_v
+        self.adjacency = sp.csr_array(
+            (np.ones(graph.indices.size), graph.indices, graph.indptr), shape=(graph.n, graph.n)
+        )
         self.member = np.zeros(graph.n, dtype=bool)
         self.member[start] = True
         self.rng = np.random.default_rng(seed)
@@ -222,6 +230,21 @@ class _Search:
         tight[self.member] = graph.n
         return np.flatnonzero(tight <= max(int(tight.min()), 1))
 
+    def _penalty(self) -> np.ndarray:
+        """Per vertex, the incumbent's share of the LP gap ``L(y) - |I|`` near it.
+
+        ``L(y) - |I|`` is a sum of local terms: ``y_r`` times the slack of each row
+        (spread over its members), ``1 - (A^T y)_v`` of a vertex left out and
+        ``(A^T y)_v - 1`` of one taken (clipped at 0). A region whose rearrangement
+        gains one vertex must lower these terms by one, so regions are drawn where
+        they are large (each vertex's term plus its neighbours')."""
+        member = self.member
+        slack = np.clip(1.0 - self.rows @ member.astype(np.float64), 0.0, None)
+        per_row = self.duals * slack / np.maximum(np.diff(self.rows.indptr), 1)
+        own = np.clip(np.where(member, self.cover - 1.0, 1.0 - self.cover), 0.0, None)
+        term = own + self.columns.T @ per_row
+        return term + self.adjacency @ term
+
     def _distances(self, source: int) -> np.ndarray:
         """Breadth-first distances from `source` (-1: unreached)."""
         graph = self.graph
@@ -243,13 +266,14 @@ class _Search:
         holes = self._holes()
         if holes.size == 0:
             holes = np.arange(self.graph.n)
-        a = int(self.rng.choice(holes))
+        weight = self._penalty()
+        a = int(self.rng.choice(holes, p=_normalised(weight[holes])))
         from_a = self._distances(a)
         score = from_a.astype(np.float64)
         apart = from_a[holes]
         others = holes[(apart >= _HOLE_APART) & (apart <= _HOLE_REACH)]
         if others.size and self.rng.random() < _TUBE:
-            b = int(self.rng.choice(others))
+            b = int(self.rng.choice(others, p=_normalised(weight[others])))
             from_b = self._distances(b)
             score = np.where(from_b >= 0, from_a + from_b - from_a[b], -1).astype(np.float64)
         score[score < 0] = np.inf
@@ -363,3 +387,9 @@ def _region_milp(
     if chosen.size < goal or (pattern[:, chosen].sum(axis=1) > 1).any():
         return None, "time"
     return chosen, "found"
+
+
+def _normalised(weight: np.ndarray) -> np.ndarray:
+    """Probabilities proportional to `weight` (uniform where all vanish)."""
+    weight = weight + 1e-9
+    return weight / weight.sum()

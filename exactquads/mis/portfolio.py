@@ -7,7 +7,7 @@ callable, like networkx's ``flow_func=``) inside one strategy:
    (for quad graphs: the triangle-pairing baseline) are compared; the largest is
    handed to the solver. A start that reaches ``upper_bound`` is optimal, and no
    search is run. The time budget counts from here: starts are not search.
-2. **Layered exact subproblems.** ``layers`` are growing vertex subsets (for quad
+2. **Layered exact subproblems** (``"local"``). ``layers`` are growing vertex subsets (for quad
    graphs: the quads of the first k liftings plus the pairing's quads). Each
    subproblem's optimum is an independent set of the whole graph, and a small one
    is solved in seconds where the whole graph is not (700 random points, 100
@@ -22,11 +22,12 @@ budget), ``"local"`` (subproblems in half of the time when the graph has at most
 60,000 vertices, then iterated local search from the best set; 10 s by default)
 and ``"exact"`` (60 s by default, wall-clock from the call of :func:`solve`,
 starts and cliques included): :func:`~exactquads.mis.lns.lns`, whose exact LP
-bound is computed first; then local search from the best start and the layers
-solved exactly, each stopping at that bound; then the region search with the
-time left. Its answer is never smaller than any start, and an ``"optimal"``
-rests on the caller's ``upper_bound`` or on the exact dual bound
-(``log["lns"]["proof"]``), never on a MILP solver's float verdict.
+bound is computed first; then local search from the best start, stopping at that
+bound; then the region search with the time left ("exact" does not solve the
+layers: the region search gains more in that time). Its answer is never smaller
+than any start, and an ``"optimal"`` rests on the caller's ``upper_bound`` or on
+the exact dual bound (``log["lns"]["proof"]``), never on a MILP solver's float
+verdict.
 
 A solver is a function of one :class:`Problem` returning an :class:`MISResult`
 or the vertices of an independent set; :func:`register_solver` names it.
@@ -64,11 +65,10 @@ __all__ = ["SOLVERS", "Problem", "register_solver", "solve"]
 
 _LOCAL_BUDGET = 10.0  # seconds of mis="local" when no time_limit is given
 _EXACT_BUDGET = 60.0  # seconds of mis="exact" when no time_limit is given
-_LAYER_SHARE = {"local": 0.5, "exact": 0.75}  # of the remaining time, per subproblem
+_LAYER_SHARE = 0.5  # of "local"'s remaining time, per layered subproblem
 _LOCAL_EXACT_SHARE = 0.5  # share of "local"'s time on exact subproblems
 _LOCAL_EXACT_MAX = 60_000  # "local" solves subproblems only below this many vertices
 _EXACT_LOCAL_SHARE = 0.05  # of "exact"'s time on local search from the start
-_EXACT_LAYER_SHARE = 0.3  # of "exact"'s time, at most, on the layered subproblems
 
 
 @dataclass(frozen=True, eq=False)
@@ -289,7 +289,7 @@ def _local(problem: Problem) -> MISResult:
         cliques = problem.cliques()
         deadline += time.perf_counter() - clock  # building cliques is setup, not search
         sub_deadline = time.perf_counter() + _LOCAL_EXACT_SHARE * budget
-        share = _LAYER_SHARE["local"]
+        share = _LAYER_SHARE
         start, _ = _layered(problem, cliques, sub_deadline, final=False, share=share)
     remaining = max(deadline - time.perf_counter(), 0.0)
     result = local_search(
@@ -301,8 +301,10 @@ def _local(problem: Problem) -> MISResult:
 
 def _exact(problem: Problem) -> MISResult:
     """:func:`~exactquads.mis.lns.lns` on the whole graph, refined first (once its
-    bound is known) by local search from the start and exact solves of the small
-    layers; all within the time limit counted from the call of :func:`solve`."""
+    bound is known) by local search from the start; all within the time limit
+    counted from the call of :func:`solve`. The layers are not solved: on 700
+    random points the 20-lifting layer took 15 s and, on half of the sets, ended
+    unproven below its start; the region search does more with that time."""
     graph = problem.graph
     budget = _EXACT_BUDGET if problem.time_limit is None else problem.time_limit
     deadline = problem.started + budget
@@ -318,11 +320,7 @@ def _exact(problem: Problem) -> MISResult:
             upper_bound=bound,
         )
         problem.log["local"] = searched.size
-        best = _best(start, searched.vertices)
-        layered = replace(problem, start=best, upper_bound=bound)
-        share = time.perf_counter() + _EXACT_LAYER_SHARE * (until - time.perf_counter())
-        best, _ = _layered(layered, cliques, share, final=False, share=1.0)
-        return best
+        return _best(start, searched.vertices)
 
     result = lns(
         graph,
