@@ -273,9 +273,8 @@ def quadrangulate(
     proof = {}
     if mis == "exact":  # what an "optimal" rests on (see exactquads.mis.lns)
         proven = chosen.status == "optimal"
-        proof["proven_by"] = (
-            ("counting-bound" if scope == "points" else "exact-dual-bound") if proven else None
-        )
+        basis = (chosen.log.get("lns") or {}).get("proof") or "exact-dual-bound"
+        proof["proven_by"] = ("counting-bound" if scope == "points" else basis) if proven else None
     result = Quadrangulation(
         points=points,
         quads=quads,

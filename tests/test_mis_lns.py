@@ -19,7 +19,7 @@ from test_mis import brute_force_alpha, csr_of, is_independent, small_graphs, st
 
 from exactquads import quadrangulate
 from exactquads.mis import solve
-from exactquads.mis.bound import dual_bound
+from exactquads.mis.bound import dual_bound, reduced_cost_fixing
 from exactquads.mis.lns import lns
 from exactquads.pairing import pair_triangles
 from exactquads.paper import pointsets
@@ -47,7 +47,7 @@ def test_lns_equals_brute_force(graph):
     assert result.size == alpha  # small graphs: one region is the whole graph
     if result.status == "optimal":  # re-checked
         assert result.bound == alpha
-        assert result.stats["proof"] in ("exact-dual-bound", "upper_bound")
+        assert result.stats["proof"] in ("exact-dual-bound", "milp", "upper_bound")
 
 
 @settings(max_examples=40, deadline=None)
@@ -70,6 +70,41 @@ def test_dual_bound_of_lp_duals_is_the_lp_floor(graph):
     lp = linprog(-np.ones(n), A_ub=matrix, b_ub=np.ones(matrix.shape[0]), bounds=(0, None))
     duals = -lp.ineqlin.marginals
     assert dual_bound(matrix, duals) == math.floor(-lp.fun + 1e-7)
+
+
+def _independent_sets(n: int, edges: list[tuple[int, int]]):
+    """Every independent set, as a 0/1 vector (brute force over all subsets)."""
+    for mask in range(1 << n):
+        if all(not (mask >> u & 1 and mask >> v & 1) for u, v in edges):
+            yield np.array([mask >> v & 1 for v in range(n)])
+
+
+@settings(max_examples=40, deadline=None)
+@given(small_graphs(max_n=10), st.data())
+def test_reduced_cost_fixing_holds_for_every_large_enough_set(graph, data):
+    n, edges = graph
+    matrix = _edge_rows(n, edges)
+    rows = matrix.shape[0]
+    y = np.array(data.draw(st.lists(st.floats(-1, 2), min_size=rows, max_size=rows)))
+    alpha = brute_force_alpha(n, edges)
+    target = data.draw(st.integers(0, alpha + 1))
+    zero, one, tight, slack = reduced_cost_fixing(matrix, y, target)
+    assert (slack >= 0) or target > dual_bound(matrix, y)  # no set when negative
+    for x in _independent_sets(n, edges):
+        if x.sum() >= target:  # every such set obeys the fixing
+            assert not x[zero].any() and x[one].all()
+            assert (matrix[tight] @ x == 1).all()
+
+
+def test_complementary_milp_finds_or_refutes_the_lp_floor():
+    even = lns(nx.cycle_graph(100), time_limit=20, seed=0)  # LP 50, integral
+    assert even.size == 50 and even.status == "optimal"
+    assert even.stats["complementary"]["outcome"] == "found"
+    assert even.stats["proof"] == "exact-dual-bound"
+    pentagons = nx.disjoint_union(nx.cycle_graph(5), nx.cycle_graph(5))  # LP 5, alpha 4
+    odd = lns(pentagons, time_limit=20, seed=0)
+    assert odd.stats["lp"]["bound"] == 5 and odd.stats["complementary"]["outcome"] == "infeasible"
+    assert (odd.size, odd.bound, odd.status, odd.stats["proof"]) == (4, 4, "optimal", "milp")
 
 
 def test_lns_start_and_refine_never_lose():

@@ -30,7 +30,7 @@ import time
 import numpy as np
 import scipy.sparse as sp
 
-__all__ = ["dual_bound", "lagrangian_bound", "lp_relaxation"]
+__all__ = ["dual_bound", "lagrangian_bound", "lp_relaxation", "reduced_cost_fixing"]
 
 _DUAL_BITS = 30  # multipliers are rounded down to multiples of 2**-_DUAL_BITS
 
@@ -103,19 +103,9 @@ def lagrangian_bound(
     return int(math.floor(value + 1e-6))
 
 
-def dual_bound(matrix: sp.csr_array, duals: np.ndarray) -> int:
-    """``floor(L(y))`` for ``y`` = ``duals`` rounded down to multiples of ``2**-k``, exact.
-
-    Every ``y >= 0`` gives a valid bound, so rounding down (and clipping at 0) any
-    floats, an LP solver's duals included, keeps it sound; the sum is taken in
-    integers (``2**k y`` and ``A^T 2**k y`` fit int64), so no float rounding
-    decides the bound.
-
-    >>> import numpy as np, scipy.sparse as sp
-    >>> triangle = sp.csr_array(np.ones((1, 3)))  # one clique row
-    >>> dual_bound(triangle, np.array([1.0])), dual_bound(triangle, np.array([0.4]))
-    (1, 2)
-    """
+def _scaled(matrix: sp.csr_array, duals: np.ndarray) -> tuple[int, np.ndarray, np.ndarray, int]:
+    """``(2**k, 2**k y, 2**k A^T y, 2**k L(y))`` in integers for ``y`` = ``duals``
+    clipped to [0, 1] and rounded down to multiples of ``2**-k``."""
     matrix = sp.csr_array(matrix)
     rows, n = matrix.shape
     y = np.nan_to_num(np.asarray(duals, dtype=np.float64), nan=0.0, posinf=0.0)
@@ -129,7 +119,55 @@ def dual_bound(matrix: sp.csr_array, duals: np.ndarray) -> int:
     )
     covered = pattern.T @ scaled  # int64, no overflow: per_column * scale < 2**61
     total = int(scaled.sum(dtype=object)) + int((scale - covered).clip(0).sum(dtype=object))
+    return scale, scaled, covered, total
+
+
+def dual_bound(matrix: sp.csr_array, duals: np.ndarray) -> int:
+    """``floor(L(y))`` for ``y`` = ``duals`` rounded down to multiples of ``2**-k``, exact.
+
+    Every ``y >= 0`` gives a valid bound, so rounding down (and clipping at 0) any
+    floats, an LP solver's duals included, keeps it sound; the sum is taken in
+    integers (``2**k y`` and ``A^T 2**k y`` fit int64), so no float rounding
+    decides the bound.
+
+    >>> import numpy as np, scipy.sparse as sp
+    >>> triangle = sp.csr_array(np.ones((1, 3)))  # one clique row
+    >>> dual_bound(triangle, np.array([1.0])), dual_bound(triangle, np.array([0.4]))
+    (1, 2)
+    """
+    scale, _, _, total = _scaled(matrix, duals)
     return total // scale
+
+
+def reduced_cost_fixing(
+    matrix: sp.csr_array, duals: np.ndarray, target: int
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
+    """What every ``x`` in {0, 1} with ``A x <= 1`` and ``sum x >= target`` must do.
+
+    For any ``y >= 0`` and such an ``x``, with ``a = A^T y``,
+
+        sum x <= L(y) - sum_{x_v=0} (1 - a_v)^+ - sum_{x_v=1} (a_v - 1)^+
+                      - sum_r y_r (1 - (A x)_r),
+
+    every subtracted term is ``>= 0``, so each is at most the slack
+    ``L(y) - target``: a vertex with ``a_v - 1`` above it is 0, one with ``1 - a_v``
+    above it is 1, a row with ``y_r`` above it holds exactly one. Decided in
+    integers with ``y`` rounded as in :func:`dual_bound`, so the masks are proven.
+    Returns ``(zero, one, tight, slack)`` (masks of columns, columns, rows; the
+    slack as a float, for reports; negative: no such ``x``).
+
+    >>> import numpy as np, scipy.sparse as sp
+    >>> path = sp.csr_array(np.array([[1, 1, 0], [0, 1, 1]]))  # edges 01, 12
+    >>> zero, one, tight, slack = reduced_cost_fixing(path, np.array([0.6, 0.6]), 2)
+    >>> zero.tolist(), one.tolist(), tight.tolist(), slack
+    ([False, True, False], [True, False, True], [True, True], 0.0)
+    """
+    scale, scaled, covered, total = _scaled(matrix, duals)
+    slack = total - int(target) * scale  # exact: 2**k (L(y) - target)
+    zero = covered - scale > slack
+    one = scale - covered > slack
+    tight = scaled > slack
+    return zero, one, tight, slack / scale
 
 
 def lp_relaxation(

@@ -10,19 +10,30 @@ it proves nothing. Finding the optimum *is* the proof there.
 1. **Bound.** The LP relaxation of the clique rows (HiGHS, interior point); its
    duals give ``floor(L(y))`` by weak duality in exact integers
    (:func:`~exactquads.mis.bound.dual_bound`), sound whatever HiGHS's floats
-   say. The caller's ``refine`` then improves the start up to that bound.
-2. **Search.** Repeatedly free a region: the vertices on near-shortest paths
+   say.
+2. **Complementary MILP.** When ``L(y)`` is within 0.05 of its floor, every set
+   of that size nearly satisfies complementary slackness: the exact reduced
+   costs (:func:`~exactquads.mis.bound.reduced_cost_fixing`) make most clique
+   rows equalities and rule out vertices, and HiGHS decides the rest within a
+   few seconds: a set of the bound's size (proven optimal), or none (then the
+   bound is one less, resting on HiGHS's float verdict: ``proof="milp"``), or
+   time out. The caller's ``refine`` then improves the start up to the bound.
+3. **Search.** Repeatedly free a region: the vertices on near-shortest paths
    between two *holes* (vertices outside the set with at most one neighbour in
    it; on quad graphs, quads over uncovered triangles, and growing by one quad
    needs two uncovered triangles that meet), or a breadth-first ball around
-   one. The incumbent outside is fixed, the region's vertices with a fixed
+   one. Holes are drawn with probability proportional to the incumbent's share
+   of the gap ``L(y) - |I|`` around them (a gain of one must lower those local
+   terms by one; measured on three 700-point sets: 682, 687, 687 against 681,
+   687, 687 uniform, and 680, 686, 685 with the former 1,500-6,000-vertex
+   regions and 4 s MILPs). The incumbent outside is fixed, the region's vertices with a fixed
    neighbour are dropped, and HiGHS decides whether the rest holds one more
    vertex (its LP first, then a feasibility MILP); a region with none gets,
    half of the time, another set of the same size, which moves the
    boundaries of later regions. Regions grow after fast solves and shrink
    after time-outs.
-3. **Stop** when the incumbent reaches the bound (``"optimal"``, proven by the
-   exact bound alone) or time is up (``"feasible"``, with that bound).
+4. **Stop** when the incumbent reaches the bound (``"optimal"``) or time is up
+   (``"feasible"``, with that bound).
 
 Measured (benchmarks/bench_proofs.py --mis700, under the CPU lock of a shared
 2-core machine): see that benchmark; on 700 random points it closes part of
@@ -49,7 +60,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from exactquads import _validate as check
-from exactquads.mis.bound import dual_bound, lp_relaxation
+from exactquads.mis.bound import dual_bound, lp_relaxation, reduced_cost_fixing
 from exactquads.mis.exact import _checked_cliques, _kernel_start, _program, clique_cover
 from exactquads.mis.graph import Graph, as_graph, gather_rows
 from exactquads.mis.local import _start_set
@@ -67,6 +78,8 @@ _FAST = 0.5  # a region solved faster than this lets the ball grow
 _TUBE = 0.7  # chance of a region between two holes instead of a ball around one
 _HOLE_APART, _HOLE_REACH = 3, 10  # graph distances of the second hole
 _PLATEAU = 0.5  # chance of a same-size move in a region with no larger set
+_SLACK = 0.05  # L(y) - floor(L(y)) at most this: try the complementary MILP first
+_COMPLEMENTARY_SECONDS, _COMPLEMENTARY_SHARE = 12.0, 0.25  # its time: at most, of the rest
 _CUT_POOL = 100  # HiGHS's cut pool soft limit in region MILPs (default 10,000: 2x slower)
 
 
@@ -110,10 +123,12 @@ def lns(
     -------
     MISResult
         ``solver="lns"``; ``bound`` the least of the exact LP bound and
-        ``upper_bound``; ``stats["proof"]`` says what an ``"optimal"`` rests on:
-        ``"exact-dual-bound"`` (the LP bound, checked in integers) or
-        ``"upper_bound"`` (the caller's); ``stats["regions"]``,
-        ``stats["improvements"]`` and ``stats["lp"]`` tell how it went.
+        ``upper_bound``, less one if HiGHS declared the complementary MILP
+        infeasible; ``stats["proof"]`` says what an ``"optimal"`` rests on:
+        ``"exact-dual-bound"`` (the LP bound, checked in integers),
+        ``"milp"`` (that verdict) or ``"upper_bound"`` (the caller's);
+        ``stats["lp"]`` (with the exact bound), ``stats["complementary"]``,
+        ``stats["regions"]`` and ``stats["improvements"]`` tell how it went.
     """
     clock = time.perf_counter()
     time_limit = check.seconds(time_limit)
@@ -124,12 +139,14 @@ def lns(
     stats: dict[str, Any] = {"n": original.n, "m": original.m}
     progress: list[tuple[float, int]] = []
 
+    basis = "exact-dual-bound"  # what the bound rests on
+
     def finish(vertices: np.ndarray, bound: int) -> MISResult:
         proof = None
         if upper_bound is not None and upper_bound <= bound:
             bound, proof = int(upper_bound), "upper_bound"
         elif vertices.size >= bound:
-            proof = "exact-dual-bound"
+            proof = basis
         if vertices.size < bound:
             proof = None
         stats["proof"] = proof
@@ -170,9 +187,15 @@ def lns(
         "solved": solved,
         "bound": bound,
         "seconds": time.perf_counter() - lp_clock,
-    }
+    }  # the exact dual bound, also when a MILP verdict lowers the result's bound
     if upper_bound is not None:
         bound = min(bound, int(upper_bound))
+    if incumbent.size < bound and upper_bound != bound:
+        chosen, outcome = _complementary(matrix, y, bound - taken, deadline, stats)
+        if chosen is not None:
+            return finish(kernel.lift(chosen), bound)
+        if outcome == "infeasible":  # HiGHS's verdict: the exact bound stays in stats
+            bound, basis = bound - 1, "milp"
     if refine is not None and incumbent.size < bound and time.perf_counter() < deadline:
         better = refine(incumbent, bound, deadline)
         if better is not None:
@@ -191,6 +214,40 @@ def lns(
     stats.update(search.stats)
     found = kernel.lift(search.chosen())
     return finish(found if found.size >= incumbent.size else incumbent, bound)
+
+
+def _complementary(
+    matrix: sp.csr_array, duals: np.ndarray, target: int, deadline: float, stats: dict
+) -> tuple[np.ndarray | None, str]:
+    """A kernel set of `target` vertices among those the LP duals allow, by HiGHS.
+
+    When ``L(y)`` is within :data:`_SLACK` of `target`, complementary slackness
+    nearly holds for every set of that size: the rows with ``y_r`` above the
+    slack hold exactly one, the vertices with reduced cost above it are out
+    (:func:`~exactquads.mis.bound.reduced_cost_fixing`, exact). On 700 random
+    points (100 liftings) about 9,900 of 17,000 rows become equalities and
+    HiGHS finds a set of ``floor(L)`` in 8 s, or declares none in 0.1 s, where
+    the region search stalls 1-3 below. Returns (kernel vertices or None,
+    outcome as :func:`_region_milp`'s, or "skipped").
+    """
+    zero, one, tight, slack = reduced_cost_fixing(matrix, duals, target)
+    if not 0 <= slack <= _SLACK:
+        return None, "skipped"
+    clock = time.perf_counter()
+    seconds = min(_COMPLEMENTARY_SECONDS, _COMPLEMENTARY_SHARE * (deadline - clock))
+    allowed = np.flatnonzero(~zero)
+    columns = sp.csc_array(matrix)[:, allowed]
+    found, outcome = _region_milp(
+        columns, target, seconds, lp=False, tight=tight, ones=one[allowed]
+    )
+    stats["complementary"] = {
+        "outcome": outcome,
+        "slack": slack,
+        "free": int(allowed.size),
+        "tight_rows": int(tight.sum()),
+        "seconds": time.perf_counter() - clock,
+    }
+    return (None if found is None else allowed[found]), outcome
 
 
 class _Search:
@@ -327,7 +384,13 @@ class _Search:
 
 
 def _region_milp(
-    columns: sp.csc_array, goal: int, seconds: float, *, lp: bool = True
+    columns: sp.csc_array,
+    goal: int,
+    seconds: float,
+    *,
+    lp: bool = True,
+    tight: np.ndarray | None = None,
+    ones: np.ndarray | None = None,
 ) -> tuple[np.ndarray | None, str]:
     """An independent set of at least `goal` vertices of one region, by HiGHS.
 
@@ -336,16 +399,21 @@ def _region_milp(
     relaxation: a region whose LP stays below `goal` has no such set; then a
     feasibility MILP (zero objective, the row ``sum x >= goal``: HiGHS stops at
     the first solution; 5-10x faster than maximising with a start and a cutoff,
-    measured on regions of 1,500 vertices). Returns (chosen positions or None,
-    outcome: "found", "lp_below" or "infeasible" (none exists), "time").
-    These are search decisions: nothing here is part of a proof.
+    measured on regions of 1,500 vertices). Rows of the mask `tight` must
+    hold exactly one vertex, columns of the mask `ones` are 1 (what
+    :func:`~exactquads.mis.bound.reduced_cost_fixing` proves). Returns (chosen
+    positions or None, outcome: "found", "lp_below" or "infeasible" (none
+    exists), "time"). HiGHS's "infeasible" is a floating-point verdict.
     """
     import highspy
 
     n = columns.shape[1]
     columns = sp.csc_array(columns)
     counts = np.bincount(columns.indices, minlength=columns.shape[0])
-    keep = np.flatnonzero(counts >= 2)
+    tight = np.zeros(columns.shape[0], dtype=bool) if tight is None else tight
+    if (tight & (counts == 0)).any():
+        return None, "infeasible"
+    keep = np.flatnonzero((counts >= 2) | tight)
     if keep.size == 0:  # no edge inside
         return (np.arange(n), "found") if n >= goal else (None, "infeasible")
     renumber = np.full(columns.shape[0], -1, dtype=np.int64)
@@ -359,9 +427,11 @@ def _region_milp(
     solver.setOptionValue("output_flag", False)
     solver.setOptionValue("time_limit", max(seconds, 1e-3))
     m = keep.size
-    solver.addRows(m, np.full(m, -np.inf), np.ones(m), 0, np.zeros(m, np.int32),
+    lower = np.where(tight[keep], 1.0, -np.inf)
+    solver.addRows(m, lower, np.ones(m), 0, np.zeros(m, np.int32),
                    np.zeros(0, np.int32), np.zeros(0))  # fmt: skip
-    solver.addCols(n, -np.ones(n), np.zeros(n), np.ones(n), pattern.nnz,
+    low = np.zeros(n) if ones is None else ones.astype(np.float64)
+    solver.addCols(n, -np.ones(n), low, np.ones(n), pattern.nnz,
                    pattern.indptr[:-1].astype(np.int32), pattern.indices.astype(np.int32),
                    pattern.data)  # fmt: skip
     if lp:

@@ -25,9 +25,9 @@ starts and cliques included): :func:`~exactquads.mis.lns.lns`, whose exact LP
 bound is computed first; then local search from the best start, stopping at that
 bound; then the region search with the time left ("exact" does not solve the
 layers: the region search gains more in that time). Its answer is never smaller
-than any start, and an ``"optimal"`` rests on the caller's ``upper_bound`` or on
-the exact dual bound (``log["lns"]["proof"]``), never on a MILP solver's float
-verdict.
+than any start, and ``log["lns"]["proof"]`` says what an ``"optimal"`` rests on:
+the caller's ``upper_bound``, the exact dual bound, or (``"milp"``) HiGHS's
+float verdict that no set reaches that bound.
 
 A solver is a function of one :class:`Problem` returning an :class:`MISResult`
 or the vertices of an independent set; :func:`register_solver` names it.
@@ -332,7 +332,8 @@ def _exact(problem: Problem) -> MISResult:
         refine=refine,
     )
     problem.log["lns"] = {
-        key: result.stats.get(key) for key in ("lp", "regions", "improvements", "proof")
+        key: result.stats.get(key)
+        for key in ("lp", "complementary", "regions", "improvements", "proof")
     }
     return replace(result, solver="exact")
 
