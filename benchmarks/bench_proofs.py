@@ -14,10 +14,10 @@ Run: ``python3 benchmarks/bench_proofs.py [--large] [--time-limit 60]
 ``--mis700 SEEDS`` (e.g. ``0-9``) instead runs the candidate-graph proof:
 ``quadrangulate(random_uniform(700, seed=s), seed=s, mis="exact",
 time_limit=--time-limit)`` (100 liftings' tetrahedra; target: optimal within
-60 s on 8 of 10 sets), printing quads, bound, status, the MIS stage's wall
+60 s on 8 of 10 sets), printing quads, bound, status, what an "optimal" rests on, the MIS stage's wall
 seconds against its limit, the whole call's seconds, the default pipeline's
 quads on the same input and seed, and how the search went (start sizes, LP
-bound, regions, improvements).
+bound, the complementary MILP's outcome, regions, improvements).
 """
 
 from __future__ import annotations
@@ -102,6 +102,7 @@ def measure_mis(seed: int, time_limit: float) -> dict:
         "local": detail.get("local"),
         "layers": [(e["layer"], e["size"], e["status"]) for e in detail.get("layers", [])],
         "lp": lns.get("lp"),
+        "complementary": lns.get("complementary"),
         "regions": lns.get("regions"),
         "improvements": lns.get("improvements"),
     }
@@ -109,8 +110,8 @@ def measure_mis(seed: int, time_limit: float) -> dict:
 
 def mis700(seeds: list[int], time_limit: float) -> list[dict]:
     print(
-        f"{'set':>14} {'quads/bound':>11} {'status':>8} {'mis s':>6} {'call s':>6} "
-        f"{'default':>7}  search"
+        f"{'set':>14} {'quads/bound':>11} {'status':>8} {'proven by':>16} {'mis s':>6} "
+        f"{'call s':>6} {'default':>7}  search"
     )
     rows = []
     for seed in seeds:
@@ -119,15 +120,23 @@ def mis700(seeds: list[int], time_limit: float) -> list[dict]:
         lp = row["lp"] or {}
         print(
             f"{row['set']:>14} {row['quads']:>5}/{row['bound']:<5} {row['status']:>8} "
+            f"{row['proven_by'] or '-':>16} "
             f"{row['mis_seconds']:>6.1f} {row['seconds']:>6.1f} {row['default']:>7}  "
             f"start {row['start']} local {row['local']} layers {row['layers']} "
             f"LP {lp.get('value', float('nan')):.2f} ({lp.get('seconds', float('nan')):.1f} s) "
+            f"complementary {_outcome(row['complementary'])} "
             f"regions {row['regions']} improvements {row['improvements']}",
             flush=True,
         )
     optimal = sum(row["status"] == "optimal" for row in rows)
     print(f"optimal on {optimal} of {len(rows)}")
     return rows
+
+
+def _outcome(complementary: dict | None) -> str:
+    if not complementary:
+        return "-"
+    return f"{complementary['outcome']} ({complementary['seconds']:.1f} s)"
 
 
 def _seeds(text: str) -> list[int]:

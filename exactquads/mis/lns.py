@@ -26,12 +26,14 @@ it proves nothing. Finding the optimum *is* the proof there.
    of the gap ``L(y) - |I|`` around them (a gain of one must lower those local
    terms by one; measured on three 700-point sets: 682, 687, 687 against 681,
    687, 687 uniform, and 680, 686, 685 with the former 1,500-6,000-vertex
-   regions and 4 s MILPs). The incumbent outside is fixed, the region's vertices with a fixed
-   neighbour are dropped, and HiGHS decides whether the rest holds one more
-   vertex (its LP first, then a feasibility MILP); a region with none gets,
-   half of the time, another set of the same size, which moves the
-   boundaries of later regions. Regions grow after fast solves and shrink
-   after time-outs.
+   regions and 4 s MILPs). The incumbent outside is fixed; the region's
+   vertices with a fixed neighbour are dropped, and so are those that no set
+   of the bound's size contains (exact reduced costs: seed 0 then reached its
+   optimum 682 in 33 s instead of 681 in 60 s); HiGHS decides whether the rest
+   holds one more vertex than the incumbent had in the region (its LP first,
+   then a feasibility MILP). A region with none gets, half of the time,
+   another set of the same size, which moves the boundaries of later regions.
+   Regions grow after fast solves and shrink after time-outs.
 4. **Stop** when the incumbent reaches the bound (``"optimal"``) or time is up
    (``"feasible"``, with that bound).
 
@@ -206,7 +208,9 @@ def lns(
         return finish(incumbent, bound)
 
     current = _kernel_start(kernel, incumbent, original.n)
-    search = _Search(csr, matrix, current, seed, y)
+    # every set of the bound's size avoids these: regions choose among the others
+    allowed = ~reduced_cost_fixing(matrix, y, bound - taken)[0]
+    search = _Search(csr, matrix, current, seed, y, allowed)
     progress.append((time.perf_counter() - clock, taken + search.size))
     while taken + search.size < bound and time.perf_counter() < deadline:
         if search.step(deadline):
@@ -254,12 +258,19 @@ class _Search:
     """The incumbent on the kernel and one region MILP per :meth:`step`."""
 
     def __init__(
-        self, graph: Graph, matrix: sp.csr_array, start: np.ndarray, seed, duals: np.ndarray
+        self,
+        graph: Graph,
+        matrix: sp.csr_array,
+        start: np.ndarray,
+        seed,
+        duals: np.ndarray,
+        allowed: np.ndarray,
     ) -> None:
         self.graph = graph
         self.rows = sp.csr_array(matrix)
         self.columns = sp.csc_array(matrix)
         self.duals = np.clip(np.nan_to_num(duals, nan=0.0, posinf=0.0), 0.0, 1.0)
+        self.allowed = allowed
         self.cover = self.columns.T @ self.duals  # (A^T y)_v
         self.adjacency = sp.csr_array(
             (np.ones(graph.indices.size), graph.indices, graph.indptr), shape=(graph.n, graph.n)
@@ -353,8 +364,9 @@ class _Search:
         fixed = np.flatnonzero(self.member & ~inside)
         blocked = np.zeros(graph.n, dtype=bool)
         blocked[gather_rows(graph.indptr, graph.indices, fixed)] = True
-        free = ball[~blocked[ball]]
-        have = int(self.member[free].sum())
+        unblocked = ball[~blocked[ball]]
+        have = int(self.member[unblocked].sum())
+        free = unblocked[self.allowed[unblocked]]
         seconds = min(_SUB_SECONDS, deadline - time.perf_counter())
         if seconds <= 0:
             return False
@@ -375,7 +387,7 @@ class _Search:
             self.stats["plateau"] = self.stats.get("plateau", 0) + (found is not None)
         if found is None:
             return False
-        self.member[free] = False
+        self.member[unblocked] = False
         self.member[free[found]] = True
         if found.size <= have:
             return False
