@@ -143,5 +143,5 @@ def test_exact_pipeline_never_returns_less_than_the_heuristics(candidates):
         rivals["pairing"] = len(pair_triangles(points, seed=2).quads)
     assert len(exact.quads) >= max(rivals.values()), rivals
     if exact.status == "optimal":
-        assert exact.stats["proven_by"] in ("counting-bound", "exact-dual-bound")
+        assert exact.stats["proven_by"] in ("counting-bound", "exact-dual-bound", "milp")
         assert exact.bound == len(exact.quads)
