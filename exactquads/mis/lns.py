@@ -37,9 +37,13 @@ it proves nothing. Finding the optimum *is* the proof there.
 4. **Stop** when the incumbent reaches the bound (``"optimal"``) or time is up
    (``"feasible"``, with that bound).
 
-Measured (benchmarks/bench_proofs.py --mis700, under the CPU lock of a shared
-2-core machine): see that benchmark; on 700 random points it closes part of
-the gap between the layered solve and the bound, not all of it in 60 s.
+Measured (``benchmarks/bench_proofs.py --mis700 0-9 --time-limit 60``, one
+core of a 2-core machine): ``quadrangulate(mis="exact")`` on 700 random points,
+100 liftings, ends optimal on 7 of 10 sets (23-56 s; one by the ``"milp"``
+verdict, in 0.1 s) where the layered solve before the region search made 3;
+the other three end one quad below the exact bound (686/687, 687/688,
+689/690), a bound that may not be reachable: proving that takes branch and
+bound that does not fit in a minute.
 
 The graph is never geometry: only CSR adjacency and clique rows.
 
