@@ -14,10 +14,11 @@ Run: ``python3 benchmarks/bench_proofs.py [--large] [--time-limit 60]
 ``--mis700 SEEDS`` (e.g. ``0-9``) instead runs the candidate-graph proof:
 ``quadrangulate(random_uniform(700, seed=s), seed=s, mis="exact",
 time_limit=--time-limit)`` (100 liftings' tetrahedra; target: optimal within
-60 s on 8 of 10 sets), printing quads, bound, status, what an "optimal" rests on, the MIS stage's wall
-seconds against its limit, the whole call's seconds, the default pipeline's
-quads on the same input and seed, and how the search went (start sizes, LP
-bound, the complementary MILP's outcome, regions, improvements).
+60 s on 8 of 10 sets), printing quads, bound, status, what an "optimal" rests
+on, the MIS stage's wall seconds against its limit, the whole call's seconds,
+the default pipeline's quads on the same input and seed, and how the search
+went (start sizes, LP bound, the complementary MILP's outcome, regions,
+improvements).
 """
 
 from __future__ import annotations
