@@ -25,6 +25,7 @@ from exactquads import tiling
 from exactquads.errors import InputError
 from exactquads.geometry.hull import hull
 from exactquads.geometry.points import as_point_set
+from exactquads.mis.portfolio import time_budget
 from exactquads.optimum import maximum_quadrangulation
 from exactquads.pairing import maximum_matching
 from exactquads.quads.budget import within_edge_budget
@@ -50,6 +51,7 @@ MIS_SOLVERS = mis_solvers.SOLVERS
 
 _MATCHING_MAX_TRIANGLES = 6000  # networkx matching above this is slow (minutes at 2e4)
 _LAYERS = (5, 20, 40)  # liftings per exact subproblem, before the full graph
+_CLIQUE_SHARE = 0.25  # of the solver's time, at most, on the diagonal cliques
 
 
 def _rows_in(quads: np.ndarray, targets: np.ndarray, n: int) -> np.ndarray:
@@ -250,6 +252,8 @@ def quadrangulate(
 
     clock = time.perf_counter()
     ceiling = quad_count_bound(points.n, h, collinear=collinear)
+    budget = time_budget(mis, time_limit)  # the cliques get at most a share of it
+    clique_deadline = None if budget is None else clock + _CLIQUE_SHARE * budget
     chosen = mis_solvers.solve(
         graph,
         mis,
@@ -257,7 +261,7 @@ def quadrangulate(
             "pairing": _pairing_start(found, points.n, graph, seed),
             "tetra": _tetra_start(found, graph),
         },
-        cliques=lambda: diagonal_cliques(work, found.quads, graph),
+        cliques=lambda: diagonal_cliques(work, found.quads, graph, deadline=clique_deadline),
         layers=lambda: _layers(found, points.n),
         time_limit=time_limit,
         upper_bound=ceiling,

@@ -215,3 +215,30 @@ def test_the_docstring_covers_every_parameter():
     entries = {line for line in parameters.splitlines() if line and not line.startswith(" ")}
     assert entries == set(inspect.signature(quadrangulate).parameters)
     assert rest.splitlines()[0] == "Quadrangulation"
+
+
+def test_the_diagonal_cliques_get_a_share_of_the_time_limit(monkeypatch):
+    # The exact solver's cliques are cut off at a quarter of the time limit (a
+    # partial set of diagonal groups is still a set of cliques), so building them
+    # cannot take the whole budget; without a limit the default budget counts.
+    import time
+
+    from exactquads import pipeline
+    from exactquads.quads.graph import diagonal_cliques
+
+    seen = []
+
+    def recording(*args, deadline=None, **kwargs):
+        seen.append((time.perf_counter(), deadline))
+        return diagonal_cliques(*args, deadline=deadline, **kwargs)
+
+    monkeypatch.setattr(pipeline, "diagonal_cliques", recording)
+    points = FAMILIES["Random"].generate(60, seed=3)
+    for limit, budget in ((8.0, 8.0), (None, 60.0)):
+        seen.clear()
+        began = time.perf_counter()
+        result = quadrangulate(points, iterations=5, seed=1, mis="exact", time_limit=limit)
+        assert certify(points, result.quads).valid
+        assert seen, "the exact solver asked for no cliques"
+        called, deadline = seen[0]
+        assert deadline is not None and began < deadline <= called + 0.25 * budget

@@ -428,3 +428,11 @@ def _layered(
 register_solver("greedy", _greedy, warm_start=False)
 register_solver("local", _local)
 register_solver("exact", _exact)
+
+
+def time_budget(solver: Any, time_limit: float | None) -> float | None:
+    """Seconds a solver of :data:`SOLVERS` runs for: `time_limit`, else its default
+    (10 s for "local", 60 s for "exact"; None: no limit, as for "greedy")."""
+    if time_limit is not None:
+        return time_limit
+    return {"local": _LOCAL_BUDGET, "exact": _EXACT_BUDGET}.get(solver)
