@@ -5,7 +5,8 @@ uniform integer points in [0, 2**24)^2, K liftings, ``quadrangulate(...,
 tile_size=0)`` (untiled) or :func:`exactquads.tiling.tiled_quadrangulate`
 (serial, or ``--workers N`` processes). Reported per run: quads, rate, wall
 seconds, peak RSS of the main process and of the largest worker, bytes and
-seconds per point, tiles, and per-tile medians (seen points, seconds, quads).
+seconds per point, tiles, per-tile medians (seen points, seconds, quads) and
+the quads the seam windows gained.
 Then the growth exponents a of wall ~ n^a and peak ~ n^a per mode (least
 squares on log-log). Every run's result is certified again, timed alone.
 ``--files`` runs tiled on point files (e.g. CG:SHOP instances).
@@ -102,6 +103,7 @@ def measure(source: str, mode: str, iterations: int, tile_size: int, workers: in
         for key in ("seen", "seconds", "chosen", "fixed", "edges"):
             row[f"tile_median_{key}"] = float(np.median([t[key] for t in tiles]))
         row["tile_max_seconds"] = max(t["seconds"] for t in tiles)
+        row["seams"] = result.stats["seams"]  # windows, solved, released, gained
     return row
 
 
@@ -169,7 +171,8 @@ def main() -> None:
             f"rate={row['rate']:.3f} wall={row['wall_s']:8.1f}s cpu={row['cpu_s']:8.1f}s "
             f"peak={max(row['peak_bytes'], row['peak_children_bytes']) / 2**30:6.2f}GiB "
             f"{row['bytes_per_point'] / 1e3:6.1f}kB/pt {row['seconds_per_point'] * 1e3:6.3f}ms/pt "
-            f"tiles={row.get('tiles', '-')} certified={row['certified']} "
+            f"tiles={row.get('tiles', '-')} "
+            f"seam_gain={row.get('seams', {}).get('gained', '-')} certified={row['certified']} "
             f"certify={row['certify_s']:.1f}s",
             flush=True,
         )
