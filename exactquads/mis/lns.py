@@ -42,8 +42,10 @@ core of a 2-core machine): ``quadrangulate(mis="exact")`` on 700 random points,
 100 liftings, ends optimal on 7 of 10 sets (23-56 s; one by the ``"milp"``
 verdict, in 0.1 s) where the layered solve before the region search made 3;
 the other three end one quad below the exact bound (686/687, 687/688,
-689/690), a bound that may not be reachable: proving that takes branch and
-bound that does not fit in a minute.
+689/690). A set of 690 exists on the last (other search paths found it),
+so there the search falls short, not the bound; and the sets near the
+limit tip either way with the search's path (two 10-set runs: 7 and 7
+optimal, on different sets).
 
 The graph is never geometry: only CSR adjacency and clique rows.
 
