@@ -63,18 +63,17 @@ a "feasible" answer) names what the claim rests on:
 The answer itself never rests on floats: every tiling HiGHS returns is
 checked in integers (rows met exactly) and the quads are certified.
 
-Measured (benchmarks/bench_proofs.py, 2 cores shared with other work, so
-seconds are upper bounds): on every set of up to 40 points tried the optimum
-equals the floor of the LP bound, so the first restricted MILP (one node)
-closes the proof.  40 uniform points (4 seeds; 2,300 triangles, 3,000 quads,
-780 rows): 33, 34, 35, 33 quads proven in 1-10 s (the default pipeline: 32,
-33, 35, 31); extreme(40) 29 in 1.7 s (default 27); the 40-point double circle
-(78,220 quads) 18 in 26 s (default 15); 40 points with duplicates (32
-distinct) 25 in 1.9 s; the 6 x 6 grid, a 30-gon plus centre and 40
-cocircular points reach floor(q) at once (start or closed form).  At 100
-points: extreme 77 proven in 23 s (default 72); uniform and cross stayed
-open under heavy load (uniform 88 of bound 90, LP 90.5, in 90 s; cross 95 of
-97 in 300 s).
+Measured (benchmarks/bench_proofs.py, one core of its own): on every set of
+up to 40 points tried the optimum equals the floor of the LP bound, so the
+first restricted MILP (one node) closes the proof.  40 uniform points (4
+seeds; 2,300 triangles, 3,000 quads, 780 rows): 33, 34, 35, 33 quads proven
+in 0.3-0.6 s (the default pipeline: 32, 33, 35, 31); extreme(40) 29 in 0.4 s
+(default 27); the 40-point double circle (78,220 quads) 18 in 47.5 s
+(default 15); 40 points with duplicates (32 distinct) 25 in 0.4 s; the 6 x 6
+grid, a 30-gon plus centre and 40 cocircular points reach floor(q) at once
+(start or closed form).  At 100 points: extreme 77 in 2.0 s (default 72);
+cross 97 in 5.8 s, the exact start reaching floor(q); uniform 90 in 9.1 s,
+closed by the LP bound 90.5 (323 s before the exact start was added).
 
 Examples
 --------
