@@ -51,7 +51,7 @@ MIS_SOLVERS = mis_solvers.SOLVERS
 
 _MATCHING_MAX_TRIANGLES = 6000  # networkx matching above this is slow (minutes at 2e4)
 _LAYERS = (5, 20, 40)  # liftings per exact subproblem, before the full graph
-_CLIQUE_SHARE = 0.25  # of the solver's time, at most, on the diagonal cliques
+_CLIQUE_SHARE = 0.25  # of the exact solver's time, at most, on the diagonal cliques
 
 
 def _rows_in(quads: np.ndarray, targets: np.ndarray, n: int) -> np.ndarray:
@@ -252,8 +252,11 @@ def quadrangulate(
 
     clock = time.perf_counter()
     ceiling = quad_count_bound(points.n, h, collinear=collinear)
-    budget = time_budget(mis, time_limit)  # the cliques get at most a share of it
-    clique_deadline = None if budget is None else clock + _CLIQUE_SHARE * budget
+    # "exact"'s limit is wall clock for the whole call, so its cliques get a share
+    # of it; "local" counts building them as setup (mis.portfolio)
+    clique_deadline = None
+    if mis == "exact":
+        clique_deadline = clock + _CLIQUE_SHARE * time_budget(mis, time_limit)
     chosen = mis_solvers.solve(
         graph,
         mis,

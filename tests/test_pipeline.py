@@ -242,3 +242,6 @@ def test_the_diagonal_cliques_get_a_share_of_the_time_limit(monkeypatch):
         assert seen, "the exact solver asked for no cliques"
         called, deadline = seen[0]
         assert deadline is not None and began < deadline <= called + 0.25 * budget
+    seen.clear()  # "local" (layered subproblems from 25 liftings) builds them as setup
+    quadrangulate(points, iterations=25, seed=1, mis="local", time_limit=2.0)
+    assert seen and all(deadline is None for _, deadline in seen)
