@@ -179,22 +179,8 @@ def make_tiles(points: Any, tile_size: int, *, halo: float = HALO) -> list[Tile]
     ``sqrt(width * height / points)`` of the leaf (at least one rank, and
     enough for thin leaves on a line).
     """
-    ps = as_point_set(points)
-    if tile_size < 4:
-        raise InputError(f"tile_size must be at least 4, got {tile_size}")
-    ranks = _Ranks(ps)
-    rx, ry = ranks.rx, ranks.ry
-    tiles = []
-    for own in _kd_split(rx, ry, tile_size)[0]:
-        x0, x1, y0, y1 = (
-            int(v) for v in (rx[own].min(), rx[own].max(), ry[own].min(), ry[own].max())
-        )
-        width, height, count = x1 - x0 + 1, y1 - y0 + 1, len(own)
-        spacing = max(np.sqrt(width * height / count), (width + height) / count, 1.0)
-        grow = int(np.ceil(halo * spacing))
-        rect = ranks.clip((x0 - grow, x1 + grow, y0 - grow, y1 + grow))
-        tiles.append(Tile(own=own, seen=ranks.inside(rect), rect=rect))
-    return tiles
+    ranks = _Ranks(as_point_set(points))
+    return _tiles(ranks, ranks.split(tile_size)[0], halo)
 
 
 def seam_windows(
@@ -212,11 +198,29 @@ def seam_windows(
     point it sees.  Each further pass cuts the seams again, shifted along them by
     a fraction of a window, so the cuts of one pass lie inside windows of the next.
     """
-    ps = as_point_set(points)
-    ranks = _Ranks(ps)
+    ranks = _Ranks(as_point_set(points))
+    return _windows(ranks, ranks.split(tile_size)[1], width, length, passes)
+
+
+def _tiles(ranks: _Ranks, leaves: list[np.ndarray], halo: float) -> list[Tile]:
+    rx, ry = ranks.rx, ranks.ry
+    tiles = []
+    for own in leaves:
+        x0, x1, y0, y1 = (
+            int(v) for v in (rx[own].min(), rx[own].max(), ry[own].min(), ry[own].max())
+        )
+        width, height, count = x1 - x0 + 1, y1 - y0 + 1, len(own)
+        spacing = max(np.sqrt(width * height / count), (width + height) / count, 1.0)
+        grow = int(np.ceil(halo * spacing))
+        rect = ranks.clip((x0 - grow, x1 + grow, y0 - grow, y1 + grow))
+        tiles.append(Tile(own=own, seen=ranks.inside(rect), rect=rect))
+    return tiles
+
+
+def _windows(ranks: _Ranks, seams: list, width: float, length: float, passes: int) -> list[Tile]:
     windows = []
     for shift in range(passes):
-        for axis, position, low, high, spacing in _kd_split(ranks.rx, ranks.ry, tile_size)[1]:
+        for axis, position, low, high, spacing in seams:
             half, piece = int(np.ceil(width * spacing)), int(np.ceil(length * spacing))
             across = (position - half, position + half)
             for start in range(low + shift * piece // passes, high + 1, piece):
@@ -228,14 +232,21 @@ def seam_windows(
 
 
 class _Ranks:
-    """Dense ranks of a point set's coordinates, and the points in a closed rank rectangle."""
+    """Dense ranks of a point set's coordinates (and the distinct values they rank),
+    the points in a closed rank rectangle, and the k-d split on the ranks."""
 
     def __init__(self, ps: PointSet) -> None:
-        self.rx = _dense_ranks(ps.ints[:, 0])[1]
-        self.ry = _dense_ranks(ps.ints[:, 1])[1]
+        self.x_values, self.rx = _dense_ranks(ps.ints[:, 0])
+        self.y_values, self.ry = _dense_ranks(ps.ints[:, 1])
         self.by_x = np.argsort(self.rx, kind="stable")
         self.sorted_rx = self.rx[self.by_x]
         self.top = (int(self.rx.max()), int(self.ry.max()))
+
+    def split(self, tile_size: int) -> tuple[list[np.ndarray], list]:
+        """:func:`_kd_split` of the points: leaves and seams."""
+        if tile_size < 4:
+            raise InputError(f"tile_size must be at least 4, got {tile_size}")
+        return _kd_split(self.rx, self.ry, tile_size)
 
     def clip(self, rect: tuple[int, int, int, int]) -> tuple[int, int, int, int]:
         x0, x1, y0, y1 = rect
@@ -246,6 +257,16 @@ class _Ranks:
         begin, end = np.searchsorted(self.sorted_rx, [rect[0], rect[1] + 1])
         slab = self.by_x[begin:end]
         return np.sort(slab[(self.ry[slab] >= rect[2]) & (self.ry[slab] <= rect[3])])
+
+    def box(self, rect) -> tuple:
+        """Exact coordinate bounds (x0, x1, y0, y1) of a rank rectangle."""
+        x0, x1, y0, y1 = rect
+        return (self.x_values[x0], self.x_values[x1], self.y_values[y0], self.y_values[y1])
+
+    def boxes(self, quads: np.ndarray) -> np.ndarray:
+        """Rank bounding boxes (x0, x1, y0, y1) of quads given as distinct-point rows."""
+        x, y = self.rx[quads], self.ry[quads]
+        return np.stack([x.min(1), x.max(1), y.min(1), y.max(1)], axis=1)
 
 
 def _meet(rects: np.ndarray, a: int | slice, b: np.ndarray | slice) -> np.ndarray:
@@ -444,16 +465,17 @@ def tiled_quadrangulate(
         raise InputError(f"iterations must be at least 1, got {iterations}")
 
     clock = time.perf_counter()
-    tiles = make_tiles(ps, tile_size, halo=halo)
+    ranks = _Ranks(ps)
+    leaves, lines = ranks.split(tile_size)
+    tiles = _tiles(ranks, leaves, halo)
     classes = colour_classes(tiles)
-    windows = seam_windows(ps, tile_size) if seams else []
+    windows = _windows(ranks, lines, SEAM_WIDTH, SEAM_LENGTH, SEAM_PASSES) if seams else []
     seeds = np.random.SeedSequence(seed).spawn(len(tiles) + len(windows))
     timings["tiling"] = time.perf_counter() - clock
 
     clock = time.perf_counter()
     chosen: list[np.ndarray] = [np.zeros((0, 4), dtype=np.int64)] * len(tiles)
     boxes: list[np.ndarray] = [np.zeros((0, 4), dtype=np.int64)] * len(tiles)
-    rx, ry = _dense_ranks(ps.ints[:, 0]), _dense_ranks(ps.ints[:, 1])
     rects = np.array([t.rect for t in tiles], dtype=np.int64)
     per_tile: list[dict[str, Any]] = [{}] * len(tiles)
     mapper = map if pool is None else pool.map
@@ -468,8 +490,7 @@ def tiled_quadrangulate(
                 rects,
                 chosen,
                 boxes,
-                rx,
-                ry,
+                ranks,
                 seeds[i],
                 iterations,
                 candidates,
@@ -480,7 +501,7 @@ def tiled_quadrangulate(
         for i, answer in zip(members, mapper(solve_tile, tasks), strict=True):
             quads = tiles[i].seen[answer["quads"]]
             chosen[i] = quads
-            boxes[i] = _rank_boxes(rx[1], ry[1], quads)
+            boxes[i] = ranks.boxes(quads)
             per_tile[i] = answer["stats"] | {"tile": i, "class": number}
             done += 1
             if progress is not None:
@@ -493,8 +514,7 @@ def tiled_quadrangulate(
         ps,
         windows,
         quads,
-        rx,
-        ry,
+        ranks,
         seeds[len(tiles) :],
         mapper,
         iterations,
@@ -521,13 +541,7 @@ def tiled_quadrangulate(
     return _finish(ps, quads, h, collinear, stats)
 
 
-def _rank_boxes(rx: np.ndarray, ry: np.ndarray, quads: np.ndarray) -> np.ndarray:
-    """Rank bounding boxes (x0, x1, y0, y1) of quads given as distinct-point rows."""
-    x, y = rx[quads], ry[quads]
-    return np.stack([x.min(1), x.max(1), y.min(1), y.max(1)], axis=1)
-
-
-def _task(ps, tiles, i, rects, chosen, boxes, rx, ry, seed, iterations, candidates, scale):
+def _task(ps, tiles, i, rects, chosen, boxes, ranks, seed, iterations, candidates, scale):
     """The TileTask of tile i: its seen points and the solved neighbours' quads meeting it."""
     tile = tiles[i]
     near = np.flatnonzero(_meet(rects, i, slice(None)))
@@ -540,7 +554,7 @@ def _task(ps, tiles, i, rects, chosen, boxes, rx, ry, seed, iterations, candidat
     return TileTask(
         ints=ps.ints[tile.seen],
         owned=np.isin(tile.seen, tile.own, assume_unique=True),
-        box=_coordinate_box(tile.rect, rx, ry),
+        box=ranks.box(tile.rect),
         fixed=ps.ints[fixed_rows].reshape(-1, 4, 2),
         seed=seed,
         iterations=iterations,
@@ -551,18 +565,11 @@ def _task(ps, tiles, i, rects, chosen, boxes, rx, ry, seed, iterations, candidat
     )
 
 
-def _coordinate_box(rect, rx: tuple, ry: tuple) -> tuple:
-    """Exact coordinate bounds (x0, x1, y0, y1) of a rank rectangle (rx, ry: _dense_ranks)."""
-    x0, x1, y0, y1 = rect
-    return (rx[0][x0], rx[0][x1], ry[0][y0], ry[0][y1])
-
-
 def _repair_seams(
     ps: PointSet,
     windows: list[Tile],
     quads: np.ndarray,
-    rx: tuple[np.ndarray, np.ndarray],
-    ry: tuple[np.ndarray, np.ndarray],
+    ranks: _Ranks,
     seeds: list[np.random.SeedSequence],
     mapper: Callable,
     iterations: int,
@@ -582,7 +589,7 @@ def _repair_seams(
     rects = np.array([w.rect for w in windows], dtype=np.int64).reshape(-1, 4)
     done = 0
     for members in colour_classes(windows) if windows else []:
-        boxes = _rank_boxes(rx[1], ry[1], quads)
+        boxes = ranks.boxes(quads)
         released = np.zeros(len(quads), dtype=bool)
         tasks, owners = [], []
         for i in members:
@@ -601,7 +608,7 @@ def _repair_seams(
                 TileTask(
                     ints=ps.ints[seen],
                     owned=np.ones(len(seen), dtype=bool),
-                    box=_coordinate_box(rect, rx, ry),
+                    box=ranks.box(rect),
                     fixed=ps.ints[quads[meets]].reshape(-1, 4, 2),
                     seed=seeds[i],
                     iterations=iterations,
