@@ -7,6 +7,7 @@ Every "optimal" claim is re-checked against the brute-force independence number
 from __future__ import annotations
 
 import math
+import time
 
 import networkx as nx
 import numpy as np
@@ -18,9 +19,11 @@ from scipy.optimize import linprog
 from test_mis import brute_force_alpha, csr_of, is_independent, small_graphs, structured_graphs
 
 from exactquads import quadrangulate
+from exactquads.errors import InputError
 from exactquads.mis import solve
 from exactquads.mis.bound import dual_bound, reduced_cost_fixing
-from exactquads.mis.lns import lns
+from exactquads.mis.graph import as_graph
+from exactquads.mis.lns import _race, _Search, lns
 from exactquads.pairing import pair_triangles
 from exactquads.paper import pointsets
 
@@ -145,3 +148,46 @@ def test_exact_pipeline_never_returns_less_than_the_heuristics(candidates):
     if exact.status == "optimal":
         assert exact.stats["proven_by"] in ("counting-bound", "exact-dual-bound", "milp")
         assert exact.bound == len(exact.quads)
+
+
+@settings(max_examples=20, deadline=None)
+@given(st.one_of(small_graphs(max_n=16), structured_graphs(max_n=16)))
+def test_lns_with_two_workers_equals_brute_force(graph):
+    if isinstance(graph, nx.Graph):
+        n, edges = graph.number_of_nodes(), list(graph.edges())
+    else:
+        n, edges = graph
+    result = lns(csr_of(n, edges), time_limit=30, seed=0, workers=2)
+    assert is_independent(edges, result.vertices)
+    assert result.size == brute_force_alpha(n, edges) <= result.bound
+
+
+def test_race_ends_when_one_path_reaches_the_goal_and_returns_the_largest():
+    graph = nx.random_geometric_graph(1500, 0.045, seed=5)
+    edges = list(graph.edges())
+    start = np.array(sorted(nx.maximal_independent_set(graph, seed=2)))
+    matrix = _edge_rows(1500, edges)
+
+    def paths():
+        return [
+            _Search(as_graph(csr_of(1500, edges)), matrix, start, seed, np.zeros(matrix.shape[0]),
+                    np.ones(1500, dtype=bool))
+            for seed in (1, 2)
+        ]  # fmt: skip
+
+    grown = []
+    searches = paths()
+    winner = _race(searches, start.size + 1, time.perf_counter() + 60, grown.append)
+    assert winner.size == start.size + 1 == max(grown)  # stopped at the goal
+    assert winner is max(searches, key=lambda s: s.size)
+    assert all(is_independent(edges, s.chosen()) for s in searches)
+    searches = paths()  # an unreachable goal: both run until the deadline
+    winner = _race(searches, 1500, time.perf_counter() + 3, grown.append)
+    assert winner.size == max(s.size for s in searches) > start.size
+    assert all(is_independent(edges, s.chosen()) for s in searches)
+
+
+@pytest.mark.parametrize("workers", [0, -1, 1.5, True])
+def test_lns_refuses_a_bad_worker_count(workers):
+    with pytest.raises(InputError, match="workers"):
+        lns(nx.cycle_graph(5), workers=workers)

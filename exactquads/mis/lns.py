@@ -19,33 +19,39 @@ it proves nothing. Finding the optimum *is* the proof there.
    bound is one less, resting on HiGHS's float verdict: ``proof="milp"``), or
    time out. The caller's ``refine`` then improves the start up to the bound.
 3. **Search.** Repeatedly free a region: the vertices on near-shortest paths
-   between two *holes* (vertices outside the set with at most one neighbour in
-   it; on quad graphs, quads over uncovered triangles, and growing by one quad
-   needs two uncovered triangles that meet), or a breadth-first ball around
-   one. Holes are drawn with probability proportional to the incumbent's share
-   of the gap ``L(y) - |I|`` around them (a gain of one must lower those local
-   terms by one; measured on three 700-point sets: 682, 687, 687 against 681,
-   687, 687 uniform, and 680, 686, 685 with the former 1,500-6,000-vertex
-   regions and 4 s MILPs). The incumbent outside is fixed; the region's
-   vertices with a fixed neighbour are dropped, and so are those that no set
-   of the bound's size contains (exact reduced costs: seed 0 then reached its
-   optimum 682 in 33 s instead of 681 in 60 s); HiGHS decides whether the rest
-   holds one more vertex than the incumbent had in the region (its LP first,
-   then a feasibility MILP). A region with none gets, half of the time,
-   another set of the same size, which moves the boundaries of later regions.
-   Regions grow after fast solves and shrink after time-outs.
-4. **Stop** when the incumbent reaches the bound (``"optimal"``) or time is up
+   between two *spots*, or a breadth-first ball around one. Spots are drawn
+   with probability proportional to the incumbent's share of the gap
+   ``L(y) - |I|`` around them (a gain of one must lower those local terms by
+   one; one below the bound, nearly all of the gap sits in a few clusters of
+   about ten vertices), halved in every region that failed since the set last
+   grew. The incumbent outside is fixed; the region's vertices with a fixed
+   neighbour are dropped, and so are those that no set of the bound's size
+   contains (exact reduced costs); HiGHS decides whether the rest holds one
+   more vertex than the incumbent had in the region (its LP first, then a
+   feasibility MILP). A failed region at a spot that had failed before gets a
+   same-size move (HiGHS maximises random weights from the incumbent's set
+   there), which moves the shortfalls. Regions grow after fast solves and
+   shrink after time-outs.
+4. **Race.** With ``workers`` of 2 or more (default: the CPUs the process may
+   use), that many searches run at once in threads (HiGHS releases the GIL),
+   each with its own random stream, from the same start; the first to reach
+   the bound ends the race, and the largest set wins. Independent paths stall
+   one short of the bound in different places.
+5. **Stop** when the incumbent reaches the bound (``"optimal"``) or time is up
    (``"feasible"``, with that bound).
 
-Measured (``benchmarks/bench_proofs.py --mis700 0-9 --time-limit 60``, one
-core of a 2-core machine): ``quadrangulate(mis="exact")`` on 700 random points,
-100 liftings, ends optimal on 7 of 10 sets (23-56 s; one by the ``"milp"``
-verdict, in 0.1 s) where the layered solve before the region search made 3;
-the other three end one quad below the exact bound (686/687, 687/688,
-689/690). A set of 690 exists on the last (other search paths found it),
-so there the search falls short, not the bound; and the sets near the
-limit tip either way with the search's path (two 10-set runs: 7 and 7
-optimal, on different sets).
+Measured (``benchmarks/bench_proofs.py --mis700 0-9 --time-limit 60``, 2 cores,
+two paths): ``quadrangulate(mis="exact")`` on 700 random points, 100 liftings,
+ends optimal on 9 of 10 sets (17-51 s per call; one by the ``"milp"``
+verdict; the miss stopped at 689 of a bound 690 that a set reaches), and on
+10 of 10 in a run of the same rules before a refactor. One path made 5-7 of
+10, and 7 of 10 with the spots and the halving. Where a path falls short, it
+is stuck one below the bound: from two such sets, spots drawn among all
+vertices found the gain in 6 of 6 tries (1.1-7.4 s), spots drawn among the
+*holes* (vertices outside the set with at most one neighbour in it) in 1 of
+6 within 20 s; without the halving, a path retried the same few regions
+hundreds of times. Two threads solving regions of one path (regions kept
+apart) climbed twice as fast but stalled as often: 6 of 10.
 
 The graph is never geometry: only CSR adjacency and clique rows.
 
@@ -60,8 +66,11 @@ Examples
 from __future__ import annotations
 
 import math
+import os
+import threading
 import time
 from collections.abc import Callable
+from concurrent.futures import ThreadPoolExecutor
 from typing import Any
 
 import numpy as np
@@ -83,11 +92,13 @@ _REGION = 800  # vertices of the first region
 _REGION_MIN, _REGION_MAX = 200, 2000
 _SUB_SECONDS = 2.0  # time limit of one region's MILP
 _FAST = 0.5  # a region solved faster than this lets the ball grow
-_TUBE = 0.7  # chance of a region between two holes instead of a ball around one
-_HOLE_APART, _HOLE_REACH = 3, 10  # graph distances of the second hole
-_PLATEAU = 0.5  # chance of a same-size move in a region with no larger set
+_TUBE = 0.7  # chance of a region between two spots instead of a ball around one
+_SPOT_APART, _SPOT_REACH = 3, 10  # graph distances of the second spot
+_DECAY = 0.5  # factor on the spot weights of a region that failed since the set grew
+_PLATEAU_SECONDS = 1.0  # time limit of a same-size move's MILP (it keeps the best set)
 _SLACK = 0.05  # L(y) - floor(L(y)) at most this: try the complementary MILP first
 _COMPLEMENTARY_SECONDS, _COMPLEMENTARY_SHARE = 12.0, 0.25  # its time: at most, of the rest
+_WORKERS_MAX = 4  # search paths at most (threads; measured with 1 and 2)
 _CUT_POOL = 100  # HiGHS's cut pool soft limit in region MILPs (default 10,000: 2x slower)
 
 
@@ -100,6 +111,7 @@ def lns(
     upper_bound: int | None = None,
     seed: int | None = None,
     refine: Callable[[np.ndarray, int, float], Any] | None = None,
+    workers: int | None = None,
 ) -> MISResult:
     """A maximum independent set by region MILPs, proven by an exact LP dual bound.
 
@@ -126,6 +138,9 @@ def lns(
         deadline); returns an independent set to search from instead, if
         larger (checked), e.g. the result of other heuristics that stop at the
         bound.
+    workers
+        Independent search paths racing in threads (default: the CPUs this
+        process may use, at most 4).
 
     Returns
     -------
@@ -140,6 +155,7 @@ def lns(
     """
     clock = time.perf_counter()
     time_limit = check.seconds(time_limit)
+    workers = _workers() if workers is None else check.integer(workers, "workers", low=1)
     deadline = math.inf if time_limit is None else clock + time_limit
     original = as_graph(graph)
     incumbent = np.zeros(0, dtype=np.int64) if start is None else _start_set(original, start)
@@ -216,14 +232,48 @@ def lns(
     current = _kernel_start(kernel, incumbent, original.n)
     # every set of the bound's size avoids these: regions choose among the others
     allowed = ~reduced_cost_fixing(matrix, y, bound - taken)[0]
-    search = _Search(csr, matrix, current, seed, y, allowed)
-    progress.append((time.perf_counter() - clock, taken + search.size))
-    while taken + search.size < bound and time.perf_counter() < deadline:
-        if search.step(deadline):
-            progress.append((time.perf_counter() - clock, taken + search.size))
-    stats.update(search.stats)
-    found = kernel.lift(search.chosen())
+    streams = np.random.SeedSequence(seed).spawn(workers)
+    searches = [_Search(csr, matrix, current, s, y, allowed) for s in streams]
+    progress.append((time.perf_counter() - clock, taken + current.size))
+
+    def grew(size: int) -> None:
+        if size > progress[-1][1] - taken:
+            progress.append((time.perf_counter() - clock, taken + size))
+
+    stats["workers"] = workers
+    best = _race(searches, bound - taken, deadline, grew)
+    stats.update(best.stats)
+    found = kernel.lift(best.chosen())
     return finish(found if found.size >= incumbent.size else incumbent, bound)
+
+
+def _workers() -> int:
+    """Search paths by default: the CPUs this process may run on (so one under
+    ``taskset -c 0``), at most :data:`_WORKERS_MAX`."""
+    return max(1, min(len(os.sched_getaffinity(0)), _WORKERS_MAX))
+
+
+def _race(searches: list[_Search], goal: int, deadline: float, grew: Callable) -> _Search:
+    """Run independent searches, one thread each, until one reaches `goal` or time
+    is up; the largest wins. Their paths differ (own random streams), and so do
+    the places where they stall one short of the bound."""
+    lock = threading.Lock()
+    done = threading.Event()
+
+    def work(search: _Search) -> None:
+        while not done.is_set() and search.size < goal and time.perf_counter() < deadline:
+            if search.step(deadline):
+                with lock:
+                    grew(search.size)
+        done.set()
+
+    if len(searches) == 1:
+        work(searches[0])
+    else:
+        with ThreadPoolExecutor(len(searches)) as pool:
+            for future in [pool.submit(work, search) for search in searches]:
+                future.result()
+    return max(searches, key=lambda search: search.size)
 
 
 def _complementary(
@@ -261,7 +311,7 @@ def _complementary(
 
 
 class _Search:
-    """The incumbent on the kernel and one region MILP per :meth:`step`."""
+    """One search path: the incumbent on the kernel and one region MILP per :meth:`step`."""
 
     def __init__(
         self,
@@ -283,6 +333,7 @@ class _Search:
         )
         self.member = np.zeros(graph.n, dtype=bool)
         self.member[start] = True
+        self.fresh = np.ones(graph.n)  # spot weight factors, halved where regions failed
         self.rng = np.random.default_rng(seed)
         self.region = _REGION
         self.stats: dict[str, Any] = {"regions": 0, "improvements": 0}
@@ -293,16 +344,6 @@ class _Search:
 
     def chosen(self) -> np.ndarray:
         return np.flatnonzero(self.member)
-
-    def _holes(self) -> np.ndarray:
-        """Vertices outside the set of least tightness (at most 1 when there are
-        such): on quad graphs, quads over the uncovered triangles."""
-        graph = self.graph
-        tight = np.bincount(
-            gather_rows(graph.indptr, graph.indices, self.chosen()), minlength=graph.n
-        )
-        tight[self.member] = graph.n
-        return np.flatnonzero(tight <= max(int(tight.min()), 1))
 
     def _penalty(self) -> np.ndarray:
         """Per vertex, the incumbent's share of the LP gap ``L(y) - |I|`` near it.
@@ -333,19 +374,19 @@ class _Search:
             distance[frontier] = level
         return distance
 
-    def _region(self) -> np.ndarray:
-        """A region around two holes: the vertices on near-shortest paths between
-        them (an improvement by one needs two holes that meet), or a ball around
-        one when no second hole is in reach; `self.region` vertices at most."""
-        holes = self._holes()
-        if holes.size == 0:
-            holes = np.arange(self.graph.n)
-        weight = self._penalty()
-        a = int(self.rng.choice(holes, p=_normalised(weight[holes])))
+    def _region(self) -> tuple[np.ndarray, int]:
+        """A region between two spots: the vertices on near-shortest paths between
+        them (an improvement by one needs two shortfalls that meet), or a ball
+        around one when no second is in reach; `self.region` vertices at most.
+        Returns the region and its first spot.
+
+        Spots are drawn with probability proportional to the incumbent's share of
+        the LP gap near them (:meth:`_penalty`), times `self.fresh`."""
+        weight = self._penalty() * self.fresh
+        a = int(self.rng.choice(self.graph.n, p=_normalised(weight)))
         from_a = self._distances(a)
         score = from_a.astype(np.float64)
-        apart = from_a[holes]
-        others = holes[(apart >= _HOLE_APART) & (apart <= _HOLE_REACH)]
+        others = np.flatnonzero((from_a >= _SPOT_APART) & (from_a <= _SPOT_REACH))
         if others.size and self.rng.random() < _TUBE:
             b = int(self.rng.choice(others, p=_normalised(weight[others])))
             from_b = self._distances(b)
@@ -353,18 +394,20 @@ class _Search:
         score[score < 0] = np.inf
         score += self.rng.random(score.size)  # random order within a level
         order = np.argsort(score)[: self.region]
-        return np.sort(order[np.isfinite(score[order])])
+        return np.sort(order[np.isfinite(score[order])]), a
 
     def step(self, deadline: float) -> bool:
         """Solve one region; True if the incumbent grew.
 
-        A region with no larger set gets, with probability ``_PLATEAU``, a
-        different set of the same size instead (HiGHS's first one): the
-        boundaries of the regions around it move, which is what lets later
-        regions improve.
+        A region with no larger set halves the spot weights on and around it
+        until the set grows again, so a search at a dead end spreads out instead
+        of retrying one place. If its first spot had failed before, the region
+        also gets a same-size move: HiGHS maximises random weights from the
+        incumbent's set there, which moves the shortfalls that later regions
+        try to join.
         """
         graph = self.graph
-        ball = self._region()
+        ball, spot = self._region()
         inside = np.zeros(graph.n, dtype=bool)
         inside[ball] = True
         fixed = np.flatnonzero(self.member & ~inside)
@@ -387,16 +430,26 @@ class _Search:
             self.region = max(_REGION_MIN, int(self.region / 1.5))
         elif took < _FAST:
             self.region = min(_REGION_MAX, int(self.region * 1.25))
-        if found is None and outcome != "time" and self.rng.random() < _PLATEAU:
-            seconds = min(_SUB_SECONDS, deadline - time.perf_counter())
-            found, outcome = _region_milp(columns, have, seconds, lp=False)
-            self.stats["plateau"] = self.stats.get("plateau", 0) + (found is not None)
         if found is None:
-            return False
+            stale = self.fresh[spot] < 1
+            near = np.concatenate([ball, gather_rows(graph.indptr, graph.indices, ball)])
+            self.fresh[near] *= _DECAY
+            if outcome == "time" or not stale:
+                return False
+            seconds = min(_PLATEAU_SECONDS, deadline - time.perf_counter())
+            weights = self.rng.random(free.size)
+            current = np.flatnonzero(self.member[free])
+            found, _ = _region_milp(
+                columns, have, seconds, lp=False, weights=weights, start=current
+            )
+            if found is None:
+                return False
+            self.stats["plateau"] = self.stats.get("plateau", 0) + 1
         self.member[unblocked] = False
         self.member[free[found]] = True
         if found.size <= have:
             return False
+        self.fresh[:] = 1.0
         self.stats["improvements"] += 1
         return True
 
@@ -409,6 +462,8 @@ def _region_milp(
     lp: bool = True,
     tight: np.ndarray | None = None,
     ones: np.ndarray | None = None,
+    weights: np.ndarray | None = None,
+    start: np.ndarray | None = None,
 ) -> tuple[np.ndarray | None, str]:
     """An independent set of at least `goal` vertices of one region, by HiGHS.
 
@@ -419,7 +474,9 @@ def _region_milp(
     the first solution; 5-10x faster than maximising with a start and a cutoff,
     measured on regions of 1,500 vertices). Rows of the mask `tight` must
     hold exactly one vertex, columns of the mask `ones` are 1 (what
-    :func:`~exactquads.mis.bound.reduced_cost_fixing` proves). Returns (chosen
+    :func:`~exactquads.mis.bound.reduced_cost_fixing` proves). With `weights`
+    HiGHS maximises them instead, from the positions `start` (if they are a
+    set of `goal`), and returns the best set it has at the time limit. Returns (chosen
     positions or None, outcome: "found", "lp_below" or "infeasible" (none
     exists), "time"). HiGHS's "infeasible" is a floating-point verdict.
     """
@@ -459,9 +516,13 @@ def _region_milp(
         if -solver.getInfo().objective_function_value < goal - 1e-6:
             return None, "lp_below"
     everything = np.arange(n, dtype=np.int32)
-    solver.changeColsCost(n, everything, np.zeros(n))
+    solver.changeColsCost(n, everything, np.zeros(n) if weights is None else -weights)
     solver.addRow(goal, np.inf, n, everything, np.ones(n))
     solver.changeColsIntegrality(n, everything, np.full(n, highspy.HighsVarType.kInteger))
+    if start is not None:
+        values = np.zeros(n)
+        values[start] = 1.0
+        solver.setSolution(n, everything, values)
     solver.setOptionValue("mip_pool_soft_limit", _CUT_POOL)
     solver.setOptionValue("time_limit", max(seconds - (time.perf_counter() - clock), 1e-3))
     solver.run()
