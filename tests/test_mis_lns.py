@@ -36,15 +36,16 @@ def _edge_rows(n: int, edges: list[tuple[int, int]]) -> sp.csr_array:
     return sp.csr_array((np.ones(members.size), members, indptr), shape=(len(rows), n))
 
 
+@pytest.mark.parametrize("workers", [1, 2])  # one search path, or two racing
 @settings(max_examples=40, deadline=None)
-@given(st.one_of(small_graphs(max_n=16), structured_graphs(max_n=16)))
-def test_lns_equals_brute_force(graph):
+@given(graph=st.one_of(small_graphs(max_n=16), structured_graphs(max_n=16)))
+def test_lns_equals_brute_force(graph, workers):
     if isinstance(graph, nx.Graph):
         n, edges = graph.number_of_nodes(), list(graph.edges())
     else:
         n, edges = graph
     alpha = brute_force_alpha(n, edges)
-    result = lns(csr_of(n, edges), time_limit=30, seed=0)
+    result = lns(csr_of(n, edges), time_limit=30, seed=0, workers=workers)
     assert is_independent(edges, result.vertices)
     assert result.bound >= alpha  # the exact dual bound is a bound
     assert result.size == alpha  # small graphs: one region is the whole graph
@@ -148,18 +149,6 @@ def test_exact_pipeline_never_returns_less_than_the_heuristics(candidates):
     if exact.status == "optimal":
         assert exact.stats["proven_by"] in ("counting-bound", "exact-dual-bound", "milp")
         assert exact.bound == len(exact.quads)
-
-
-@settings(max_examples=20, deadline=None)
-@given(st.one_of(small_graphs(max_n=16), structured_graphs(max_n=16)))
-def test_lns_with_two_workers_equals_brute_force(graph):
-    if isinstance(graph, nx.Graph):
-        n, edges = graph.number_of_nodes(), list(graph.edges())
-    else:
-        n, edges = graph
-    result = lns(csr_of(n, edges), time_limit=30, seed=0, workers=2)
-    assert is_independent(edges, result.vertices)
-    assert result.size == brute_force_alpha(n, edges) <= result.bound
 
 
 def test_race_ends_when_one_path_reaches_the_goal_and_returns_the_largest():
