@@ -269,9 +269,9 @@ class _Ranks:
         return np.stack([x.min(1), x.max(1), y.min(1), y.max(1)], axis=1)
 
 
-def _meet(rects: np.ndarray, a: int | slice, b: np.ndarray | slice) -> np.ndarray:
-    """Whether closed rectangles (rows x0, x1, y0, y1) of `a` and `b` intersect."""
-    p, q = rects[a], rects[b]
+def _meet(p: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """Whether closed rectangles (rows x0, x1, y0, y1) `p` and `q` intersect
+    (broadcast: one rectangle against many)."""
     return (
         (p[..., 0] <= q[..., 1])
         & (q[..., 0] <= p[..., 1])
@@ -286,7 +286,7 @@ def colour_classes(tiles: list[Tile]) -> list[list[int]]:
     rects = np.array([t.rect for t in tiles], dtype=np.int64).reshape(-1, 4)
     colour = np.full(len(tiles), -1, dtype=np.int64)
     for i in range(len(tiles)):
-        neighbours = np.flatnonzero(_meet(rects, i, slice(0, i)))
+        neighbours = np.flatnonzero(_meet(rects[i], rects[:i]))
         taken = set(colour[neighbours].tolist())
         colour[i] = next(c for c in range(len(tiles)) if c not in taken)
     return [np.flatnonzero(colour == c).tolist() for c in range(int(colour.max()) + 1)]
@@ -544,12 +544,8 @@ def tiled_quadrangulate(
 def _task(ps, tiles, i, rects, chosen, boxes, ranks, seed, iterations, candidates, scale):
     """The TileTask of tile i: its seen points and the solved neighbours' quads meeting it."""
     tile = tiles[i]
-    near = np.flatnonzero(_meet(rects, i, slice(None)))
-    fixed = [
-        chosen[j][_meet(np.concatenate([rects[i : i + 1], boxes[j]]), 0, slice(1, None))]
-        for j in near
-        if j != i and len(chosen[j])
-    ]
+    near = np.flatnonzero(_meet(rects[i], rects))
+    fixed = [chosen[j][_meet(rects[i], boxes[j])] for j in near if j != i and len(chosen[j])]
     fixed_rows = np.concatenate(fixed) if fixed else np.zeros((0, 4), dtype=np.int64)
     return TileTask(
         ints=ps.ints[tile.seen],
@@ -602,7 +598,7 @@ def _repair_seams(
             )
             if not inside.any():
                 continue
-            meets = _meet(np.concatenate([rect[None], boxes]), 0, slice(1, None)) & ~inside
+            meets = _meet(rect, boxes) & ~inside
             seen = windows[i].seen
             tasks.append(
                 TileTask(

@@ -65,6 +65,7 @@ Examples
 
 from __future__ import annotations
 
+import copy
 import math
 import os
 import threading
@@ -233,7 +234,8 @@ def lns(
     # every set of the bound's size avoids these: regions choose among the others
     allowed = ~reduced_cost_fixing(matrix, y, bound - taken)[0]
     streams = np.random.SeedSequence(seed).spawn(workers)
-    searches = [_Search(csr, matrix, current, s, y, allowed) for s in streams]
+    first = _Search(csr, matrix, current, streams[0], y, allowed)
+    searches = [first, *(first.fork(current, stream) for stream in streams[1:])]
     progress.append((time.perf_counter() - clock, taken + current.size))
 
     def grew(size: int) -> None:
@@ -331,12 +333,22 @@ class _Search:
         self.adjacency = sp.csr_array(
             (np.ones(graph.indices.size), graph.indices, graph.indptr), shape=(graph.n, graph.n)
         )
-        self.member = np.zeros(graph.n, dtype=bool)
+        self._begin(start, seed)
+
+    def _begin(self, start: np.ndarray, seed) -> None:
+        """This path's own state: its set, spot weights, random stream, region size."""
+        self.member = np.zeros(self.graph.n, dtype=bool)
         self.member[start] = True
-        self.fresh = np.ones(graph.n)  # spot weight factors, halved where regions failed
+        self.fresh = np.ones(self.graph.n)  # spot weight factors, halved where regions failed
         self.rng = np.random.default_rng(seed)
         self.region = _REGION
         self.stats: dict[str, Any] = {"regions": 0, "improvements": 0}
+
+    def fork(self, start: np.ndarray, seed) -> _Search:
+        """Another path over the same read-only arrays (shared, not rebuilt)."""
+        other = copy.copy(self)
+        other._begin(start, seed)
+        return other
 
     @property
     def size(self) -> int:

@@ -281,7 +281,7 @@ def _greedy(problem: Problem) -> MISResult:
 
 def _local(problem: Problem) -> MISResult:
     graph = problem.graph
-    budget = _LOCAL_BUDGET if problem.time_limit is None else problem.time_limit
+    budget = time_budget("local", problem.time_limit)
     clock = time.perf_counter()
     deadline = clock + budget
     start = problem.start
@@ -289,8 +289,7 @@ def _local(problem: Problem) -> MISResult:
         cliques = problem.cliques()
         deadline += time.perf_counter() - clock  # building cliques is setup, not search
         sub_deadline = time.perf_counter() + _LOCAL_EXACT_SHARE * budget
-        share = _LAYER_SHARE
-        start, _ = _layered(problem, cliques, sub_deadline, final=False, share=share)
+        start = _layered(problem, cliques, sub_deadline)
     remaining = max(deadline - time.perf_counter(), 0.0)
     result = local_search(
         graph, start=start, time_limit=remaining, seed=problem.seed, upper_bound=problem.upper_bound
@@ -306,7 +305,7 @@ def _exact(problem: Problem) -> MISResult:
     random points the 20-lifting layer took 15 s and, on half of the sets, ended
     unproven below its start; the region search does more with that time."""
     graph = problem.graph
-    budget = _EXACT_BUDGET if problem.time_limit is None else problem.time_limit
+    budget = time_budget("exact", problem.time_limit)
     deadline = problem.started + budget
     cliques = problem.cliques()
 
@@ -369,14 +368,11 @@ def _entry(label: Any, vertices: int, result: MISResult) -> dict[str, Any]:
     }
 
 
-def _layered(
-    problem: Problem, cliques: Any, deadline: float, *, final: bool, share: float
-) -> tuple[np.ndarray | None, MISResult | None]:
-    """Exact solves of the growing layers, each in `share` of the remaining time, each
-    from the best set so far; with `final`, the whole graph last with what is left.
+def _layered(problem: Problem, cliques: Any, deadline: float) -> np.ndarray | None:
+    """Exact solves of the growing layers, each in :data:`_LAYER_SHARE` of the
+    remaining time, each from the best set so far, until one is not proven.
 
-    Returns the best set and the result of the final solve (None without `final`);
-    logs every solve under ``problem.log["layers"]``.
+    Returns the best set; logs every solve under ``problem.log["layers"]``.
     """
     graph, ceiling, seed = problem.graph, problem.upper_bound, problem.seed
     m = graph.n
@@ -399,7 +395,7 @@ def _layered(
             sub_start = mapped[mapped >= 0]
         result = exact(
             graph.subgraph(members),
-            time_limit=remaining * share,
+            time_limit=remaining * _LAYER_SHARE,
             cliques=_restrict_cliques(cliques, members, m),
             start=sub_start,
             seed=seed,
@@ -410,19 +406,7 @@ def _layered(
         done = members.size
         if result.status != "optimal":
             break
-    last = None
-    if final:
-        last = exact(
-            graph,
-            time_limit=max(deadline - time.perf_counter(), 0.0),
-            cliques=cliques,
-            start=best,
-            seed=seed,
-            upper_bound=ceiling,
-        )
-        log.append(_entry("all", m, last))
-        best = _best(best, last.vertices)
-    return best, last
+    return best
 
 
 register_solver("greedy", _greedy, warm_start=False)
