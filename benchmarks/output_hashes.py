@@ -81,8 +81,9 @@ def hashes_of(points) -> dict[str, str]:
     for mis in ("greedy",):
         for source in ("tetra", "both", "pairing"):
             r = exactquads.quadrangulate(points, iterations=8, seed=1, mis=mis, candidates=source)
+            shown = r.stats.to_json()  # the typed record's serialised form
             stats = _without_timings(
-                {k: v for k, v in r.stats.items() if k not in ("per_iteration", "mis_detail")}
+                {k: v for k, v in shown.items() if k not in ("per_iteration", "mis_detail")}
             )
             out[f"quadrangulate-{mis}-{source}"] = _digest(r.quads, stats, r.h, r.q)
     pairing = exactquads.pair_triangles(points, seed=1)

@@ -31,7 +31,7 @@ from exactquads.errors import CertificationError, ExactQuadsError, InputError
 __version__ = "0.1.0"
 
 _LAZY = {
-    "quadrangulate": ("exactquads.pipeline", "quadrangulate"),
+    "quadrangulate": ("exactquads.routes", "quadrangulate"),
     "pair_triangles": ("exactquads.pairing", "pair_triangles"),
     "as_point_set": ("exactquads.geometry.points", "as_point_set"),
     "complete_mesh": ("exactquads.mesh", "complete_mesh"),
@@ -53,7 +53,9 @@ _SUBMODULES = {
         "paper",
         "pipeline",
         "quads",
+        "records",
         "result",
+        "routes",
         "seeds",
         "testing",
         "tiling",

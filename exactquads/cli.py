@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import dataclasses
 import importlib
 import io
 import json
@@ -648,7 +649,7 @@ def _run_quadrangulate(args: argparse.Namespace) -> int:
 
 def _quadrangulate(args: argparse.Namespace) -> int:
     from exactquads.geometry.points import as_point_set
-    from exactquads.pipeline import quadrangulate
+    from exactquads.routes import quadrangulate
 
     outputs = _outputs(args)
     if args.scheduler is not None and args.workers is not None:
@@ -657,7 +658,7 @@ def _quadrangulate(args: argparse.Namespace) -> int:
     clock = time.perf_counter()
     points = as_point_set(args.points, duplicates=duplicates)
     seconds_read = time.perf_counter() - clock
-    tiled = _tiled(points.n, args)
+    tiled = _tiled(points, args)
     show = not (args.quiet or args.json or not sys.stderr.isatty())
     progress = _progress_bar("tiles" if tiled else "liftings") if show else None
     workers = args.workers
@@ -678,9 +679,9 @@ def _quadrangulate(args: argparse.Namespace) -> int:
             executor=executor,
             tile_size=args.tile_size,
         )
-    result.stats["workers"] = args.scheduler or workers
-    result.stats["timings"]["read"] = seconds_read
-    return _finish(result, args, outputs)
+    # the result is frozen: the command's own figures go into a copy
+    stats = result.stats.with_timings(read=seconds_read).replace(workers=args.scheduler or workers)
+    return _finish(dataclasses.replace(result, stats=stats), args, outputs)
 
 
 def _run_optimum(args: argparse.Namespace) -> int:
@@ -701,7 +702,7 @@ def _run_pair(args: argparse.Namespace) -> int:
     outputs = _outputs(args)
     result = pair_triangles(
         args.points,
-        method=args.method,
+        mis=args.method,
         seed=args.seed,
         duplicates="error" if args.strict_duplicates else "merge",
     )
@@ -813,14 +814,12 @@ def _run_bench(args: argparse.Namespace) -> int:
     return 0
 
 
-def _tiled(n: int, args: argparse.Namespace) -> bool:
+def _tiled(points, args: argparse.Namespace) -> bool:
     """Does quadrangulate run tile by tile for these options (the progress bar's word)?"""
-    from exactquads import tiling
+    from exactquads.routes import route
 
-    tiles = tiling.auto_tile_size(
-        n, args.tile_size, mis=args.mis, candidates=args.candidates, heights=args.heights
-    )
-    return tiles is not None
+    options = {"mis": args.mis, "candidates": args.candidates, "heights": args.heights}
+    return route(points, tile_size=args.tile_size, **options) == "tiled"
 
 
 @contextlib.contextmanager

@@ -89,24 +89,31 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable
+from concurrent.futures import Executor
 from typing import Any
 
 import numpy as np
 from scipy import sparse
 
 from exactquads.certificate import certify
+from exactquads.convex import convex_fan
 from exactquads.errors import CertificationError, InputError
-from exactquads.geometry.hull import hull
 from exactquads.geometry.points import PointSet, as_point_set
-from exactquads.geometry.predicates import canonical_rotation
+from exactquads.geometry.predicates import caller_rows
+from exactquads.pipeline import untiled_quadrangulate
 from exactquads.quads.allquads import MAX_POINTS, all_valid_quads, empty_triangles
-from exactquads.quads.metrics import quad_count_bound
+from exactquads.quads.metrics import hull_summary
+from exactquads.records import Proof, Stats
 from exactquads.result import Quadrangulation
+from exactquads.seeds import Seed, integer_seed
 
 __all__ = ["maximum_quadrangulation"]
 
 #: Liftings of the default heuristic start (the default pipeline's count).
 START_ITERATIONS = 100
+#: Seconds of the whole call when no time limit is given.
+TIME_LIMIT = 60.0
 #: Share of the time limit kept back for extracting and certifying the answer.
 _RESERVE = 0.03
 #: Share of the time limit the default start's exact solve (candidate graph) gets.
@@ -120,10 +127,15 @@ _DUAL_BITS = 30
 def maximum_quadrangulation(
     points: Any,
     *,
-    time_limit: float = 60.0,
+    time_limit: float | None = None,
     start: Any = None,
-    seed: int | None = 0,
+    seed: Seed = None,
     max_points: int = MAX_POINTS,
+    iterations: int = START_ITERATIONS,
+    executor: Executor | None = None,
+    progress: Callable[[int, int], None] | None = None,
+    height_scale: float = 1.0,
+    heights: Any = "uniform",
 ) -> Quadrangulation:
     """The largest partial convex quadrangulation of `points`, proven when time allows.
 
@@ -133,7 +145,7 @@ def maximum_quadrangulation(
         Anything :func:`exactquads.geometry.points.as_point_set` accepts.
     time_limit
         Wall-clock seconds for the whole call (start, enumeration, solve,
-        certification): a positive finite number.
+        certification): a positive finite number; None: :data:`TIME_LIMIT`.
     start
         (m, 4) caller point indices of a partial convex quadrangulation to
         start from (never returns fewer quads); by default
@@ -141,9 +153,12 @@ def maximum_quadrangulation(
         (the default pipeline) and with tetra + pairing candidates, greedy
         and exact (``mis="exact"`` in 15 % of the time limit).
     seed
-        Seed of the default start's liftings.
+        Seed of the default start's liftings (:mod:`exactquads.seeds`; the int
+        it stands for is ``stats.seed``).
     max_points
         Limit on the distinct points (faces are enumerated, about n^3 work).
+    iterations, executor, progress, height_scale, heights
+        The default start's liftings, as in :func:`exactquads.quadrangulate`.
 
     Returns
     -------
@@ -160,25 +175,34 @@ def maximum_quadrangulation(
         Bad points or start, a time limit that is not positive and finite, or
         more than `max_points` distinct points.
     """
-    deadline = _deadline(time_limit)
+    deadline = _deadline(TIME_LIMIT if time_limit is None else time_limit)
     clock = time.perf_counter()
+    seed = integer_seed(seed)
     ps = as_point_set(points)
-    vertices, boundary = hull(ps)
-    h, collinear = len(boundary), len(vertices) < 3
-    ceiling = quad_count_bound(ps.n, h, collinear=collinear)
+    summary = hull_summary(ps)
+    vertices, boundary, collinear = summary.vertices, summary.boundary, summary.collinear
+    ceiling = summary.ceiling
     proof: dict[str, Any] = {"ceiling": ceiling, "method": None, "seconds": {}}
     seconds = proof["seconds"]
 
-    convex = ps.n >= 4 and len(vertices) == ps.n
+    convex = summary.convex
     share = _EXACT_START_SHARE * (deadline - time.perf_counter())
+    lifting = {
+        "iterations": iterations,
+        "seed": seed,
+        "executor": executor,
+        "progress": progress,
+        "height_scale": height_scale,
+        "heights": heights,
+    }
     best = _start(
-        ps, start, collinear, ceiling, heuristic=not convex, seed=seed, exact_seconds=share
+        ps, start, collinear, ceiling, heuristic=not convex, lifting=lifting, exact_seconds=share
     )
     start_count = len(best)
     seconds["start"] = time.perf_counter() - clock
     bound, tiling, basis = ceiling, None, "counting-bound"
     if convex:  # no heuristic needed: the fan reaches floor(q)
-        best, proof["method"] = _fan(vertices, ceiling), "convex position: fan of floor(q) quads"
+        best, proof["method"] = convex_fan(ps, vertices), "convex position: fan of floor(q) quads"
     elif len(best) >= ceiling:
         proof["method"] = "start reaches floor(q)"
     else:
@@ -191,7 +215,7 @@ def maximum_quadrangulation(
     status = "optimal" if len(best) >= bound else "feasible"
     proof["bound_by"] = basis
     seconds["total"] = time.perf_counter() - clock
-    return _result(ps, best, tiling, h, collinear, status, bound, start_count, proof)
+    return _result(ps, best, tiling, summary, status, bound, start_count, seed, proof)
 
 
 def _deadline(time_limit: Any) -> float:
@@ -211,12 +235,12 @@ def _start(
     ceiling: int,
     *,
     heuristic: bool,
-    seed: int | None,
+    lifting: dict[str, Any],
     exact_seconds: float,
 ) -> np.ndarray:
     """The start as (m, 4) distinct-point quads, certified (without `start`, the
     heuristics' best answer if `heuristic`, else none; the exact one over the
-    tetra + pairing candidates gets `exact_seconds`)."""
+    tetra + pairing candidates gets `exact_seconds`; `lifting` is their options)."""
     if collinear or ps.n < 4:
         if start is not None and len(np.asarray(start).reshape(-1)):
             raise InputError("start has quads, but the points have none (collinear or n < 4)")
@@ -224,21 +248,13 @@ def _start(
     if start is None and not heuristic:
         return np.zeros((0, 4), dtype=np.int64)
     if start is None:
-        from exactquads.pipeline import quadrangulate
-
         # the default pipeline (so never fewer than it, same seed) and the richer
         # candidates, greedy and exact over their graph (which often reaches the
         # optimum: 90 and 97 quads, the bounds, on 100 uniform and cross points)
         runs = [{"candidates": "tetra"}, {"candidates": "both"}]
         if exact_seconds > 0:
             runs.append({"candidates": "both", "mis": "exact", "time_limit": exact_seconds})
-        quads = max(
-            (
-                quadrangulate(ps, iterations=START_ITERATIONS, seed=seed, **run).quads
-                for run in runs
-            ),
-            key=len,
-        )
+        quads = max((untiled_quadrangulate(ps, **lifting, **run).quads for run in runs), key=len)
     else:
         quads = np.asarray(start)
         if quads.size == 0:
@@ -252,14 +268,6 @@ def _start(
 
         quads = ps.inverse[complete_mesh(ps, ps.original[quads]).quads]
     return quads
-
-
-def _fan(vertices: np.ndarray, count: int) -> np.ndarray:
-    """Quads (v0, v_2i+1, v_2i+2, v_2i+3) of a convex polygon: floor((n - 2) / 2)."""
-    i = 2 * np.arange(count)
-    return np.stack(
-        [np.full(count, vertices[0]), vertices[i + 1], vertices[i + 2], vertices[i + 3]], axis=1
-    )
 
 
 class _Faces:
@@ -493,13 +501,13 @@ def _best_milp(faces, keep, forced, goal, deadline):
     return chosen, upper, nodes
 
 
-def _result(ps, best, tiling, h, collinear, status, bound, start_count, proof):
+def _result(ps, best, tiling, summary, status, bound, start_count, seed, proof):
     """The certified answer (with the solver's tiling, checked as a mesh)."""
-    quads = _caller_rows(ps, best)
+    quads = caller_rows(ps, best)
     if tiling is None:
         report = certify(ps, quads)
     else:
-        report = certify(ps, quads, triangles=_caller_rows(ps, tiling))
+        report = certify(ps, quads, triangles=caller_rows(ps, tiling))
         proof["tiling_triangles"] = len(tiling)
     if not report.valid or report.mesh_valid is False:
         raise CertificationError(f"internal error, the optimum failed certification: {report}")
@@ -507,30 +515,24 @@ def _result(ps, best, tiling, h, collinear, status, bound, start_count, proof):
         points=ps,
         quads=quads,
         method="optimum",
-        h=h,
-        collinear=collinear,
+        h=summary.h,
+        collinear=summary.collinear,
         status=status,
         bound=int(bound),
         bound_scope="points",  # over every valid quad of S, not a candidate set
+        seed=seed,
         certified=True,
-        stats={
-            "mis": "optimum",  # the keys of quadrangulate's stats, for one JSON shape
-            "mis_status": status,
-            "mis_bound": int(bound),
-            "candidates": "all",
-            "status": status,
-            "bound": int(bound),
-            "gap": int(bound) - len(quads),
-            "proven_by": proof["bound_by"] if status == "optimal" else None,
-            "start": start_count,
-            "proof": proof,
-        },
+        stats=Stats(
+            mis="optimum",  # the fields of quadrangulate's stats, for one JSON shape
+            mis_status=status,
+            mis_bound=int(bound),
+            proven_by=proof["bound_by"] if status == "optimal" else None,
+            candidates="all",
+            seed=seed,
+            status=status,
+            bound=int(bound),
+            gap=int(bound) - len(quads),
+            start=start_count,
+            proof=Proof(**proof),
+        ),
     )
-
-
-def _caller_rows(ps: PointSet, rows: np.ndarray) -> np.ndarray:
-    """Distinct-point rows as caller indices, smallest first, rows sorted."""
-    if len(rows) == 0:
-        return np.zeros((0, rows.shape[1]), dtype=np.int64)
-    rows = canonical_rotation(ps.original[rows])
-    return rows[np.lexsort(rows.T[::-1])]

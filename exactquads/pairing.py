@@ -5,10 +5,10 @@ is a valid strictly convex quad (re-checked exactly by
 :func:`exactquads.quads.candidates.pairing_candidates`), and take as many disjoint
 pairs as possible:
 
-- ``method="matching"``: a maximum cardinality matching in the graph whose nodes
+- ``mis="matching"``: a maximum cardinality matching in the graph whose nodes
   are the triangles and whose edges are the valid pairs (networkx
   ``max_weight_matching`` with unit weights and ``maxcardinality=True``);
-- ``method="exact"``: an exact maximum independent set
+- ``mis="exact"``: an exact maximum independent set
   (:func:`exactquads.mis.exact`) in the conflict graph of the pair candidates.
   Two quads of the same triangulation overlap iff they share a triangle, so the
   candidates holding one triangle form a clique (at most 3 of them), and those
@@ -31,20 +31,20 @@ import networkx as nx
 import numpy as np
 
 from exactquads import _validate as check
-from exactquads import mis
+from exactquads import mis as mis_solvers
 from exactquads.certificate import certify
 from exactquads.errors import InputError
-from exactquads.geometry.hull import hull
 from exactquads.geometry.points import PointSet, as_point_set
-from exactquads.geometry.predicates import canonical_rotation
+from exactquads.geometry.predicates import caller_rows
 from exactquads.quads.candidates import PairingCandidates, pairing_candidates
-from exactquads.quads.metrics import quad_count_bound
+from exactquads.quads.metrics import hull_summary
+from exactquads.records import Stats
 from exactquads.result import Quadrangulation, certified
-from exactquads.seeds import generator
+from exactquads.seeds import Seed, generator, integer_seed
 
 __all__ = ["METHODS", "conflict_cliques", "maximum_matching", "pair_triangles"]
 
-#: Accepted values of ``method``.
+#: Accepted values of ``mis``: the independent-set solvers of the pair graph.
 METHODS = ("matching", "exact")
 
 
@@ -99,7 +99,7 @@ def _exact(pairs: np.ndarray, triangles: int, seed: int | None, time_limit: floa
     import scipy.sparse as sp
 
     adjacency = sp.csr_array((np.ones(len(rows), dtype=np.int8), (rows, cols)), shape=(k, k))
-    return mis.exact(adjacency, cliques=cliques or None, seed=seed, time_limit=time_limit)
+    return mis_solvers.exact(adjacency, cliques=cliques or None, seed=seed, time_limit=time_limit)
 
 
 def _triangulates(ps: PointSet, candidates: PairingCandidates) -> bool:
@@ -114,9 +114,9 @@ def _triangulates(ps: PointSet, candidates: PairingCandidates) -> bool:
 def pair_triangles(
     points: Any,
     *,
-    method: Literal["matching", "exact"] = "matching",
-    seed: int | None = None,
-    time_limit: float | None = 60.0,
+    mis: Literal["matching", "exact"] = "matching",
+    seed: Seed = None,
+    time_limit: float | None = None,
     duplicates: str = "merge",
 ) -> Quadrangulation:
     """The triangle-pairing baseline of the paper (Table 1, right-hand columns).
@@ -125,22 +125,22 @@ def pair_triangles(
     ----------
     points
         Anything :func:`exactquads.geometry.points.as_point_set` accepts.
-    method
+    mis
         ``"matching"`` (networkx maximum cardinality matching) or ``"exact"``
         (exact maximum independent set of the pair candidates, HiGHS).
     seed
-        Tie-breaking: which of several maximum pairings is returned.  ``None``
-        is deterministic too.
+        Tie-breaking: which of several maximum pairings is returned
+        (:mod:`exactquads.seeds`; None draws one, reported in ``stats.seed``).
     time_limit
-        Seconds for ``method="exact"`` (its status says whether it proved the optimum).
-
+        Seconds for ``mis="exact"`` (None: its default, 60; its status says
+        whether it proved the optimum).
     duplicates
         "merge" (default) or "error", as in :func:`exactquads.geometry.points.as_point_set`.
 
     Returns
     -------
     Quadrangulation
-        Certified, with ``method="pairing"``; ``stats["mis"]`` names the method,
+        Certified, with ``method="pairing"``; ``stats.mis`` names the solver,
         ``status`` (also ``stats["mis_status"]``) says whether the size is proven
         maximum among the pairings, and ``bound`` (also ``stats["mis_bound"]``) is
         a proven upper bound: the matching's size, the solver's bound or
@@ -156,16 +156,15 @@ def pair_triangles(
     networkx's blossom matching is O(t^3) in the worst case; measured: about 1 s
     at n = 700 and minutes at n = 1e4.
     """
-    if method not in METHODS:
-        raise InputError(f"method must be one of {', '.join(METHODS)}; got {method!r}")
-    time_limit = check.seconds(time_limit)  # seeds are checked by exactquads.seeds
+    if mis not in METHODS:
+        raise InputError(f"mis must be one of {', '.join(METHODS)}; got {mis!r}")
+    time_limit = mis_solvers.time_budget("exact", check.seconds(time_limit))
+    seed = integer_seed(seed)
     ps = as_point_set(points, duplicates=duplicates).require(4)  # as quadrangulate
     timings: dict[str, float] = {}
 
     start = time.perf_counter()
-    vertices, boundary = hull(ps)
-    collinear = len(vertices) < 3
-    h = len(boundary)
+    summary = hull_summary(ps)
     timings["hull"] = time.perf_counter() - start
 
     start = time.perf_counter()
@@ -177,14 +176,14 @@ def pair_triangles(
     if len(candidates.pairs) == 0:
         chosen = np.zeros(0, dtype=np.int64)
         status, bound = "optimal", 0
-    elif method == "matching":
+    elif mis == "matching":
         chosen = maximum_matching(candidates.pairs, t, seed)
         status, bound = "optimal", len(chosen)  # a maximum matching: no pairing is larger
     else:
         result = _exact(candidates.pairs, t, seed, time_limit)
         chosen, status, bound = result.vertices, result.status, result.bound
-    timings[method] = time.perf_counter() - start
-    ceiling = quad_count_bound(ps.n, h, collinear=collinear)
+    timings[mis] = time.perf_counter() - start
+    ceiling = summary.ceiling
     scope = "points" if bound >= ceiling else "candidates"
     bound = min(bound, ceiling)
     if len(chosen) == bound:
@@ -194,31 +193,28 @@ def pair_triangles(
         # are no triangulation of S: the pairs are valid quads, the optimum unproven
         status = "feasible"
 
-    rows = canonical_rotation(ps.original[candidates.quads[chosen]].reshape(-1, 4))
-    rows = rows[np.lexsort(rows.T[::-1])] if len(rows) else rows.reshape(0, 4)
-    rows = rows.astype(np.int64)
     result = Quadrangulation(
         points=ps,
-        quads=rows,
+        quads=caller_rows(ps, candidates.quads[chosen].reshape(-1, 4)),
         method="pairing",
-        h=h,
-        collinear=collinear,
+        h=summary.h,
+        collinear=summary.collinear,
         status=status,
         bound=bound,
         bound_scope=scope,
         seed=seed,
-        stats={
-            "mis": method,
-            "mis_status": status,
-            "mis_bound": bound,
-            "candidates": "pairing",
-            "triangles": t,
-            "image": candidates.stats["image"],
-            "adjacent": candidates.stats.get("adjacent"),
-            "convex": candidates.stats.get("convex"),
-            "valid_quads": len(candidates.pairs),
-            "seed": seed,
-            "timings": timings,
-        },
+        stats=Stats(
+            mis=mis,
+            mis_status=status,
+            mis_bound=bound,
+            candidates="pairing",
+            triangles=t,
+            image=candidates.stats["image"],
+            adjacent=candidates.stats.get("adjacent"),
+            convex=candidates.stats.get("convex"),
+            valid_quads=len(candidates.pairs),
+            seed=seed,
+            timings=timings,
+        ),
     )
     return certified(result)

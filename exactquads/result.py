@@ -11,6 +11,7 @@ import numpy as np
 from exactquads.errors import CertificationError
 from exactquads.geometry.points import PointSet
 from exactquads.quads.metrics import full_quad_count, rate
+from exactquads.records import Stats
 
 __all__ = ["Quadrangulation", "certified"]
 
@@ -48,9 +49,10 @@ class Quadrangulation:
         True when :func:`exactquads.certify` accepted the quads before the
         result was returned (a Quadrangulation built by hand starts False).
     stats
-        Counts, solver details and per-stage timings (seconds);
-        ``stats["mis_status"]`` and ``stats["mis_bound"]`` repeat ``status`` and
-        ``bound``.
+        The run's :class:`~exactquads.records.Stats` (counts, solver details,
+        per-stage timings in seconds; ``stats.mis_status`` and ``stats.mis_bound``
+        repeat ``status`` and ``bound``). Frozen like the result: use
+        :meth:`with_stats` for a copy with more.
     """
 
     points: PointSet
@@ -58,12 +60,20 @@ class Quadrangulation:
     method: str
     h: int
     collinear: bool
-    stats: dict[str, Any] = field(default_factory=dict)
+    stats: Stats = field(default_factory=Stats)
     status: Literal["optimal", "feasible"] = "feasible"
     bound: int | None = None
     bound_scope: Literal["points", "candidates"] | None = None
     seed: int | None = None
     certified: bool = False
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.stats, Stats):  # a mapping of Stats' fields
+            object.__setattr__(self, "stats", Stats(**self.stats))
+
+    def with_stats(self, **changes: Any) -> Quadrangulation:
+        """A copy whose stats have `changes` (this result unchanged)."""
+        return replace(self, stats=self.stats.replace(**changes))
 
     @property
     def n(self) -> int:
@@ -101,7 +111,7 @@ class Quadrangulation:
             "q": self.q,
             "quads": len(self.quads),
             "rate": self.rate,
-            **self.stats,
+            **self.stats.to_json(),
         }
 
     def summary(self) -> str:
@@ -117,7 +127,7 @@ class Quadrangulation:
         if self.bound is not None:
             over = "all valid quads" if self.bound_scope == "points" else "these candidates"
             lines.append(f"{self.status}: at most {self.bound} quads over {over}")
-        timings = self.stats.get("timings")
+        timings = self.stats.timings
         if timings:
             lines.append("timings: " + ", ".join(f"{k} {v:.3f}s" for k, v in timings.items()))
         return "\n".join(lines)
@@ -127,13 +137,13 @@ def certified(result: Quadrangulation) -> Quadrangulation:
     """`result` with ``certified=True`` once :func:`exactquads.certify` accepts it.
 
     Raises :class:`~exactquads.errors.CertificationError` otherwise (an internal
-    error of the producer); the check's time goes to ``stats["timings"]["certify"]``.
+    error of the producer); the check's time goes to ``stats.timings["certify"]``.
     """
     clock = time.perf_counter()
     report = result.certificate()
-    result.stats.setdefault("timings", {})["certify"] = time.perf_counter() - clock
+    seconds = time.perf_counter() - clock
     if not report.valid:
         raise CertificationError(
             f"internal error, {result.method} result failed certification: {report.summary()}"
         )
-    return replace(result, certified=True)
+    return replace(result, stats=result.stats.with_timings(certify=seconds), certified=True)

@@ -40,7 +40,7 @@ Examples
 >>> from exactquads.tiling import tiled_quadrangulate
 >>> xy = np.random.default_rng(0).integers(0, 10**6, size=(600, 2))
 >>> result = tiled_quadrangulate(xy, tile_size=150, iterations=5, seed=1)
->>> result.stats["tiles"], result.certificate().valid
+>>> result.stats.tiles, result.certificate().valid
 (4, True)
 """
 
@@ -54,19 +54,21 @@ from typing import Any
 
 import numpy as np
 
-from exactquads.convex import convex_fan
+from exactquads import _validate as check
 from exactquads.errors import InputError
-from exactquads.geometry.hull import hull
 from exactquads.geometry.points import PointSet, as_point_set
-from exactquads.geometry.predicates import canonical_rotation
+from exactquads.geometry.predicates import caller_rows
+from exactquads.mis import solver_record
 from exactquads.mis.greedy import greedy_vertices
 from exactquads.mis.local import local_search
 from exactquads.quads.budget import within_edge_budget
 from exactquads.quads.candidates import candidate_quads, candidate_source
 from exactquads.quads.graph import intersection_graph
-from exactquads.quads.metrics import quad_count_bound
+from exactquads.quads.lifting import HeightLaw, height_law
+from exactquads.quads.metrics import HullSummary, hull_summary
+from exactquads.records import SeamStats, Stats, TileStats, WindowStats
 from exactquads.result import Quadrangulation, certified
-from exactquads.seeds import integer_seed
+from exactquads.seeds import Seed, integer_seed
 
 __all__ = [
     "AUTO_TILE_POINTS",
@@ -131,16 +133,11 @@ def auto_tile_size(
     named source, the default height law); 0 never tiles; any other value tiles.
     """
     if tile_size is None:
-        plain = mis == "greedy" and isinstance(candidates, str) and heights == "uniform"
+        plain = solver_record(mis).tiles and candidates in TILED_SOURCES and heights == "uniform"
         return DEFAULT_TILE_SIZE if plain and n > AUTO_TILE_POINTS else None
     if not isinstance(tile_size, (int, np.integer)) or tile_size < 0:
         raise InputError(f"tile_size must be a non-negative integer or None, got {tile_size!r}")
     return int(tile_size) or None
-
-
-def _dense_ranks(values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    distinct, rank = np.unique(values, return_inverse=True)
-    return distinct, rank.ravel().astype(np.int64)
 
 
 def _kd_split(
@@ -236,8 +233,7 @@ class _Ranks:
     the points in a closed rank rectangle, and the k-d split on the ranks."""
 
     def __init__(self, ps: PointSet) -> None:
-        self.x_values, self.rx = _dense_ranks(ps.ints[:, 0])
-        self.y_values, self.ry = _dense_ranks(ps.ints[:, 1])
+        (self.x_values, self.rx), (self.y_values, self.ry) = ps.dense_ranks
         self.by_x = np.argsort(self.rx, kind="stable")
         self.sorted_rx = self.rx[self.by_x]
         self.top = (int(self.rx.max()), int(self.ry.max()))
@@ -293,6 +289,16 @@ def colour_classes(tiles: list[Tile]) -> list[list[int]]:
 
 
 @dataclass(frozen=True)
+class _Lifts:
+    """How every tile and window makes its candidates: liftings, source, height law."""
+
+    iterations: int
+    candidates: str
+    height_scale: float
+    heights: str | HeightLaw
+
+
+@dataclass(frozen=True)
 class TileTask:
     """What a worker gets: the seen points' integer coordinates and nothing global."""
 
@@ -301,9 +307,7 @@ class TileTask:
     box: tuple  # (x0, x1, y0, y1) exact coordinate bounds of the tile's rectangle
     fixed: np.ndarray  # (f, 4, 2) coordinates of neighbours' chosen quads meeting the box
     seed: np.random.SeedSequence
-    iterations: int
-    candidates: str
-    height_scale: float
+    lifts: _Lifts
     start: np.ndarray  # (s, 4) rows of ints: quads chosen before, to improve on (a seam window)
     polish: int  # local-search iterations per start quad (0: the greedy, for a tile)
 
@@ -324,10 +328,11 @@ def solve_tile(task: TileTask) -> dict[str, Any]:
     local = as_point_set(ints)
     found = candidate_quads(
         local,
-        candidates=task.candidates,
-        iterations=task.iterations,
+        candidates=task.lifts.candidates,
+        iterations=task.lifts.iterations,
         seed=task.seed,
-        height_scale=task.height_scale,
+        height_scale=task.lifts.height_scale,
+        heights=task.lifts.heights,
     )
     quads = found.quads  # rows of ints (the caller's rows of `local`), counter-clockwise
     x0, x1, y0, y1 = task.box
@@ -406,11 +411,13 @@ def tiled_quadrangulate(
     *,
     tile_size: int = DEFAULT_TILE_SIZE,
     iterations: int = 100,
-    seed: int | None = None,
+    seed: Seed = None,
     candidates: str = "tetra",
     mis: str = "greedy",
     executor: Any = None,
     height_scale: float = 1.0,
+    heights: str | HeightLaw = "uniform",
+    time_limit: float | None = None,
     duplicates: str = "merge",
     halo: float = HALO,
     seams: bool = True,
@@ -426,33 +433,27 @@ def tiled_quadrangulate(
     task ships one tile's points and returns its quads. `progress` is called as
     ``progress(done, tiles + windows)`` after each tile and each class of
     windows. Per-tile figures are in ``stats["per_tile"]``, per window in
-    ``stats["per_window"]``.
-    Tiles use the greedy independent set; another `mis` is accepted only for
-    points in convex position, whose optimum needs no solver (:mod:`exactquads.convex`).
+    ``stats.per_window``. `heights` is a height law (a name or a function
+    ``law(xy, c, rng)``, called on each tile's points; per-lifting height
+    arrays do not tile); `time_limit` bounds the whole call: seam windows not
+    started by then are skipped (the tiles always run: they are the answer).
+    Tiles use a solver whose registry record runs in tiles (the greedy).
     """
+    clock = time.perf_counter()
     seed = integer_seed(seed)
+    time_limit = check.seconds(time_limit)
+    deadline = None if time_limit is None else clock + time_limit
     pool = _as_executor(executor)
     timings: dict[str, float] = {}
-    clock = time.perf_counter()
     ps = as_point_set(points, duplicates=duplicates).require(4)
-    vertices, boundary = hull(ps)
-    h, collinear = len(boundary), len(vertices) < 3
+    summary = hull_summary(ps)
     timings["input"] = time.perf_counter() - clock
-    stats: dict[str, Any] = {
-        "mis": "greedy",
-        "candidates": candidates,
-        "iterations": iterations,
-        "seed": seed,
-        "tile_size": tile_size,
-        "halo": halo,
-        "timings": timings,
-    }
-    fan = convex_fan(ps, vertices)
-    if fan is not None:
-        stats |= {"mis": mis, "tiles": 0, "mis_status": "optimal", "shortcut": "convex position"}
-        return _finish(ps, fan, h, collinear, stats)
-    if mis != "greedy":
-        raise InputError(f'tiled QUADs solve each tile with mis="greedy", not {mis!r}')
+    solver = solver_record(mis)
+    if not solver.tiles:
+        raise InputError(f"mis={mis!r}: tiled QUADs solve each tile with the greedy")
+    if not (isinstance(heights, str) or callable(heights)):
+        raise InputError("heights: tiles need a height law (a name or a function), not heights")
+    height_law(heights)
     if not isinstance(candidates, str) or not candidate_source(candidates).lifts:
         raise InputError(
             f"tiled QUADs need candidates from a named source that lifts, got {candidates!r}"
@@ -464,6 +465,7 @@ def tiled_quadrangulate(
     if iterations < 1 and candidates != "pairing":
         raise InputError(f"iterations must be at least 1, got {iterations}")
 
+    lifts = _Lifts(iterations, candidates, height_scale, heights)
     clock = time.perf_counter()
     ranks = _Ranks(ps)
     leaves, lines = ranks.split(tile_size)
@@ -477,32 +479,17 @@ def tiled_quadrangulate(
     chosen: list[np.ndarray] = [np.zeros((0, 4), dtype=np.int64)] * len(tiles)
     boxes: list[np.ndarray] = [np.zeros((0, 4), dtype=np.int64)] * len(tiles)
     rects = np.array([t.rect for t in tiles], dtype=np.int64)
-    per_tile: list[dict[str, Any]] = [{}] * len(tiles)
+    per_tile: list[TileStats] = [TileStats()] * len(tiles)
     mapper = map if pool is None else pool.map
     tasks_total = len(tiles) + len(windows)
     done = 0
     for number, members in enumerate(classes):
-        tasks = [
-            _task(
-                ps,
-                tiles,
-                i,
-                rects,
-                chosen,
-                boxes,
-                ranks,
-                seeds[i],
-                iterations,
-                candidates,
-                height_scale,
-            )
-            for i in members
-        ]
+        tasks = [_task(ps, tiles, i, rects, chosen, boxes, ranks, seeds[i], lifts) for i in members]
         for i, answer in zip(members, mapper(solve_tile, tasks), strict=True):
             quads = tiles[i].seen[answer["quads"]]
             chosen[i] = quads
             boxes[i] = ranks.boxes(quads)
-            per_tile[i] = answer["stats"] | {"tile": i, "class": number}
+            per_tile[i] = TileStats(**answer["stats"], tile=i, class_=number)
             done += 1
             if progress is not None:
                 progress(done, tasks_total)
@@ -517,31 +504,37 @@ def tiled_quadrangulate(
         ranks,
         seeds[len(tiles) :],
         mapper,
-        iterations,
-        candidates,
-        height_scale,
+        lifts,
         step,
+        deadline,
     )
     timings["seams"] = time.perf_counter() - clock
-    stats |= {
-        "tiles": len(tiles),
-        "classes": len(classes),
-        "mis_status": "feasible",
-        "valid_quads": sum(t["valid"] for t in per_tile),
-        "graph_edges": sum(t.get("edges", 0) for t in per_tile),
-        "per_tile": per_tile,
-        "seams": {
-            "windows": len(windows),
-            "solved": len(per_window),
-            "released": sum(w["released"] for w in per_window),
-            "gained": sum(w["chosen"] - w["released"] for w in per_window),
-        },
-        "per_window": per_window,
-    }
-    return _finish(ps, quads, h, collinear, stats)
+    stats = Stats(
+        mis=solver.name,
+        candidates=candidates,
+        iterations=iterations,
+        seed=seed,
+        valid_quads=sum(t.valid for t in per_tile),
+        graph_edges=sum(t.edges or 0 for t in per_tile),
+        tile_size=tile_size,
+        halo=halo,
+        tiles=len(tiles),
+        classes=len(classes),
+        per_tile=per_tile,
+        seams=SeamStats(
+            windows=len(windows),
+            solved=len(per_window),
+            released=sum(w.released for w in per_window),
+            gained=sum(w.chosen - w.released for w in per_window),
+        ),
+        per_window=per_window,
+        per_iteration=(),
+        timings=timings,
+    )
+    return _finish(ps, quads, summary, stats)
 
 
-def _task(ps, tiles, i, rects, chosen, boxes, ranks, seed, iterations, candidates, scale):
+def _task(ps, tiles, i, rects, chosen, boxes, ranks, seed, lifts: _Lifts):
     """The TileTask of tile i: its seen points and the solved neighbours' quads meeting it."""
     tile = tiles[i]
     near = np.flatnonzero(_meet(rects[i], rects))
@@ -553,9 +546,7 @@ def _task(ps, tiles, i, rects, chosen, boxes, ranks, seed, iterations, candidate
         box=ranks.box(tile.rect),
         fixed=ps.ints[fixed_rows].reshape(-1, 4, 2),
         seed=seed,
-        iterations=iterations,
-        candidates=candidates,
-        height_scale=scale,
+        lifts=lifts,
         start=np.zeros((0, 4), dtype=np.int64),
         polish=0,
     )
@@ -568,23 +559,25 @@ def _repair_seams(
     ranks: _Ranks,
     seeds: list[np.random.SeedSequence],
     mapper: Callable,
-    iterations: int,
-    candidates: str,
-    scale: float,
+    lifts: _Lifts,
     progress: Callable[[int], None] | None,
-) -> tuple[np.ndarray, list[dict[str, Any]]]:
+    deadline: float | None,
+) -> tuple[np.ndarray, list[WindowStats]]:
     """The chosen quads (distinct-point rows) after each seam window re-solved its own.
 
     A window releases the chosen quads lying in its rectangle, keeps the others
     meeting it fixed, and improves the released ones by local search over its
     candidates (the released quads among them): as a tile, every decision is
     exact for the whole set, and no window returns fewer quads than it released.
-    Windows run in colour classes, each class seeing what the earlier ones chose.
+    Windows run in colour classes, each class seeing what the earlier ones chose;
+    no class starts after the `deadline`.
     """
-    per_window: list[dict[str, Any]] = []
+    per_window: list[WindowStats] = []
     rects = np.array([w.rect for w in windows], dtype=np.int64).reshape(-1, 4)
     done = 0
     for members in colour_classes(windows) if windows else []:
+        if deadline is not None and time.perf_counter() > deadline:
+            break
         boxes = ranks.boxes(quads)
         released = np.zeros(len(quads), dtype=bool)
         tasks, owners = [], []
@@ -607,9 +600,7 @@ def _repair_seams(
                     box=ranks.box(rect),
                     fixed=ps.ints[quads[meets]].reshape(-1, 4, 2),
                     seed=seeds[i],
-                    iterations=iterations,
-                    candidates=candidates,
-                    height_scale=scale,
+                    lifts=lifts,
                     start=np.searchsorted(seen, quads[inside]),
                     polish=SEAM_ITERATIONS,
                 )
@@ -620,35 +611,28 @@ def _repair_seams(
         better = [windows[i].seen[a["quads"]] for i, a in zip(owners, answers, strict=True)]
         quads = np.concatenate([quads[~released], *better])
         for i, task, answer in zip(owners, tasks, answers, strict=True):
-            per_window.append(answer["stats"] | {"window": i, "released": len(task.start)})
+            per_window.append(WindowStats(**answer["stats"], window=i, released=len(task.start)))
         done += len(members)
         if progress is not None:
             progress(done)
     return quads, per_window
 
 
-def _finish(
-    ps: PointSet, rows: np.ndarray, h: int, collinear: bool, stats: dict
-) -> Quadrangulation:
+def _finish(ps: PointSet, rows: np.ndarray, summary: HullSummary, stats: Stats) -> Quadrangulation:
     """The certified Quadrangulation of distinct-point rows (sorted, caller's indices)."""
-    quads = canonical_rotation(ps.original[rows.astype(np.int64)].reshape(-1, 4))
-    quads = quads[np.lexsort(quads.T[::-1])] if len(quads) else quads
-    bound = quad_count_bound(ps.n, h, collinear=collinear)
-    stats["mis_bound"] = bound
-    for key, value in (("valid_quads", 0), ("graph_edges", 0), ("per_iteration", [])):
-        stats.setdefault(key, value)  # the untiled pipeline's keys
+    quads = caller_rows(ps, rows.reshape(-1, 4))
+    bound = summary.ceiling
     status = "optimal" if len(quads) == bound else "feasible"
-    stats["mis_status"] = status
     result = Quadrangulation(
         points=ps,
         quads=quads,
         method="quads",
-        h=h,
-        collinear=collinear,
+        h=summary.h,
+        collinear=summary.collinear,
         status=status,
         bound=bound,
         bound_scope="points",
-        seed=stats["seed"],
-        stats=stats,
+        seed=stats.seed,
+        stats=stats.replace(mis_status=status, mis_bound=bound),
     )
     return certified(result)

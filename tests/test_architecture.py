@@ -18,13 +18,14 @@ RANKS = {
     "mis": 1,  # any graph: knows nothing of geometry
     "quads": 2,
     "methods": 3,  # pipeline, pairing, mesh, certificate, result, optimum, tiling
-    "io": 4,
-    "paper": 5,  # Table 1, figures, demo: pictures and files from io
-    "testing": 6,  # the test kit builds on the paper's families
-    "cli": 7,
-    "top": 8,  # the package's __init__ and __main__
+    "front": 4,  # routes: the front door choosing among the methods
+    "io": 5,
+    "paper": 6,  # Table 1, figures, demo: pictures and files from io
+    "testing": 7,  # the test kit builds on the paper's families
+    "cli": 8,
+    "top": 9,  # the package's __init__ and __main__
 }
-BASE = {"errors", "_lazy", "seeds", "_validate", "__version__"}
+BASE = {"errors", "_lazy", "seeds", "_validate", "records", "__version__"}
 
 
 def room(module: str) -> str:
@@ -37,8 +38,8 @@ def room(module: str) -> str:
         return "base"
     if head in ("geometry", "mis", "quads", "io", "paper", "testing"):
         return head
-    if head == "cli":
-        return "cli"
+    if head in ("cli", "routes"):
+        return {"cli": "cli", "routes": "front"}[head]
     return "methods"
 
 
@@ -111,3 +112,63 @@ def test_the_room_rule_catches_an_upward_import() -> None:
     assert RANKS[room("exactquads.pipeline")] > RANKS[room("exactquads.geometry.points")]
     assert room("exactquads.quads.graph") == "quads"
     assert room("exactquads") == "top"
+
+
+def _package_graph() -> dict[str, set[str]]:
+    """Module -> the package modules it imports (function-level imports included),
+    an ``import exactquads.a`` of a package counted as its ``__init__``."""
+    graph = {}
+    for name, path in MODULES.items():
+        targets = set()
+        for imported in imports_of(path):
+            while imported and imported not in MODULES:  # "from pkg.mod import name"
+                imported = imported.rpartition(".")[0]
+            if imported and imported != name and imported.startswith("exactquads."):
+                targets.add(imported)
+        graph[name] = targets
+    return graph
+
+
+def _cycles(graph: dict[str, set[str]]) -> list[list[str]]:
+    """Every strongly connected component of more than one module (Tarjan's algorithm)."""
+    index, low, stack, on_stack, found = {}, {}, [], set(), []
+
+    def visit(v: str) -> None:
+        index[v] = low[v] = len(index)
+        stack.append(v)
+        on_stack.add(v)
+        for w in graph.get(v, ()):
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in on_stack:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            component = []
+            while True:
+                w = stack.pop()
+                on_stack.discard(w)
+                component.append(w)
+                if w == v:
+                    break
+            if len(component) > 1:
+                found.append(sorted(component))
+
+    for v in sorted(graph):
+        if v not in index:
+            visit(v)
+    return found
+
+
+def test_no_import_cycle_between_modules() -> None:
+    # per module, function-level imports included; a package's __init__ re-exporting
+    # its own modules is not a cycle of ideas, so imports of a package's own
+    # __init__ from inside it are left out
+    graph = _package_graph()
+    for name, targets in graph.items():
+        graph[name] = {t for t in targets if not name.startswith(t + ".")}
+    assert _cycles(graph) == []
+
+
+def test_the_cycle_check_finds_a_cycle() -> None:
+    assert _cycles({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}) == [["a", "b", "c"]]

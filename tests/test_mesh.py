@@ -157,7 +157,7 @@ def test_completion_of_every_family_is_a_valid_mesh(name):
 def test_completion_with_quads_from_the_pipeline():
     pipeline = pytest.importorskip("exactquads.pipeline")
     points = np.random.default_rng(3).integers(0, 10**6, (200, 2))
-    result = pipeline.quadrangulate(points, iterations=10, seed=2)
+    result = pipeline.untiled_quadrangulate(points, iterations=10, seed=2)
     mesh = complete_mesh(result)
     assert_valid_mesh(points, mesh, pairwise=False)
     assert mesh.certificate().mesh_valid

@@ -79,7 +79,7 @@ def _hull_boundary_brute(points) -> int:
 def test_matching_equals_exact_and_is_valid(name):
     points = SMALL[name]()
     matching = pair_triangles(points)
-    optimum = pair_triangles(points, method="exact")
+    optimum = pair_triangles(points, mis="exact")
     assert optimum.stats["mis_status"] == "optimal" and matching.stats["mis_status"] == "optimal"
     assert len(matching.quads) == len(optimum.quads)
     assert len(matching.quads) > 0 or name == "few_lines"
@@ -99,12 +99,16 @@ def test_matching_equals_exact_and_is_valid(name):
 
 def test_rows_sorted_and_deterministic():
     points = pointsets.random_uniform(200, seed=9)
-    first, again = pair_triangles(points), pair_triangles(points)
-    assert np.array_equal(first.quads, again.quads)
+    first = pair_triangles(points)  # seed None: drawn, reported, and it reproduces the run
+    again = pair_triangles(points, seed=first.seed)
+    assert np.array_equal(first.quads, again.quads) and first.stats.seed == first.seed
     assert np.array_equal(first.quads, first.quads[np.lexsort(first.quads.T[::-1])])
     a, b = pair_triangles(points, seed=3), pair_triangles(points, seed=3)
     assert np.array_equal(a.quads, b.quads) and len(a.quads) == len(first.quads)
-    e1, e2 = pair_triangles(points, method="exact"), pair_triangles(points, method="exact")
+    e1, e2 = (
+        pair_triangles(points, mis="exact", seed=4),
+        pair_triangles(points, mis="exact", seed=4),
+    )
     assert np.array_equal(e1.quads, e2.quads)
 
 
@@ -159,4 +163,4 @@ def test_to_json_and_bad_method():
     assert data["method"] == "pairing"
     assert set(data["timings"]) >= {"candidates", "matching"}
     with pytest.raises(InputError, match="matching, exact"):
-        pair_triangles([(0, 0), (1, 0), (0, 1), (1, 1)], method="blossom")
+        pair_triangles([(0, 0), (1, 0), (0, 1), (1, 1)], mis="blossom")

@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 import exactquads
-from exactquads import mis, pipeline
+from exactquads import mis
 from exactquads.errors import CertificationError, InputError
 
 # 30 distinct random lattice points: the greedy start stays below floor(q(n, h)), so
@@ -62,7 +62,7 @@ def _check_independently(result) -> None:
 
 
 def test_a_registered_solver_runs_through_quadrangulate(registered):
-    assert registered in pipeline.MIS_SOLVERS  # the pipeline reads the registry
+    assert registered in exactquads.mis.SOLVERS  # the front door reads the registry
     result = exactquads.quadrangulate(POINTS, iterations=6, seed=3, mis=registered)
     assert result.certified and result.certificate().valid
     assert result.stats["mis"] == registered

@@ -205,6 +205,22 @@ class PointSet:
         indices (see :class:`exactquads.quads.validity.CallerRows`)."""
         return replace(self, merged=()) if self.merged else self
 
+    @cached_property
+    def dense_ranks(self) -> tuple[tuple[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]:
+        """Per axis, the distinct coordinate values (sorted) and each point's rank among
+        them: ``((x_values, x_rank), (y_values, y_rank))``, computed once (read-only).
+
+        Ranks preserve order exactly, so they are an injective float-safe image of
+        the points and the rank space in which tiles are cut."""
+        axes = []
+        for column in (0, 1):
+            values, rank = np.unique(self.ints[:, column], return_inverse=True)
+            rank = rank.ravel().astype(np.int64)
+            values.setflags(write=False)
+            rank.setflags(write=False)
+            axes.append((values, rank))
+        return axes[0], axes[1]
+
     def to_exact(self, k: int) -> tuple[Fraction, Fraction]:
         """Exact caller coordinates of distinct point `k`."""
         x, y = self.ints[k]

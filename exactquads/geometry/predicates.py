@@ -40,6 +40,7 @@ __all__ = [
     "Location",
     "Relation",
     "canonical_rotation",
+    "caller_rows",
     "convex_quads",
     "locate_in_convex",
     "locate_in_convex_exact",
@@ -47,6 +48,7 @@ __all__ = [
     "orient2d_exact",
     "segment_relation",
     "segment_relation_exact",
+    "sorted_rows",
     "strict_convex_order_exact",
 ]
 
@@ -169,6 +171,26 @@ def canonical_rotation(quads: np.ndarray) -> np.ndarray:
     start = np.argmin(quads, axis=1)
     columns = (start[:, None] + np.arange(k)[None, :]) % k
     return np.take_along_axis(quads, columns, axis=1)
+
+
+def sorted_rows(rows: np.ndarray) -> np.ndarray:
+    """Cyclic rows rotated to start at their smallest index, then sorted (the
+    library's canonical form of quads and triangles)."""
+    rows = np.asarray(rows, dtype=np.int64)
+    if not len(rows):
+        return rows.reshape(0, rows.shape[1] if rows.ndim == 2 else 0)
+    rows = canonical_rotation(rows)
+    return rows[np.lexsort(rows.T[::-1])]
+
+
+def caller_rows(points: PointSet, rows: np.ndarray) -> np.ndarray:
+    """Cyclic rows of distinct points as the caller's indices, in canonical form.
+
+    ``points.original`` is increasing (distinct points are numbered by first
+    occurrence), so a row's rotation survives the mapping; the rows are sorted
+    again in the caller's indices."""
+    rows = np.asarray(rows, dtype=np.int64)
+    return sorted_rows(points.original[rows].reshape(rows.shape))
 
 
 def convex_quads(points: PointSet, quads: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

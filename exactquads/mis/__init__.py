@@ -12,7 +12,14 @@ from exactquads.mis.exact import exact
 from exactquads.mis.graph import Graph, as_graph
 from exactquads.mis.greedy import greedy
 from exactquads.mis.local import local_search
-from exactquads.mis.portfolio import SOLVERS, Problem, register_solver, solve
+from exactquads.mis.portfolio import (
+    SOLVERS,
+    Problem,
+    register_solver,
+    solve,
+    solver_record,
+    time_budget,
+)
 from exactquads.mis.result import MISResult
 
 __all__ = [
@@ -26,4 +33,6 @@ __all__ = [
     "local_search",
     "register_solver",
     "solve",
+    "solver_record",
+    "time_budget",
 ]

@@ -420,3 +420,30 @@ def time_budget(solver: Any, time_limit: float | None) -> float | None:
     if time_limit is not None:
         return time_limit
     return {"local": _LOCAL_BUDGET, "exact": _EXACT_BUDGET}.get(solver)
+
+
+@dataclass(frozen=True)
+class SolverRecord:
+    """TEMPORARY stand-in for the mis room's registry record (replaced on merge)."""
+
+    name: str
+    function: Any
+    proves: bool = False
+    tiles: bool = False
+    clique_share: float | None = None
+    time_limit: float | None = None
+
+
+def solver_record(method: Any) -> SolverRecord:
+    """TEMPORARY: the record of a registered name or a callable."""
+    name, function, _ = _lookup(method)
+    if callable(method):
+        return SolverRecord(name, function)
+    return SolverRecord(
+        name,
+        function,
+        proves=name == "exact",
+        tiles=name == "greedy",
+        clique_share=0.25 if name == "exact" else None,
+        time_limit={"local": _LOCAL_BUDGET, "exact": _EXACT_BUDGET}.get(name),
+    )

@@ -17,7 +17,7 @@ from exactquads.errors import InputError
 from exactquads.geometry.points import as_point_set
 from exactquads.pairing import pair_triangles
 from exactquads.paper.pointsets import PAPER_FAMILIES
-from exactquads.pipeline import quadrangulate
+from exactquads.routes import quadrangulate
 
 __all__ = ["DEMO_POINTS", "bench", "demo", "demo_points", "figures", "format_table1", "table1"]
 

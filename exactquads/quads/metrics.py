@@ -53,13 +53,16 @@ from typing import Any
 import numpy as np
 
 from exactquads.errors import InputError
+from exactquads.geometry.hull import hull
 from exactquads.geometry.points import PointSet
 from exactquads.quads.validity import CallerRows
 
 __all__ = [
+    "HullSummary",
     "QuadMetrics",
     "enclosing_radius",
     "full_quad_count",
+    "hull_summary",
     "inscribed_radius",
     "quad_count_bound",
     "quad_metrics",
@@ -102,6 +105,43 @@ def quad_count_bound(n: int, h: int, *, collinear: bool = False) -> int:
     if collinear or n < 3:
         return 0
     return (2 * n - h - 2) // 2
+
+
+@dataclass(frozen=True)
+class HullSummary:
+    """What every method needs of the hull: its vertices and boundary points,
+    h, whether the set is collinear, and the counting bound floor(q(n, h)).
+
+    Attributes
+    ----------
+    vertices, boundary
+        Strict hull vertices and every hull-boundary point, counter-clockwise
+        (distinct-point indices; :func:`exactquads.geometry.hull.hull`).
+    n, h, collinear
+        Distinct points, points on the hull boundary, all on one line.
+    ceiling
+        floor(q(n, h)) (:func:`quad_count_bound`).
+    """
+
+    vertices: np.ndarray
+    boundary: np.ndarray
+    n: int
+    h: int
+    collinear: bool
+    ceiling: int
+
+    @property
+    def convex(self) -> bool:
+        """True when all n >= 4 points are strict hull vertices (the fan is optimal)."""
+        return self.n >= 4 and len(self.vertices) == self.n
+
+
+def hull_summary(points: PointSet) -> HullSummary:
+    """The :class:`HullSummary` of a point set (its hull is computed once per set)."""
+    vertices, boundary = hull(points)
+    h, collinear = len(boundary), len(vertices) < 3
+    ceiling = quad_count_bound(points.n, h, collinear=collinear)
+    return HullSummary(vertices, boundary, points.n, h, collinear, ceiling)
 
 
 def rate(count: int, n: int, h: int, *, collinear: bool = False) -> float | None:
