@@ -105,6 +105,44 @@ def _layers(found, n: int) -> dict[int, np.ndarray]:
     return {k: np.flatnonzero((first < k) | in_pairing) for k in _LAYERS if k < iterations}
 
 
+def _graph(work, quads: np.ndarray, *, threaded: bool) -> mis_solvers.Graph:
+    """The exact intersection graph; `threaded`: the crossing rule in a thread beside
+    the shared-vertex rule (numpy releases the GIL; through a process pool its keys
+    would be pickled back, slower)."""
+    if not threaded:
+        return intersection_graph(work, quads)
+    with ThreadPoolExecutor(1) as threads:
+        return intersection_graph(work, quads, executor=threads)
+
+
+def _independent_set(work, found, graph, solver, mis, ceiling, time_limit, seed):
+    """mis.solve over the candidates' graph, with the pipeline's starts, cliques and layers.
+
+    A solver whose limit is wall clock for the whole call gets its cliques within
+    a share of it (its record's ``clique_share``); the others count building them
+    as setup (:mod:`exactquads.mis.portfolio`).
+    """
+    clique_deadline = None
+    if solver.clique_share is not None:
+        clique_deadline = time.perf_counter() + solver.clique_share * time_budget(
+            solver.name, time_limit
+        )
+    n = work.n
+    return mis_solvers.solve(
+        graph,
+        mis,
+        starts=lambda: {
+            "pairing": _pairing_start(found, n, graph, seed),
+            "tetra": _tetra_start(found, graph),
+        },
+        cliques=lambda: diagonal_cliques(work, found.quads, graph, deadline=clique_deadline),
+        layers=lambda: _layers(found, n),
+        time_limit=time_limit,
+        upper_bound=ceiling,
+        seed=seed,
+    )
+
+
 def check_methods(*, mis: Any, candidates: Any, heights: Any = "uniform") -> CandidateSource:
     """Refuse an unknown solver, candidate source or height law before any work;
     returns the candidate source."""
@@ -161,41 +199,17 @@ def untiled_quadrangulate(
         found = replace(found, quads=found.quads[rows], first_iteration=found.first_iteration[rows])
 
     clock = time.perf_counter()
-    if executor is None:
-        graph = intersection_graph(work, found.quads)
-    else:
-        # The crossing rule in a thread beside the shared-vertex rule (numpy releases
-        # the GIL); through a process pool its keys would be pickled back (slower).
-        with ThreadPoolExecutor(1) as threads:
-            graph = intersection_graph(work, found.quads, executor=threads)
+    graph = _graph(work, found.quads, threaded=executor is not None)
     timings["graph"] = time.perf_counter() - clock
 
     clock = time.perf_counter()
-    ceiling = summary.ceiling
-    # a solver whose limit is wall clock for the whole call gets its cliques within
-    # a share of it; the others count building them as setup (mis.portfolio)
-    clique_deadline = None
-    if solver.clique_share is not None:
-        clique_deadline = clock + solver.clique_share * time_budget(solver.name, time_limit)
-    chosen = mis_solvers.solve(
-        graph,
-        mis,
-        starts=lambda: {
-            "pairing": _pairing_start(found, points.n, graph, seed),
-            "tetra": _tetra_start(found, graph),
-        },
-        cliques=lambda: diagonal_cliques(work, found.quads, graph, deadline=clique_deadline),
-        layers=lambda: _layers(found, points.n),
-        time_limit=time_limit,
-        upper_bound=ceiling,
-        seed=seed,
-    )
+    chosen = _independent_set(work, found, graph, solver, mis, summary.ceiling, time_limit, seed)
     timings["mis"] = time.perf_counter() - clock
 
     quads = caller_rows(points, found.quads[chosen.vertices])
     # The counting bound holds for every partial quadrangulation of the points; a
     # solver's smaller bound only for the sets of these candidates.
-    scope = "points" if chosen.bound == ceiling else "candidates"
+    scope = "points" if chosen.bound == summary.ceiling else "candidates"
     proven_by = None
     if solver.proves and chosen.status == "optimal":  # see exactquads.mis.lns
         basis = (chosen.log.get("lns") or {}).get("proof") or "exact-dual-bound"

@@ -448,23 +448,7 @@ def tiled_quadrangulate(
     ps = as_point_set(points, duplicates=duplicates).require(4)
     summary = hull_summary(ps)
     timings["input"] = time.perf_counter() - clock
-    solver = solver_record(mis)
-    if not solver.tiles:
-        raise InputError(f"mis={mis!r}: tiled QUADs solve each tile with the greedy")
-    if not (isinstance(heights, str) or callable(heights)):
-        raise InputError("heights: tiles need a height law (a name or a function), not heights")
-    height_law(heights)
-    if not isinstance(candidates, str) or not candidate_source(candidates).lifts:
-        raise InputError(
-            f"tiled QUADs need candidates from a named source that lifts, got {candidates!r}"
-        )
-    if candidates not in TILED_SOURCES:
-        raise InputError(
-            f"tiled candidates must be one of {', '.join(TILED_SOURCES)}; got {candidates!r}"
-        )
-    if iterations < 1 and candidates != "pairing":
-        raise InputError(f"iterations must be at least 1, got {iterations}")
-
+    solver = _check_tiled(mis, candidates, heights, iterations)
     lifts = _Lifts(iterations, candidates, height_scale, heights)
     clock = time.perf_counter()
     ranks = _Ranks(ps)
@@ -476,23 +460,11 @@ def tiled_quadrangulate(
     timings["tiling"] = time.perf_counter() - clock
 
     clock = time.perf_counter()
-    chosen: list[np.ndarray] = [np.zeros((0, 4), dtype=np.int64)] * len(tiles)
-    boxes: list[np.ndarray] = [np.zeros((0, 4), dtype=np.int64)] * len(tiles)
-    rects = np.array([t.rect for t in tiles], dtype=np.int64)
-    per_tile: list[TileStats] = [TileStats()] * len(tiles)
     mapper = map if pool is None else pool.map
     tasks_total = len(tiles) + len(windows)
-    done = 0
-    for number, members in enumerate(classes):
-        tasks = [_task(ps, tiles, i, rects, chosen, boxes, ranks, seeds[i], lifts) for i in members]
-        for i, answer in zip(members, mapper(solve_tile, tasks), strict=True):
-            quads = tiles[i].seen[answer["quads"]]
-            chosen[i] = quads
-            boxes[i] = ranks.boxes(quads)
-            per_tile[i] = TileStats(**answer["stats"], tile=i, class_=number)
-            done += 1
-            if progress is not None:
-                progress(done, tasks_total)
+    tick = None if progress is None else (lambda k: progress(k, tasks_total))
+    chosen, per_tile = _solve_tiles(ps, tiles, classes, ranks, seeds, mapper, lifts, tick)
+    done = len(tiles)
     timings["tiles"] = time.perf_counter() - clock
     quads = np.concatenate(chosen)
     clock = time.perf_counter()
@@ -532,6 +504,48 @@ def tiled_quadrangulate(
         timings=timings,
     )
     return _finish(ps, quads, summary, stats)
+
+
+def _check_tiled(mis: Any, candidates: Any, heights: Any, iterations: int):
+    """The solver's record, once the options are known to run in tiles (else InputError)."""
+    solver = solver_record(mis)
+    if not solver.tiles:
+        raise InputError(f"mis={mis!r}: tiled QUADs solve each tile with the greedy")
+    if not (isinstance(heights, str) or callable(heights)):
+        raise InputError("heights: tiles need a height law (a name or a function), not heights")
+    height_law(heights)
+    if not isinstance(candidates, str) or not candidate_source(candidates).lifts:
+        raise InputError(
+            f"tiled QUADs need candidates from a named source that lifts, got {candidates!r}"
+        )
+    if candidates not in TILED_SOURCES:
+        raise InputError(
+            f"tiled candidates must be one of {', '.join(TILED_SOURCES)}; got {candidates!r}"
+        )
+    if iterations < 1 and candidates != "pairing":
+        raise InputError(f"iterations must be at least 1, got {iterations}")
+    return solver
+
+
+def _solve_tiles(ps, tiles, classes, ranks, seeds, mapper, lifts, tick):
+    """Each tile's chosen quads (distinct-point rows) and TileStats, class by class:
+    a tile sees the quads its solved neighbours chose (``tick(done)`` after each)."""
+    chosen: list[np.ndarray] = [np.zeros((0, 4), dtype=np.int64)] * len(tiles)
+    boxes: list[np.ndarray] = [np.zeros((0, 4), dtype=np.int64)] * len(tiles)
+    rects = np.array([t.rect for t in tiles], dtype=np.int64)
+    per_tile: list[TileStats] = [TileStats()] * len(tiles)
+    done = 0
+    for number, members in enumerate(classes):
+        tasks = [_task(ps, tiles, i, rects, chosen, boxes, ranks, seeds[i], lifts) for i in members]
+        for i, answer in zip(members, mapper(solve_tile, tasks), strict=True):
+            quads = tiles[i].seen[answer["quads"]]
+            chosen[i] = quads
+            boxes[i] = ranks.boxes(quads)
+            per_tile[i] = TileStats(**answer["stats"], tile=i, class_=number)
+            done += 1
+            if tick is not None:
+                tick(done)
+    return chosen, per_tile
 
 
 def _task(ps, tiles, i, rects, chosen, boxes, ranks, seed, lifts: _Lifts):
