@@ -99,6 +99,7 @@ from exactquads.errors import CertificationError, InputError
 from exactquads.geometry.hull import hull
 from exactquads.geometry.points import PointSet, as_point_set
 from exactquads.geometry.predicates import canonical_rotation
+from exactquads.highs import Model
 from exactquads.quads.allquads import MAX_POINTS, all_valid_quads, empty_triangles
 from exactquads.quads.metrics import quad_count_bound
 from exactquads.result import Quadrangulation
@@ -297,35 +298,26 @@ class _Faces:
         return {"triangles": len(self.triangles), "quads": len(self.quads), "rows": len(self.sides)}
 
 
-def _highs(deadline: float):
-    import highspy
-
-    solver = highspy.Highs()
-    solver.setOptionValue("output_flag", False)
-    solver.setOptionValue("time_limit", max(deadline - time.perf_counter(), 1e-3))
-    return solver
-
-
-def _add_columns(solver, faces: _Faces, columns: np.ndarray, lower: np.ndarray | None = None):
-    part = faces.A[:, columns]
+def _model(
+    faces: _Faces,
+    deadline: float,
+    columns: np.ndarray,
+    *,
+    lower: np.ndarray | None = None,
+    integer: bool = False,
+    **options: Any,
+) -> Model:
+    """The tiling rows ``A x = b`` over the faces `columns` (their lower bounds
+    `lower`, else 0), maximising quads, until `deadline`; `options` go to HiGHS."""
+    model = Model(maximize=True, time_limit=deadline - time.perf_counter(), **options)
+    rhs = faces.b.astype(np.float64)
+    model.add_rows(rhs, rhs)
     count = len(columns)
     low = np.zeros(count) if lower is None else lower.astype(np.float64)
-    solver.addCols(
-        count,
-        -faces.gain[columns].astype(np.float64),
-        low,
-        np.ones(count),
-        part.nnz,
-        part.indptr[:-1].astype(np.int32),
-        part.indices.astype(np.int32),
-        part.data.astype(np.float64),
+    model.add_columns(
+        faces.gain[columns], low, np.ones(count), faces.A[:, columns], integer=integer
     )
-
-
-def _add_rows(solver, faces: _Faces) -> None:
-    rows = len(faces.b)
-    rhs = faces.b.astype(np.float64)
-    solver.addRows(rows, rhs, rhs, 0, np.zeros(rows, np.int32), np.zeros(0, np.int32), np.zeros(0))
+    return model
 
 
 def _lp_duals(faces: _Faces, deadline: float, proof: dict) -> np.ndarray | None:
@@ -335,18 +327,14 @@ def _lp_duals(faces: _Faces, deadline: float, proof: dict) -> np.ndarray | None:
     duals give a valid bound (:func:`_exact_bound`); on these degenerate LPs
     it was 4x faster than the simplex (the 40-point double circle).
     """
-    solver = _highs(deadline)
-    _add_rows(solver, faces)
-    _add_columns(solver, faces, np.arange(faces.count))
-    solver.setOptionValue("solver", "ipm")
-    solver.setOptionValue("run_crossover", "off")
-    solver.run()
-    duals = -np.asarray(solver.getSolution().row_dual)  # of the maximisation
-    if solver.getModelStatus() != solver.getModelStatus().kOptimal:
+    model = _model(faces, deadline, np.arange(faces.count), solver="ipm", run_crossover="off")
+    solution = model.solve()
+    duals = solution.duals
+    if solution.status != "optimal" or duals is None:
         return None
     if not np.all(np.abs(duals) < 2.0**40):  # never seen; would not scale exactly
         return None
-    proof["lp"] = {"value": -solver.getInfo().objective_function_value}
+    proof["lp"] = {"value": solution.objective}
     return duals
 
 
@@ -419,19 +407,6 @@ def _prove(ps, boundary, best, ceiling, deadline, proof):
     return best, bound, tiling, basis
 
 
-def _integer_model(faces, keep, forced, deadline):
-    """HiGHS with the tiling rows over the kept faces as integer columns: (solver, columns)."""
-    import highspy
-
-    solver = _highs(deadline)
-    _add_rows(solver, faces)
-    _add_columns(solver, faces, keep, lower=forced)
-    count = len(keep)
-    everything = np.arange(count, dtype=np.int32)
-    solver.changeColsIntegrality(count, everything, np.full(count, highspy.HighsVarType.kInteger))
-    return solver, count
-
-
 def _restricted_milp(faces, keep, forced, target, deadline):
     """A tiling with exactly `target` quads over the kept faces: (its quad
     columns or None, "found" | "infeasible" | "time", nodes).
@@ -440,57 +415,49 @@ def _restricted_milp(faces, keep, forced, target, deadline):
     HiGHS stops at the first solution; its presolve is off (on these models it
     cost 4x the whole search).
     """
-    import highspy
-
     if deadline - time.perf_counter() <= 0:
         return None, "time", 0
-    solver, count = _integer_model(faces, keep, forced, deadline)
-    solver.changeColsCost(count, np.arange(count, dtype=np.int32), np.zeros(count))
-    quads = np.flatnonzero(faces.gain[keep] == 1).astype(np.int32)
-    solver.addRow(target, target, len(quads), quads, np.ones(len(quads)))
-    solver.setOptionValue("presolve", "off")
-    solver.run()
-    status = solver.getModelStatus()
-    nodes = int(solver.getInfo().mip_node_count)
-    if status == highspy.HighsModelStatus.kInfeasible:
-        return None, "infeasible", nodes
-    values = np.asarray(solver.getSolution().col_value)
-    if status == highspy.HighsModelStatus.kOptimal and len(values) == count:
-        chosen = keep[values > 0.5]
+    model = _model(faces, deadline, keep, lower=forced, integer=True)
+    count = len(keep)
+    model.set_costs(np.zeros(count))
+    quads = np.flatnonzero(faces.gain[keep] == 1)
+    counter = sparse.csr_array((np.ones(len(quads)), quads, [0, len(quads)]), shape=(1, count))
+    model.add_rows([target], [target], counter)
+    model.set_options(presolve="off")
+    solution = model.solve()
+    if solution.status == "infeasible":
+        return None, "infeasible", solution.nodes
+    if solution.status == "optimal" and solution.values is not None:
+        chosen = keep[solution.values > 0.5]
         rounded = np.zeros(faces.count, dtype=np.int64)
         rounded[chosen] = 1
         # integral rows met exactly (not within a tolerance), with `target` quads
         if np.array_equal(faces.A @ rounded, faces.b) and faces.gain[chosen].sum() == target:
-            return chosen, "found", nodes
+            return chosen, "found", solution.nodes
         raise CertificationError("internal error: HiGHS returned a tiling that is not one")
-    return None, "time", nodes
+    return None, "time", solution.nodes
 
 
 def _best_milp(faces, keep, forced, goal, deadline):
     """The most quads over the kept faces, until `deadline`: (the quad and
     triangle columns of the best tiling with at least `goal` quads or None,
     an upper bound on its quads, nodes)."""
-    import highspy
-
-    solver, count = _integer_model(faces, keep, forced, deadline)
-    solver.setOptionValue("objective_bound", -goal + 0.5)  # cut off tilings below goal
-    solver.run()
-    info = solver.getInfo()
-    nodes = int(info.mip_node_count)
-    if solver.getModelStatus() == highspy.HighsModelStatus.kInfeasible:
-        return None, goal - 1, nodes
-    upper = math.floor(-info.mip_dual_bound + 1e-6) if math.isfinite(info.mip_dual_bound) else None
-    values = np.asarray(solver.getSolution().col_value)
+    model = _model(faces, deadline, keep, lower=forced, integer=True)
+    model.cut_off(goal - 0.5)  # tilings below goal
+    solution = model.solve()
+    if solution.status == "infeasible":
+        return None, goal - 1, solution.nodes
     chosen = None
-    if info.primal_solution_status == 2 and len(values) == count:
-        chosen = keep[values > 0.5]
+    if solution.feasible:
+        chosen = keep[solution.values > 0.5]
         rounded = np.zeros(faces.count, dtype=np.int64)
         rounded[chosen] = 1
         if not np.array_equal(faces.A @ rounded, faces.b) or faces.gain[chosen].sum() < goal:
             chosen = None  # a time-limited run's values that are not a tiling: ignored
-    if upper is None:
-        upper = faces.quads.shape[0]
-    return chosen, upper, nodes
+    upper = faces.quads.shape[0]
+    if solution.bound is not None:
+        upper = math.floor(solution.bound + 1e-6)
+    return chosen, upper, solution.nodes
 
 
 def _result(ps, best, tiling, h, collinear, status, bound, start_count, proof):

@@ -13,7 +13,7 @@ PACKAGE = Path(__file__).resolve().parent.parent / "exactquads"
 
 # Room of a module -> rank; a module may import rooms of lower rank and its own room.
 RANKS = {
-    "base": 0,  # errors, _lazy, seeds: used by everyone
+    "base": 0,  # errors, _lazy, seeds, highs: used by everyone
     "geometry": 1,
     "mis": 1,  # any graph: knows nothing of geometry
     "quads": 2,
@@ -24,7 +24,7 @@ RANKS = {
     "cli": 7,
     "top": 8,  # the package's __init__ and __main__
 }
-BASE = {"errors", "_lazy", "seeds", "_validate", "__version__"}
+BASE = {"errors", "_lazy", "seeds", "_validate", "highs", "__version__"}
 
 
 def room(module: str) -> str:

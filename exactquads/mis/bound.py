@@ -30,6 +30,8 @@ import time
 import numpy as np
 import scipy.sparse as sp
 
+from exactquads.highs import Model
+
 __all__ = ["dual_bound", "lagrangian_bound", "lp_relaxation", "reduced_cost_fixing"]
 
 _DUAL_BITS = 30  # multipliers are rounded down to multiples of 2**-_DUAL_BITS
@@ -179,27 +181,16 @@ def lp_relaxation(
     noise) and whether HiGHS reached optimality before ``deadline``. The duals
     of an unfinished run are still usable by :func:`dual_bound` (any ``y`` is).
     """
-    import highspy
-
-    csc = sp.csc_array(matrix, dtype=np.float64)
-    rows, n = csc.shape
-    solver = highspy.Highs()
-    solver.setOptionValue("output_flag", False)
-    solver.setOptionValue("solver", "ipm")
-    solver.setOptionValue("run_crossover", "off")
-    solver.setOptionValue("time_limit", max(deadline - time.perf_counter(), 1e-3))
-    solver.addRows(
-        rows, np.full(rows, -np.inf), np.ones(rows), 0, np.zeros(rows, np.int32),
-        np.zeros(0, np.int32), np.zeros(0),
-    )  # fmt: skip
-    solver.addCols(
-        n, -np.ones(n), np.zeros(n), np.ones(n), csc.nnz, csc.indptr[:-1].astype(np.int32),
-        csc.indices.astype(np.int32), csc.data,
-    )  # fmt: skip
-    solver.run()
-    solution = solver.getSolution()
-    x = np.asarray(solution.col_value, dtype=np.float64)
-    y = -np.asarray(solution.row_dual, dtype=np.float64)  # of the maximisation
-    if x.size != n or y.size != rows:
+    rows, n = matrix.shape
+    model = Model(
+        maximize=True,
+        time_limit=deadline - time.perf_counter(),
+        solver="ipm",
+        run_crossover="off",
+    )
+    model.add_rows(np.full(rows, -np.inf), np.ones(rows))
+    model.add_columns(np.ones(n), np.zeros(n), np.ones(n), sp.csc_array(matrix, dtype=np.float64))
+    solution = model.solve()
+    if solution.values is None or solution.duals is None:
         return np.zeros(n), np.zeros(rows), False
-    return x, y, solver.getModelStatus() == highspy.HighsModelStatus.kOptimal
+    return solution.values, solution.duals, solution.status == "optimal"

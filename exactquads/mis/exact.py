@@ -1,12 +1,12 @@
 """Exact maximum independent set by integer programming: HiGHS (default) or SCIP.
 
-Why HiGHS by default: it ships with scipy (``scipy.optimize.milp``) and, in the
-layered solve (:func:`exactquads.mis.portfolio.solve`, 60 s), it does
-best. Measured on the quad graphs of ``random_uniform(700, seed=0)``, 100 liftings,
-candidate seed 0 (one sitting, load 0.6-4 on 2 cores): HiGHS proves 678 on the
-pairs of the first 20 liftings in 17 s and ends at 678 (bound 687 = the counting
-bound) where SCIP, from the 653-quad set of the 5-lifting layer, ends that layer
-unproven at 672 after 44 s.
+Why HiGHS by default (through :mod:`exactquads.highs`, the library's one binding):
+in the layered solve (:func:`exactquads.mis.portfolio.solve`, 60 s) it does best.
+Measured (HiGHS then reached through ``scipy.optimize.milp``) on the quad graphs
+of ``random_uniform(700, seed=0)``, 100 liftings, candidate seed 0 (one sitting,
+load 0.6-4 on 2 cores): HiGHS proves 678 on the pairs of the first 20 liftings in
+17 s and ends at 678 (bound 687 = the counting bound) where SCIP, from the 653-quad
+set of the 5-lifting layer, ends that layer unproven at 672 after 44 s.
 
 Why SCIP (PySCIPOpt, ``backend="scip"``, the extra ``exactquads[scip]``) is offered:
 it takes a start set as its first solution and does real branch and bound where
@@ -24,14 +24,14 @@ OR-Tools CP-SAT was measured and not adopted: from the 678 start it stayed at 67
 with bounds 699-714 after 60 s (its LP is far weaker here). Stronger rows did not
 help: point (stabbing) cliques move the LP bound from 682.25 to 682.0, and local
 Euler counting rows on k-nearest point sets (k = 5-40) are never violated by the LP
-optimum. ``highspy`` (warm start) gave scipy's sizes and bounds in the same time.
+optimum. HiGHS given the start set as a warm start reached the sizes and bounds it
+reaches without one, in the same time, so it gets none.
 
 Before the program, :func:`exactquads.mis.reduce.kernelize` applies the degree-0,
 degree-1 and domination (with simplicial) reductions, vectorised (the independence
 number is kept; the kernel's solution is lifted back). On the 100-lifting graph above
 (20,637 nodes, 1.63 M edges) the kernel has 11,005 nodes and 378 k edges after 5 s.
-The known start set is handed to SCIP as its first solution (``scipy.optimize.milp``
-takes none).
+The known start set is handed to SCIP as its first solution.
 
 Formulation: one binary ``x_v`` per vertex, maximise ``sum x_v`` subject to
 ``sum_{v in K} x_v <= 1`` for every clique ``K`` of a clique cover of the edges.
@@ -65,11 +65,11 @@ from typing import Any
 
 import numpy as np
 import scipy.sparse as sp
-from scipy.optimize import Bounds, LinearConstraint, milp
 from scipy.sparse.csgraph import connected_components
 
 from exactquads import _validate as check
 from exactquads.errors import InputError
+from exactquads.highs import Model
 from exactquads.mis.bound import lagrangian_bound
 from exactquads.mis.graph import Graph, as_graph, gather_rows
 from exactquads.mis.greedy import greedy_vertices
@@ -235,24 +235,20 @@ def _program(rows: list[np.ndarray], size: int) -> sp.csr_array:
 def _run_highs(
     matrix: sp.csr_array, seconds: float, start: np.ndarray
 ) -> tuple[np.ndarray | None, float | None, bool]:
-    """Solve with HiGHS (``scipy.optimize.milp``, which takes no start: ``start``
-    is unused). Returns (x, upper bound or None, proven)."""
-    size = matrix.shape[1]
-    result = milp(
-        c=-np.ones(size),
-        integrality=np.ones(size),
-        bounds=Bounds(0, 1),
-        constraints=LinearConstraint(matrix, -np.inf, 1),
-        options={
-            "time_limit": max(seconds, 0.01),
-            "mip_rel_gap": 0.5 / (size + 1),
-            "presolve": size <= _PRESOLVE_MAX,
-        },
+    """Solve with HiGHS (``start`` is unused: it made no difference, see the module
+    docstring). Returns (x, upper bound or None, proven)."""
+    rows, size = matrix.shape
+    model = Model(
+        maximize=True,
+        time_limit=max(seconds, 0.01),
+        mip_rel_gap=0.5 / (size + 1),
+        presolve="on" if size <= _PRESOLVE_MAX else "off",
     )
-    dual = getattr(result, "mip_dual_bound", None)
-    if result.status == 0 and dual is None:
-        dual = result.fun
-    return result.x, None if dual is None else -dual, result.status == 0
+    model.add_rows(np.full(rows, -np.inf), np.ones(rows))
+    model.add_columns(np.ones(size), np.zeros(size), np.ones(size), matrix, integer=True)
+    solution = model.solve()
+    x = solution.values if solution.feasible else None
+    return x, solution.bound, solution.status == "optimal"
 
 
 def _run_scip(
@@ -406,7 +402,7 @@ def exact(
         ``"optimal"``, so pass only bounds you have proven. A bound below a set the
         solver holds is detectably wrong and raises :class:`InputError`.
     backend : "highs" or "scip"
-        The MILP solver: HiGHS (``scipy.optimize.milp``, default) or SCIP
+        The MILP solver: HiGHS (default) or SCIP
         (PySCIPOpt, ``pip install 'exactquads[scip]'``); the module docstring says
         when each is better. Reported in ``stats["backend"]``.
 

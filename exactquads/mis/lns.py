@@ -78,6 +78,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from exactquads import _validate as check
+from exactquads.highs import Model
 from exactquads.mis.bound import dual_bound, lp_relaxation, reduced_cost_fixing
 from exactquads.mis.exact import _checked_cliques, _kernel_start, _program, clique_cover
 from exactquads.mis.graph import Graph, as_graph, gather_rows
@@ -492,8 +493,6 @@ def _region_milp(
     positions or None, outcome: "found", "lp_below" or "infeasible" (none
     exists), "time"). HiGHS's "infeasible" is a floating-point verdict.
     """
-    import highspy
-
     n = columns.shape[1]
     columns = sp.csc_array(columns)
     counts = np.bincount(columns.indices, minlength=columns.shape[0])
@@ -510,39 +509,31 @@ def _region_milp(
     owner = np.repeat(np.arange(n), np.diff(columns.indptr))[alive]
     pattern = sp.csc_array((np.ones(int(alive.sum())), (rows[alive], owner)), shape=(keep.size, n))
     clock = time.perf_counter()
-    solver = highspy.Highs()
-    solver.setOptionValue("output_flag", False)
-    solver.setOptionValue("time_limit", max(seconds, 1e-3))
-    m = keep.size
-    lower = np.where(tight[keep], 1.0, -np.inf)
-    solver.addRows(m, lower, np.ones(m), 0, np.zeros(m, np.int32),
-                   np.zeros(0, np.int32), np.zeros(0))  # fmt: skip
+    model = Model(maximize=True, time_limit=seconds)
+    model.add_rows(np.where(tight[keep], 1.0, -np.inf), np.ones(keep.size))
     low = np.zeros(n) if ones is None else ones.astype(np.float64)
-    solver.addCols(n, -np.ones(n), low, np.ones(n), pattern.nnz,
-                   pattern.indptr[:-1].astype(np.int32), pattern.indices.astype(np.int32),
-                   pattern.data)  # fmt: skip
+    model.add_columns(np.ones(n), low, np.ones(n), pattern)
     if lp:
-        solver.run()
-        if solver.getModelStatus() != highspy.HighsModelStatus.kOptimal:
+        solution = model.solve()
+        if solution.status != "optimal":
             return None, "time"
-        if -solver.getInfo().objective_function_value < goal - 1e-6:
+        if solution.objective < goal - 1e-6:
             return None, "lp_below"
-    everything = np.arange(n, dtype=np.int32)
-    solver.changeColsCost(n, everything, np.zeros(n) if weights is None else -weights)
-    solver.addRow(goal, np.inf, n, everything, np.ones(n))
-    solver.changeColsIntegrality(n, everything, np.full(n, highspy.HighsVarType.kInteger))
+    model.set_costs(np.zeros(n) if weights is None else weights)
+    model.add_rows([goal], [np.inf], sp.csr_array(np.ones((1, n))))  # sum x >= goal
+    model.make_integer()
     if start is not None:
         values = np.zeros(n)
         values[start] = 1.0
-        solver.setSolution(n, everything, values)
-    solver.setOptionValue("mip_pool_soft_limit", _CUT_POOL)
-    solver.setOptionValue("time_limit", max(seconds - (time.perf_counter() - clock), 1e-3))
-    solver.run()
-    if solver.getModelStatus() == highspy.HighsModelStatus.kInfeasible:
+        model.set_start(values)
+    model.set_options(mip_pool_soft_limit=_CUT_POOL)
+    model.set_time_limit(seconds - (time.perf_counter() - clock))
+    solution = model.solve()
+    if solution.status == "infeasible":
         return None, "infeasible"
-    values = np.asarray(solver.getSolution().col_value)
-    if solver.getInfo().primal_solution_status != 2 or values.size != n:
+    if not solution.feasible:
         return None, "time"
+    values = solution.values
     chosen = np.flatnonzero(values > 0.5)
     # independence is checked exactly on the integral pattern, not trusted from floats
     if chosen.size < goal or (pattern[:, chosen].sum(axis=1) > 1).any():
