@@ -100,6 +100,7 @@ from exactquads.geometry.hull import hull
 from exactquads.geometry.points import PointSet, as_point_set
 from exactquads.geometry.predicates import canonical_rotation
 from exactquads.highs import Model
+from exactquads.mis.bound import weak_duality_bound
 from exactquads.quads.allquads import MAX_POINTS, all_valid_quads, empty_triangles
 from exactquads.quads.metrics import quad_count_bound
 from exactquads.result import Quadrangulation
@@ -114,8 +115,6 @@ _RESERVE = 0.03
 _EXACT_START_SHARE = 0.15
 #: Share of the remaining time a target stage gets before maximising instead.
 _TARGET_SHARE = 0.4
-#: Reduced costs are rounded to multiples of 2**-_DUAL_BITS (as exact integers).
-_DUAL_BITS = 30
 
 
 def maximum_quadrangulation(
@@ -324,8 +323,9 @@ def _lp_duals(faces: _Faces, deadline: float, proof: dict) -> np.ndarray | None:
     """Duals of the LP relaxation over every face (None: out of time).
 
     Interior point without crossover: near-optimal duals are enough, as any
-    duals give a valid bound (:func:`_exact_bound`); on these degenerate LPs
-    it was 4x faster than the simplex (the 40-point double circle).
+    duals give a valid bound (:func:`~exactquads.mis.bound.weak_duality_bound`);
+    on these degenerate LPs it was 4x faster than the simplex (the 40-point
+    double circle).
     """
     model = _model(faces, deadline, np.arange(faces.count), solver="ipm", run_crossover="off")
     solution = model.solve()
@@ -336,19 +336,6 @@ def _lp_duals(faces: _Faces, deadline: float, proof: dict) -> np.ndarray | None:
         return None
     proof["lp"] = {"value": solution.objective}
     return duals
-
-
-def _exact_bound(faces: _Faces, duals: np.ndarray) -> tuple[int, int, np.ndarray]:
-    """Weak duality in integers: (B * 2**k, 2**k, reduced costs * 2**k) for the
-    duals rounded to multiples of 2**-k; any duals give max quads <= B."""
-    largest = float(np.abs(duals).max()) if len(duals) else 0.0
-    bits = min(_DUAL_BITS, 56 - max(0, math.frexp(largest)[1]))
-    scale = 1 << bits
-    scaled = np.rint(duals * scale).astype(np.int64)  # |scaled| < 2**56: column sums exact
-    reduced = scale * faces.gain - faces.A.T @ scaled
-    total = int(np.dot(scaled.astype(object), faces.b.astype(object)))
-    total += sum(int(r) for r in reduced[reduced > 0])
-    return total, scale, reduced
 
 
 def _prove(ps, boundary, best, ceiling, deadline, proof):
@@ -364,7 +351,8 @@ def _prove(ps, boundary, best, ceiling, deadline, proof):
     if duals is None:
         proof["method"] = "out of time in the LP"
         return best, ceiling, None, "counting-bound"
-    total, scale, reduced = _exact_bound(faces, duals)
+    dual = weak_duality_bound(faces.A, faces.b, faces.gain, duals, equalities=True)
+    total, scale, reduced = dual.total, dual.scale, dual.reduced
     bound = min(ceiling, total // scale)
     basis = "counting-bound" if bound == ceiling else "exact-dual-bound"
     proof["lp"]["bound"] = total / scale

@@ -26,15 +26,26 @@ from __future__ import annotations
 
 import math
 import time
+from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import scipy.sparse as sp
 
+from exactquads.errors import InputError
 from exactquads.highs import Model
 
-__all__ = ["dual_bound", "lagrangian_bound", "lp_relaxation", "reduced_cost_fixing"]
+__all__ = [
+    "DualBound",
+    "dual_bound",
+    "lagrangian_bound",
+    "lp_relaxation",
+    "reduced_cost_fixing",
+    "weak_duality_bound",
+]
 
-_DUAL_BITS = 30  # multipliers are rounded down to multiples of 2**-_DUAL_BITS
+_DUAL_BITS = 30  # multipliers are rounded to multiples of 2**-_DUAL_BITS
+_DUAL_MAX = 2.0**31  # larger multipliers are taken as 0 (any multipliers give a bound)
 
 
 def _value(matrix_t: sp.csr_array, y: np.ndarray) -> tuple[float, np.ndarray]:
@@ -105,40 +116,113 @@ def lagrangian_bound(
     return int(math.floor(value + 1e-6))
 
 
-def _scaled(matrix: sp.csr_array, duals: np.ndarray) -> tuple[int, np.ndarray, np.ndarray, int]:
-    """``(2**k, 2**k y, 2**k A^T y, 2**k L(y))`` in integers for ``y`` = ``duals``
-    clipped to [0, 1] and rounded down to multiples of ``2**-k``."""
+@dataclass(frozen=True, eq=False)
+class DualBound:
+    """Weak duality in integers (see :func:`weak_duality_bound`).
+
+    Attributes
+    ----------
+    scale
+        ``2**k``: the duals used are multiples of ``1 / scale``.
+    duals
+        ``scale * y`` (int64), the rounded duals.
+    reduced
+        ``scale * (c - A^T y)`` (int64), the reduced costs.
+    total
+        ``scale * B(y)``, exact (a Python int).
+    """
+
+    scale: int
+    duals: np.ndarray
+    reduced: np.ndarray
+    total: int
+
+    @property
+    def value(self) -> int:
+        """``floor(B(y))``: no feasible ``x`` has a larger objective."""
+        return self.total // self.scale
+
+    def slack(self, target: int) -> int:
+        """``scale * (B(y) - target)``, exact: what a solution of objective
+        `target` may lose against the bound (negative: no such solution)."""
+        return self.total - int(target) * self.scale
+
+
+def weak_duality_bound(
+    matrix: Any, rhs: np.ndarray, costs: np.ndarray, duals: np.ndarray, *, equalities: bool = False
+) -> DualBound:
+    """An upper bound on ``max c.x`` over ``A x <= b`` (``A x = b`` with `equalities`),
+    ``0 <= x <= 1``, from any duals, evaluated exactly in integers.
+
+    Proof: for any ``y`` (``y >= 0`` unless the rows are equalities) and any such ``x``,
+
+        c.x = y.(A x) + (c - A^T y).x <= y.b + sum_j max(0, (c - A^T y)_j) = B(y),
+
+    as ``y.(A x) <= y.b`` (row by row: ``y_r >= 0`` and ``(A x)_r <= b_r``, or
+    equality) and ``0 <= x_j <= 1``. So every ``y`` of the right sign gives a valid
+    bound, a solver's float duals included once they are made exact: NaN,
+    infinities and magnitudes of ``2**31`` or more become 0; on inequality rows
+    negatives become 0 and ``y`` is rounded *down* to a multiple of ``2**-k`` (it
+    stays ``>= 0``), on equality rows to the nearest one. ``A``, ``b`` and ``c``
+    must be integral (column sums of ``|A|`` below ``2**29``); ``k <= 30`` is
+    chosen so that ``2**k A^T y`` and ``2**k c`` fit int64, so every sum is exact.
+
+    >>> import numpy as np, scipy.sparse as sp
+    >>> edges = sp.csr_array(np.array([[1, 1, 0], [0, 1, 1], [1, 0, 1]]))  # a triangle
+    >>> bound = weak_duality_bound(edges, np.ones(3), np.ones(3), np.full(3, 0.5))
+    >>> bound.value, bound.total / bound.scale, (bound.reduced / bound.scale).tolist()
+    (1, 1.5, [0.0, 0.0, 0.0])
+    """
     matrix = sp.csr_array(matrix)
     rows, n = matrix.shape
-    y = np.nan_to_num(np.asarray(duals, dtype=np.float64), nan=0.0, posinf=0.0)
-    y = np.clip(y, 0.0, 1.0)  # a multiplier above 1 never lowers L
-    per_column = int(np.bincount(matrix.indices, minlength=n).max()) if matrix.nnz else 0
-    bits = min(_DUAL_BITS, 61 - max(per_column, 1).bit_length())
+    entries = _integral(matrix.data, "matrix")
+    b, c = _integral(rhs, "rhs"), _integral(costs, "costs")
+    y = np.asarray(duals, dtype=np.float64)
+    y = np.where(np.abs(y) < _DUAL_MAX, y, 0.0)  # NaN and infinities too
+    if not equalities:
+        y = np.maximum(y, 0.0)
+    norm = np.bincount(matrix.indices, weights=np.abs(entries), minlength=n)
+    column = int(norm.max()) if n else 0
+    cost = int(np.abs(c).max()) if n else 0
+    largest = float(np.abs(y).max()) if rows else 0.0
+    exponent = max(0, math.frexp(largest)[1])  # |y| < 2**exponent
+    bits = min(_DUAL_BITS, 62 - column.bit_length() - exponent, 62 - cost.bit_length())
     scale = 1 << bits
-    scaled = np.floor(y * scale).astype(np.int64)
-    pattern = sp.csr_array(
-        (np.ones(matrix.nnz, dtype=np.int64), matrix.indices, matrix.indptr), shape=(rows, n)
-    )
-    covered = pattern.T @ scaled  # int64, no overflow: per_column * scale < 2**61
-    total = int(scaled.sum(dtype=object)) + int((scale - covered).clip(0).sum(dtype=object))
-    return scale, scaled, covered, total
+    scaled = (np.rint if equalities else np.floor)(y * scale).astype(np.int64)
+    exact = sp.csr_array((entries, matrix.indices, matrix.indptr), shape=(rows, n))
+    reduced = scale * c - exact.T @ scaled  # int64: each term below 2**62
+    total = int((scaled.astype(object) * b.astype(object)).sum()) if rows else 0
+    total += int(reduced[reduced > 0].sum(dtype=object)) if n else 0
+    return DualBound(scale, scaled, reduced, total)
+
+
+def _integral(values: Any, name: str) -> np.ndarray:
+    """`values` as int64, which they must equal exactly."""
+    array = np.asarray(values)
+    exact = array.astype(np.int64)
+    if not np.array_equal(exact, array):
+        raise InputError(f"{name} must be integral for an exact dual bound")
+    return exact
+
+
+def _clique_bound(matrix: sp.csr_array, duals: np.ndarray) -> DualBound:
+    """:func:`weak_duality_bound` of clique rows (``b = c = 1``); a multiplier above 1
+    never lowers ``L``, so the duals are first clipped to [0, 1]."""
+    y = np.clip(np.nan_to_num(np.asarray(duals, dtype=np.float64), nan=0.0, posinf=0.0), 0, 1)
+    rows, n = matrix.shape
+    return weak_duality_bound(matrix, np.ones(rows, np.int64), np.ones(n, np.int64), y)
 
 
 def dual_bound(matrix: sp.csr_array, duals: np.ndarray) -> int:
-    """``floor(L(y))`` for ``y`` = ``duals`` rounded down to multiples of ``2**-k``, exact.
-
-    Every ``y >= 0`` gives a valid bound, so rounding down (and clipping at 0) any
-    floats, an LP solver's duals included, keeps it sound; the sum is taken in
-    integers (``2**k y`` and ``A^T 2**k y`` fit int64), so no float rounding
-    decides the bound.
+    """``floor(L(y))`` for ``y`` = ``duals`` made exact as :func:`weak_duality_bound`
+    does (any ``y >= 0`` gives a valid bound), evaluated in integers.
 
     >>> import numpy as np, scipy.sparse as sp
     >>> triangle = sp.csr_array(np.ones((1, 3)))  # one clique row
     >>> dual_bound(triangle, np.array([1.0])), dual_bound(triangle, np.array([0.4]))
     (1, 2)
     """
-    scale, _, _, total = _scaled(matrix, duals)
-    return total // scale
+    return _clique_bound(matrix, duals).value
 
 
 def reduced_cost_fixing(
@@ -164,12 +248,12 @@ def reduced_cost_fixing(
     >>> zero.tolist(), one.tolist(), tight.tolist(), slack
     ([False, True, False], [True, False, True], [True, True], 0.0)
     """
-    scale, scaled, covered, total = _scaled(matrix, duals)
-    slack = total - int(target) * scale  # exact: 2**k (L(y) - target)
-    zero = covered - scale > slack
-    one = scale - covered > slack
-    tight = scaled > slack
-    return zero, one, tight, slack / scale
+    bound = _clique_bound(matrix, duals)
+    slack = bound.slack(target)
+    zero = -bound.reduced > slack
+    one = bound.reduced > slack
+    tight = bound.duals > slack
+    return zero, one, tight, slack / bound.scale
 
 
 def lp_relaxation(
