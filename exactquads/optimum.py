@@ -99,7 +99,7 @@ from exactquads.errors import CertificationError, InputError
 from exactquads.geometry.hull import hull
 from exactquads.geometry.points import PointSet, as_point_set
 from exactquads.geometry.predicates import canonical_rotation
-from exactquads.quads.allquads import MAX_POINTS, all_valid_quads, empty_triangles
+from exactquads.quads.allquads import MAX_POINTS, empty_faces
 from exactquads.quads.metrics import quad_count_bound
 from exactquads.result import Quadrangulation
 
@@ -267,8 +267,7 @@ class _Faces:
 
     def __init__(self, ps: PointSet, boundary: np.ndarray) -> None:
         view = ps.distinct_view  # distinct-point indices
-        self.triangles = empty_triangles(view, max_points=ps.n)
-        self.quads = all_valid_quads(view, max_points=ps.n, triangles=self.triangles)
+        self.triangles, self.quads = empty_faces(view, max_points=ps.n)
         n, t = ps.n, len(self.triangles)
         columns, keys, signs = [], [], []
         for offset, faces in ((0, self.triangles), (t, self.quads)):

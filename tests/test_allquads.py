@@ -13,7 +13,8 @@ from oracles import convex_order, exact_point, locate, orient_fraction
 from exactquads.errors import InputError
 from exactquads.geometry.points import as_point_set
 from exactquads.paper import pointsets
-from exactquads.quads.allquads import all_valid_quads, empty_triangles
+from exactquads.quads import allquads
+from exactquads.quads.allquads import all_valid_quads, empty_faces, empty_triangles
 from exactquads.testing.strategies import in_route, point_sets
 
 
@@ -95,3 +96,26 @@ def test_size_limit_and_tiny_inputs():
     assert empty_triangles([(0, 0), (1, 0), (2, 0)]).shape == (0, 3)
     square = all_valid_quads([(0, 0), (1, 0), (1, 1), (0, 1)])
     assert square.tolist() == [[0, 1, 2, 3]] and square.dtype == np.int64
+
+
+@settings(max_examples=25, deadline=None)
+@given(point_sets(form="mixed").filter(lambda p: 4 <= len(p) <= 40))
+def test_one_pass_equals_the_separate_calls(points):
+    triangles, quads = empty_faces(points)
+    assert triangles.tolist() == empty_triangles(points).tolist()
+    assert quads.tolist() == all_valid_quads(points).tolist()
+
+
+def test_too_many_faces_is_refused(monkeypatch):
+    monkeypatch.setattr(allquads, "MAX_FACES", 100)
+    with pytest.raises(InputError, match="limited to 100 faces"):
+        all_valid_quads(pointsets.cocircular(20))
+
+
+def test_float_keys_that_tie_are_sorted_exactly():
+    # (2^50 + 1, 2^50) and (2^50 + 2, 2^50 + 1) seen from the origin: distinct
+    # directions whose float slopes round to one value
+    big = 2**50
+    points = [(0, 0), (big + 1, big), (big + 2, big + 1), (2, 1), (1, 2), (big, big + 5), (3, 0)]
+    _check(points)
+    _check([(x, y) for y, x in points])

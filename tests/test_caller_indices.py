@@ -171,7 +171,7 @@ def test_all_valid_quads_and_empty_triangles_on_first_rows(rows):
             expected.append(rotated(ccw))
     triangles = empty_triangles(rows)
     assert sorted(tuple(t) for t in triangles.tolist()) == sorted(expected)
-    again = all_valid_quads(rows, triangles=triangles)
+    again = all_valid_quads(rows)
     assert [tuple(q) for q in again.tolist()] == brute_all_quads(rows)
 
 

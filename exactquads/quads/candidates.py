@@ -1129,7 +1129,7 @@ def _all_source(ps: PointSet, lifting: Lifting) -> CandidateResult:
     from exactquads.quads.allquads import all_valid_quads
 
     clock = time.perf_counter()
-    quads = all_valid_quads(ps)
+    quads = all_valid_quads(ps, max_points=200)  # beyond, their graph exceeds MAX_ALL_QUADS
     if len(quads) > MAX_ALL_QUADS:
         raise InputError(
             f'candidates="all": these {ps.n} points have {len(quads)} valid quads, more '
