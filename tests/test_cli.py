@@ -183,14 +183,14 @@ def test_workers_give_the_serial_result(tmp_path, capsys):
 
 
 def test_auto_workers_only_for_large_lifting_jobs(monkeypatch, tmp_path, capsys):
-    from exactquads import cli
+    from exactquads.cli import executors
 
-    monkeypatch.setattr(cli.os, "sched_getaffinity", lambda pid: {0, 1, 2}, raising=False)
-    big = cli.AUTO_WORKERS_FROM
-    assert cli._auto_workers(big // 100, 100, "tetra") == 3
-    assert cli._auto_workers(big, 2, "both") == 2  # never more processes than liftings
-    assert cli._auto_workers(big // 100 - 1, 100, "tetra") == 1  # too small to pay
-    assert cli._auto_workers(big, 100, "pairing") == 1  # nothing to lift
+    monkeypatch.setattr(executors.os, "sched_getaffinity", lambda pid: {0, 1, 2}, raising=False)
+    big = executors.AUTO_WORKERS_FROM
+    assert executors.auto_workers(big // 100, 100, "tetra") == 3
+    assert executors.auto_workers(big, 2, "both") == 2  # never more processes than liftings
+    assert executors.auto_workers(big // 100 - 1, 100, "tetra") == 1  # too small to pay
+    assert executors.auto_workers(big, 100, "pairing") == 1  # nothing to lift
     points = tmp_path / "points.txt"
     points.write_text("0 0\n5 0\n0 5\n5 5\n2 3\n")
     status, out, _ = run(["quadrangulate", points, "-k", "3", "--json"], capsys)
@@ -199,12 +199,12 @@ def test_auto_workers_only_for_large_lifting_jobs(monkeypatch, tmp_path, capsys)
 
 
 def test_exit_statuses_are_documented():
-    from exactquads import cli
+    from exactquads.cli import status as exit_statuses
 
     table = (Path(__file__).resolve().parents[1] / "docs" / "cli.md").read_text()
     table = table[table.index("| status | meaning |") :].split("\n\n", 1)[0]
     documented = {line.split("|")[1].strip() for line in table.splitlines()[2:]}
-    statuses = {name: getattr(cli, name) for name in cli.__all__ if name.startswith("EXIT_")}
+    statuses = {name: getattr(exit_statuses, name) for name in exit_statuses.__all__}
     assert len(set(statuses.values())) == len(statuses)  # distinct meanings
     for name, status in statuses.items():
         shown = "128 + N" if name == "EXIT_SIGNAL_BASE" else str(status)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import threading
 from concurrent.futures import InvalidStateError
 
-from exactquads import cli
+from exactquads.cli import executors
 
 
 def _raise(error: Exception) -> None:
@@ -18,7 +18,7 @@ def test_only_the_managers_invalid_state_error_is_silenced():
     threading.excepthook = lambda args: seen.append(args.exc_type)
     try:
         manager = threading.Thread(target=_raise, args=(InvalidStateError("CANCELLED"),))
-        cli._silence_cancelled_futures(manager)
+        executors._silence_cancelled_futures(manager)
         for thread in (
             manager,
             threading.Thread(target=_raise, args=(ValueError("another error"),)),

@@ -649,14 +649,14 @@ def test_a_signalled_run_that_cannot_unwind_is_ended_by_the_watchdog():
     # signal; the watchdog ends the process with 128 + N and one error line
     code = (
         "import os, signal, threading, time\n"
-        "from exactquads import cli\n"
-        "cli._SIGNAL_GRACE = 1.0\n"
+        "from exactquads.cli import signals\n"
+        "signals._SIGNAL_GRACE = 1.0\n"
         "threading.Thread(target=time.sleep, args=(120,)).start()\n"
         "try:\n"
-        "    with cli._signals_raise():\n"
+        "    with signals.signals_raise():\n"
         "        os.kill(os.getpid(), signal.SIGTERM)\n"
         "        time.sleep(120)\n"
-        "except cli._Signalled:\n"
+        "except signals.Signalled:\n"
         "    pass  # unwound; the exit now waits for the thread\n"
     )
     clock = time.monotonic()

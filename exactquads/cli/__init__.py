@@ -1,0 +1,82 @@
+"""Command-line interface: ``exactquads SUBCOMMAND ...``.
+
+Only :func:`main`, this package's one error boundary, turns exceptions into
+exit codes: every failure is one line ``exactquads: error: ...`` on stderr and
+one of the statuses of :mod:`~exactquads.cli.status` (docs/cli.md lists them
+too).  The outputs of a run are checked before any work and written together at
+its end, all or none (:class:`exactquads.io.files.Outputs`).  Worker processes
+end with the run: SIGTERM, SIGINT and SIGHUP stop them, and on Linux they die
+with their parent.
+
+- :mod:`~exactquads.cli.parser`: the arguments of every command;
+- :mod:`~exactquads.cli.commands`: the commands;
+- :mod:`~exactquads.cli.executors`: the worker pool and the dask cluster;
+- :mod:`~exactquads.cli.signals`: signals raise, unwind, end the run;
+- :mod:`~exactquads.cli.stdout`: standard output whose errors are named;
+- :mod:`~exactquads.cli.status`: the exit statuses.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import signal
+import sys
+from collections.abc import Sequence
+
+from exactquads.cli import signals
+from exactquads.cli.commands import COMMANDS
+from exactquads.cli.parser import build_parser
+from exactquads.cli.status import EXIT_BAD_INPUT, EXIT_SIGNAL_BASE, EXIT_STDOUT_CLOSED, EXIT_SYSTEM
+from exactquads.cli.stdout import STDOUT, say, silence_stdout
+from exactquads.errors import ExactQuadsError
+
+__all__ = ["main"]
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the CLI and return its exit status (the ``EXIT_*`` constants).
+
+    The one error boundary: bad input is :data:`EXIT_BAD_INPUT`, an OS error
+    (disk full, read-only, permission, a closed pipe) :data:`EXIT_SYSTEM`, each
+    as one line on stderr and never a traceback; a closed stdout ends quietly
+    (:data:`EXIT_STDOUT_CLOSED`), a signal with 128 + its number.
+    """
+    try:
+        with signals.signals_raise():
+            args = build_parser().parse_args(argv)
+            status = COMMANDS[args.command](args)
+            say("", end="")  # stdout's last buffered text fails here, not at exit
+            return status
+    except ExactQuadsError as error:
+        return _fail(_one_line(error), EXIT_BAD_INPUT)
+    except OSError as error:
+        if error.filename == STDOUT or (
+            error.filename is None and isinstance(error, BrokenPipeError)
+        ):
+            silence_stdout()
+            if isinstance(error, BrokenPipeError):
+                return EXIT_STDOUT_CLOSED
+        return _fail(_os_message(error), EXIT_SYSTEM)
+    except MemoryError:
+        return _fail("out of memory", EXIT_SYSTEM)
+    except signals.Signalled as signalled:
+        status = _fail(f"interrupted by {signal.Signals(signalled.signum).name}", signalled.status)
+        signals.reported.set()
+        return status
+    except KeyboardInterrupt:
+        return _fail("interrupted by SIGINT", EXIT_SIGNAL_BASE + signal.SIGINT)
+
+
+def _fail(message: str, status: int) -> int:
+    with contextlib.suppress(OSError, ValueError):
+        print(f"exactquads: error: {message}", file=sys.stderr)
+    return status
+
+
+def _one_line(error: Exception) -> str:
+    return " ".join(str(error).split())
+
+
+def _os_message(error: OSError) -> str:
+    reason = error.strerror or _one_line(error) or type(error).__name__
+    return reason if error.filename is None else f"{error.filename}: {reason}"
