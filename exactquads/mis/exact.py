@@ -71,9 +71,8 @@ from exactquads import _validate as check
 from exactquads.errors import InputError
 from exactquads.highs import Model
 from exactquads.mis.bound import lagrangian_bound
-from exactquads.mis.graph import Graph, as_graph, gather_rows
+from exactquads.mis.graph import Graph, as_graph, checked_start, gather_rows
 from exactquads.mis.greedy import greedy_vertices
-from exactquads.mis.local import _start_set
 from exactquads.mis.reduce import Kernel, kernelize
 from exactquads.mis.result import MISResult, make_result
 
@@ -435,7 +434,7 @@ def exact(
         upper_bound = int(upper_bound)
     deadline = math.inf if time_limit is None else clock + time_limit
     original = as_graph(graph)
-    incumbent = None if start is None else _start_set(original, start)
+    incumbent = None if start is None else checked_start(original, start)
     if upper_bound is not None and incumbent is not None and incumbent.size > upper_bound:
         raise InputError(
             f"upper_bound {upper_bound} is below the size {incumbent.size} of the start set"

@@ -314,3 +314,28 @@ def check_independent(graph: Graph, vertices: np.ndarray) -> None:
     neighbours = gather_rows(graph.indptr, graph.indices, vertices)
     if member[neighbours].any():
         raise CertificationError("solver returned a set that is not independent")
+
+
+def checked_start(graph: Graph, start: Any) -> np.ndarray:
+    """A caller's independent set (a start, an incumbent) as sorted unique vertices,
+    or :class:`InputError` naming what is wrong (a bad index, two adjacent vertices)."""
+    vertices = np.asarray(start)
+    if vertices.size and not np.issubdtype(vertices.dtype, np.integer):
+        raise InputError(f"start must hold integer vertex indices, got dtype {vertices.dtype}")
+    vertices = vertices.astype(np.int64).reshape(-1)
+    if vertices.size and (vertices.min() < 0 or vertices.max() >= graph.n):
+        bad = vertices[(vertices < 0) | (vertices >= graph.n)][0]
+        raise InputError(f"start vertex {int(bad)} is not a vertex (expected 0..{graph.n - 1})")
+    vertices = np.unique(vertices)
+    member = np.zeros(graph.n, dtype=bool)
+    member[vertices] = True
+    lengths = graph.indptr[vertices + 1] - graph.indptr[vertices]
+    owners = np.repeat(vertices, lengths)
+    others = gather_rows(graph.indptr, graph.indices, vertices)
+    clash = member[others]
+    if clash.any():
+        k = int(np.argmax(clash))
+        raise InputError(
+            f"start is not independent: vertices {int(owners[k])} and {int(others[k])} are adjacent"
+        )
+    return vertices

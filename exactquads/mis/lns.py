@@ -81,8 +81,7 @@ from exactquads import _validate as check
 from exactquads.highs import Model
 from exactquads.mis.bound import dual_bound, lp_relaxation, reduced_cost_fixing
 from exactquads.mis.exact import _checked_cliques, _kernel_start, _program, clique_cover
-from exactquads.mis.graph import Graph, as_graph, gather_rows
-from exactquads.mis.local import _start_set
+from exactquads.mis.graph import Graph, as_graph, checked_start, gather_rows
 from exactquads.mis.reduce import kernelize
 from exactquads.mis.result import MISResult, make_result
 
@@ -160,7 +159,7 @@ def lns(
     workers = _workers() if workers is None else check.integer(workers, "workers", low=1)
     deadline = math.inf if time_limit is None else clock + time_limit
     original = as_graph(graph)
-    incumbent = np.zeros(0, dtype=np.int64) if start is None else _start_set(original, start)
+    incumbent = np.zeros(0, dtype=np.int64) if start is None else checked_start(original, start)
     given = None if cliques is None else _checked_cliques(original, cliques)
     stats: dict[str, Any] = {"n": original.n, "m": original.m}
     progress: list[tuple[float, int]] = []
@@ -225,7 +224,7 @@ def lns(
     if refine is not None and incumbent.size < bound and time.perf_counter() < deadline:
         better = refine(incumbent, bound, deadline)
         if better is not None:
-            better = _start_set(original, better)
+            better = checked_start(original, better)
             incumbent = better if better.size > incumbent.size else incumbent
             stats["refined"] = int(better.size)
     if incumbent.size >= bound:

@@ -49,7 +49,8 @@ from scipy.sparse.csgraph import connected_components
 
 from exactquads import _validate as check
 from exactquads.errors import InputError
-from exactquads.mis.graph import Graph, as_graph, gather_rows
+from exactquads.mis.exact import exact
+from exactquads.mis.graph import Graph, as_graph, checked_start, gather_rows
 from exactquads.mis.greedy import greedy_vertices
 from exactquads.mis.result import MISResult, make_result
 from exactquads.seeds import Seed, integer_seed
@@ -187,31 +188,6 @@ class _State:
         self.queue.clear()
 
 
-def _start_set(graph: Graph, start: Any) -> np.ndarray:
-    if start is None:
-        return np.unique(greedy_vertices(graph))
-    vertices = np.asarray(start)
-    if vertices.size and not np.issubdtype(vertices.dtype, np.integer):
-        raise InputError(f"start must hold integer vertex indices, got dtype {vertices.dtype}")
-    vertices = vertices.astype(np.int64).reshape(-1)
-    if vertices.size and (vertices.min() < 0 or vertices.max() >= graph.n):
-        bad = vertices[(vertices < 0) | (vertices >= graph.n)][0]
-        raise InputError(f"start vertex {int(bad)} is not a vertex (expected 0..{graph.n - 1})")
-    vertices = np.unique(vertices)
-    member = np.zeros(graph.n, dtype=bool)
-    member[vertices] = True
-    lengths = graph.indptr[vertices + 1] - graph.indptr[vertices]
-    owners = np.repeat(vertices, lengths)
-    others = gather_rows(graph.indptr, graph.indices, vertices)
-    clash = member[others]
-    if clash.any():
-        k = int(np.argmax(clash))
-        raise InputError(
-            f"start is not independent: vertices {int(owners[k])} and {int(others[k])} are adjacent"
-        )
-    return vertices
-
-
 def local_search(
     graph: Any,
     *,
@@ -264,7 +240,7 @@ def local_search(
     if max_iterations is not None:
         max_iterations = check.integer(max_iterations, "max_iterations", low=0)
     csr = as_graph(graph)
-    initial = _start_set(csr, start)
+    initial = np.unique(greedy_vertices(csr)) if start is None else checked_start(csr, start)
     seed = integer_seed(seed)
     rng = random.Random(seed)
     n = csr.n
@@ -382,8 +358,6 @@ def _solve_small_components(
     solver's set (never smaller: the solver starts from it), a proven bound on the
     whole graph (theirs plus the large components' vertex count), and a summary.
     """
-    from exactquads.mis.exact import exact  # exact imports this module
-
     _, label = connected_components(graph.to_scipy(), directed=False)
     sizes = np.bincount(label)
     small = sizes[label] <= EXACT_COMPONENT

@@ -55,10 +55,10 @@ import numpy as np
 
 from exactquads.errors import InputError
 from exactquads.mis.exact import _cliques_to_csr, exact
-from exactquads.mis.graph import Graph, as_graph, check_independent
+from exactquads.mis.graph import Graph, as_graph, check_independent, checked_start
 from exactquads.mis.greedy import greedy, greedy_vertices
 from exactquads.mis.lns import lns
-from exactquads.mis.local import _start_set, local_search
+from exactquads.mis.local import local_search
 from exactquads.mis.result import MISResult, make_result
 
 __all__ = ["SOLVERS", "Problem", "register_solver", "solve"]
@@ -227,7 +227,7 @@ def solve(
     if warm:
         given = dict((starts() if callable(starts) else starts) or {})
         named = {"greedy": greedy_vertices(graph)}
-        named.update({k: _start_set(graph, v) for k, v in given.items() if v is not None})
+        named.update({k: checked_start(graph, v) for k, v in given.items() if v is not None})
         start = np.unique(_best(*named.values()))
         log["start"] = {k: int(named[k].size) if k in named else None for k in ["greedy", *given]}
         if upper_bound is not None and start.size >= upper_bound:
