@@ -79,7 +79,6 @@ __all__ = [
     "colour_classes",
     "make_tiles",
     "seam_windows",
-    "solve_tile",
     "tiled_quadrangulate",
 ]
 

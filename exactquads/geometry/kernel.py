@@ -124,13 +124,10 @@ from enum import Enum
 import numpy as np
 
 __all__ = [
-    "CCW_ERRBOUND_A",
     "FLOAT_COORDINATES",
     "INT64_COORDINATES",
-    "ROUNDED_ERRBOUND",
     "Route",
     "coordinate_bound",
-    "filtered_difference",
     "orient2d_filtered",
     "orient2d_int64",
     "orient2d_python",

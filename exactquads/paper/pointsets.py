@@ -33,12 +33,7 @@ from exactquads.errors import InputError
 from exactquads.seeds import Seed, generator, stream
 
 __all__ = [
-    "CROSS_DIRECTIONS",
-    "CROSS_OFFSET",
-    "EXTREME_GROUP",
-    "EXTREME_PERIOD",
     "FAMILIES",
-    "GRAPH_SPREAD",
     "PAPER_FAMILIES",
     "Family",
     "PaperRow",

@@ -18,7 +18,7 @@ import numpy as np
 
 from exactquads.quads.graph import intersection_graph
 
-__all__ = ["EDGES_PER_POINT", "EDGE_BUDGET", "within_edge_budget"]
+__all__ = ["EDGE_BUDGET", "within_edge_budget"]
 
 EDGE_BUDGET = 50_000_000
 EDGES_PER_POINT = 10_000
