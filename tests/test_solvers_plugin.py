@@ -126,3 +126,46 @@ def test_a_cold_solver_gets_no_start_and_a_plain_solver_on_any_graph(registered)
     result = mis.solve(nx.cycle_graph(7), registered)
     assert result.vertices.tolist() == [0, 2, 4] and result.solver == registered
     assert result.log["start"] == {"greedy": 3}
+
+
+def test_the_built_in_records_say_what_each_solver_is():
+    greedy, local, exact = (mis.solver_record(name) for name in ("greedy", "local", "exact"))
+    assert (greedy.warm_start, greedy.time_limit, greedy.tiles, greedy.proves) == (
+        False,
+        None,
+        True,
+        False,
+    )
+    assert (local.time_limit, local.tiles, local.clique_share) == (10.0, False, None)
+    assert (exact.time_limit, exact.proves, exact.clique_share) == (60.0, True, 0.25)
+    assert list(mis.SOLVERS)[:3] == ["greedy", "local", "exact"] and "exact" in mis.SOLVERS
+    with pytest.raises(InputError, match="mis must be one of greedy, local, exact"):
+        mis.solver_record("simplex")
+    anonymous = mis.solver_record(first_fit)
+    assert anonymous.name == "first_fit" and anonymous.function is first_fit
+    assert anonymous.warm_start and anonymous.time_limit is None and not anonymous.tiles
+    with pytest.raises(Exception, match="frozen|assign"):
+        exact.time_limit = 1.0
+
+
+def test_a_registered_budget_reaches_the_solver_unless_the_caller_gives_one():
+    limits = []
+
+    def timed(problem):
+        limits.append(problem.time_limit)
+        return first_fit(problem)
+
+    mis.register_solver("timed", timed, time_limit=3.5, clique_share=0.5)
+    try:
+        record = mis.solver_record("timed")
+        assert (record.time_limit, record.clique_share, record.proves) == (3.5, 0.5, False)
+        mis.solve(nx.cycle_graph(7), "timed")
+        mis.solve(nx.cycle_graph(7), "timed", time_limit=1.25)
+        mis.solve(nx.cycle_graph(7), timed)  # a bare callable: no default budget
+        assert limits == [3.5, 1.25, None]
+        with pytest.raises(InputError, match="clique_share"):
+            mis.register_solver("timed", timed, clique_share=2)
+        with pytest.raises(InputError, match="time_limit"):
+            mis.register_solver("timed", timed, time_limit=-1)
+    finally:
+        del mis.SOLVERS["timed"]

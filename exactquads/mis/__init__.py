@@ -5,14 +5,23 @@ Graphs are :class:`Graph` objects (symmetric CSR; the intersection graph of
 ``scipy.sparse`` matrices or networkx graphs on vertices ``0..n-1``. Every solver
 returns a :class:`MISResult` whose set was checked independent before it was
 returned. :func:`solve` runs a solver of :data:`SOLVERS` with warm starts and
-exact subproblems; :func:`register_solver` adds one. Nothing here knows geometry.
+exact subproblems; :func:`register_solver` adds one, and :func:`solver_record`
+tells what a solver is (its :class:`SolverRecord`: default budget, warm start,
+proof, tiles). Nothing here knows geometry.
 """
 
 from exactquads.mis.exact import exact
 from exactquads.mis.graph import Graph, as_graph
 from exactquads.mis.greedy import greedy
 from exactquads.mis.local import local_search
-from exactquads.mis.portfolio import SOLVERS, Problem, register_solver, solve
+from exactquads.mis.portfolio import (
+    SOLVERS,
+    Problem,
+    SolverRecord,
+    register_solver,
+    solve,
+    solver_record,
+)
 from exactquads.mis.result import MISResult
 
 __all__ = [
@@ -20,10 +29,12 @@ __all__ = [
     "Graph",
     "MISResult",
     "Problem",
+    "SolverRecord",
     "as_graph",
     "exact",
     "greedy",
     "local_search",
     "register_solver",
     "solve",
+    "solver_record",
 ]

@@ -61,6 +61,8 @@ from __future__ import annotations
 import importlib.util
 import math
 import time
+from collections.abc import Callable
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -283,8 +285,19 @@ def _run_scip(
     return x, model.getDualbound(), proven
 
 
+@dataclass(frozen=True)
+class Backend:
+    """A MILP solver :func:`exact` can use: ``run(matrix, seconds, start)`` returns
+    ``(x, upper bound or None, proven)``; `module` is what it imports beyond the
+    dependencies (None: nothing), installed by the pip extra `extra`."""
+
+    run: Callable[[sp.csr_array, float, np.ndarray], tuple[np.ndarray | None, float | None, bool]]
+    module: str | None = None
+    extra: str | None = None
+
+
 #: MILP solvers ``exact`` can use, by name.
-BACKENDS = {"highs": _run_highs, "scip": _run_scip}
+BACKENDS = {"highs": Backend(_run_highs), "scip": Backend(_run_scip, "pyscipopt", "scip")}
 
 
 def _solve_part(
@@ -332,7 +345,7 @@ def _solve_part(
         seconds -= time.perf_counter() - clock
         if chosen.size >= bound:
             return vertices[chosen], bound, True
-    x, dual, proven = BACKENDS[backend](matrix, seconds, chosen)
+    x, dual, proven = BACKENDS[backend].run(matrix, seconds, chosen)
     if x is not None:
         incumbent = np.flatnonzero(x > 0.5)
         if incumbent.size > chosen.size and not sub.to_scipy()[incumbent][:, incumbent].nnz:
@@ -424,8 +437,11 @@ def exact(
     time_limit = check.seconds(time_limit)
     if backend not in BACKENDS:
         raise InputError(f"backend must be one of {', '.join(BACKENDS)}; got {backend!r}")
-    if backend == "scip" and importlib.util.find_spec("pyscipopt") is None:
-        raise InputError("backend 'scip' needs PySCIPOpt: pip install 'exactquads[scip]'")
+    needs = BACKENDS[backend]
+    if needs.module is not None and importlib.util.find_spec(needs.module) is None:
+        raise InputError(
+            f"backend {backend!r} needs {needs.module}: pip install 'exactquads[{needs.extra}]'"
+        )
     if time_limit is not None and not time_limit >= 0:
         raise InputError(f"time_limit must be >= 0 seconds, got {time_limit}")
     if upper_bound is not None:

@@ -53,6 +53,7 @@ from typing import Any
 
 import numpy as np
 
+from exactquads import _validate as check
 from exactquads.errors import InputError
 from exactquads.mis.exact import _cliques_to_csr, exact
 from exactquads.mis.graph import Graph, as_graph, check_independent, checked_start
@@ -61,10 +62,8 @@ from exactquads.mis.lns import lns
 from exactquads.mis.local import local_search
 from exactquads.mis.result import MISResult, make_result
 
-__all__ = ["SOLVERS", "Problem", "register_solver", "solve"]
+__all__ = ["SOLVERS", "Problem", "SolverRecord", "register_solver", "solve", "solver_record"]
 
-_LOCAL_BUDGET = 10.0  # seconds of mis="local" when no time_limit is given
-_EXACT_BUDGET = 60.0  # seconds of mis="exact" when no time_limit is given
 _LAYER_SHARE = 0.5  # of "local"'s remaining time, per layered subproblem
 _LOCAL_EXACT_SHARE = 0.5  # share of "local"'s time on exact subproblems
 _LOCAL_EXACT_MAX = 60_000  # "local" solves subproblems only below this many vertices
@@ -86,7 +85,8 @@ class Problem:
         ``(label, vertices)`` pairs of growing sorted vertex subsets to solve
         exactly first (may be empty).
     time_limit
-        Seconds for the search, or None (the solver's default).
+        Seconds for the search: the caller's, else the default of the solver's
+        record (None: no limit).
     upper_bound
         A proven upper bound on the independence number, or None.
     seed
@@ -120,16 +120,62 @@ class Problem:
 #: A solver: a :class:`Problem` in, an :class:`MISResult` or independent vertices out.
 Solver = Callable[[Problem], Any]
 
+
+@dataclass(frozen=True)
+class SolverRecord:
+    """A solver and what its callers need to know of it (an entry of :data:`SOLVERS`).
+
+    Attributes
+    ----------
+    name
+        Its name in :data:`SOLVERS` (``mis=`` of :func:`exactquads.quadrangulate`),
+        or the function's name for an unregistered callable.
+    function
+        The solver: a :class:`Problem` in, an :class:`MISResult` or the vertices of
+        an independent set out.
+    warm_start
+        Whether it gets the best start (and :func:`solve` stops at once when that
+        start reaches ``upper_bound``).
+    time_limit
+        Its default budget in seconds when the caller gives none (None: no limit).
+    proves
+        Whether its ``"optimal"`` is the library's own proof, with the basis named
+        in the result's ``stats["proof"]``.
+    tiles
+        Whether it may run inside the tiles of a tiled quadrangulation.
+    clique_share
+        Share of its time limit the caller may spend building the clique rows it
+        asks for (None: they are setup, not counted in its time).
+    """
+
+    name: str
+    function: Solver
+    warm_start: bool = True
+    time_limit: float | None = None
+    proves: bool = False
+    tiles: bool = False
+    clique_share: float | None = None
+
+
 #: Registered solvers by name (a live registry: the CLI and the pipeline read it).
-SOLVERS: dict[str, Solver] = {}
-_COLD: set[str] = set()  # names registered with warm_start=False
+SOLVERS: dict[str, SolverRecord] = {}
 
 
-def register_solver(name: str, function: Solver, *, warm_start: bool = True) -> None:
+def register_solver(
+    name: str,
+    function: Solver,
+    *,
+    warm_start: bool = True,
+    time_limit: float | None = None,
+    proves: bool = False,
+    tiles: bool = False,
+    clique_share: float | None = None,
+) -> None:
     """Make ``function`` available as ``solve(graph, name)`` (and ``quadrangulate(mis=name)``).
 
     ``function(problem)`` gets a :class:`Problem` and returns an :class:`MISResult`
-    or the vertices of an independent set; either is checked independent. With
+    or the vertices of an independent set; either is checked independent. The
+    keywords are the fields of its :class:`SolverRecord` (see :func:`solver_record`); with
     ``warm_start=False`` it gets no start (and no early stop at ``upper_bound``).
     Registering an existing name replaces it.
     """
@@ -137,20 +183,39 @@ def register_solver(name: str, function: Solver, *, warm_start: bool = True) -> 
         raise InputError(f"solver name must be a non-empty string, got {name!r}")
     if not callable(function):
         raise InputError(f"solver {name!r} must be callable, got {type(function).__name__}")
-    SOLVERS[name] = function
-    if warm_start:
-        _COLD.discard(name)
-    else:
-        _COLD.add(name)
+    if clique_share is not None:
+        clique_share = check.real(clique_share, "clique_share", low=0.0, high=1.0)
+    SOLVERS[name] = SolverRecord(
+        name,
+        function,
+        warm_start=bool(warm_start),
+        time_limit=check.seconds(time_limit),
+        proves=bool(proves),
+        tiles=bool(tiles),
+        clique_share=clique_share,
+    )
 
 
-def _lookup(method: str | Solver) -> tuple[str, Solver, bool]:
-    """(name, function, warm start?) of a registered name or a callable."""
-    if callable(method):
-        return getattr(method, "__name__", type(method).__name__), method, True
-    if method not in SOLVERS:
-        raise InputError(f"mis must be one of {', '.join(SOLVERS)}; got {method!r}")
-    return method, SOLVERS[method], method not in _COLD
+def solver_record(solver: str | Solver | SolverRecord) -> SolverRecord:
+    """The record of a registered name, or an anonymous one (warm start, no
+    default budget, no proof, not in tiles) wrapping a callable.
+
+    >>> solver_record("exact").time_limit, solver_record(len).name
+    (60.0, 'len')
+    """
+    if isinstance(solver, SolverRecord):
+        return solver
+    if callable(solver):
+        return SolverRecord(getattr(solver, "__name__", type(solver).__name__), solver)
+    if not isinstance(solver, str) or solver not in SOLVERS:
+        raise InputError(f"mis must be one of {', '.join(SOLVERS)}; got {solver!r}")
+    return SOLVERS[solver]
+
+
+def time_budget(solver: str | Solver | SolverRecord, time_limit: float | None) -> float | None:
+    """Seconds a solver runs for: `time_limit`, else its record's default (None:
+    no limit)."""
+    return solver_record(solver).time_limit if time_limit is None else time_limit
 
 
 def _best(*sets: np.ndarray | None) -> np.ndarray | None:
@@ -194,7 +259,8 @@ def solve(
         ``(label, vertices)`` pairs, smallest first; or a function returning them,
         called only for a solver that takes a start.
     time_limit
-        Seconds of search (None: the solver's default, 10 s local, 60 s exact).
+        Seconds of search (None: the default of the solver's record, 10 s local,
+        60 s exact).
     upper_bound
         A proven upper bound (trusted, not checked): reaching it stops the search,
         it caps the reported bound, and a set of that size is ``"optimal"``.
@@ -216,7 +282,8 @@ def solve(
     """
     clock = started = time.perf_counter()
     graph = as_graph(graph)
-    name, function, warm = _lookup(method)
+    record = solver_record(method)
+    name, warm = record.name, record.warm_start
     log: dict[str, Any] = {}
     start = None
     if callable(layers):  # only solvers with a warm start get them
@@ -242,10 +309,11 @@ def solve(
             )
             return _finish(graph, chosen, upper_bound, log)
         clock = time.perf_counter()
+    budget = time_budget(record, time_limit)
     problem = Problem(
-        graph, start, subsets, time_limit, upper_bound, seed, log, cliques, started=started
+        graph, start, subsets, budget, upper_bound, seed, log, cliques, started=started
     )
-    answer = function(problem)
+    answer = record.function(problem)
     if not isinstance(answer, MISResult):
         vertices = np.asarray(answer if isinstance(answer, np.ndarray) else list(answer))
         if vertices.size and not np.issubdtype(vertices.dtype, np.integer):
@@ -281,7 +349,7 @@ def _greedy(problem: Problem) -> MISResult:
 
 def _local(problem: Problem) -> MISResult:
     graph = problem.graph
-    budget = time_budget("local", problem.time_limit)
+    budget = problem.time_limit
     clock = time.perf_counter()
     deadline = clock + budget
     start = problem.start
@@ -305,8 +373,7 @@ def _exact(problem: Problem) -> MISResult:
     random points the 20-lifting layer took 15 s and, on half of the sets, ended
     unproven below its start; the region search does more with that time."""
     graph = problem.graph
-    budget = time_budget("exact", problem.time_limit)
-    deadline = problem.started + budget
+    deadline = problem.started + problem.time_limit
     cliques = problem.cliques()
 
     def refine(start: np.ndarray, bound: int, until: float) -> np.ndarray:
@@ -409,14 +476,8 @@ def _layered(problem: Problem, cliques: Any, deadline: float) -> np.ndarray | No
     return best
 
 
-register_solver("greedy", _greedy, warm_start=False)
-register_solver("local", _local)
-register_solver("exact", _exact)
-
-
-def time_budget(solver: Any, time_limit: float | None) -> float | None:
-    """Seconds a solver of :data:`SOLVERS` runs for: `time_limit`, else its default
-    (10 s for "local", 60 s for "exact"; None: no limit, as for "greedy")."""
-    if time_limit is not None:
-        return time_limit
-    return {"local": _LOCAL_BUDGET, "exact": _EXACT_BUDGET}.get(solver)
+register_solver("greedy", _greedy, warm_start=False, tiles=True)
+register_solver("local", _local, time_limit=10.0)
+# "exact"'s limit is wall clock for the whole call of solve, so the cliques it asks
+# for get a share of it; "local" counts building them as setup
+register_solver("exact", _exact, time_limit=60.0, proves=True, clique_share=0.25)
