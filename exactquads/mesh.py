@@ -36,7 +36,7 @@ from exactquads.geometry.points import PointSet, as_point_set
 from exactquads.geometry.predicates import canonical_rotation, convex_quads, orient2d
 from exactquads.geometry.triangulation import constrained_triangulation
 
-__all__ = ["Mesh", "caller_coordinates", "complete_mesh"]
+__all__ = ["Mesh", "complete_mesh"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -87,34 +87,6 @@ class Mesh:
             f"mesh: {len(self.quads)} quads ({self.added_quads} added by pairing leftover "
             f"triangles), {len(self.triangles)} triangles"
         )
-
-
-def caller_coordinates(points: PointSet) -> np.ndarray:
-    """(N, 2) float64 caller coordinates of every input point, correctly rounded.
-
-    ``offset + ints * unit`` rounded once: in numpy when `unit` is a power of
-    two (the product is then exact), else exactly with Fractions.
-    """
-    ps = points
-    unit = ps.unit
-    power_of_two = unit.numerator & (unit.numerator - 1) == 0 and (
-        unit.denominator & (unit.denominator - 1) == 0
-    )
-    offset_exact = all(float(v) == v for v in ps.offset)
-    if ps.float_exact and power_of_two and offset_exact and float(unit) != 0.0:
-        # scaling by a power of two is exact (barring underflow, checked), one rounding
-        scaled = ps.floats * float(unit)
-        if np.all((scaled == 0) == (ps.floats == 0)):
-            distinct = scaled + np.array([float(v) for v in ps.offset])
-            return distinct[ps.inverse]
-    distinct = np.array(
-        [
-            [float(ps.offset[0] + int(x) * unit), float(ps.offset[1] + int(y) * unit)]
-            for x, y in ps.ints.tolist()
-        ],
-        dtype=np.float64,
-    ).reshape(-1, 2)
-    return distinct[ps.inverse]
 
 
 # ------------------------------------------------------------------- completion

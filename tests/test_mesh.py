@@ -16,8 +16,8 @@ from hypothesis import strategies as st
 
 from exactquads.errors import CertificationError, InputError
 from exactquads.geometry.points import as_point_set
-from exactquads.io.meshfile import MESH_FORMATS, read_mesh, write_mesh
-from exactquads.mesh import Mesh, caller_coordinates, complete_mesh
+from exactquads.io.meshfile import MESH_FORMATS, file_coordinates, read_mesh, write_mesh
+from exactquads.mesh import Mesh, complete_mesh
 from exactquads.quads.lifting import constrained_triangles
 from exactquads.testing.strategies import lattice_circle, point_sets
 
@@ -232,14 +232,6 @@ def test_collinear_and_tiny_inputs_give_empty_meshes():
         assert mesh.quads.shape == (0, 4) and mesh.triangles.shape == (0, 3)
 
 
-def test_caller_coordinates_are_the_input():
-    points = [(0.1, 2.5), (1e-3, -7.0), ("1/3", 2), (0.1, 2.5)]
-    xy = caller_coordinates(as_point_set(points))
-    assert xy.tolist() == [[0.1, 2.5], [1e-3, -7.0], [1 / 3, 2.0], [0.1, 2.5]]
-    big = [(2**60 + 1, 3), (5, 2**70)]
-    assert caller_coordinates(as_point_set(big)).tolist() == [[2.0**60, 3.0], [5.0, 2.0**70]]
-
-
 # ----------------------------------------------------- constrained triangulation
 
 
@@ -290,7 +282,7 @@ def test_round_trip_each_format(tmp_path, capfd, sample_mesh, suffix):
     xy, quads, triangles = read_mesh(path)
     assert _canonical(quads) == _canonical(mesh.quads)
     assert _canonical(triangles) == _canonical(mesh.triangles)
-    assert np.allclose(xy, caller_coordinates(mesh.points), rtol=0, atol=1e-9)
+    assert np.array_equal(xy, file_coordinates(mesh)[0])  # exactly what was written
     out, err = capfd.readouterr()
     assert out == "" and err == ""  # meshio was kept quiet
 

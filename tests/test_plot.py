@@ -143,3 +143,47 @@ def test_long_titles_stay_inside_small_pictures(tmp_path):
     grey = imread(path)[..., :3].mean(axis=2)
     assert grey[0].min() > 0.9  # nothing drawn on the top pixel row
     assert grey[1:20].min() < 0.5  # but the title is there, just below it
+
+
+@pytest.mark.parametrize(
+    "offset, step",
+    [
+        (2**60, 1),
+        (2**1100, 1),
+        (-(2**1100), 3),
+        (0, Fraction(1, 2**1100)),
+        (1, Fraction(1, 2**1100)),
+        (0, 2**1100),
+        (Fraction(1, 7), Fraction(1, 3)),
+    ],
+)
+def test_any_magnitude_draws_distinct_points_in_a_stated_frame(tmp_path, offset, step):
+    from exactquads.io.plot import _coordinates
+
+    points = [(offset + step * x, offset + step * y) for x, y in GRID]
+    ps = as_point_set(points)
+    xy, caption = _coordinates(ps)
+    distinct = xy[ps.original]
+    assert np.isfinite(distinct).all() and len(np.unique(distinct, axis=0)) == ps.n
+    if offset == Fraction(1, 7):  # distinct float64s: the caller's points, rounded
+        assert caption is None
+        assert xy.tolist() == [[float(x), float(y)] for x, y in points]
+    else:  # a translated, uniformly scaled copy: equal x steps, equal y steps
+        assert caption.startswith("drawn in the frame x = ")
+        steps = np.diff(np.unique(distinct[:, 0]))
+        assert np.all(steps == steps[0]) and np.all(np.diff(np.unique(distinct[:, 1])) == steps[0])
+    path = tmp_path / "huge.png"
+    plot_result(_result(points), path, labels=True, density=GRID_QUADS, size=(200, 200))
+    assert imread(path).shape[:2] == (200, 200)
+
+
+def test_points_beyond_a_float64_frame_are_drawn_by_rank(tmp_path):
+    from exactquads.io.plot import _coordinates
+
+    points = [(0, 0), (1, 0), (0, 1), (2**60, 2**60), (2**60 + 1, 2**60), (2**1100, 5)]
+    ps = as_point_set(points)
+    xy, caption = _coordinates(ps)
+    assert len(np.unique(xy[ps.original], axis=0)) == ps.n
+    assert caption is not None
+    plot_points(points, tmp_path / "ranks.svg", labels=True)
+    assert (tmp_path / "ranks.svg").stat().st_size > 0

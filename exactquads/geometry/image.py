@@ -51,11 +51,13 @@ class FloatImage:
     """What CGAL triangulates: (n, 2) float64 integers, one row per point.
 
     ``kind`` says how faithful it is ("exact", "rounded", "scaled" or "ranks",
-    see the module).
+    see the module); ``shift`` is the k of "scaled" (the image is the grid
+    shifted right by k bits), 0 for the others.
     """
 
     coordinates: np.ndarray
     kind: ImageKind
+    shift: int = 0
 
     @property
     def exact(self) -> bool:
@@ -77,6 +79,6 @@ def float_image(ps: PointSet) -> FloatImage:
         scaled = ps.ints >> shift
     scaled = scaled.reshape(-1, 2)
     if len(np.unique(scaled, axis=0)) == ps.n:
-        return FloatImage(scaled.astype(np.float64), "scaled")
+        return FloatImage(scaled.astype(np.float64), "scaled", shift)
     ranks = np.column_stack([np.unique(column, return_inverse=True)[1] for column in ps.ints.T])
     return FloatImage(ranks.reshape(-1, 2).astype(np.float64), "ranks")

@@ -19,14 +19,18 @@ Examples
 
 from __future__ import annotations
 
+from decimal import Decimal
+from fractions import Fraction
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from exactquads.errors import InputError
+from exactquads.geometry.image import float_image
 from exactquads.geometry.points import PointSet, as_point_set, index_rows
 from exactquads.io.files import atomic_path
+from exactquads.io.frame import caller_floats
 
 __all__ = ["PLOT_FORMATS", "density_grid", "plot_density", "plot_points", "plot_result"]
 
@@ -37,6 +41,8 @@ _QUAD_EDGE = "#1f3b5c"
 _ADDED_FACE = "#d5e8c4"
 _TRIANGLE_FACE = "#fde3c8"
 _TRIANGLE_EDGE = "#c0501a"
+#: Smallest spread and largest size of caller floats drawn as they are.
+_DRAWABLE = (2.0**-1000, 2.0**1000)
 
 
 # ------------------------------------------------------------------ public API
@@ -188,16 +194,43 @@ def _rows(rows: Any, width: int, ps: PointSet) -> np.ndarray:
     return index_rows(rows, width, count=ps.n_input, what="row")
 
 
-def _coordinates(ps: PointSet) -> np.ndarray:
-    """Caller coordinates as floats; the normalised grid when floats would merge
-    distinct points (huge offsets with tiny spread)."""
-    from exactquads.mesh import caller_coordinates
+def _coordinates(ps: PointSet) -> tuple[np.ndarray, str | None]:
+    """What the picture draws for every input point, and a caption naming the
+    frame when it is not the caller's.
 
-    xy = caller_coordinates(ps)
+    The caller's coordinates as floats when they are distinct and of a size
+    matplotlib draws (between 2**-1000 and 2**1000); else the point set's
+    float image (:func:`~exactquads.geometry.image.float_image`: its integer
+    grid, shifted right by k bits or replaced by ranks when needed), scaled
+    by a power of two below 2**53: a translated and scaled copy of the points.
+    """
+    xy = caller_floats(ps)
     distinct = xy[ps.original]
-    if len(np.unique(distinct, axis=0)) < ps.n:
-        return ps.floats[ps.inverse]
-    return xy
+    drawable = np.isfinite(distinct).all() and np.abs(distinct).max(initial=0.0) < _DRAWABLE[1]
+    if drawable and ps.n:
+        spans = np.ptp(distinct, axis=0).tolist()
+        drawable = all(span == 0 or span > _DRAWABLE[0] for span in spans)
+    if drawable and len(np.unique(distinct, axis=0)) == ps.n:
+        return xy, None
+    image = float_image(ps)
+    grid = image.coordinates
+    bits = max(int(np.frexp(grid.max(initial=0.0))[1]) - 53, 0)
+    grid = grid * 2.0**-bits  # exact: the grid is integers >= 1 or 0
+    if image.kind == "ranks":
+        return grid[ps.inverse], "drawn at the ranks of the coordinates (order, not distance)"
+    bits += image.shift
+    unit = _approximate(ps.unit * Fraction(2) ** bits)
+    x0, y0 = (_approximate(v) for v in ps.offset)
+    return grid[ps.inverse], f"drawn in the frame x = {x0} + {unit} X, y = {y0} + {unit} Y"
+
+
+def _approximate(value: Fraction) -> str:
+    """A short decimal of an exact number of any size (for a caption)."""
+    if value == 0:
+        return "0"
+    if value.denominator == 1 and abs(value) < 10**6:
+        return str(value)
+    return f"{Decimal(value.numerator) / Decimal(value.denominator):.4g}"
 
 
 def _figure(ps: PointSet, size: tuple[int, int]):
@@ -212,7 +245,9 @@ def _figure(ps: PointSet, size: tuple[int, int]):
     axes = figure.add_axes((0.04, 0.04, 0.92, 0.88))
     axes.set_aspect("equal", adjustable="box")
     axes.set_axis_off()
-    xy = _coordinates(ps)
+    xy, caption = _coordinates(ps)
+    if caption is not None:
+        figure.text(0.5, 0.005, caption, ha="center", va="bottom", fontsize=7, wrap=True)
     return figure, axes, xy
 
 
