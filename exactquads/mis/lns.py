@@ -78,10 +78,10 @@ import numpy as np
 import scipy.sparse as sp
 
 from exactquads import _validate as check
+from exactquads.highs import Model
 from exactquads.mis.bound import dual_bound, lp_relaxation, reduced_cost_fixing
 from exactquads.mis.exact import _checked_cliques, _kernel_start, _program, clique_cover
-from exactquads.mis.graph import Graph, as_graph, gather_rows
-from exactquads.mis.local import _start_set
+from exactquads.mis.graph import Graph, as_graph, checked_start, gather_rows
 from exactquads.mis.reduce import kernelize
 from exactquads.mis.result import MISResult, make_result
 
@@ -159,7 +159,7 @@ def lns(
     workers = _workers() if workers is None else check.integer(workers, "workers", low=1)
     deadline = math.inf if time_limit is None else clock + time_limit
     original = as_graph(graph)
-    incumbent = np.zeros(0, dtype=np.int64) if start is None else _start_set(original, start)
+    incumbent = np.zeros(0, dtype=np.int64) if start is None else checked_start(original, start)
     given = None if cliques is None else _checked_cliques(original, cliques)
     stats: dict[str, Any] = {"n": original.n, "m": original.m}
     progress: list[tuple[float, int]] = []
@@ -224,7 +224,7 @@ def lns(
     if refine is not None and incumbent.size < bound and time.perf_counter() < deadline:
         better = refine(incumbent, bound, deadline)
         if better is not None:
-            better = _start_set(original, better)
+            better = checked_start(original, better)
             incumbent = better if better.size > incumbent.size else incumbent
             stats["refined"] = int(better.size)
     if incumbent.size >= bound:
@@ -492,8 +492,6 @@ def _region_milp(
     positions or None, outcome: "found", "lp_below" or "infeasible" (none
     exists), "time"). HiGHS's "infeasible" is a floating-point verdict.
     """
-    import highspy
-
     n = columns.shape[1]
     columns = sp.csc_array(columns)
     counts = np.bincount(columns.indices, minlength=columns.shape[0])
@@ -510,39 +508,31 @@ def _region_milp(
     owner = np.repeat(np.arange(n), np.diff(columns.indptr))[alive]
     pattern = sp.csc_array((np.ones(int(alive.sum())), (rows[alive], owner)), shape=(keep.size, n))
     clock = time.perf_counter()
-    solver = highspy.Highs()
-    solver.setOptionValue("output_flag", False)
-    solver.setOptionValue("time_limit", max(seconds, 1e-3))
-    m = keep.size
-    lower = np.where(tight[keep], 1.0, -np.inf)
-    solver.addRows(m, lower, np.ones(m), 0, np.zeros(m, np.int32),
-                   np.zeros(0, np.int32), np.zeros(0))  # fmt: skip
+    model = Model(maximize=True, time_limit=seconds)
+    model.add_rows(np.where(tight[keep], 1.0, -np.inf), np.ones(keep.size))
     low = np.zeros(n) if ones is None else ones.astype(np.float64)
-    solver.addCols(n, -np.ones(n), low, np.ones(n), pattern.nnz,
-                   pattern.indptr[:-1].astype(np.int32), pattern.indices.astype(np.int32),
-                   pattern.data)  # fmt: skip
+    model.add_columns(np.ones(n), low, np.ones(n), pattern)
     if lp:
-        solver.run()
-        if solver.getModelStatus() != highspy.HighsModelStatus.kOptimal:
+        solution = model.solve()
+        if solution.status != "optimal":
             return None, "time"
-        if -solver.getInfo().objective_function_value < goal - 1e-6:
+        if solution.objective < goal - 1e-6:
             return None, "lp_below"
-    everything = np.arange(n, dtype=np.int32)
-    solver.changeColsCost(n, everything, np.zeros(n) if weights is None else -weights)
-    solver.addRow(goal, np.inf, n, everything, np.ones(n))
-    solver.changeColsIntegrality(n, everything, np.full(n, highspy.HighsVarType.kInteger))
+    model.set_costs(np.zeros(n) if weights is None else weights)
+    model.add_rows([goal], [np.inf], sp.csr_array(np.ones((1, n))))  # sum x >= goal
+    model.make_integer()
     if start is not None:
         values = np.zeros(n)
         values[start] = 1.0
-        solver.setSolution(n, everything, values)
-    solver.setOptionValue("mip_pool_soft_limit", _CUT_POOL)
-    solver.setOptionValue("time_limit", max(seconds - (time.perf_counter() - clock), 1e-3))
-    solver.run()
-    if solver.getModelStatus() == highspy.HighsModelStatus.kInfeasible:
+        model.set_start(values)
+    model.set_options(mip_pool_soft_limit=_CUT_POOL)
+    model.set_time_limit(seconds - (time.perf_counter() - clock))
+    solution = model.solve()
+    if solution.status == "infeasible":
         return None, "infeasible"
-    values = np.asarray(solver.getSolution().col_value)
-    if solver.getInfo().primal_solution_status != 2 or values.size != n:
+    if not solution.feasible:
         return None, "time"
+    values = solution.values
     chosen = np.flatnonzero(values > 0.5)
     # independence is checked exactly on the integral pattern, not trusted from floats
     if chosen.size < goal or (pattern[:, chosen].sum(axis=1) > 1).any():
