@@ -125,7 +125,7 @@ def _independent_set(work, found, graph, solver, mis, ceiling, time_limit, seed)
     clique_deadline = None
     if solver.clique_share is not None:
         clique_deadline = time.perf_counter() + solver.clique_share * time_budget(
-            solver.name, time_limit
+            solver, time_limit
         )
     n = work.n
     return mis_solvers.solve(
