@@ -20,10 +20,12 @@ from typing import Any
 import numpy as np
 
 from exactquads import _validate as check
+from exactquads import improve as improvement
 from exactquads import mis as mis_solvers
 from exactquads.geometry.points import as_point_set
 from exactquads.geometry.predicates import caller_rows
 from exactquads.mis import solver_record, time_budget
+from exactquads.mis.result import make_result
 from exactquads.pairing import maximum_matching
 from exactquads.quads.budget import within_edge_budget
 from exactquads.quads.candidates import (
@@ -143,6 +145,26 @@ def _independent_set(work, found, graph, solver, mis, ceiling, time_limit, seed)
     )
 
 
+def _by_windows(work, found, graph, solver, ceiling, seed, deadline, executor, progress):
+    """The greedy set improved window by window (:mod:`exactquads.improve`), for a
+    graph too large for the whole-graph solver: (MISResult, ImproveStats)."""
+    clock = time.perf_counter()
+    start = mis_solvers.greedy(graph).vertices
+    store = improvement.CandidateStore(work, [found.quads])
+    budget = improvement.Budget(solver.windows, deadline=deadline)
+    mapper = map if executor is None else executor.map
+    quads, stats, _ = improvement.improve(
+        work, found.quads[start], store, budget=budget, seed=seed, mapper=mapper, progress=progress
+    )
+    vertices = _rows_in(found.quads, quads, work.n)
+    status = "optimal" if vertices.size >= ceiling else "feasible"
+    seconds = time.perf_counter() - clock
+    chosen = make_result(
+        graph, vertices, solver=solver.name, status=status, bound=ceiling, seconds=seconds
+    )
+    return chosen, stats
+
+
 def check_methods(*, mis: Any, candidates: Any, heights: Any = "uniform") -> CandidateSource:
     """Refuse an unknown solver, candidate source or height law before any work;
     returns the candidate source."""
@@ -171,6 +193,10 @@ def untiled_quadrangulate(
     The method behind :func:`exactquads.quadrangulate` when it neither tiles nor
     takes a shortcut (:mod:`exactquads.routes`, whose docstring describes the
     parameters); ``time_limit`` is the solver's (None: its record's default budget).
+    A solver whose record names a window mode ("local", "exact") on a graph of
+    more than :data:`exactquads.improve.WHOLE_GRAPH_MAX` vertices improves the
+    greedy set window by window instead (``stats.improve``); its `time_limit`
+    then holds for the whole call (None: the stage's passes, no wall limit).
     """
     iterations = check.integer(iterations, "iterations", low=0, high=check.MAX_ITERATIONS)
     time_limit = check.seconds(time_limit)  # seeds are checked by exactquads.seeds
@@ -178,7 +204,7 @@ def untiled_quadrangulate(
     source = check_methods(mis=mis, candidates=candidates, heights=heights)
     seed = integer_seed(seed)
     timings: dict[str, float] = {}
-    clock = time.perf_counter()
+    clock, started = time.perf_counter(), time.time()
     points = as_point_set(points, duplicates=duplicates).require(4)
     summary = hull_summary(points)
     timings["input"] = time.perf_counter() - clock
@@ -203,7 +229,16 @@ def untiled_quadrangulate(
     timings["graph"] = time.perf_counter() - clock
 
     clock = time.perf_counter()
-    chosen = _independent_set(work, found, graph, solver, mis, summary.ceiling, time_limit, seed)
+    improved = None
+    if solver.windows is not None and graph.n > improvement.WHOLE_GRAPH_MAX:
+        deadline = None if time_limit is None else started + time_limit - 5e-5 * work.n
+        chosen, improved = _by_windows(
+            work, found, graph, solver, summary.ceiling, seed, deadline, executor, progress
+        )
+    else:
+        chosen = _independent_set(
+            work, found, graph, solver, mis, summary.ceiling, time_limit, seed
+        )
     timings["mis"] = time.perf_counter() - clock
 
     quads = caller_rows(points, found.quads[chosen.vertices])
@@ -236,6 +271,7 @@ def untiled_quadrangulate(
             graph_edges=graph.m,
             edge_budget=capped or None,
             mis_detail=chosen.log,
+            improve=improved,
             per_iteration=found.per_iteration,
             timings=timings,
         ),

@@ -1,4 +1,4 @@
-"""The typed records of a run: its statistics, a proof, a tile and a seam window.
+"""The typed records of a run: statistics, a proof, a tile, a seam window, improvement.
 
 Every method's result carries one :class:`Stats` (``result.stats``); its fields
 are written here, once, with what each means. A record is frozen all the way
@@ -30,7 +30,7 @@ from dataclasses import dataclass, fields
 from types import MappingProxyType
 from typing import Any
 
-__all__ = ["Proof", "SeamStats", "Stats", "TileStats", "WindowStats"]
+__all__ = ["ImproveStats", "PassStats", "Proof", "SeamStats", "Stats", "TileStats", "WindowStats"]
 
 
 class FrozenDict(dict):
@@ -175,6 +175,67 @@ class SeamStats(Record):
 
 
 @dataclass(frozen=True, eq=False)
+class PassStats(Record):
+    """One pass of the improvement stage's windows (``stats.improve.passes[i]``).
+
+    Attributes
+    ----------
+    windows, solved
+        Windows of the pass, and those solved (the others had nothing to move,
+        or the time was up).
+    released, gained
+        Chosen quads the windows released, and the quads they gained (chosen
+        back minus released: never negative).
+    milp
+        Quads gained by the exact mode's region MILPs (part of ``gained``).
+    quads
+        Quads chosen after the pass.
+    seconds
+        Wall-clock seconds of the pass.
+    """
+
+    windows: int = 0
+    solved: int = 0
+    released: int = 0
+    gained: int = 0
+    milp: int = 0
+    quads: int = 0
+    seconds: float = 0.0
+
+
+@dataclass(frozen=True, eq=False)
+class ImproveStats(Record):
+    """The improvement stage of :mod:`exactquads.improve` (``stats.improve``).
+
+    Attributes
+    ----------
+    mode
+        "local" (local search per window) or "exact" (then region MILPs).
+    windows, solved, released, gained
+        The passes' figures, summed (:class:`PassStats`).
+    candidates
+        Candidate quads the windows chose from (kept from the tiles or the run).
+    passes
+        Each pass's :class:`PassStats`, in order: gains per pass.
+    stopped
+        Why it ended: "passes" (its iteration budget), "converged" (a pass pair
+        gained nothing) or "time_limit".
+    seconds
+        Wall-clock seconds of the stage.
+    """
+
+    mode: str | None = None
+    windows: int = 0
+    solved: int = 0
+    released: int = 0
+    gained: int = 0
+    candidates: int = 0
+    passes: tuple[PassStats, ...] = ()
+    stopped: str | None = None
+    seconds: float = 0.0
+
+
+@dataclass(frozen=True, eq=False)
 class Proof(Record):
     """What the optimum's answer and bound rest on (``stats.proof``, :mod:`exactquads.optimum`).
 
@@ -243,6 +304,9 @@ class Stats(Record):
         Tiled runs: own points per tile, the halo, tiles and colour classes,
         each tile's :class:`TileStats`, the :class:`SeamStats` and each
         window's :class:`WindowStats`.
+    improve
+        The improvement stage (:class:`ImproveStats`) when ``mis`` ran by windows
+        (tiled runs, or graphs too large for the whole-graph solver), else None.
     shortcut
         Why no search ran ("convex position": the optimal fan).
     status, bound, gap, start, proof
@@ -279,6 +343,7 @@ class Stats(Record):
     per_tile: tuple[TileStats, ...] | None = None
     seams: SeamStats | None = None
     per_window: tuple[WindowStats, ...] | None = None
+    improve: ImproveStats | None = None
     shortcut: str | None = None
     status: str | None = None
     bound: int | None = None

@@ -25,14 +25,19 @@ overlap; with the rule above no two chosen quads overlap at all.
 A later tile fills around the quads its neighbours fixed, which costs a few
 quads along the seams. So the seams are then re-solved (:func:`seam_windows`):
 windows straddling each k-d split line release the chosen quads lying in them
-and improve them by local search over their own candidates, with the chosen
-quads around them fixed, by the same exact rules as a tile; a window never
-returns fewer quads than it released. The union is certified by
+and improve them by local search (:mod:`exactquads.improve`, the same exact
+rules as a tile) over the candidates the tiles kept: each tile hands back
+its kept candidates lying in a seam window meeting it (all of them when the
+whole plane is improved after, ``mis="local"`` or ``"exact"``), so no window
+lifts its points again; a candidate whose box lies in a tile's rectangle was
+tested against every point that could lie in it. A window never returns
+fewer quads than it released. The union is certified by
 :func:`exactquads.certify` as in the untiled pipeline.
 
-Each tile's seed is ``SeedSequence(seed).spawn(tiles + windows)[tile]`` (the
-windows' follow), and results are gathered in tile (window) order, so serial
-runs, process pools and dask clusters give the same quads.
+Each tile's seed is ``SeedSequence(seed).spawn(tiles)[tile]``, each window's
+``SeedSequence(seed, spawn_key=(tag, pass, window))``, and results are
+gathered in tile (window) order, so serial runs, process pools and dask
+clusters give the same quads.
 
 Examples
 --------
@@ -55,12 +60,12 @@ from typing import Any
 import numpy as np
 
 from exactquads import _validate as check
+from exactquads import improve as improvement
 from exactquads.errors import InputError
 from exactquads.geometry.points import PointSet, as_point_set
 from exactquads.geometry.predicates import caller_rows
 from exactquads.mis import solver_record
 from exactquads.mis.greedy import greedy_vertices
-from exactquads.mis.local import local_search
 from exactquads.quads.budget import within_edge_budget
 from exactquads.quads.candidates import candidate_quads, candidate_source
 from exactquads.quads.graph import intersection_graph
@@ -129,10 +134,14 @@ def auto_tile_size(
 
     ``tile_size=None`` tiles with :data:`DEFAULT_TILE_SIZE` above
     :data:`AUTO_TILE_POINTS` points, but only for what tiles run (greedy, a
-    named source, the default height law); 0 never tiles; any other value tiles.
+    named source, the default height law; a solver tiles when its record says
+    so or names a window mode, :mod:`exactquads.improve`); 0 never tiles; any
+    other value tiles.
     """
     if tile_size is None:
-        plain = solver_record(mis).tiles and candidates in TILED_SOURCES and heights == "uniform"
+        record = solver_record(mis)
+        tiles = record.tiles or record.windows is not None
+        plain = tiles and candidates in TILED_SOURCES and heights == "uniform"
         return DEFAULT_TILE_SIZE if plain and n > AUTO_TILE_POINTS else None
     if not isinstance(tile_size, (int, np.integer)) or tile_size < 0:
         raise InputError(f"tile_size must be a non-negative integer or None, got {tile_size!r}")
@@ -195,7 +204,9 @@ def seam_windows(
     a fraction of a window, so the cuts of one pass lie inside windows of the next.
     """
     ranks = _Ranks(as_point_set(points))
-    return _windows(ranks, ranks.split(tile_size)[1], width, length, passes)
+    return [
+        w for one in _windows(ranks, ranks.split(tile_size)[1], width, length, passes) for w in one
+    ]
 
 
 def _tiles(ranks: _Ranks, leaves: list[np.ndarray], halo: float) -> list[Tile]:
@@ -213,9 +224,13 @@ def _tiles(ranks: _Ranks, leaves: list[np.ndarray], halo: float) -> list[Tile]:
     return tiles
 
 
-def _windows(ranks: _Ranks, seams: list, width: float, length: float, passes: int) -> list[Tile]:
+def _windows(
+    ranks: _Ranks, seams: list, width: float, length: float, passes: int
+) -> list[list[Tile]]:
+    """The seam windows of each pass."""
     windows = []
     for shift in range(passes):
+        one = []
         for axis, position, low, high, spacing in seams:
             half, piece = int(np.ceil(width * spacing)), int(np.ceil(length * spacing))
             across = (position - half, position + half)
@@ -223,7 +238,8 @@ def _windows(ranks: _Ranks, seams: list, width: float, length: float, passes: in
                 along = (start, min(start + piece - 1, high))
                 rect = ranks.clip((*across, *along) if axis == 0 else (*along, *across))
                 seen = ranks.inside(rect)
-                windows.append(Tile(own=seen, seen=seen, rect=rect))
+                one.append(Tile(own=seen, seen=seen, rect=rect))
+        windows.append(one)
     return windows
 
 
@@ -307,23 +323,19 @@ class TileTask:
     fixed: np.ndarray  # (f, 4, 2) coordinates of neighbours' chosen quads meeting the box
     seed: np.random.SeedSequence
     lifts: _Lifts
-    start: np.ndarray  # (s, 4) rows of ints: quads chosen before, to improve on (a seam window)
-    polish: int  # local-search iterations per start quad (0: the greedy, for a tile)
+    keep: np.ndarray  # (b, 4) coordinate boxes: hand back the candidates lying in one
 
 
 def solve_tile(task: TileTask) -> dict[str, Any]:
-    """QUADs on one tile: chosen quads as (c, 4) rows of ``task.ints``, and stats.
-
-    A tile chooses by the greedy; a seam window (``task.start`` given) starts
-    from the quads chosen before and improves them by local search, so it never
-    returns fewer.
-    """
+    """QUADs on one tile: chosen quads as (c, 4) rows of ``task.ints``, the kept
+    candidates lying in a box of ``task.keep`` (for the windows that follow) and stats."""
     clock = time.perf_counter()
     ints = task.ints
     stats = {"seen": len(ints), "own": int(task.owned.sum()), "fixed": len(task.fixed)}
     empty = np.zeros((0, 4), dtype=np.int64)
     if len(ints) < 4:
-        return {"quads": empty, "stats": stats | {"valid": 0, "kept": 0, "chosen": 0}}
+        stats |= {"valid": 0, "kept": 0, "chosen": 0}
+        return {"quads": empty, "candidates": empty, "stats": stats}
     local = as_point_set(ints)
     found = candidate_quads(
         local,
@@ -334,17 +346,16 @@ def solve_tile(task: TileTask) -> dict[str, Any]:
         heights=task.lifts.heights,
     )
     quads = found.quads  # rows of ints (the caller's rows of `local`), counter-clockwise
-    x0, x1, y0, y1 = task.box
-    xs, ys = ints[:, 0][quads], ints[:, 1][quads]
-    inside = (xs.min(1) >= x0) & (xs.max(1) <= x1) & (ys.min(1) >= y0) & (ys.max(1) <= y1)
+    inside = _in_box(ints, quads, task.box)
     quads = quads[inside]
     rows, capped = within_edge_budget(local, quads, found.first_iteration[inside], task.seed)
     if rows is not None:  # a dense tile keeps its first candidates
         quads = quads[rows]
         stats["edge_budget"] = capped
-    if len(task.start):  # the start quads first, once each
-        quads = np.concatenate([task.start, quads[~_same_rows(quads, task.start)]])
     stats |= {"valid": len(found.quads), "kept": len(quads)}
+    wanted = np.zeros(len(quads), dtype=bool)
+    for box in task.keep:
+        wanted |= _in_box(ints, quads, box)
     # The exact graph over the kept quads and the neighbours' quads, on one point set.
     combined = as_point_set(np.concatenate([ints, task.fixed.reshape(-1, 2)]).astype(ints.dtype))
     rows = combined.inverse
@@ -366,21 +377,18 @@ def solve_tile(task: TileTask) -> dict[str, Any]:
     # neighbours' quads and the blocked ones are excluded in place: a subgraph
     # copy would double the tile's peak memory.
     excluded = np.concatenate([blocked, np.ones(len(theirs), dtype=bool)])
-    if task.polish:
-        free = np.flatnonzero(~excluded)  # the start quads are its first rows
-        improved = local_search(
-            csr.subgraph(free),
-            start=np.arange(len(task.start)),
-            time_limit=None,
-            max_iterations=task.polish * len(task.start),
-            seed=task.seed,
-        )
-        chosen = quads[free[improved.vertices]]
-    else:
-        chosen = quads[greedy_vertices(csr, excluded=excluded)]
+    chosen = quads[greedy_vertices(csr, excluded=excluded)]
     chosen = chosen[task.owned[chosen].any(1)]
     stats |= {"chosen": len(chosen), "seconds": time.perf_counter() - clock}
-    return {"quads": chosen.astype(np.int64), "stats": stats}
+    kept = quads[wanted].astype(np.int64)
+    return {"quads": chosen.astype(np.int64), "candidates": kept, "stats": stats}
+
+
+def _in_box(ints: np.ndarray, quads: np.ndarray, box) -> np.ndarray:
+    """Which quads (rows of `ints`) have their bounding box in the closed `box`."""
+    x0, x1, y0, y1 = box
+    xs, ys = ints[:, 0][quads], ints[:, 1][quads]
+    return (xs.min(1) >= x0) & (xs.max(1) <= x1) & (ys.min(1) >= y0) & (ys.max(1) <= y1)
 
 
 def _same_rows(ours: np.ndarray, theirs: np.ndarray) -> np.ndarray:
@@ -420,7 +428,7 @@ def tiled_quadrangulate(
     duplicates: str = "merge",
     halo: float = HALO,
     seams: bool = True,
-    progress: Callable[[int, int], None] | None = None,
+    progress: Callable[..., None] | None = None,
 ) -> Quadrangulation:
     """QUADs with the greedy independent set, tile by tile (see the module notes).
 
@@ -434,14 +442,18 @@ def tiled_quadrangulate(
     windows. Per-tile figures are in ``stats["per_tile"]``, per window in
     ``stats.per_window``. `heights` is a height law (a name or a function
     ``law(xy, c, rng)``, called on each tile's points; per-lifting height
-    arrays do not tile); `time_limit` bounds the whole call: seam windows not
-    started by then are skipped (the tiles always run: they are the answer).
-    Tiles use a solver whose registry record runs in tiles (the greedy).
+    arrays do not tile). Tiles are solved by the greedy; a solver whose record
+    names a window mode (``mis="local"`` or ``"exact"``) then improves the
+    answer over the whole plane (:mod:`exactquads.improve`, ``stats.improve``)
+    from the candidates the tiles kept
+    (after the seam windows, so it never returns fewer than the default run).
+    `time_limit` bounds the whole call: windows not started by then are
+    skipped (the tiles always run: they are the answer).
     """
     clock = time.perf_counter()
     seed = integer_seed(seed)
     time_limit = check.seconds(time_limit)
-    deadline = None if time_limit is None else clock + time_limit
+    deadline = None if time_limit is None else time.time() + time_limit
     pool = _as_executor(executor)
     timings: dict[str, float] = {}
     ps = as_point_set(points, duplicates=duplicates).require(4)
@@ -455,31 +467,49 @@ def tiled_quadrangulate(
     tiles = _tiles(ranks, leaves, halo)
     classes = colour_classes(tiles)
     windows = _windows(ranks, lines, SEAM_WIDTH, SEAM_LENGTH, SEAM_PASSES) if seams else []
-    seeds = np.random.SeedSequence(seed).spawn(len(tiles) + len(windows))
+    seeds = np.random.SeedSequence(seed).spawn(len(tiles))
     timings["tiling"] = time.perf_counter() - clock
 
     clock = time.perf_counter()
     mapper = map if pool is None else pool.map
-    tasks_total = len(tiles) + len(windows)
+    tasks_total = len(tiles) + sum(len(w) for w in windows)
     tick = None if progress is None else (lambda k: progress(k, tasks_total))
-    chosen, per_tile = _solve_tiles(ps, tiles, classes, ranks, seeds, mapper, lifts, tick)
-    done = len(tiles)
+    keep = _keep_boxes(ranks, tiles, windows, whole=solver.windows is not None)
+    chosen, per_tile, kept = _solve_tiles(
+        ps, tiles, classes, ranks, seeds, mapper, lifts, keep, tick
+    )
     timings["tiles"] = time.perf_counter() - clock
     quads = np.concatenate(chosen)
     clock = time.perf_counter()
-    step = None if progress is None else (lambda k: progress(done + k, tasks_total))
-    quads, per_window = _repair_seams(
-        ps,
-        windows,
-        quads,
-        ranks,
-        seeds[len(tiles) :],
-        mapper,
-        lifts,
-        step,
-        deadline,
-    )
-    timings["seams"] = time.perf_counter() - clock
+    store = improvement.CandidateStore(ps, kept)
+    del kept
+    shifted = _shifted(progress, len(tiles), tasks_total)
+    per_window = improved = None
+    if windows:  # the seams first: the improvement then never returns fewer than the default
+        budget = improvement.Budget("local", rounds=SEAM_ITERATIONS, deadline=deadline)
+        passes = [np.array([w.rect for w in one], dtype=np.int64).reshape(-1, 4) for one in windows]
+        quads, _, figures = improvement.improve(
+            ps,
+            quads,
+            store,
+            budget=budget,
+            seed=seed,
+            passes=passes,
+            mapper=mapper,
+            progress=shifted,
+            tag=1,
+        )
+        per_window = [_window_stats(f) for f in figures]
+        timings["seams"] = time.perf_counter() - clock
+    if solver.windows is not None:
+        clock = time.perf_counter()
+        shifted = _shifted(progress, tasks_total, tasks_total)
+        budget = improvement.Budget(solver.windows, deadline=_stage_deadline(deadline, ps.n))
+        quads, improved, _ = improvement.improve(
+            ps, quads, store, budget=budget, seed=seed, mapper=mapper, progress=shifted
+        )
+        timings["improve"] = time.perf_counter() - clock
+    del store
     stats = Stats(
         mis=solver.name,
         candidates=candidates,
@@ -493,23 +523,72 @@ def tiled_quadrangulate(
         classes=len(classes),
         per_tile=per_tile,
         seams=SeamStats(
-            windows=len(windows),
-            solved=len(per_window),
-            released=sum(w.released for w in per_window),
-            gained=sum(w.chosen - w.released for w in per_window),
+            windows=sum(len(w) for w in windows),
+            solved=len(per_window or ()),
+            released=sum(w.released for w in per_window or ()),
+            gained=sum(w.chosen - w.released for w in per_window or ()),
         ),
-        per_window=per_window,
+        per_window=per_window or (),
+        improve=improved,
         per_iteration=(),
         timings=timings,
     )
     return _finish(ps, quads, summary, stats)
 
 
+#: Seconds per point kept back from a time limit for the final certificate
+#: (10^4 points certify in 0.4 s on one shared core).
+_CERTIFY_SECONDS_PER_POINT = 5e-5
+
+
+def _stage_deadline(deadline: float | None, n: int) -> float | None:
+    """The improvement stage's ``time.time()`` deadline: the call's, less the certificate's time."""
+    return None if deadline is None else deadline - _CERTIFY_SECONDS_PER_POINT * n
+
+
+def _shifted(progress, offset: int, total: int):
+    """The improvement stage's progress as the run's: after the tiles, ``done`` of ``total``."""
+    if progress is None:
+        return None
+
+    def step(done: int, windows: int, gained: int = 0) -> None:
+        improvement.report(progress, offset + done, max(total, offset + windows), gained)
+
+    return step
+
+
+def _window_stats(figures: dict[str, Any]) -> WindowStats:
+    """A seam window's record from the improvement stage's figures."""
+    return WindowStats(
+        window=figures["window"],
+        fixed=figures["fixed"],
+        kept=figures["candidates"],
+        chosen=figures["chosen"],
+        released=figures["released"],
+        edges=figures.get("edges"),
+        seconds=figures["seconds"],
+    )
+
+
+def _keep_boxes(ranks: _Ranks, tiles: list[Tile], windows: list[list[Tile]], *, whole: bool):
+    """Per tile, the coordinate boxes whose candidates it hands back: its own
+    rectangle (`whole`, for the improvement stage), or the seam windows meeting it."""
+    rects = np.array([w.rect for one in windows for w in one], dtype=np.int64).reshape(-1, 4)
+    boxes = []
+    for tile in tiles:
+        chosen = [tile.rect] if whole else rects[_meet(np.array(tile.rect), rects)]
+        boxes.append(np.array([ranks.box(r) for r in chosen]).reshape(-1, 4))
+    return boxes
+
+
 def _check_tiled(mis: Any, candidates: Any, heights: Any, iterations: int):
     """The solver's record, once the options are known to run in tiles (else InputError)."""
     solver = solver_record(mis)
-    if not solver.tiles:
-        raise InputError(f"mis={mis!r}: tiled QUADs solve each tile with the greedy")
+    if not solver.tiles and solver.windows is None:
+        raise InputError(
+            f"mis={mis!r}: tiled QUADs solve each tile with the greedy, then improve it "
+            "by windows for a solver that names a window mode (local, exact)"
+        )
     if not (isinstance(heights, str) or callable(heights)):
         raise InputError("heights: tiles need a height law (a name or a function), not heights")
     height_law(heights)
@@ -526,28 +605,36 @@ def _check_tiled(mis: Any, candidates: Any, heights: Any, iterations: int):
     return solver
 
 
-def _solve_tiles(ps, tiles, classes, ranks, seeds, mapper, lifts, tick):
-    """Each tile's chosen quads (distinct-point rows) and TileStats, class by class:
-    a tile sees the quads its solved neighbours chose (``tick(done)`` after each)."""
+def _solve_tiles(ps, tiles, classes, ranks, seeds, mapper, lifts, keep, tick):
+    """Each tile's chosen quads (distinct-point rows), TileStats and kept candidates,
+    class by class: a tile sees the quads its solved neighbours chose (``tick(done)``
+    after each)."""
     chosen: list[np.ndarray] = [np.zeros((0, 4), dtype=np.int64)] * len(tiles)
+    kept: list[np.ndarray] = [np.zeros((0, 4), dtype=np.int64)] * len(tiles)
     boxes: list[np.ndarray] = [np.zeros((0, 4), dtype=np.int64)] * len(tiles)
     rects = np.array([t.rect for t in tiles], dtype=np.int64)
     per_tile: list[TileStats] = [TileStats()] * len(tiles)
     done = 0
     for number, members in enumerate(classes):
-        tasks = [_task(ps, tiles, i, rects, chosen, boxes, ranks, seeds[i], lifts) for i in members]
+        tasks = [
+            _task(ps, tiles, i, rects, chosen, boxes, ranks, seeds[i], lifts, keep[i])
+            for i in members
+        ]
         for i, answer in zip(members, mapper(solve_tile, tasks), strict=True):
             quads = tiles[i].seen[answer["quads"]]
             chosen[i] = quads
+            kept[i] = (
+                tiles[i].seen[answer["candidates"]].astype(np.int32 if ps.n < 2**31 else np.int64)
+            )
             boxes[i] = ranks.boxes(quads)
             per_tile[i] = TileStats(**answer["stats"], tile=i, class_=number)
             done += 1
             if tick is not None:
                 tick(done)
-    return chosen, per_tile
+    return chosen, per_tile, kept
 
 
-def _task(ps, tiles, i, rects, chosen, boxes, ranks, seed, lifts: _Lifts):
+def _task(ps, tiles, i, rects, chosen, boxes, ranks, seed, lifts: _Lifts, keep):
     """The TileTask of tile i: its seen points and the solved neighbours' quads meeting it."""
     tile = tiles[i]
     near = np.flatnonzero(_meet(rects[i], rects))
@@ -560,75 +647,8 @@ def _task(ps, tiles, i, rects, chosen, boxes, ranks, seed, lifts: _Lifts):
         fixed=ps.ints[fixed_rows].reshape(-1, 4, 2),
         seed=seed,
         lifts=lifts,
-        start=np.zeros((0, 4), dtype=np.int64),
-        polish=0,
+        keep=keep,
     )
-
-
-def _repair_seams(
-    ps: PointSet,
-    windows: list[Tile],
-    quads: np.ndarray,
-    ranks: _Ranks,
-    seeds: list[np.random.SeedSequence],
-    mapper: Callable,
-    lifts: _Lifts,
-    progress: Callable[[int], None] | None,
-    deadline: float | None,
-) -> tuple[np.ndarray, list[WindowStats]]:
-    """The chosen quads (distinct-point rows) after each seam window re-solved its own.
-
-    A window releases the chosen quads lying in its rectangle, keeps the others
-    meeting it fixed, and improves the released ones by local search over its
-    candidates (the released quads among them): as a tile, every decision is
-    exact for the whole set, and no window returns fewer quads than it released.
-    Windows run in colour classes, each class seeing what the earlier ones chose;
-    no class starts after the `deadline`.
-    """
-    per_window: list[WindowStats] = []
-    rects = np.array([w.rect for w in windows], dtype=np.int64).reshape(-1, 4)
-    done = 0
-    for members in colour_classes(windows) if windows else []:
-        if deadline is not None and time.perf_counter() > deadline:
-            break
-        boxes = ranks.boxes(quads)
-        released = np.zeros(len(quads), dtype=bool)
-        tasks, owners = [], []
-        for i in members:
-            rect = rects[i]
-            inside = (
-                (boxes[:, 0] >= rect[0])
-                & (boxes[:, 1] <= rect[1])
-                & (boxes[:, 2] >= rect[2])
-                & (boxes[:, 3] <= rect[3])
-            )
-            if not inside.any():
-                continue
-            meets = _meet(rect, boxes) & ~inside
-            seen = windows[i].seen
-            tasks.append(
-                TileTask(
-                    ints=ps.ints[seen],
-                    owned=np.ones(len(seen), dtype=bool),
-                    box=ranks.box(rect),
-                    fixed=ps.ints[quads[meets]].reshape(-1, 4, 2),
-                    seed=seeds[i],
-                    lifts=lifts,
-                    start=np.searchsorted(seen, quads[inside]),
-                    polish=SEAM_ITERATIONS,
-                )
-            )
-            owners.append(i)
-            released |= inside
-        answers = list(mapper(solve_tile, tasks))
-        better = [windows[i].seen[a["quads"]] for i, a in zip(owners, answers, strict=True)]
-        quads = np.concatenate([quads[~released], *better])
-        for i, task, answer in zip(owners, tasks, answers, strict=True):
-            per_window.append(WindowStats(**answer["stats"], window=i, released=len(task.start)))
-        done += len(members)
-        if progress is not None:
-            progress(done)
-    return quads, per_window
 
 
 def _finish(ps: PointSet, rows: np.ndarray, summary: HullSummary, stats: Stats) -> Quadrangulation:

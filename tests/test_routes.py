@@ -59,9 +59,10 @@ def test_tiles_honour_the_height_law():
         points, iterations=3, seed=1, heights=counted_uniform, tile_size=200
     )
     assert result.stats.tiles >= 2 and result.certificate().valid
-    # every tile and every seam window lifts its own points with the law, 3 times each
-    tasks = result.stats.tiles + result.stats.seams.solved
-    assert len(CALLS) == 3 * tasks
+    # every tile lifts its own points with the law, 3 times each; the seam
+    # windows reuse the tiles' candidates and lift nothing
+    assert result.stats.seams.solved > 0
+    assert len(CALLS) == 3 * result.stats.tiles
     assert max(CALLS) < len(points)  # called on a tile's points, not on all of them
 
 

@@ -247,7 +247,7 @@ def test_no_fan_with_an_interior_point_or_a_point_on_an_edge():
 def test_bad_options():
     points = pointsets.random_uniform(100, seed=0)
     with pytest.raises(InputError, match="greedy"):
-        tiled_quadrangulate(points, tile_size=50, mis="exact")
+        tiled_quadrangulate(points, tile_size=50, mis=lambda problem: [])
     with pytest.raises(InputError, match="tile_size"):
         quadrangulate(points, tile_size=-1)
     with pytest.raises(InputError, match="candidates"):

@@ -85,7 +85,7 @@ from exactquads.mis.graph import Graph, as_graph, checked_start, gather_rows
 from exactquads.mis.reduce import kernelize
 from exactquads.mis.result import MISResult, make_result
 
-__all__ = ["lns"]
+__all__ = ["clique_rows", "lns", "region_milp"]
 
 _REDUCE_SHARE = 0.15  # of the time limit, at most, on the reductions
 _LP_SHARE = 0.5  # of the time left, at most, on the LP relaxation
@@ -195,12 +195,7 @@ def lns(
     if given is not None:
         given = sp.csr_array(given[:, kernel.kept])
         given = given[np.diff(given.indptr) >= 2]
-    rows, left = clique_cover(csr, given, deadline=deadline)
-    if given is not None and given.shape[0]:
-        rows.extend(np.split(given.indices.astype(np.int64), given.indptr[1:-1]))
-    rows.extend(left)
-    rows.extend(np.flatnonzero(csr.degrees() == 0)[:, None])  # isolated: x_v <= 1
-    matrix = sp.csr_array(_program(rows, csr.n)) if rows else sp.csr_array((0, csr.n))
+    matrix = clique_rows(csr, given, deadline=deadline)
     stats.update(kernel_n=csr.n, kernel_m=csr.m, taken=taken, rows=matrix.shape[0])
 
     lp_clock = time.perf_counter()
@@ -249,6 +244,20 @@ def lns(
     return finish(found if found.size >= incumbent.size else incumbent, bound)
 
 
+def clique_rows(
+    graph: Graph, given: sp.csr_array | None = None, *, deadline: float | None = None
+) -> sp.csr_array:
+    """The clique program's rows (cliques x vertices, 0/1) covering every edge and vertex:
+    the `given` cliques (checked), greedy cliques for the edges they miss (edge rows
+    past the `deadline`), and a row for each isolated vertex."""
+    rows, left = clique_cover(graph, given, deadline=deadline)
+    if given is not None and given.shape[0]:
+        rows.extend(np.split(given.indices.astype(np.int64), given.indptr[1:-1]))
+    rows.extend(left)
+    rows.extend(np.flatnonzero(graph.degrees() == 0)[:, None])  # isolated: x_v <= 1
+    return sp.csr_array(_program(rows, graph.n)) if rows else sp.csr_array((0, graph.n))
+
+
 def _workers() -> int:
     """Search paths by default: the CPUs this process may run on (so one under
     ``taskset -c 0``), at most :data:`_WORKERS_MAX`."""
@@ -290,7 +299,7 @@ def _complementary(
     points (100 liftings) about 9,900 of 17,000 rows become equalities and
     HiGHS finds a set of ``floor(L)`` in 8 s, or declares none in 0.1 s, where
     the region search stalls 1-3 below. Returns (kernel vertices or None,
-    outcome as :func:`_region_milp`'s, or "skipped").
+    outcome as :func:`region_milp`'s, or "skipped").
     """
     zero, one, tight, slack = reduced_cost_fixing(matrix, duals, target)
     if not 0 <= slack <= _SLACK:
@@ -299,9 +308,7 @@ def _complementary(
     seconds = min(_COMPLEMENTARY_SECONDS, _COMPLEMENTARY_SHARE * (deadline - clock))
     allowed = np.flatnonzero(~zero)
     columns = sp.csc_array(matrix)[:, allowed]
-    found, outcome = _region_milp(
-        columns, target, seconds, lp=False, tight=tight, ones=one[allowed]
-    )
+    found, outcome = region_milp(columns, target, seconds, lp=False, tight=tight, ones=one[allowed])
     stats["complementary"] = {
         "outcome": outcome,
         "slack": slack,
@@ -433,7 +440,7 @@ class _Search:
             return False
         clock = time.perf_counter()
         columns = self.columns[:, free]
-        found, outcome = _region_milp(columns, have + 1, seconds)
+        found, outcome = region_milp(columns, have + 1, seconds)
         took = time.perf_counter() - clock
         self.stats["regions"] += 1
         self.stats[outcome] = self.stats.get(outcome, 0) + 1
@@ -451,9 +458,7 @@ class _Search:
             seconds = min(_PLATEAU_SECONDS, deadline - time.perf_counter())
             weights = self.rng.random(free.size)
             current = np.flatnonzero(self.member[free])
-            found, _ = _region_milp(
-                columns, have, seconds, lp=False, weights=weights, start=current
-            )
+            found, _ = region_milp(columns, have, seconds, lp=False, weights=weights, start=current)
             if found is None:
                 return False
             self.stats["plateau"] = self.stats.get("plateau", 0) + 1
@@ -466,7 +471,7 @@ class _Search:
         return True
 
 
-def _region_milp(
+def region_milp(
     columns: sp.csc_array,
     goal: int,
     seconds: float,
@@ -476,6 +481,7 @@ def _region_milp(
     ones: np.ndarray | None = None,
     weights: np.ndarray | None = None,
     start: np.ndarray | None = None,
+    nodes: int | None = None,
 ) -> tuple[np.ndarray | None, str]:
     """An independent set of at least `goal` vertices of one region, by HiGHS.
 
@@ -490,7 +496,9 @@ def _region_milp(
     HiGHS maximises them instead, from the positions `start` (if they are a
     set of `goal`), and returns the best set it has at the time limit. Returns (chosen
     positions or None, outcome: "found", "lp_below" or "infeasible" (none
-    exists), "time"). HiGHS's "infeasible" is a floating-point verdict.
+    exists), "time"). HiGHS's "infeasible" is a floating-point verdict. With
+    `nodes`, HiGHS explores at most that many branch-and-bound nodes (then
+    "time"): a budget that, unlike seconds, gives the same answer on any machine.
     """
     n = columns.shape[1]
     columns = sp.csc_array(columns)
@@ -526,6 +534,8 @@ def _region_milp(
         values[start] = 1.0
         model.set_start(values)
     model.set_options(mip_pool_soft_limit=_CUT_POOL)
+    if nodes is not None:
+        model.set_options(mip_max_nodes=int(nodes))
     model.set_time_limit(seconds - (time.perf_counter() - clock))
     solution = model.solve()
     if solution.status == "infeasible":

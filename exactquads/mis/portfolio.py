@@ -154,6 +154,12 @@ class SolverRecord:
     clique_share
         Share of its time limit the caller may spend building the clique rows it
         asks for (None: they are setup, not counted in its time).
+    windows
+        The mode of the improvement stage (:mod:`exactquads.improve`: "local" or
+        "exact") that stands for it where the whole graph does not fit its budget:
+        in tiled runs and on graphs above :data:`exactquads.improve.WHOLE_GRAPH_MAX`
+        vertices, the greedy answer improved window by window (None: it runs on
+        the whole graph only).
     """
 
     name: str
@@ -163,6 +169,7 @@ class SolverRecord:
     proves: bool = False
     tiles: bool = False
     clique_share: float | None = None
+    windows: str | None = None
 
 
 #: Registered solvers by name (a live registry: the CLI and the pipeline read it).
@@ -178,6 +185,7 @@ def register_solver(
     proves: bool = False,
     tiles: bool = False,
     clique_share: float | None = None,
+    windows: str | None = None,
 ) -> None:
     """Make ``function`` available as ``solve(graph, name)`` (and ``quadrangulate(mis=name)``).
 
@@ -201,7 +209,14 @@ def register_solver(
         proves=bool(proves),
         tiles=bool(tiles),
         clique_share=clique_share,
+        windows=_window_mode(windows),
     )
+
+
+def _window_mode(windows: Any) -> str | None:
+    if windows not in (None, "local", "exact"):
+        raise InputError(f"windows must be None, 'local' or 'exact', got {windows!r}")
+    return windows
 
 
 def solver_record(solver: str | Solver | SolverRecord) -> SolverRecord:
@@ -485,7 +500,7 @@ def _layered(problem: Problem, cliques: Any, deadline: float) -> np.ndarray | No
 
 
 register_solver("greedy", _greedy, warm_start=False, tiles=True)
-register_solver("local", _local, time_limit=10.0)
+register_solver("local", _local, time_limit=10.0, windows="local")
 # "exact"'s limit is wall clock for the whole call of solve, so the cliques it asks
 # for get a share of it; "local" counts building them as setup
-register_solver("exact", _exact, time_limit=60.0, proves=True, clique_share=0.25)
+register_solver("exact", _exact, time_limit=60.0, proves=True, clique_share=0.25, windows="exact")
