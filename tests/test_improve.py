@@ -1,0 +1,183 @@
+"""The improvement stage (exactquads.improve): never fewer quads than the default run,
+the same quads on every executor for an iteration budget, every answer exact, the
+time limit held, and what it reports."""
+
+import time
+from concurrent.futures import ProcessPoolExecutor
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from exactquads import InputError, certify, quadrangulate
+from exactquads import improve as improvement
+from exactquads.geometry.points import as_point_set
+from exactquads.paper import pointsets
+from exactquads.records import ImproveStats
+from exactquads.tiling import tiled_quadrangulate
+from tests.test_tiling import _brute_valid, _exact_xy
+
+FAMILIES = {
+    "grid": lambda n, seed: pointsets.grid(round(n**0.5) ** 2),
+    "collinear": lambda n, seed: pointsets.few_lines(n, seed=seed, lines=3),
+    "duplicates": lambda n, seed: pointsets.duplicated(n, seed=seed),
+    "uniform": lambda n, seed: pointsets.random_uniform(n, seed=seed),
+    "clustered": lambda n, seed: pointsets.blocks(n, seed=seed),
+}
+
+
+@settings(max_examples=8, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    family=st.sampled_from(sorted(FAMILIES)),
+    n=st.integers(60, 160),
+    seed=st.integers(0, 2**16),
+    mis=st.sampled_from(["local", "exact"]),
+)
+def test_never_fewer_than_the_default_run(family, n, seed, mis):
+    points = FAMILIES[family](n, seed)
+    options = {"tile_size": 40, "iterations": 2, "seed": seed}
+    default = tiled_quadrangulate(points, **options)
+    better = tiled_quadrangulate(points, mis=mis, **options)
+    assert len(better.quads) >= len(default.quads)
+    assert certify(points, better.quads).valid
+    stage = better.stats.improve
+    assert stage.mode == mis and stage.gained == len(better.quads) - len(default.quads)
+    assert stage.gained == sum(p.gained for p in stage.passes) >= 0
+
+
+def test_untiled_graphs_above_the_whole_graph_limit_improve_by_windows(monkeypatch):
+    points = pointsets.random_uniform(300, seed=2)
+    default = quadrangulate(points, iterations=4, seed=3)
+    monkeypatch.setattr(improvement, "WHOLE_GRAPH_MAX", 0)
+    better = quadrangulate(points, iterations=4, seed=3, mis="exact")
+    assert better.stats.improve is not None and better.stats.mis == "exact"
+    assert len(better.quads) >= len(default.quads) + 1  # 100-point windows end optimal
+    assert better.stats.improve.gained == len(better.quads) - len(default.quads)
+    assert better.certificate().valid
+    assert "improve" in better.stats.to_json()
+    monkeypatch.setattr(improvement, "WHOLE_GRAPH_MAX", 10**9)
+    whole = quadrangulate(points, iterations=4, seed=3, mis="exact", time_limit=5)
+    assert whole.stats.improve is None  # the whole-graph solver fits
+
+
+def test_every_improved_quad_is_valid_against_every_point():
+    points = pointsets.random_uniform(500, seed=9)
+    result = tiled_quadrangulate(points, tile_size=120, iterations=3, seed=4, mis="exact")
+    assert result.stats.improve.gained > 0
+    assert certify(points, result.quads).valid
+    xy, ps = _exact_xy(points)
+    rows = ps.inverse[result.quads]
+    for quad in rows[:: max(1, len(rows) // 25)].tolist():
+        assert _brute_valid(xy, quad)
+
+
+def test_a_window_returns_at_least_what_it_released():
+    ps = as_point_set(pointsets.random_uniform(400, seed=1))
+    default = quadrangulate(ps, iterations=3, seed=2, tile_size=0)
+    chosen = ps.inverse[default.quads]
+    from exactquads.quads.candidates import candidate_quads
+
+    found = candidate_quads(ps.distinct_view, iterations=3, seed=2)
+    store = improvement.CandidateStore(ps, [found.quads])
+    held = improvement._Chosen(ps, chosen)
+    for rect in improvement.plane_windows(ps, 60):
+        task, released, _ = improvement._task(
+            ps, store, chosen, held, rect, np.random.SeedSequence(0), improvement.Budget("local")
+        )
+        answer = improvement.improve_window(task)
+        assert answer["chosen"].size >= task.released == released.size
+
+
+def test_same_quads_serial_process_pool_and_dask():
+    distributed = pytest.importorskip("distributed")
+    points = pointsets.random_uniform(1500, seed=3)
+    options = {"tile_size": 400, "iterations": 3, "seed": 5, "mis": "local"}
+    serial = tiled_quadrangulate(points, **options)
+    assert serial.stats.improve.gained > 0
+    with ProcessPoolExecutor(2) as pool:
+        pooled = tiled_quadrangulate(points, executor=pool, **options)
+    with (
+        distributed.LocalCluster(
+            processes=True,
+            n_workers=2,
+            threads_per_worker=1,
+            dashboard_address=None,
+            host="127.0.0.1",
+        ) as cluster,
+        distributed.Client(cluster) as client,
+    ):
+        on_dask = tiled_quadrangulate(points, executor=client, **options)
+    assert np.array_equal(serial.quads, pooled.quads)
+    assert np.array_equal(serial.quads, on_dask.quads)
+    other = tiled_quadrangulate(points, **(options | {"seed": 6}))
+    assert not np.array_equal(serial.quads, other.quads)
+
+
+def test_the_time_limit_holds_for_the_whole_call():
+    points = pointsets.random_uniform(2000, seed=4)
+    limit = 8.0
+    clock = time.perf_counter()
+    result = quadrangulate(
+        points, iterations=3, seed=1, mis="exact", tile_size=700, time_limit=limit
+    )
+    wall = time.perf_counter() - clock
+    assert result.stats.improve.stopped == "time_limit"
+    assert 0.95 * limit <= wall <= 1.05 * limit
+    assert result.certificate().valid
+
+
+def test_progress_reports_windows_done_and_quads_gained():
+    calls = []
+
+    def progress(done, total, gained=None):
+        calls.append((done, total, gained))
+
+    points = pointsets.random_uniform(500, seed=6)
+    result = tiled_quadrangulate(
+        points, tile_size=150, iterations=2, seed=1, mis="local", progress=progress
+    )
+    stage = result.stats.improve
+    windows = [c for c in calls if c[2] is not None]
+    done = [d for d, _, _ in calls]
+    assert done == sorted(done) and calls[-1][0] == calls[-1][1]
+    assert windows[-1][2] == stage.gained  # the stage's gains so far, last call
+    assert stage.windows == sum(p.windows for p in stage.passes) > 0
+    assert isinstance(stage, ImproveStats) and len(stage.passes) == improvement.PASSES
+    plain = []
+    tiled_quadrangulate(
+        points,
+        tile_size=150,
+        iterations=2,
+        seed=1,
+        mis="local",
+        progress=lambda d, t: plain.append(d),
+    )
+    assert plain == done  # a two-argument callback gets the same calls
+
+
+def test_windows_cover_the_plane_and_passes_move_the_cuts():
+    ps = as_point_set(pointsets.random_uniform(1000, seed=8))
+    (_, rx), (_, ry) = ps.dense_ranks
+    first = improvement.plane_windows(ps, 100)
+    second = improvement.plane_windows(ps, 100, phase=0.25)
+    for rects in (first, second):
+        inside = (
+            (rx[:, None] >= rects[:, 0])
+            & (rx[:, None] <= rects[:, 1])
+            & (ry[:, None] >= rects[:, 2])
+            & (ry[:, None] <= rects[:, 3])
+        )
+        assert inside.any(1).all()  # every point lies in a window
+    assert not np.array_equal(np.sort(first, axis=0), np.sort(second, axis=0))
+    with pytest.raises(InputError, match="window size"):
+        improvement.plane_windows(ps, 2)
+
+
+def test_an_unknown_mode_is_refused():
+    ps = as_point_set(pointsets.random_uniform(50, seed=1))
+    store = improvement.CandidateStore(ps, [])
+    with pytest.raises(InputError, match="mode"):
+        improvement.improve(
+            ps, np.zeros((0, 4), dtype=np.int64), store, budget=improvement.Budget("x"), seed=1
+        )
