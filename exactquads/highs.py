@@ -129,9 +129,11 @@ class Model:
             self._highs.setOptionValue(name, value)
 
     def set_time_limit(self, seconds: float | None) -> None:
-        """Seconds for the next :meth:`solve` (None: no limit)."""
+        """Seconds for the next :meth:`solve` (None: no limit).  HiGHS compares
+        its limit with the run time summed over all of a model's solves, so
+        the limit handed to it is that sum plus `seconds`."""
         limit = math.inf if seconds is None else max(float(seconds), MIN_SECONDS)
-        self._highs.setOptionValue("time_limit", limit)
+        self._highs.setOptionValue("time_limit", self._highs.getRunTime() + limit)
 
     def add_rows(self, lower: Sequence[float], upper: Sequence[float], matrix: Any = None) -> None:
         """Rows ``lower <= A x <= upper`` over the columns so far (`matrix`:

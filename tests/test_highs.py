@@ -4,6 +4,7 @@ small MILPs by enumerating every integer point (Fraction and integer arithmetic)
 from __future__ import annotations
 
 import itertools
+import time
 from fractions import Fraction
 
 import numpy as np
@@ -163,3 +164,20 @@ def test_new_costs_and_a_start():
     model.set_start([1.0, 0.0, 1.0])
     solution = model.solve()
     assert solution.objective == pytest.approx(5.0) and solution.values[1] == pytest.approx(1.0)
+
+
+def test_time_limit_counts_from_the_next_solve():
+    # HiGHS compares its limit with a model's run time summed over its solves
+    rng = np.random.default_rng(0)
+    model = Model(maximize=True)
+    model.add_rows(np.full(300, -np.inf), np.full(300, 10.0))
+    matrix = sp.random(300, 600, density=0.05, random_state=0, format="csc")
+    model.add_columns(rng.random(600), np.zeros(600), np.full(600, np.inf), matrix)
+    clock = time.perf_counter()
+    while model._highs.getRunTime() < 0.5:  # solves from scratch until 0.5 s are summed
+        model._highs.clearSolver()
+        assert model.solve().status == "optimal"
+    once = (time.perf_counter() - clock) / 2
+    model._highs.clearSolver()
+    model.set_time_limit(max(once, 0.25))  # less than the sum, more than one solve
+    assert model.solve().status == "optimal"
