@@ -32,6 +32,8 @@ import scipy.sparse as sp
 from scipy.spatial import cKDTree
 
 from exactquads.mis import exact, greedy, local_search
+from exactquads.mis.bound import dual_bound, lp_relaxation
+from exactquads.mis.exact import BACKENDS
 from exactquads.mis.graph import Graph, as_graph
 
 
@@ -180,18 +182,12 @@ def exact_report(
     print(f"  kernel program: {matrix.shape[0]} clique rows, {matrix.nnz} nonzeros")
     if lp:
         clock = time.perf_counter()
-        from scipy.optimize import linprog
-
-        relaxation = linprog(
-            -np.ones(matrix.shape[1]),
-            A_ub=matrix,
-            b_ub=np.ones(matrix.shape[0]),
-            bounds=(0, 1),
-            method="highs",
-        )
+        x, duals, solved = lp_relaxation(matrix)  # as mis="exact" computes it
+        proven = dual_bound(matrix, duals) + kernel.taken.size
         print(
-            f"  LP bound: kernel {-relaxation.fun:.2f} + taken {kernel.taken.size} = "
-            f"{-relaxation.fun + kernel.taken.size:.2f}  ({time.perf_counter() - clock:.1f} s)"
+            f"  LP bound: kernel {x.sum():.2f} + taken {kernel.taken.size} = "
+            f"{x.sum() + kernel.taken.size:.2f}, exact dual bound {proven}"
+            f"{'' if solved else ' (LP unfinished)'}  ({time.perf_counter() - clock:.1f} s)"
         )
     # The start a pipeline run hands on: the optimum over the first 20 liftings.
     first = data["first"]
@@ -283,7 +279,7 @@ def main(argv: list[str] | None = None) -> None:
     )
     parser.add_argument("--exact-seconds", type=float, default=60.0)
     parser.add_argument(
-        "--backend", choices=("highs", "scip"), default="highs", help="MILP solver of exact"
+        "--backend", choices=sorted(BACKENDS), default="highs", help="MILP solver of exact"
     )
     parser.add_argument(
         "--no-lp", action="store_true", help="skip the LP bound (over 15 min at 3,000 x 100)"

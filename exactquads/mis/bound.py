@@ -35,14 +35,7 @@ import scipy.sparse as sp
 from exactquads.errors import InputError
 from exactquads.highs import Model
 
-__all__ = [
-    "DualBound",
-    "dual_bound",
-    "lagrangian_bound",
-    "lp_relaxation",
-    "reduced_cost_fixing",
-    "weak_duality_bound",
-]
+__all__ = ["DualBound", "dual_bound", "lagrangian_bound", "weak_duality_bound"]
 
 _DUAL_BITS = 30  # multipliers are rounded to multiples of 2**-_DUAL_BITS
 _DUAL_MAX = 2.0**31  # larger multipliers are taken as 0 (any multipliers give a bound)

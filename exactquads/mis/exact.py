@@ -78,7 +78,7 @@ from exactquads.mis.greedy import greedy_vertices
 from exactquads.mis.reduce import Kernel, kernelize
 from exactquads.mis.result import MISResult, make_result
 
-__all__ = ["BACKENDS", "exact", "clique_cover"]
+__all__ = ["BACKENDS", "exact"]
 
 _BATCH_COMPONENT = 64  # components with fewer vertices are batched together
 _BATCH_SIZE = 4096  # up to this many vertices per batch

@@ -32,7 +32,7 @@ import scipy.sparse as sp
 
 from exactquads.errors import CertificationError, InputError
 
-__all__ = ["Graph", "as_graph", "gather_rows", "check_independent"]
+__all__ = ["Graph", "as_graph", "check_independent"]
 
 #: Keys per chunk when :meth:`Graph.from_keys` fills the CSR arrays.
 _CSR_CHUNK = 1 << 21

@@ -25,7 +25,7 @@ import numpy as np
 from exactquads.mis.graph import Graph, as_graph
 from exactquads.mis.result import MISResult, make_result
 
-__all__ = ["greedy", "greedy_vertices"]
+__all__ = ["greedy"]
 
 
 def greedy_vertices(

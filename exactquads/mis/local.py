@@ -55,7 +55,7 @@ from exactquads.mis.greedy import greedy_vertices
 from exactquads.mis.result import MISResult, make_result
 from exactquads.seeds import Seed, integer_seed
 
-__all__ = ["EXACT_COMPONENT", "local_search"]
+__all__ = ["local_search"]
 
 #: Connected components of at most this many vertices are solved exactly before the
 #: search (HiGHS proves such quad graphs in milliseconds to a second).

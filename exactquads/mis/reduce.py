@@ -57,7 +57,7 @@ import scipy.sparse as sp
 
 from exactquads.mis.graph import Graph, gather_rows
 
-__all__ = ["Kernel", "kernelize", "common_neighbours"]
+__all__ = ["Kernel", "kernelize"]
 
 _PRODUCT_CHUNK = 1 << 24  # at most about this many multiply-adds per chunk of A @ A
 
