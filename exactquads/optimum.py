@@ -32,20 +32,34 @@ overlap constraints; conversely every tiling satisfies the rows.  The
 argument is linear, so it holds for the LP relaxation too (the angles of the
 faces at each point then sum to its angle, hence 2m + t = 2q also in the LP).
 
-How it is solved (HiGHS through ``highspy``): the LP relaxation over every
-face (column generation: quads enter when their reduced cost is positive);
-its dual y gives, for *any* y, the bound B = y.b + sum_F max(0, c_F - y.A_F),
-evaluated exactly in integers (y rounded to multiples of 2**-k); U =
-min(floor(B), floor(q)).  The search then tries the targets T = U, U - 1, ...
-down to the start + 1: a solution with T quads uses only faces whose reduced
-cost loss fits in B - T (and keeps every face whose positive reduced cost
-exceeds it), so a small restricted MILP either finds one (optimal: no
-larger target was feasible) or proves none exists.  The answer is never
-smaller than the start (a heuristic result, completed to a mesh whose leftover
-triangles are paired), and every answer is certified with
-:func:`exactquads.certify` and, as a whole subdivision, in mesh mode.  Sets in
-convex position (every point a strict hull vertex) have the closed form
-floor((n - 2) / 2): a fan of quads reaches floor(q).
+A further row, 2m + t = 2q (the count; redundant for the LP), lets a bound
+trade quads against triangles: with dual 1/2 on it and 0 elsewhere the bound
+below is exactly q.
+
+How it is solved (HiGHS through ``highspy``): the faces are enumerated in
+time proportional to their number (:mod:`exactquads.quads.allquads`); the LP
+relaxation over every face by column generation -- a restricted master from
+the start's tiling (every face when there are few), interior point, and the
+faces of positive exact reduced cost priced in, largest first, until none is
+left or the LP's share of the time ends.  Every round's duals y give, for
+*any* y, the bound B = y.b + sum_F max(0, c_F - y.A_F) (the count row's dual
+chosen best for the others), evaluated exactly in integers (y rounded to
+multiples of 2**-k); the smallest B so far is kept, so the bound is anytime;
+U = min(floor(B), floor(q)).  The search then tries the targets T = U, U - 1,
+... down to the start + 1: a solution with T quads uses only faces whose
+reduced cost loss fits in B - T (and keeps every face whose positive reduced
+cost exceeds it), so a small restricted MILP either finds one (optimal: no
+larger target was feasible) or proves none exists; when those faces are too
+many, the master's faces as a MILP look for better answers instead.  The
+answer is never smaller than the start (the default pipeline's answer or a
+better heuristic one, completed to a mesh whose leftover triangles are
+paired), and every answer is certified with :func:`exactquads.certify` and,
+as a whole subdivision, in mesh mode.  Sets in convex position (every point a
+strict hull vertex) have the closed form floor((n - 2) / 2): a fan of quads
+reaches floor(q).  Time: the start's richer runs get 20 % of the limit (in a
+child process stopped then), the LP 60 % of what is left, the search the
+rest; :mod:`exactquads.bound_certificate` writes the duals as a certificate
+anyone can check without a solver.
 
 What is exact and what rests on HiGHS
 -------------------------------------
@@ -82,7 +96,7 @@ Examples
 >>> len(result.quads), result.stats["status"], result.stats["bound"]
 (4, 'optimal', 4)
 >>> result.stats["proof"]["formulation"]
-{'triangles': 32, 'quads': 12, 'rows': 28}
+{'triangles': 32, 'quads': 12, 'rows': 29}
 """
 
 from __future__ import annotations
@@ -105,14 +119,22 @@ from exactquads.quads.allquads import MAX_POINTS, empty_faces
 from exactquads.quads.metrics import quad_count_bound
 from exactquads.result import Quadrangulation
 
-__all__ = ["maximum_quadrangulation"]
+__all__ = ["full_quadrangulation", "maximum_quadrangulation"]
 
 #: Liftings of the default heuristic start (the default pipeline's count).
 START_ITERATIONS = 100
 #: Share of the time limit kept back for extracting and certifying the answer.
 _RESERVE = 0.03
-#: Share of the time limit the default start's exact solve (candidate graph) gets.
-_EXACT_START_SHARE = 0.15
+#: Share of the time limit the heuristic start's richer runs get (child process).
+_START_SHARE = 0.2
+#: Share of the time left that column generation gets (the bound's LP).
+_LP_SHARE = 0.6
+#: Faces of the first restricted master: every face when there are at most this many.
+_MASTER_COLUMNS = 150_000
+#: Faces priced into the master per round (at least; or the rows' count).
+_PRICED = 5_000
+#: Kept faces beyond which the targets are not searched (their MILP is hopeless).
+_SEARCH_COLUMNS = 400_000
 #: Share of the remaining time a target stage gets before maximising instead.
 _TARGET_SHARE = 0.4
 
@@ -124,6 +146,7 @@ def maximum_quadrangulation(
     start: Any = None,
     seed: int | None = 0,
     max_points: int = MAX_POINTS,
+    certificate: bool = False,
 ) -> Quadrangulation:
     """The largest partial convex quadrangulation of `points`, proven when time allows.
 
@@ -136,23 +159,30 @@ def maximum_quadrangulation(
         certification): a positive finite number.
     start
         (m, 4) caller point indices of a partial convex quadrangulation to
-        start from (never returns fewer quads); by default
-        the best of :func:`exactquads.quadrangulate` with tetra candidates
-        (the default pipeline) and with tetra + pairing candidates, greedy
-        and exact (``mis="exact"`` in 15 % of the time limit).
+        start from (never returns fewer quads); by default the best of
+        :func:`exactquads.quadrangulate` (the default pipeline, so never
+        fewer than it with the same seed) and, within 20 % of the time limit
+        (a child process, stopped there), with tetra + pairing candidates,
+        greedy and exact.
     seed
         Seed of the default start's liftings.
     max_points
-        Limit on the distinct points (faces are enumerated, about n^3 work).
+        Limit on the distinct points (every face is enumerated).
+    certificate
+        Also return the bound's certificate, ``stats["certificate"]`` (a
+        JSON-able dict, :mod:`exactquads.bound_certificate`: the duals per
+        segment; checked without a solver by
+        :func:`~exactquads.bound_certificate.check_bound_certificate`).
 
     Returns
     -------
     Quadrangulation
         ``method="optimum"``; ``stats`` holds ``status`` ("optimal" over all
         valid quads, or "feasible"), ``bound`` (proven over all valid quads,
-        at most floor(q)), ``gap`` (bound - quads), ``start`` (quads of the
-        start) and ``proof`` (formulation size, LP bound, stages, nodes,
-        seconds).
+        at most floor(q)), ``gap`` (bound - quads), ``full`` ("exists",
+        "impossible" or "unknown": whether S has a full convex
+        quadrangulation), ``start`` (quads of the start) and ``proof``
+        (formulation size, LP rounds and bound, stages, nodes, seconds).
 
     Raises
     ------
@@ -160,7 +190,7 @@ def maximum_quadrangulation(
         Bad points or start, a time limit that is not positive and finite, or
         more than `max_points` distinct points.
     """
-    deadline = _deadline(time_limit)
+    limit, deadline = _deadline(time_limit)
     clock = time.perf_counter()
     ps = as_point_set(points)
     vertices, boundary = hull(ps)
@@ -170,13 +200,11 @@ def maximum_quadrangulation(
     seconds = proof["seconds"]
 
     convex = ps.n >= 4 and len(vertices) == ps.n
-    share = _EXACT_START_SHARE * (deadline - time.perf_counter())
-    best = _start(
-        ps, start, collinear, ceiling, heuristic=not convex, seed=seed, exact_seconds=share
-    )
+    extras = clock + _START_SHARE * limit
+    best = _start(ps, start, collinear, ceiling, heuristic=not convex, seed=seed, until=extras)
     start_count = len(best)
     seconds["start"] = time.perf_counter() - clock
-    bound, tiling, basis = ceiling, None, "counting-bound"
+    bound, tiling, basis, dual = ceiling, None, "counting-bound", None
     if convex:  # no heuristic needed: the fan reaches floor(q)
         best, proof["method"] = _fan(vertices, ceiling), "convex position: fan of floor(q) quads"
     elif len(best) >= ceiling:
@@ -187,21 +215,27 @@ def maximum_quadrangulation(
                 f"the exact optimum enumerates every face, limited to {max_points} points; "
                 f"got {ps.n} distinct points"
             )
-        best, bound, tiling, basis = _prove(ps, boundary, best, ceiling, deadline, proof)
+        best, bound, tiling, basis, dual = _prove(ps, boundary, best, ceiling, deadline, proof)
     status = "optimal" if len(best) >= bound else "feasible"
     proof["bound_by"] = basis
+    result = _result(ps, best, tiling, h, collinear, status, bound, start_count, proof)
+    if certificate:
+        from exactquads.bound_certificate import bound_certificate
+
+        result.stats["certificate"] = bound_certificate(result, dual)
     seconds["total"] = time.perf_counter() - clock
-    return _result(ps, best, tiling, h, collinear, status, bound, start_count, proof)
+    return result
 
 
-def _deadline(time_limit: Any) -> float:
+def _deadline(time_limit: Any) -> tuple[float, float]:
+    """The time limit in seconds and the deadline of the work before the answer's certification."""
     try:
         limit = float(time_limit)
     except (TypeError, ValueError):
         raise InputError(f"time_limit must be a number of seconds, got {time_limit!r}") from None
     if not math.isfinite(limit) or limit <= 0:
         raise InputError(f"time_limit must be positive and finite, got {time_limit!r}")
-    return time.perf_counter() + limit * (1 - _RESERVE)
+    return limit, time.perf_counter() + limit * (1 - _RESERVE)
 
 
 def _start(
@@ -212,11 +246,11 @@ def _start(
     *,
     heuristic: bool,
     seed: int | None,
-    exact_seconds: float,
+    until: float,
 ) -> np.ndarray:
     """The start as (m, 4) distinct-point quads, certified (without `start`, the
-    heuristics' best answer if `heuristic`, else none; the exact one over the
-    tetra + pairing candidates gets `exact_seconds`)."""
+    heuristics' best answer if `heuristic`, else none; the heuristics beyond
+    the default pipeline run `until` then)."""
     if collinear or ps.n < 4:
         if start is not None and len(np.asarray(start).reshape(-1)):
             raise InputError("start has quads, but the points have none (collinear or n < 4)")
@@ -224,21 +258,7 @@ def _start(
     if start is None and not heuristic:
         return np.zeros((0, 4), dtype=np.int64)
     if start is None:
-        from exactquads.pipeline import quadrangulate
-
-        # the default pipeline (so never fewer than it, same seed) and the richer
-        # candidates, greedy and exact over their graph (which often reaches the
-        # optimum: 90 and 97 quads, the bounds, on 100 uniform and cross points)
-        runs = [{"candidates": "tetra"}, {"candidates": "both"}]
-        if exact_seconds > 0:
-            runs.append({"candidates": "both", "mis": "exact", "time_limit": exact_seconds})
-        quads = max(
-            (
-                quadrangulate(ps, iterations=START_ITERATIONS, seed=seed, **run).quads
-                for run in runs
-            ),
-            key=len,
-        )
+        quads = _heuristic_start(ps, seed, until)
     else:
         quads = np.asarray(start)
         if quads.size == 0:
@@ -254,6 +274,63 @@ def _start(
     return quads
 
 
+def _heuristic_start(ps: PointSet, seed: int | None, until: float) -> np.ndarray:
+    """The default pipeline's quads (caller rows), or a better answer of the
+    richer runs -- tetra + pairing candidates, greedy, then exact over their
+    graph (which often reaches the optimum: 90 and 97 quads, the bounds, on
+    100 uniform and cross points) -- that a child process finds by `until`."""
+    from exactquads.pipeline import quadrangulate
+
+    best = quadrangulate(ps, iterations=START_ITERATIONS, seed=seed).quads
+    runs = [{"candidates": "both"}, {"candidates": "both", "mis": "exact"}]
+    for quads in _forked(ps, seed, runs, until):
+        if len(quads) > len(best):
+            best = quads
+    return best
+
+
+def _forked(ps: PointSet, seed: int | None, runs: list[dict], until: float) -> list[np.ndarray]:
+    """The quads of the `runs` of quadrangulate that a forked child finishes by
+    `until` (the child is stopped then: a run that ignores its time limit
+    cannot eat the proof's time).  Without fork (not POSIX): none."""
+    import multiprocessing
+
+    if "fork" not in multiprocessing.get_all_start_methods() or until <= time.perf_counter():
+        return []
+    context = multiprocessing.get_context("fork")
+    receive, send = context.Pipe(duplex=False)
+    child = context.Process(target=_run_starts, args=(ps, seed, runs, until, send), daemon=True)
+    child.start()
+    send.close()
+    found = []
+    try:
+        while len(found) < len(runs) and receive.poll(max(until - time.perf_counter(), 0)):
+            found.append(receive.recv())
+    except EOFError:  # the child ended early (out of memory, say): what it sent stands
+        pass
+    finally:
+        child.terminate()
+        child.join()
+        receive.close()
+    return found
+
+
+def _run_starts(ps: PointSet, seed: int | None, runs: list[dict], until: float, send) -> None:
+    """The child of :func:`_forked`: sends each run's quads; a stop ends it quietly."""
+    import signal
+
+    from exactquads.pipeline import quadrangulate
+
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)  # not the parent's handler (the CLI's)
+    for run in runs:
+        left = until - time.perf_counter()
+        if left <= 0:
+            break
+        if run.get("mis") == "exact":
+            run = {**run, "time_limit": left}
+        send.send(quadrangulate(ps, iterations=START_ITERATIONS, seed=seed, **run).quads)
+
+
 def _fan(vertices: np.ndarray, count: int) -> np.ndarray:
     """Quads (v0, v_2i+1, v_2i+2, v_2i+3) of a convex polygon: floor((n - 2) / 2)."""
     i = 2 * np.arange(count)
@@ -267,6 +344,7 @@ class _Faces:
 
     def __init__(self, ps: PointSet, boundary: np.ndarray) -> None:
         view = ps.distinct_view  # distinct-point indices
+        self.n = ps.n
         self.triangles, self.quads = empty_faces(view, max_points=ps.n)
         n, t = ps.n, len(self.triangles)
         columns, keys, signs = [], [], []
@@ -286,14 +364,33 @@ class _Faces:
         # hull edges, counter-clockwise: the inside is left of a -> b
         a, b = boundary, np.roll(boundary, -1)
         where = np.searchsorted(self.sides, np.minimum(a, b) * n + np.maximum(a, b))
-        self.b = np.zeros(len(self.sides), dtype=np.int64)
-        self.b[where] = np.where(a < b, 1, -1)
         self.gain = np.concatenate(
             [np.zeros(t, dtype=np.int64), np.ones(len(self.quads), np.int64)]
         )
+        # the count row last: 2 m + t = 2q (redundant for the LP, it lets a
+        # bound trade quads against triangles: y = 0 with 1/2 on it gives q)
+        self.A = sparse.vstack([self.A, sparse.csr_matrix(1 + self.gain[None, :])]).tocsc()
+        self.b = np.zeros(len(self.sides) + 1, dtype=np.int64)
+        self.b[where] = np.where(a < b, 1, -1)
+        self.b[-1] = 2 * n - len(boundary) - 2
 
     def size(self) -> dict[str, int]:
-        return {"triangles": len(self.triangles), "quads": len(self.quads), "rows": len(self.sides)}
+        return {"triangles": len(self.triangles), "quads": len(self.quads), "rows": len(self.b)}
+
+    def columns_of(self, quads: np.ndarray, triangles: np.ndarray) -> np.ndarray:
+        """The face columns of (distinct-point) quads and triangles, any vertex order."""
+        found = []
+        for offset, faces, rows in (
+            (0, self.triangles, triangles),
+            (len(self.triangles), self.quads, quads),
+        ):
+            keys, wanted = _sorted_keys(faces, self.n), _sorted_keys(rows, self.n)
+            order = np.argsort(keys)
+            where = order[np.searchsorted(keys, wanted, sorter=order).clip(0, len(keys) - 1)]
+            if len(wanted) and not np.array_equal(keys[where], wanted):
+                raise CertificationError("internal error: a tiling face is not an enumerated face")
+            found.append(offset + where)
+        return np.concatenate(found)
 
 
 def _model(
@@ -318,56 +415,124 @@ def _model(
     return model
 
 
-def _lp_duals(faces: _Faces, deadline: float, proof: dict) -> np.ndarray | None:
-    """Duals of the LP relaxation over every face (None: out of time).
+def _column_generation(faces: _Faces, columns: np.ndarray, deadline: float, proof: dict):
+    """The best exact bound of the tiling LP's duals, by column generation.
 
-    Interior point without crossover: near-optimal duals are enough, as any
-    duals give a valid bound (:func:`~exactquads.mis.bound.weak_duality_bound`);
-    on these degenerate LPs it was 4x faster than the simplex (the 40-point
-    double circle).
+    The restricted master starts from `columns` (the start's tiling; every
+    face if there are few) and solves by interior point without crossover
+    (near-optimal, well-centred duals are enough).  Each round's duals, with
+    the count row's dual chosen best for them, give a bound B valid over
+    *every* face (weak duality holds for any duals), evaluated exactly; the
+    smallest is kept, so the bound is anytime: on time-out the best so far
+    stands.  The faces of positive exact reduced cost enter the master,
+    largest first; when none is left the LP is solved over every face.
+    Returns the best :class:`~exactquads.mis.bound.DualBound` and the
+    master's columns.
     """
-    model = _model(faces, deadline, np.arange(faces.count), solver="ipm", run_crossover="off")
-    solution = model.solve()
-    duals = solution.duals
-    if solution.status != "optimal" or duals is None:
-        return None
-    if not np.all(np.abs(duals) < 2.0**40):  # never seen; would not scale exactly
-        return None
-    proof["lp"] = {"value": solution.objective}
-    return duals
+    inside = np.zeros(faces.count, dtype=bool)
+    inside[columns] = True
+    if faces.count <= _MASTER_COLUMNS:
+        inside[:] = True
+    best = _bound(faces, np.zeros(len(faces.b)))  # the counting bound q
+    model = Model(maximize=True, solver="ipm", run_crossover="off")
+    rhs = faces.b.astype(np.float64)
+    model.add_rows(rhs, rhs)
+    added = np.flatnonzero(inside)
+    lp = proof["lp"] = {"rounds": 0, "value": None, "priced": 0}
+    while len(added) and deadline > time.perf_counter():
+        count = len(added)
+        model.add_columns(faces.gain[added], np.zeros(count), np.ones(count), faces.A[:, added])
+        model.set_time_limit(deadline - time.perf_counter())
+        solution = model.solve()
+        lp["rounds"] += 1
+        if solution.duals is None:
+            break
+        dual = _bound(faces, solution.duals)
+        if dual.total * best.scale < best.total * dual.scale:
+            best = dual
+        if solution.status != "optimal":
+            break
+        lp["value"] = solution.objective
+        added = np.flatnonzero((dual.reduced > 0) & ~inside)  # exact reduced costs
+        if len(added) > max(_PRICED, len(faces.b)):
+            wanted = max(_PRICED, len(faces.b))
+            added = added[np.argpartition(-dual.reduced[added], wanted)[:wanted]]
+        inside[added] = True
+        lp["priced"] += len(added)
+    lp.update(columns=int(inside.sum()), bound=best.total / best.scale, converged=not len(added))
+    return best, np.flatnonzero(inside)
+
+
+def _bound(faces: _Faces, duals: np.ndarray):
+    """:func:`~exactquads.mis.bound.weak_duality_bound` of `duals` on the side
+    rows with the count row's dual replaced by the best one for them: the
+    weighted median mu of the ratios s_F / w_F (s = gain - side duals' sum,
+    w = 1 or 2) minimises 2q mu + sum max(0, s_F - mu w_F)."""
+    y = np.nan_to_num(np.asarray(duals, dtype=np.float64), nan=0.0, posinf=0.0, neginf=0.0)
+    y[-1] = 0.0
+    weight = 1 + faces.gain
+    ratio = (faces.gain - faces.A.T @ y) / weight
+    order = np.argsort(-ratio)
+    reach = np.searchsorted(np.cumsum(weight[order]), faces.b[-1])
+    y[-1] = ratio[order[min(reach, len(order) - 1)]] if len(order) else 0.0
+    return weak_duality_bound(faces.A, faces.b, faces.gain, y, equalities=True)
 
 
 def _prove(ps, boundary, best, ceiling, deadline, proof):
-    """Search over every face: the best quads found and the proven bound."""
+    """Search over every face: the best quads found, the proven bound, the
+    answer's tiling triangles, what the bound rests on and its duals."""
     seconds = proof["seconds"]
     clock = time.perf_counter()
     faces = _Faces(ps, boundary)
     proof["formulation"] = faces.size()
     seconds["enumerate"] = time.perf_counter() - clock
     clock = time.perf_counter()
-    duals = _lp_duals(faces, deadline, proof)
+    lp_deadline = clock + _LP_SHARE * (deadline - clock)
+    dual, master = _column_generation(faces, _tiling(ps, faces, best), lp_deadline, proof)
     seconds["lp"] = time.perf_counter() - clock
-    if duals is None:
-        proof["method"] = "out of time in the LP"
-        return best, ceiling, None, "counting-bound"
-    dual = weak_duality_bound(faces.A, faces.b, faces.gain, duals, equalities=True)
-    total, scale, reduced = dual.total, dual.scale, dual.reduced
-    bound = min(ceiling, total // scale)
+    bound = min(ceiling, dual.value)
     basis = "counting-bound" if bound == ceiling else "exact-dual-bound"
-    proof["lp"]["bound"] = total / scale
-    proof["method"] = "LP bound, then restricted MILPs by reduced cost"
-    stages = proof["stages"] = []
+    proof["method"] = "LP bound by column generation, then restricted MILPs by reduced cost"
     clock = time.perf_counter()
+    best, bound, tiling, basis = _search(faces, dual, master, best, bound, basis, deadline, proof)
+    seconds["search"] = time.perf_counter() - clock
+    return best, bound, tiling, basis, (faces, dual)
+
+
+def _tiling(ps: PointSet, faces: _Faces, quads: np.ndarray) -> np.ndarray:
+    """Face columns of a tiling with the (distinct-point) `quads`: they and
+    the triangles of a constrained triangulation of the rest."""
+    from exactquads.mesh import complete_mesh
+
+    mesh = complete_mesh(ps, ps.original[quads], pair=False)
+    return faces.columns_of(ps.inverse[mesh.quads], ps.inverse[mesh.triangles])
+
+
+def _search(faces, dual, master, best, bound, basis, deadline, proof):
+    """Targets T = bound, bound - 1, ... over the faces whose reduced-cost loss
+    fits in B - T (a larger target infeasible: the bound drops, by HiGHS's
+    verdict); when those are too many, the master's faces as a MILP instead
+    (a better answer, no bound)."""
+    total, scale, reduced = dual.total, dual.scale, dual.reduced
+    stages = proof["stages"] = []
     target, tiling = bound, None
     while target > len(best):
         slack = total - target * scale  # loss in objective * scale a solution may afford
         keep = np.flatnonzero(reduced >= -slack)
         forced = reduced[keep] > slack
-        stage = {"target": target, "columns": len(keep), "forced": int(forced.sum())}
-        stages.append(stage)
-        share = time.perf_counter() + _TARGET_SHARE * (deadline - time.perf_counter())
-        found, outcome, nodes = _restricted_milp(faces, keep, forced, target, share)
-        stage.update(outcome=outcome, nodes=nodes)
+        if len(keep) > _SEARCH_COLUMNS:
+            goal = len(best) + 1
+            stage = {"target": f">={goal}", "columns": len(master), "over": "master"}
+            stages.append(stage)
+            found, _, nodes = _best_milp(faces, master, np.zeros(len(master), bool), goal, deadline)
+            stage.update(outcome="found" if found is not None else "time", nodes=nodes)
+            outcome = "master"
+        else:
+            stage = {"target": target, "columns": len(keep), "forced": int(forced.sum())}
+            stages.append(stage)
+            share = time.perf_counter() + _TARGET_SHARE * (deadline - time.perf_counter())
+            found, outcome, nodes = _restricted_milp(faces, keep, forced, target, share)
+            stage.update(outcome=outcome, nodes=nodes)
         if outcome == "time":  # hard to decide: maximise instead, with HiGHS's bound
             goal = len(best) + 1
             slack = total - goal * scale
@@ -384,14 +549,23 @@ def _prove(ps, boundary, best, ceiling, deadline, proof):
         if found is not None:
             best = faces.quads[found[found >= len(faces.triangles)] - len(faces.triangles)]
             tiling = faces.triangles[found[found < len(faces.triangles)]]
+            if outcome == "master":
+                continue  # better, not yet proven: try the next goal
             break
         if outcome != "infeasible":
             break
         target -= 1
         bound, basis = target, "milp"
-    seconds["search"] = time.perf_counter() - clock
     proof["nodes"] = sum(s["nodes"] for s in stages)
     return best, bound, tiling, basis
+
+
+def _sorted_keys(rows: np.ndarray, n: int) -> np.ndarray:
+    """One int64 key per index row, its vertex order ignored."""
+    key = np.zeros(len(rows), dtype=np.int64)
+    for column in np.sort(rows, axis=1).T:
+        key = key * n + column
+    return key
 
 
 def _restricted_milp(faces, keep, forced, target, deadline):
@@ -476,10 +650,31 @@ def _result(ps, best, tiling, h, collinear, status, bound, start_count, proof):
             "bound": int(bound),
             "gap": int(bound) - len(quads),
             "proven_by": proof["bound_by"] if status == "optimal" else None,
+            "full": full_quadrangulation(len(quads), int(bound), ps.n, h, collinear),
             "start": start_count,
             "proof": proof,
         },
     )
+
+
+def full_quadrangulation(quads: int, bound: int, n: int, h: int, collinear: bool) -> str:
+    """Whether S has a *full* convex quadrangulation (every point a vertex, the
+    hull covered by quads), from a partial one with `quads` quads and a proven
+    `bound`: one has q = n - h/2 - 1 quads (h points on the hull's boundary),
+    so it "exists" iff the optimum is q with h even; "impossible" when h is
+    odd, the points are collinear or the bound is below q; else "unknown".
+
+    >>> full_quadrangulation(4, 4, 9, 8, False)  # the 3 x 3 grid: q = 9 - 4 - 1
+    'exists'
+    >>> full_quadrangulation(1, 1, 5, 3, False), full_quadrangulation(3, 5, 10, 8, False)
+    ('impossible', 'unknown')
+    """
+    if collinear or n < 4 or h % 2:
+        return "impossible"
+    q = n - h // 2 - 1
+    if quads >= q:
+        return "exists"
+    return "impossible" if bound < q else "unknown"
 
 
 def _caller_rows(ps: PointSet, rows: np.ndarray) -> np.ndarray:

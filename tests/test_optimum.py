@@ -13,6 +13,7 @@ from __future__ import annotations
 import itertools
 import json
 import math
+import time
 
 import numpy as np
 import pytest
@@ -20,8 +21,12 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from oracles import convex_order, exact_point, locate, orient_fraction
 
-from exactquads import InputError, certify
+from exactquads import InputError, certify, optimum
+from exactquads.bound_certificate import FORMAT, check_bound_certificate
 from exactquads.optimum import maximum_quadrangulation
+from exactquads.paper import pointsets
+from exactquads.quads.allquads import all_valid_quads
+from exactquads.testing.bound import assert_bound_certificate
 from exactquads.testing.strategies import grids, lattice_circle, point_sets
 
 MAX_N = 10
@@ -77,6 +82,11 @@ def _brute_force_maximum(pts) -> int:
 
 def _floor_q(pts) -> int:
     """floor(n - h/2 - 1) with h counted by brute force (0 when collinear)."""
+    return _two_q(pts) // 2
+
+
+def _two_q(pts) -> int:
+    """2n - h - 2 with h counted by brute force (0 when collinear or n < 3)."""
     n = len(pts)
     on_hull = 0
     for p in pts:
@@ -89,12 +99,13 @@ def _floor_q(pts) -> int:
         ):
             on_hull += 1
     flat = all(orient_fraction(*three) == 0 for three in itertools.combinations(pts, 3))
-    return 0 if flat or n < 3 else (2 * n - on_hull - 2) // 2
+    return 0 if flat or n < 3 else 2 * n - on_hull - 2
 
 
 def _check_against_brute_force(points, **options) -> None:
     pts = _distinct(points)
-    result = maximum_quadrangulation(points, time_limit=60, **options)
+    result = maximum_quadrangulation(points, time_limit=60, certificate=True, **options)
+    check = check_bound_certificate(points, json.loads(json.dumps(result.stats["certificate"])))
     assert certify(points, result.quads).valid
     found = [[exact_point(points[i]) for i in row] for row in result.quads.tolist()]
     assert all(convex_order(quad) is not None for quad in found)
@@ -116,6 +127,13 @@ def _check_against_brute_force(points, **options) -> None:
         assert stats["proven_by"] is None
     assert len(result.quads) == maximum  # small sets are always proven
     assert stats["gap"] == stats["bound"] - len(result.quads)
+    # the certificate proves a bound, and the claimed one unless it rests on HiGHS
+    assert check.bound >= maximum and check.claimed == stats["bound"]
+    assert check.valid == (check.bound == maximum)
+    assert check.valid or stats["proof"]["bound_by"] == "milp"
+    two_q = _two_q(pts)
+    full = "exists" if two_q and 2 * maximum == two_q else "impossible"
+    assert stats["full"] == full
 
 
 @st.composite
@@ -191,3 +209,79 @@ def test_too_few_or_collinear_points_have_no_quads():
         result = maximum_quadrangulation(points)
         assert len(result.quads) == 0 and result.stats["bound"] == 0
         assert result.stats["status"] == "optimal"
+
+
+@settings(max_examples=15)
+@given(small_sets())
+def test_column_generation_from_the_start_alone_equals_brute_force(points):
+    # the master starts from the start's tiling only: faces enter by their reduced cost
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(optimum, "_MASTER_COLUMNS", 0)
+        patch.setattr(optimum, "_PRICED", 1)
+        _check_against_brute_force(points, start=np.zeros((0, 4), dtype=np.int64))
+
+
+def _certificate(points):
+    result = maximum_quadrangulation(points, start=[], time_limit=60, certificate=True)
+    return json.loads(json.dumps(result.stats["certificate"]))
+
+
+def test_a_tampered_certificate_is_rejected():
+    points = pointsets.random_uniform(12, seed=7)
+    data = _certificate(points)
+    assert check_bound_certificate(points, data).valid
+    assert data["claim"]["proven_by"] == "exact-dual-bound" and data["positive_faces"]
+    left_out = {**data, "positive_faces": data["positive_faces"][1:]}
+    assert "left out" in check_bound_certificate(points, left_out).message
+    changed = json.loads(json.dumps(data))
+    changed["side_duals"][0][2] += data["scale"]  # one dual changed by 1
+    assert not check_bound_certificate(points, changed).valid
+    lower = {**data, "claim": {**data["claim"], "bound": data["claim"]["bound"] - 1}}
+    assert "not the claimed" in check_bound_certificate(points, lower).message
+    assert not check_bound_certificate(points, {**data, "total": data["total"] - 1}).valid
+    other = pointsets.random_uniform(12, seed=4)  # the same certificate, other points
+    assert not check_bound_certificate(other, data).valid
+
+
+def test_a_face_left_out_is_rejected():
+    # y = 0, mu = 0: every valid quad has reduced cost 1, so all must be listed
+    points = pointsets.random_uniform(10, seed=1)
+    quads = all_valid_quads(points)
+    data = {
+        "format": FORMAT, "claim": {"bound": len(quads)}, "checkable": True,
+        "two_q": _two_q(_distinct(points)), "scale": 1, "count_dual": 0, "side_duals": [],
+        "positive_faces": [[*q, 1] for q in quads.tolist()], "total": len(quads),
+    }  # fmt: skip
+    assert check_bound_certificate(points, data).valid
+    left_out = {**data, "positive_faces": data["positive_faces"][1:]}
+    check = check_bound_certificate(points, left_out)
+    assert not check.valid and "left out" in check.message
+    with pytest.raises(InputError, match="bound certificate"):
+        check_bound_certificate(points, {**data, "scale": 0})
+
+
+def test_assert_bound_certificate():
+    points = pointsets.random_uniform(12, seed=3)
+    data = _certificate(points)
+    assert_bound_certificate(points, data, at_most=data["claim"]["bound"])
+    with pytest.raises(AssertionError, match="does not hold"):
+        assert_bound_certificate(points, {**data, "total": 0})
+
+
+def test_a_slow_start_is_stopped_at_its_share(monkeypatch):
+    # the richer start runs in a child process stopped at its share of the limit
+    import exactquads.pipeline as pipeline
+
+    original = pipeline.quadrangulate
+
+    def slow(points, **options):
+        if options.get("candidates") == "both":
+            time.sleep(600)
+        return original(points, **options)
+
+    monkeypatch.setattr(pipeline, "quadrangulate", slow)
+    points = pointsets.random_uniform(24, seed=2)
+    clock = time.perf_counter()
+    result = maximum_quadrangulation(points, time_limit=10)
+    assert time.perf_counter() - clock < 20  # not 600
+    assert len(result.quads) >= len(original(points, iterations=100, seed=0).quads)

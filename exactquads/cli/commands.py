@@ -89,12 +89,23 @@ def _run_optimum(args: argparse.Namespace) -> int:
     from exactquads.geometry.points import as_point_set
     from exactquads.optimum import maximum_quadrangulation
 
-    outputs = _outputs(args)
+    _outputs(args)  # formats and paths checked before any work, the certificate's too
+    outputs = Outputs([args.output, args.plot, args.mesh, args.certificate], inputs=[args.points])
     duplicates = "error" if args.strict_duplicates else "merge"
     points = as_point_set(args.points, duplicates=duplicates)
     seed = 0 if args.seed is None else args.seed
-    result = maximum_quadrangulation(points, time_limit=args.time_limit, seed=seed)
-    return _finish(result, args, outputs)
+    wanted = args.certificate is not None
+    result = maximum_quadrangulation(
+        points, time_limit=args.time_limit, seed=seed, certificate=wanted
+    )
+    certificate = result.stats.pop("certificate", None)
+
+    def write_certificate() -> None:
+        from exactquads.io.files import write_text_atomic
+
+        write_text_atomic(args.certificate, json.dumps(certificate) + "\n")
+
+    return _finish(result, args, outputs, also=write_certificate if wanted else None)
 
 
 def _run_pair(args: argparse.Namespace) -> int:
@@ -110,14 +121,16 @@ def _run_pair(args: argparse.Namespace) -> int:
     return _finish(result, args, outputs)
 
 
-def _finish(result, args: argparse.Namespace, outputs: Outputs) -> int:
-    """Write the outputs a result command asked for (all or none), then print
-    its summary."""
+def _finish(result, args: argparse.Namespace, outputs: Outputs, also=None) -> int:
+    """Write the outputs a result command asked for (all or none; `also`
+    writes further ones), then print its summary."""
     from exactquads.io.quadfile import write_quads
 
     summary = result.to_json()
     mesh = None
     with outputs:
+        if also is not None:
+            also()
         if args.mesh is not None:
             from exactquads.io.meshfile import write_mesh
             from exactquads.mesh import complete_mesh
@@ -152,8 +165,20 @@ def _run_certify(args: argparse.Namespace) -> int:
 
     points = as_point_set(args.points)
     report = certify(points, read_quads(args.quads))
-    say(json.dumps(report.to_json(), sort_keys=True) if args.json else report.summary())
-    return 0 if report.valid else 1
+    if args.bound_certificate is None:
+        say(json.dumps(report.to_json(), sort_keys=True) if args.json else report.summary())
+        return 0 if report.valid else 1
+    from exactquads.bound_certificate import check_bound_certificate
+
+    check = check_bound_certificate(points, args.bound_certificate)
+    optimal = report.valid and check.valid and check.bound == report.quads
+    if args.json:
+        found = {**report.to_json(), "bound_certificate": {**vars(check), "optimal": optimal}}
+        say(json.dumps(found, sort_keys=True))
+    else:
+        verdict = f"; optimal: {report.quads} quads" if optimal else ""
+        say(f"{report.summary()}\nbound certificate: {check.message}{verdict}")
+    return 0 if report.valid and check.valid else 1
 
 
 def _run_intersections(args: argparse.Namespace) -> int:

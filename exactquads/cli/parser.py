@@ -49,6 +49,12 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="SECONDS",
         help="wall-clock budget of the whole proof (default 60)",
     )
+    optimum.add_argument(
+        "--certificate",
+        type=Path,
+        metavar="FILE",
+        help="write the bound's certificate (JSON: rational duals per segment; docs/cli.md)",
+    )
 
     pair = add("pair", "baseline: maximum matching of adjacent Delaunay triangles")
     _add_result_options(pair)
@@ -65,6 +71,13 @@ def build_parser() -> argparse.ArgumentParser:
         "quads", type=Path, metavar="QUADS", help="text file, 4 zero-based point indices a line"
     )
     certify.add_argument("--json", action="store_true", help="print the report as JSON")
+    certify.add_argument(
+        "--bound-certificate",
+        type=Path,
+        metavar="FILE",
+        help="also check that no partial convex quadrangulation has more quads than this "
+        "certificate (of exactquads optimum --certificate) proves; no solver needed",
+    )
 
     intersections = add("intersections", "exact Bentley-Ottmann: all intersecting segment pairs")
     intersections.add_argument(
