@@ -2,7 +2,7 @@
 
 n uniform points in the unit square (float64 input, so the exact predicates run
 their certified-float route), K liftings with the seed recipe of
-:func:`exactquads.quads.candidates.tetra_candidates`.  Per stage, CPU seconds summed
+:func:`exactquads.quads.tetra.tetra_candidates`.  Per stage, CPU seconds summed
 over the K iterations (the machine is shared; CGAL and numpy here are single
 threaded), each as a ratio to CGAL's own bulk insertion:
 
@@ -11,7 +11,7 @@ threaded), each as a ratio to CGAL's own bulk insertion:
 - extract: finite cells to an (m, 4) index array (``lifting._tetrahedra_of``);
 - project: exact classification and CCW ordering (``project_tetrahedra``);
 - dedup: distinct quads over the K iterations (the library's distinct set,
-  ``candidates._DistinctQuads``: one int64 key per quad, batched merges);
+  ``distinct.distinct_quads``: one int64 key per quad, batched merges);
 - validity: exact emptiness, once per distinct quad (``validity.empty_mask``,
   timed inside the distinct set's merges).
 
@@ -37,8 +37,9 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # run from a checkout
 from exactquads.geometry.points import as_point_set  # noqa: E402
-from exactquads.quads import candidates, lifting  # noqa: E402
-from exactquads.quads.candidates import project_tetrahedra, tetra_candidates  # noqa: E402
+from exactquads.quads import distinct, lifting  # noqa: E402
+from exactquads.quads.projection import project_tetrahedra  # noqa: E402
+from exactquads.quads.tetra import tetra_candidates  # noqa: E402
 from exactquads.quads.validity import empty_mask  # noqa: E402
 
 STAGES = ("points", "insert", "extract", "project", "dedup", "validity")
@@ -74,7 +75,7 @@ def stages(n: int, iterations: int, seed: int) -> dict[str, float]:
         found.append(quads)
         del tri, points
     # the library's distinct set (batched merges, validity of new quads only);
-    # validity CPU is timed inside candidates._empty_all, dedup is the rest
+    # validity CPU is timed inside distinct._empty_all, dedup is the rest
     validity_seconds = [0.0]
 
     def timed_empty_all(points, quads, executor):
@@ -84,17 +85,14 @@ def stages(n: int, iterations: int, seed: int) -> dict[str, float]:
         return mask
 
     t0 = time.process_time()
-    saved, candidates._empty_all = candidates._empty_all, timed_empty_all
+    saved, distinct._empty_all = distinct._empty_all, timed_empty_all
     try:
-        keyed = candidates._keyed(ps.n)
-        distinct_set = (candidates._DistinctQuads if keyed else candidates._LexDistinctQuads)(
-            ps, iterations, None
-        )
+        distinct_set = distinct.distinct_quads(ps, iterations, None)
         for i, quads in enumerate(found):
             distinct_set.add(i, quads)
         distinct_set.flush()
     finally:
-        candidates._empty_all = saved
+        distinct._empty_all = saved
     t1 = time.process_time()
     valid_quads, _ = distinct_set.result()
     seconds["dedup"] = t1 - t0 - validity_seconds[0]

@@ -29,7 +29,9 @@ from exactquads.mesh import complete_mesh
 from exactquads.paper import pointsets
 from exactquads.paper.experiments import demo_points
 from exactquads.quads import graph, lifting
-from exactquads.quads.candidates import Projection, project_tetrahedra, tetra_candidates
+from exactquads.quads.classification import Projection
+from exactquads.quads.projection import project_tetrahedra
+from exactquads.quads.tetra import tetra_candidates
 from exactquads.quads.validity import valid_mask
 
 IMAGES = Path(__file__).resolve().parent / "images"

@@ -2,7 +2,7 @@
 
 Triangulate S (2D Delaunay, CGAL), keep the adjacent triangle pairs whose union
 is a valid strictly convex quad (re-checked exactly by
-:func:`exactquads.quads.candidates.pairing_candidates`), and take as many disjoint
+:func:`exactquads.quads.pairs.pairing_candidates`), and take as many disjoint
 pairs as possible:
 
 - ``method="matching"``: a maximum cardinality matching in the graph whose nodes
@@ -37,8 +37,8 @@ from exactquads.errors import InputError
 from exactquads.geometry.hull import hull
 from exactquads.geometry.points import PointSet, as_point_set
 from exactquads.geometry.predicates import canonical_rotation
-from exactquads.quads.candidates import PairingCandidates, pairing_candidates
 from exactquads.quads.metrics import quad_count_bound
+from exactquads.quads.pairs import PairingCandidates, pairing_candidates
 from exactquads.result import Quadrangulation, certified
 from exactquads.seeds import generator
 

@@ -31,15 +31,15 @@ from exactquads.pairing import maximum_matching
 from exactquads.quads.budget import within_edge_budget
 from exactquads.quads.candidates import (
     CandidateSource,
-    Lifting,
     SourceFunction,
-    _row_keys,
     candidate_quads,
     candidate_source,
 )
 from exactquads.quads.graph import diagonal_cliques, intersection_graph
 from exactquads.quads.lifting import HeightLaw, height_law
 from exactquads.quads.metrics import quad_count_bound
+from exactquads.quads.quadkeys import row_keys
+from exactquads.quads.tetra import Lifting
 from exactquads.result import Quadrangulation, certified
 from exactquads.seeds import Seed, integer_seed
 
@@ -58,8 +58,8 @@ def _rows_in(quads: np.ndarray, targets: np.ndarray, n: int) -> np.ndarray:
     """Row of `quads` equal to each row of `targets` (canonical form), -1 if none."""
     if len(targets) == 0 or len(quads) == 0:
         return np.full(len(targets), -1, dtype=np.int64)
-    qh, ql = _row_keys(quads.astype(np.int64), n)
-    th, tl = _row_keys(targets.astype(np.int64), n)
+    qh, ql = row_keys(quads.astype(np.int64), n)
+    th, tl = row_keys(targets.astype(np.int64), n)
     hi, lo = np.concatenate([qh, th]), np.concatenate([ql, tl])
     tag = np.concatenate([np.zeros(len(quads), np.int8), np.ones(len(targets), np.int8)])
     index = np.concatenate([np.arange(len(quads)), np.arange(len(targets))])

@@ -62,7 +62,7 @@ from exactquads.geometry.predicates import canonical_rotation
 from exactquads.mis.greedy import greedy_vertices
 from exactquads.mis.local import local_search
 from exactquads.quads.budget import within_edge_budget
-from exactquads.quads.candidates import candidate_quads, candidate_source
+from exactquads.quads.candidates import SOURCES, candidate_quads, candidate_source
 from exactquads.quads.graph import intersection_graph
 from exactquads.quads.metrics import quad_count_bound
 from exactquads.result import Quadrangulation, certified
@@ -94,8 +94,6 @@ SEAM_LENGTH = 20.0
 SEAM_WIDTH = 6.0
 SEAM_ITERATIONS = 5
 SEAM_PASSES = 2
-#: Candidate sources a tile can compute on its own points.
-TILED_SOURCES = ("tetra", "pairing", "both")
 
 
 @dataclass(frozen=True)
@@ -457,10 +455,9 @@ def tiled_quadrangulate(
         raise InputError(
             f"tiled QUADs need candidates from a named source that lifts, got {candidates!r}"
         )
-    if candidates not in TILED_SOURCES:
-        raise InputError(
-            f"tiled candidates must be one of {', '.join(TILED_SOURCES)}; got {candidates!r}"
-        )
+    if not candidate_source(candidates).tiled:
+        tiled = ", ".join(name for name, source in SOURCES.items() if source.tiled)
+        raise InputError(f"tiled candidates must be one of {tiled}; got {candidates!r}")
     if iterations < 1 and candidates != "pairing":
         raise InputError(f"iterations must be at least 1, got {iterations}")
 

@@ -20,15 +20,12 @@ from test_graph import brute_pairs
 from exactquads.errors import InputError
 from exactquads.geometry.points import as_point_set
 from exactquads.quads.allquads import all_valid_quads, empty_triangles
-from exactquads.quads.candidates import (
-    Projection,
-    candidate_quads,
-    checked_candidates,
-    pairing_candidates,
-    project_tetrahedra,
-    tetra_candidates,
-)
+from exactquads.quads.candidates import candidate_quads, checked_candidates
+from exactquads.quads.classification import Projection
 from exactquads.quads.graph import diagonal_cliques, intersection_graph, overlap_pairs
+from exactquads.quads.pairs import pairing_candidates
+from exactquads.quads.projection import project_tetrahedra
+from exactquads.quads.tetra import tetra_candidates
 from exactquads.quads.validity import classify_quads, is_valid_quad, valid_mask
 
 # ------------------------------------------------------------------ inputs

@@ -22,16 +22,13 @@ from exactquads.errors import InputError
 from exactquads.geometry.image import float_image
 from exactquads.geometry.points import as_point_set
 from exactquads.paper import pointsets
-from exactquads.quads import candidates, lifting
+from exactquads.quads import candidates, distinct, lifting, quadkeys
 from exactquads.quads.allquads import all_valid_quads
-from exactquads.quads.candidates import (
-    STAT_NAMES,
-    Projection,
-    candidate_quads,
-    pairing_candidates,
-    project_tetrahedra,
-    tetra_candidates,
-)
+from exactquads.quads.candidates import candidate_quads
+from exactquads.quads.classification import Projection
+from exactquads.quads.pairs import pairing_candidates
+from exactquads.quads.projection import project_tetrahedra
+from exactquads.quads.tetra import STAT_NAMES, tetra_candidates
 from exactquads.testing.strategies import (
     cocircular,
     collinear,
@@ -211,7 +208,7 @@ def test_seed_recipe_is_spawned_children():
 def test_executors_give_the_serial_output(monkeypatch):
     rng = np.random.default_rng(8)
     points = rng.random((300, 2))
-    monkeypatch.setattr(candidates, "_VALIDITY_CHUNK", 500)  # validity through the pool too
+    monkeypatch.setattr(distinct, "_VALIDITY_CHUNK", 500)  # validity through the pool too
     serial = tetra_candidates(points, iterations=4, seed=11)
     assert serial.stats["totals"]["candidates"] > 1500
     with ThreadPoolExecutor(2) as threads:
@@ -227,7 +224,7 @@ def test_executors_give_the_serial_output(monkeypatch):
 def test_batched_merging_does_not_change_the_output(monkeypatch):
     points = np.random.default_rng(4).random((200, 2))
     whole = tetra_candidates(points, iterations=6, seed=3)
-    monkeypatch.setattr(candidates, "_MERGE_ROWS", 50)  # merge after (almost) every iteration
+    monkeypatch.setattr(distinct, "_MERGE_ROWS", 50)  # merge after (almost) every iteration
     batched = tetra_candidates(points, iterations=6, seed=3)
     assert np.array_equal(whole.quads, batched.quads)
     assert np.array_equal(whole.first_iteration, batched.first_iteration)
@@ -243,13 +240,13 @@ def test_every_dedup_route_gives_the_same_output(monkeypatch, route, merge_rows)
     re-sort (beyond) agree, merged once or per iteration."""
     points = np.random.default_rng(6).integers(0, 12, (150, 2))  # duplicates, collinear
     whole = tetra_candidates(points, iterations=5, seed=2)
-    monkeypatch.setattr(candidates, "_MERGE_ROWS", merge_rows)
+    monkeypatch.setattr(distinct, "_MERGE_ROWS", merge_rows)
     if route == "set key":
-        monkeypatch.setattr(candidates, "_LEX_KEY_POINTS", 0)
+        monkeypatch.setattr(quadkeys, "LEX_KEY_POINTS", 0)
     elif route == "row key, unpacked":  # the default packs key * K + iteration
-        monkeypatch.setattr(candidates, "_PACKED_LIMIT", 0)
+        monkeypatch.setattr(distinct, "_PACKED_LIMIT", 0)
     else:
-        monkeypatch.setattr(candidates, "_SET_KEY_POINTS", 0)
+        monkeypatch.setattr(quadkeys, "SET_KEY_POINTS", 0)
     other = tetra_candidates(points, iterations=5, seed=2)
     assert np.array_equal(whole.quads, other.quads)
     assert np.array_equal(whole.first_iteration, other.first_iteration)
@@ -263,15 +260,15 @@ def test_quad_keys_are_injective_and_ordered():
     n = 9
     rows = np.array([[a, b, c, d] for a, b, c, d in combinations(range(n), 4)])
     rows = np.concatenate([rows, rows[:, [0, 3, 2, 1]], rows[:, [0, 2, 3, 1]]])
-    keys = candidates._quad_keys(rows, n)
+    keys = quadkeys.quad_keys(rows, n)
     order = np.lexsort(rows.T[::-1])
     assert len(set(keys.tolist())) == len(rows)
     assert (np.diff(keys[order]) > 0).all()  # row order
-    ranks = candidates._quad_keys(rows, candidates._SET_KEY_POINTS)  # 4-set ranks
+    ranks = quadkeys.quad_keys(rows, quadkeys.SET_KEY_POINTS)  # 4-set ranks
     assert len(set(ranks.tolist())) == len(rows) // 3
-    biggest = np.array([[0, 1, 2, 3], [candidates._SET_KEY_POINTS - k for k in (4, 1, 3, 2)]])
-    top = candidates._quad_keys(biggest, candidates._SET_KEY_POINTS)
-    assert top.tolist() == [0, math.comb(candidates._SET_KEY_POINTS, 4) - 1]
+    biggest = np.array([[0, 1, 2, 3], [quadkeys.SET_KEY_POINTS - k for k in (4, 1, 3, 2)]])
+    top = quadkeys.quad_keys(biggest, quadkeys.SET_KEY_POINTS)
+    assert top.tolist() == [0, math.comb(quadkeys.SET_KEY_POINTS, 4) - 1]
     assert top[1] < 2**63 - 1
 
 
@@ -421,3 +418,27 @@ def test_all_source_refuses_sets_with_too_many_quads(monkeypatch):
         candidate_quads(pointsets.random_uniform(14, seed=6), candidates="all")
     with pytest.raises(InputError, match="limited to 200 points"):
         candidate_quads(pointsets.random_uniform(201, seed=6), candidates="all")
+
+
+def test_only_sources_marked_tiled_run_in_tiles():
+    from exactquads.quads.tetra import tetra_candidates as lifted
+    from exactquads.tiling import tiled_quadrangulate
+
+    assert [name for name, source in candidates.SOURCES.items() if source.tiled] == [
+        "tetra",
+        "pairing",
+        "both",
+    ]
+    points = np.random.default_rng(5).random((240, 2))
+    options = {"tile_size": 80, "iterations": 3, "seed": 7}
+    try:
+        candidates.register_source("untiled_copy", lifted, lifts=True)
+        with pytest.raises(InputError, match="one of tetra, pairing, both; got 'untiled_copy'"):
+            tiled_quadrangulate(points, candidates="untiled_copy", **options)
+        candidates.register_source("tiled_copy", lifted, lifts=True, tiled=True)
+        copy = tiled_quadrangulate(points, candidates="tiled_copy", **options)
+    finally:
+        candidates.SOURCES.pop("untiled_copy", None)
+        candidates.SOURCES.pop("tiled_copy", None)
+    tetra = tiled_quadrangulate(points, candidates="tetra", **options)
+    assert copy.stats["tiles"] > 1 and np.array_equal(copy.quads, tetra.quads)

@@ -11,7 +11,7 @@ from oracles import convex_order, locate
 
 from exactquads import InputError, certify, quadrangulate
 from exactquads.geometry.points import as_point_set
-from exactquads.quads import candidates, lifting
+from exactquads.quads import candidates, lifting, tetra
 from exactquads.seeds import seed_sequence
 
 
@@ -86,11 +86,11 @@ def test_a_toy_height_law_end_to_end(registered, how):
     same heights given as arrays (drawn here from the documented child seeds)."""
     law = "squared" if how == "name" else squared_uniform
     ps = as_point_set(POINTS)
-    found = candidates.tetra_candidates(ps, iterations=6, seed=9, heights=law, height_scale=2.0)
+    found = tetra.tetra_candidates(ps, iterations=6, seed=9, heights=law, height_scale=2.0)
     c = 2.0 * float(np.sqrt(lifting.closest_pair_squared(ps.ints)))
     children = seed_sequence(9).spawn(6)
     arrays = [squared_uniform(ps.floats, c, np.random.default_rng(s)) for s in children]
-    given = candidates.tetra_candidates(ps, heights=np.array(arrays))  # units: ps.unit is 1
+    given = tetra.tetra_candidates(ps, heights=np.array(arrays))  # units: ps.unit is 1
     assert np.array_equal(found.quads, given.quads)
     assert np.array_equal(found.first_iteration, given.first_iteration)
     assert found.stats["heights"] == ("squared_uniform" if how == "callable" else "squared")
@@ -107,13 +107,13 @@ def test_a_bad_law_is_named():
         def short(xy, c, rng):
             return np.ones(len(xy) - 1)
 
-        candidates.tetra_candidates(POINTS, iterations=1, seed=0, heights=short)
+        tetra.tetra_candidates(POINTS, iterations=1, seed=0, heights=short)
     with pytest.raises(InputError, match="'uniform'"):
-        candidates.tetra_candidates(POINTS, iterations=1, seed=0, heights="steep")
+        tetra.tetra_candidates(POINTS, iterations=1, seed=0, heights="steep")
 
 
 def test_a_lifting_value_is_the_keywords():
-    bundle = candidates.Lifting(iterations=4, seed=3, height_scale=0.5)
+    bundle = tetra.Lifting(iterations=4, seed=3, height_scale=0.5)
     by_value = candidates.candidate_quads(POINTS, candidates="both", lifting=bundle)
     by_keywords = candidates.candidate_quads(
         POINTS, candidates="both", iterations=4, seed=3, height_scale=0.5

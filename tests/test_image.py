@@ -104,7 +104,7 @@ def test_pairing_on_a_stand_in_claims_no_optimum() -> None:
 
 
 def _triangles(points):
-    from exactquads.quads.candidates import pairing_candidates
+    from exactquads.quads.pairs import pairing_candidates
 
     return pairing_candidates(points).triangles
 

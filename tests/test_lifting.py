@@ -406,7 +406,7 @@ def test_the_callers_file_size_limit_is_never_touched(monkeypatch):
     tri = lifting._delaunay_3(xyz)
     assert len(lifting._write_and_read(tri, lifting._tds3_prefix(tri))) > lifting._tds3_prefix(tri)
     lifting.delaunay_tetrahedra(xyz)
-    from exactquads.quads.candidates import tetra_candidates
+    from exactquads.quads.tetra import tetra_candidates
 
     tetra_candidates(xyz[:200, :2].astype(np.int64), iterations=2, seed=0)
     assert calls == [] and resource.getrlimit(resource.RLIMIT_FSIZE) == limit
@@ -417,7 +417,7 @@ def test_capped_writes_in_owned_workers_give_the_same_candidates():
     result; this process's limit and setting stay as they were."""
     from concurrent.futures import ProcessPoolExecutor
 
-    from exactquads.quads.candidates import tetra_candidates
+    from exactquads.quads.tetra import tetra_candidates
 
     points = _uniform_lift(2000, 5)[:, :2].astype(np.int64)
     limit = resource.getrlimit(resource.RLIMIT_FSIZE)
@@ -434,7 +434,7 @@ def test_capped_writes_in_owned_workers_give_the_same_candidates():
 def test_an_unreadable_file_is_a_visible_slow_route(monkeypatch):
     """A file cut short (a full RAM disk) gives the same tetrahedra by cell
     iteration, with a PerformanceWarning and slow_reads in the statistics."""
-    from exactquads.quads.candidates import tetra_candidates
+    from exactquads.quads.tetra import tetra_candidates
 
     xyz = _uniform_lift(300, 7)
     points = xyz[:, :2].astype(np.int64)

@@ -6,7 +6,7 @@ import pytest
 from exactquads import InputError, quadrangulate
 from exactquads.mis.local import local_search
 from exactquads.paper import pointsets
-from exactquads.quads.candidates import tetra_candidates
+from exactquads.quads.tetra import tetra_candidates
 from exactquads.seeds import generator, integer_seed, seed_sequence, stream
 
 POINTS = pointsets.random_uniform(40, seed=2)

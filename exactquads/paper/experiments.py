@@ -303,7 +303,7 @@ def _new_figure(width: float = 7.0, height: float = 4.5):
 
 def figure5(out: Path, *, seed: int, samples: int) -> list[Path]:
     """Fig. 5: what the tetrahedra of one lifting project to, per family."""
-    from exactquads.quads.candidates import tetra_candidates
+    from exactquads.quads.tetra import tetra_candidates
 
     data = {}
     for name, (family, _) in PAPER_FAMILIES.items():
@@ -373,8 +373,8 @@ def figure6(out: Path, *, seed: int, sizes: list[int]) -> list[Path]:
 def figure7(out: Path, *, seed: int, iterations: int) -> list[Path]:
     """Fig. 7: valid quads and greedy solution size over the number of liftings."""
     from exactquads.mis import greedy
-    from exactquads.quads.candidates import tetra_candidates
     from exactquads.quads.graph import intersection_graph
+    from exactquads.quads.tetra import tetra_candidates
 
     checkpoints = sorted(
         {k for k in (1, 2, 5, 10, 20, 30, 40, 60, 80, 100) if k <= iterations} | {iterations}
@@ -409,7 +409,7 @@ def figure7(out: Path, *, seed: int, iterations: int) -> list[Path]:
 def figure8(out: Path, *, seed: int, iterations: int) -> list[Path]:
     """Fig. 8: overlap density of the valid quads (Random and Graph)."""
     from exactquads.io.plot import density_grid, plot_density
-    from exactquads.quads.candidates import tetra_candidates
+    from exactquads.quads.tetra import tetra_candidates
 
     paths, data = [], {}
     for name in ("Random", "Graph"):
@@ -430,7 +430,7 @@ def figure8(out: Path, *, seed: int, iterations: int) -> list[Path]:
 
 def figure9(out: Path, *, seed: int, samples: int) -> list[Path]:
     """Fig. 9: counts of one lifting over the height interval (0, s*c)."""
-    from exactquads.quads.candidates import tetra_candidates
+    from exactquads.quads.tetra import tetra_candidates
 
     scales = [0.25, 1.0, 4.0, 16.0, 64.0, 256.0, 1024.0]  # the paper: 0.25 ... 4
     data: dict[str, Any] = {"scales": scales}

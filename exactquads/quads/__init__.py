@@ -2,8 +2,14 @@
 
 - :mod:`~exactquads.quads.lifting`: random heights and CGAL (the only module
   importing CGAL);
-- :mod:`~exactquads.quads.candidates`: candidate sources (projected tetrahedra,
-  Delaunay pairs, all valid quads);
+- :mod:`~exactquads.quads.candidates`: the candidate sources behind one registry;
+- :mod:`~exactquads.quads.tetra`: the lifting loop (source "tetra");
+- :mod:`~exactquads.quads.projection`, :mod:`~exactquads.quads.classification`:
+  projected tetrahedra, classified exactly;
+- :mod:`~exactquads.quads.quadkeys`, :mod:`~exactquads.quads.distinct`: quad keys
+  and the distinct quads of many liftings;
+- :mod:`~exactquads.quads.pairs`: unions of adjacent Delaunay triangles;
+- :mod:`~exactquads.quads.candidate_result`: what every source gives;
 - :mod:`~exactquads.quads.allquads`: every valid quad of a small set;
 - :mod:`~exactquads.quads.validity`: exact emptiness and strict convexity;
 - :mod:`~exactquads.quads.graph`: the exact intersection graph of quads;
@@ -13,5 +19,21 @@
 from exactquads._lazy import lazy_modules
 
 __getattr__, __dir__ = lazy_modules(
-    __name__, ("lifting", "candidates", "allquads", "validity", "graph", "metrics"), globals()
+    __name__,
+    (
+        "lifting",
+        "candidates",
+        "tetra",
+        "projection",
+        "classification",
+        "quadkeys",
+        "distinct",
+        "pairs",
+        "candidate_result",
+        "allquads",
+        "validity",
+        "graph",
+        "metrics",
+    ),
+    globals(),
 )
