@@ -41,6 +41,20 @@ With a form other than ``"float64"`` some families add values no double
 holds: decimals 1e-30 off a line, Python ints near 10**30, fractions of size
 1e-30 (:func:`exactquads.paper.pointsets.huge` and ``tiny``).
 
+Every point strategy also takes ``distinct`` (True: no point repeated, equal
+exact values counting as one) and ``flat`` (``"allow"``, the default;
+``"forbid"``: never all points on one line; ``"only"``: always all points on
+one line, for :func:`collinear`, :func:`point_sets` and
+:func:`with_duplicates`).  A combination no drawing can meet (``distinct``
+duplicates, a flat grid) raises :class:`~exactquads.errors.InputError`.
+
+Reproducible draws: inside a hypothesis test every strategy of this module
+notes (:func:`hypothesis.note`) the exact Python source of what it drew, so a
+failure report carries, next to hypothesis' 8-digit numpy repr, a line such as
+``near_degenerate() drew: np.array([[0.5000000000000256, ...]],
+dtype=np.float64)  # import numpy as np`` that rebuilds the input exactly
+(:func:`exactquads.testing.literal`).
+
 Hypothesis draws the structure (family, sizes, scales) and one seed; the many
 coordinates come from ``random.Random(seed)``, so a draw costs microseconds
 and shrinking goes towards small, simple sets.
@@ -68,13 +82,17 @@ from typing import Any, Literal
 
 import numpy as np
 import sympy
+from hypothesis import note
 from hypothesis import strategies as st
+from hypothesis.control import currently_in_test_context
 
 from exactquads.errors import InputError
 from exactquads.geometry.points import to_fraction
 from exactquads.paper import pointsets
+from exactquads.testing.reproduce import literal
 
 __all__ = [
+    "FLAT",
     "FORMS",
     "KETTNER_U",
     "cocircular",
@@ -85,6 +103,8 @@ __all__ = [
     "grids",
     "huge",
     "in_route",
+    "is_distinct",
+    "is_flat",
     "kettner_points",
     "lattice_circle",
     "near_degenerate",
@@ -96,8 +116,11 @@ __all__ = [
 ]
 
 Form = Literal["float64", "int", "fraction", "str", "mixed"]
+Flat = Literal["allow", "forbid", "only"]
 #: The coordinate types a strategy can return (see the module docstring).
 FORMS: tuple[str, ...] = ("float64", "int", "fraction", "str", "mixed")
+#: The values of the ``flat`` option.
+FLAT: tuple[str, ...] = ("allow", "forbid", "only")
 #: Kettner et al.'s grid step: one ulp of 0.5.
 KETTNER_U = 2.0**-53
 
@@ -156,6 +179,77 @@ def in_route(points: Sequence[Sequence[Any]], route: int) -> list[Any]:
 def _check_form(form: str) -> None:
     if form not in FORMS:
         raise InputError(f"form must be one of {', '.join(FORMS)}; got {form!r}")
+
+
+def _rows(points: Any) -> list[tuple[Fraction, ...]]:
+    rows = points.tolist() if isinstance(points, np.ndarray) else points
+    return [tuple(to_fraction(v) for v in row) for row in rows]
+
+
+def is_flat(points: Any) -> bool:
+    """Whether all of `points` lie on one line (fewer than 3 distinct points
+    included), decided exactly."""
+    exact = _rows(points)
+    a = exact[0] if exact else None
+    b = next((p for p in exact if p != a), None)
+    if b is None:
+        return True
+    return all((b[0] - a[0]) * (c[1] - a[1]) == (b[1] - a[1]) * (c[0] - a[0]) for c in exact)
+
+
+def is_distinct(points: Any) -> bool:
+    """Whether no point of `points` repeats another's exact value."""
+    exact = _rows(points)
+    return len(set(exact)) == len(exact)
+
+
+def _noting(name: str) -> Callable[[Any], Any]:
+    """A map that notes the exact source of a draw (for the failure report)."""
+
+    def noted(value: Any) -> Any:
+        if currently_in_test_context():
+            source, imports = literal(value)
+            needs = f"  # {'; '.join(sorted(imports))}" if imports else ""
+            note(f"{name}() drew: {source}{needs}")
+        return value
+
+    return noted
+
+
+def _finish(
+    strategy: st.SearchStrategy[Any],
+    name: str,
+    *,
+    distinct: bool = False,
+    flat: str = "allow",
+    flatness: str = "sometimes",
+    repeats: bool = False,
+) -> st.SearchStrategy[Any]:
+    """`strategy` held to the ``distinct`` and ``flat`` options and noting its draws.
+
+    `flatness` says what the family draws: "never", "always" or "sometimes"
+    flat sets ("sometimes" is filtered for ``flat="forbid"``), or "unknown" (a
+    caller's strategy: filtered either way); `repeats`: it always repeats points."""
+    if not isinstance(distinct, bool):
+        raise InputError(f"distinct must be True or False, not {distinct!r}")
+    if flat not in FLAT:
+        raise InputError(f"flat must be one of {', '.join(FLAT)}; got {flat!r}")
+    if distinct and repeats:
+        raise InputError(f"{name}() always repeats points: distinct=True leaves nothing")
+    if (flat, flatness) == ("forbid", "always"):
+        raise InputError(f"{name}() draws only flat sets here: flat='forbid' leaves nothing")
+    if flat == "only" and flatness not in ("always", "unknown"):
+        raise InputError(
+            f"{name}() rarely or never draws a flat set: for flat='only' use collinear(), "
+            "point_sets() or with_duplicates()"
+        )
+    if distinct:
+        strategy = strategy.filter(is_distinct)
+    if flat == "forbid" and flatness in ("sometimes", "unknown"):
+        strategy = strategy.filter(lambda points: not is_flat(points))
+    if flat == "only" and flatness == "unknown":
+        strategy = strategy.filter(is_flat)
+    return strategy.map(_noting(name))
 
 
 def _sizes(name: str, min_size: int, max_size: int, lowest: int, highest: int) -> tuple[int, int]:
@@ -245,17 +339,21 @@ def _in_form(points: Exact, form: str, rng: random.Random) -> Any:
     return [tuple(_any_type(v, rng.randrange(7)) for v in p) for p in points]
 
 
+_RAW: dict[str, Callable[..., st.SearchStrategy[Any]]] = {}
+
+
 def _family(
     name: str, lowest: int, highest: int, defaults: tuple[int, int]
 ) -> Callable[[Callable[[int, random.Random, bool], Exact]], Callable[..., st.SearchStrategy[Any]]]:
     """Turn `build(size, rng, floats_only) -> exact points`, which can draw
     `lowest` to `highest` points, into a strategy function taking ``min_size``,
-    ``max_size`` (by default `defaults`) and ``form``."""
+    ``max_size`` (by default `defaults`), ``form``, ``distinct`` and ``flat``
+    (``_RAW[name]``: the same without the two options and the notes)."""
 
     def decorate(
         build: Callable[[int, random.Random, bool], Exact],
     ) -> Callable[..., st.SearchStrategy[Any]]:
-        def strategy(
+        def raw(
             *, min_size: int = defaults[0], max_size: int = defaults[1], form: Form = "float64"
         ) -> st.SearchStrategy[Any]:
             _check_form(form)
@@ -269,6 +367,18 @@ def _family(
 
             return draw_points()
 
+        def strategy(
+            *,
+            min_size: int = defaults[0],
+            max_size: int = defaults[1],
+            form: Form = "float64",
+            distinct: bool = False,
+            flat: Flat = "allow",
+        ) -> st.SearchStrategy[Any]:
+            drawn = raw(min_size=min_size, max_size=max_size, form=form)
+            return _finish(drawn, name, distinct=distinct, flat=flat)
+
+        _RAW[name] = raw
         strategy.__name__ = strategy.__qualname__ = build.__name__
         strategy.__doc__ = build.__doc__
         return strategy
@@ -280,10 +390,21 @@ def _family(
 
 
 def grids(
-    *, min_size: int = 4, max_size: int = 64, max_side: int = 8, form: Form = "float64"
+    *,
+    min_size: int = 4,
+    max_size: int = 64,
+    max_side: int = 8,
+    form: Form = "float64",
+    distinct: bool = False,
+    flat: Flat = "allow",
 ) -> st.SearchStrategy[Any]:
     """A full k x l grid (2 <= k, l <= `max_side`), stretched, shifted and scaled:
-    many collinear triples and cocircular quadruples."""
+    many collinear triples and cocircular quadruples (never flat)."""
+    drawn = _grids(min_size, max_size, max_side, form)
+    return _finish(drawn, "grids", distinct=distinct, flat=flat, flatness="never")
+
+
+def _grids(min_size: int, max_size: int, max_side: int, form: Form) -> st.SearchStrategy[Any]:
     _check_form(form)
     shapes = [
         (k, l)
@@ -315,33 +436,54 @@ def collinear(
     max_lines: int = 1,
     max_per_line: int = 121,
     form: Form = "float64",
+    distinct: bool = False,
+    flat: Flat = "allow",
 ) -> st.SearchStrategy[Any]:
     """Points exactly on 1 to `max_lines` lines (by default one: all collinear),
     distinct on each line, at most `max_per_line` (<= 121) on one line.
 
     A line runs through a lattice point in a lattice direction (vertical and
     horizontal ones included); its points sit at parameters k/d, d in {1, 2, 4}
-    (with forms other than float64 also 3 and 7).
+    (with forms other than float64 also 3 and 7).  ``flat="only"`` draws one
+    line; ``flat="forbid"`` (which needs ``max_lines >= 2``) at least two,
+    and never all points on one.
     """
+    lines = (1, 1) if flat == "only" else (2 if flat == "forbid" else 1, max_lines)
+    drawn = _collinear(min_size, max_size, lines, max_per_line, form, flat)
+    flatness = "always" if lines[1] == 1 else "sometimes"
+    return _finish(drawn, "collinear", distinct=distinct, flat=flat, flatness=flatness)
+
+
+def _collinear(
+    min_size: int,
+    max_size: int,
+    lines: tuple[int, int],
+    max_per_line: int,
+    form: Form,
+    flat: str = "allow",
+) -> st.SearchStrategy[Any]:
     _check_form(form)
     max_per_line = min(max_per_line, 121)
-    lo, hi = _sizes("collinear", min_size, max_size, 1, max_lines * max_per_line)
+    fewest = 3 if flat == "forbid" else 1
+    if lines[0] > lines[1]:
+        return st.nothing()  # _finish names the impossible option
+    lo, hi = _sizes("collinear", max(min_size, fewest), max_size, 1, lines[1] * max_per_line)
 
     @st.composite
     def draw_lines(draw: st.DrawFn) -> Any:
         size = draw(st.integers(lo, hi))
-        lines = draw(st.integers(-(-size // max_per_line), min(max_lines, size)))
+        count = draw(st.integers(max(lines[0], -(-size // max_per_line)), min(lines[1], size)))
         rng = random.Random(draw(_seeds))
         denominators = [1, 2, 4] if form == "float64" else [1, 2, 4, 3, 7]
         points: Exact = []
-        for line in range(lines):
-            count = size // lines + (line < size % lines)
+        for line in range(count):
+            on_line = size // count + (line < size % count)
             base = (rng.randint(-50, 50), rng.randint(-50, 50))
             direction = (0, 0)
             while direction == (0, 0):
                 direction = (rng.randint(-7, 7), rng.randint(-7, 7))
             d = rng.choice(denominators)
-            for k in rng.sample(range(-60, 61), count):
+            for k in rng.sample(range(-60, 61), on_line):
                 t = Fraction(k, d)
                 points.append((base[0] + t * direction[0], base[1] + t * direction[1]))
         return _in_form(_placed(points, rng), form, rng)
@@ -466,13 +608,19 @@ def tiny(size: int, rng: random.Random, floats_only: bool) -> Exact:
 
 
 def rationals(
-    *, min_size: int = 1, max_size: int = 12, form: Form = "fraction"
+    *,
+    min_size: int = 1,
+    max_size: int = 12,
+    form: Form = "fraction",
+    distinct: bool = False,
+    flat: Flat = "allow",
 ) -> st.SearchStrategy[Any]:
     """Rationals with denominators like 3, 7 and 2**61 - 1, which no float holds
     (so there is no float64 form)."""
     if form == "float64":
         raise InputError("rationals() draws values no float holds: choose another form")
-    return _rationals(min_size=min_size, max_size=max_size, form=form)
+    drawn = _RAW["rationals"](min_size=min_size, max_size=max_size, form=form)
+    return _finish(drawn, "rationals", distinct=distinct, flat=flat)
 
 
 @_family("rationals", 1, 1000, (4, 12))
@@ -484,24 +632,36 @@ def _rationals(size: int, rng: random.Random, floats_only: bool) -> Exact:
 
 
 _FAMILIES = (
-    grids,
-    collinear,
-    cocircular,
-    convex_position,
-    double_circle,
-    extreme,
-    near_degenerate,
-    huge,
-    tiny,
+    "cocircular",
+    "convex_position",
+    "double_circle",
+    "extreme",
+    "near_degenerate",
+    "huge",
+    "tiny",
 )
 
 
-def _families(min_size: int, max_size: int, form: Form) -> st.SearchStrategy[Any]:
-    """Every family that can draw a size in [min_size, max_size]."""
+def _families(min_size: int, max_size: int, form: Form, flat: str) -> st.SearchStrategy[Any]:
+    """Every family that can draw a size in [min_size, max_size] (without notes):
+    for ``flat="only"`` points on one line, for ``"forbid"`` on 2 or 3 lines."""
+    makers: list[Callable[[], st.SearchStrategy[Any]]] = []
+    lines = {"allow": (1, 1), "only": (1, 1), "forbid": (2, 3)}[flat]
+    makers.append(lambda: _collinear(min_size, max_size, lines, 121, form, flat))
+    if flat != "only":
+        makers.append(lambda: _grids(min_size, max_size, 8, form))
+        for name in _FAMILIES:
+            makers.append(
+                lambda name=name: _RAW[name](min_size=min_size, max_size=max_size, form=form)
+            )
+        if form != "float64":
+            makers.append(
+                lambda: _RAW["rationals"](min_size=min_size, max_size=max_size, form=form)
+            )
     chosen = []
-    for family in (*_FAMILIES, rationals):
+    for make in makers:
         try:
-            chosen.append(family(min_size=min_size, max_size=max_size, form=form))
+            chosen.append(make())
         except InputError:
             continue
     if not chosen:
@@ -540,22 +700,37 @@ def with_duplicates(
     max_size: int = 24,
     max_copies: int = 4,
     form: Form = "float64",
+    distinct: bool = False,
+    flat: Flat = "allow",
 ) -> st.SearchStrategy[Any]:
     """Points with 1 to `max_copies` of them repeated, at random places.
 
     `points` is the strategy to draw from; by default any family of
     :func:`point_sets` in `form` (at least 4 distinct points when `max_size`
     allows), sized so the result has `min_size` to `max_size` points.  With a
-    given `points` the sizes are its own plus the copies.  In the "mixed" form
-    a copy may be written as another type (``1`` and ``Fraction(1)``): equal
-    values, so still a duplicate.
+    given `points` the sizes are its own plus the copies (and ``flat`` filters
+    its draws).  In the "mixed" form a copy may be written as another type
+    (``1`` and ``Fraction(1)``): equal values, so still a duplicate.
     """
     _check_form(form)
     if points is not None:
-        return _duplicated(points, (1, max_copies), form)
+        drawn = _duplicated(points, (1, max_copies), form)
+        flatness = "unknown"
+    else:
+        drawn = _with_duplicates(min_size, max_size, max_copies, form, flat)
+        flatness = "always" if flat == "only" else "sometimes"
+    return _finish(
+        drawn, "with_duplicates", distinct=distinct, flat=flat, flatness=flatness, repeats=True
+    )
+
+
+def _with_duplicates(
+    min_size: int, max_size: int, max_copies: int, form: Form, flat: str
+) -> st.SearchStrategy[Any]:
     if not 2 <= min_size <= max_size:
         raise InputError(f"with_duplicates() needs 2 <= min_size <= max_size, got {min_size}")
-    families = _families(min(max(4, min_size - max_copies), max_size - 1), max_size - 1, form)
+    smallest = min(max(4, min_size - max_copies), max_size - 1)
+    families = _families(smallest, max_size - 1, form, flat if flat in FLAT else "allow")
 
     @st.composite
     def draw_duplicated(draw: st.DrawFn) -> Any:
@@ -567,15 +742,24 @@ def with_duplicates(
 
 
 def point_sets(
-    *, min_size: int = 4, max_size: int = 16, form: Form = "float64"
+    *,
+    min_size: int = 4,
+    max_size: int = 16,
+    form: Form = "float64",
+    distinct: bool = False,
+    flat: Flat = "allow",
 ) -> st.SearchStrategy[Any]:
-    """Any family of this module, half of the time with duplicates."""
+    """Any family of this module, half of the time with duplicates (never with
+    ``distinct=True``); ``flat="only"``: points on one line (:func:`collinear`),
+    ``"forbid"``: the other families and points on 2 or 3 lines."""
     _check_form(form)
-    families = _families(min_size, max_size, form)
-    if max_size < 2:
-        return families
-    duplicated = with_duplicates(min_size=max(2, min_size), max_size=max_size, form=form)
-    return st.one_of(families, duplicated)
+    families = _families(min_size, max_size, form, flat if flat in FLAT else "allow")
+    drawn = families
+    if max_size >= 2 and not distinct:
+        duplicated = _with_duplicates(max(2, min_size), max_size, 4, form, flat)
+        drawn = st.one_of(families, duplicated)
+    flatness = "always" if flat == "only" else "sometimes"
+    return _finish(drawn, "point_sets", distinct=distinct, flat=flat, flatness=flatness)
 
 
 # ------------------------------------------------------------------ segments
