@@ -160,8 +160,9 @@ def convex_hull(points: Any, *, boundary: bool = False) -> list[int]:
     The strict hull vertices starting at the lexicographically smallest
     point; with ``boundary=True`` also the points inside hull edges, in the
     same cyclic order.  Equal points appear once (their first index).  A
-    collinear set: its two ends (``boundary=True``: every point, sorted along
-    the line); one distinct point: ``[its index]``.
+    collinear set: its two ends, the lexicographically smaller first
+    (``boundary=True``: every point, in that order along the line); one
+    distinct point: ``[its index]``.
 
     Examples
     --------
@@ -172,7 +173,10 @@ def convex_hull(points: Any, *, boundary: bool = False) -> list[int]:
     """
     caller = CallerPoints(points)
     vertices, on_boundary = hull(caller.ps)
-    return [caller.caller(k) for k in (on_boundary if boundary else vertices).tolist()]
+    chosen = (on_boundary if boundary else vertices).tolist()
+    if len(vertices) < 3:  # flat: along the line, from the smallest point
+        chosen.sort(key=caller.ps.to_exact)
+    return [caller.caller(k) for k in chosen]
 
 
 def assert_segment_intersections(segments: Any, pairs: Iterable[Any]) -> None:
