@@ -116,7 +116,8 @@ def test_wrong_index_and_non_integer_index():
 def test_message_lists_the_first_problems_and_counts_all():
     # the big square holds the centre and has 4 points on its boundary
     message = failure(assert_valid_quadrangulation, GRID, [[0, 2, 8, 6]])
-    first, counts, *rest = message.splitlines()
+    described = message.split("\nReproduce with:\n")[0]
+    first, counts, *rest = described.splitlines()
     assert first.startswith("Not a valid partial convex quadrangulation of 9 points (1 quad)")
     assert counts == "5 problems: point_inside 1, point_on_boundary 4"
     assert rest[-1] == " ... and 2 more"
@@ -454,3 +455,87 @@ def test_importing_the_kit_does_not_import_hypothesis():
         "assert 'hypothesis' in sys.modules\n"
     )
     subprocess.run([sys.executable, "-c", code], check=True)
+
+
+# ---------------------------------------------------- distinct= and flat= options
+
+OPTION_FAMILIES = [name for name in FAMILIES if name != "with_duplicates"] + ["rationals"]
+
+
+def oracle_flat(points) -> bool:
+    exact = list(dict.fromkeys(exact_points(points)))
+    return all(cross(exact[0], exact[1], c) == 0 for c in exact[2:])
+
+
+def family(name: str, **options):
+    if name == "rationals":
+        return st.rationals(form="fraction", **options)
+    if name == "collinear" and options.get("flat") == "forbid":
+        options["max_lines"] = 3
+    return FAMILIES[name](**options)
+
+
+@pytest.mark.parametrize("name", OPTION_FAMILIES)
+def test_distinct_draws_no_repeated_point(name):
+    @settings(max_examples=15)
+    @given(family(name, distinct=True))
+    def check(points):
+        exact = exact_points(points)
+        assert len(set(exact)) == len(exact)
+
+    check()
+
+
+@pytest.mark.parametrize("name", OPTION_FAMILIES)
+def test_flat_forbid_draws_no_flat_set(name):
+    @settings(max_examples=15)
+    @given(family(name, flat="forbid"))
+    def check(points):
+        assert not oracle_flat(points)
+
+    check()
+
+
+@pytest.mark.parametrize(
+    "strategy",
+    [
+        lambda: st.collinear(flat="only", max_lines=3),
+        lambda: st.point_sets(flat="only", form="mixed"),
+        lambda: st.point_sets(flat="only", distinct=True),
+        lambda: st.with_duplicates(flat="only"),
+        lambda: st.with_duplicates(st.collinear(form="int"), flat="only"),
+    ],
+)
+def test_flat_only_draws_flat_sets(strategy):
+    @settings(max_examples=15)
+    @given(strategy())
+    def check(points):
+        assert oracle_flat(points)
+
+    check()
+
+
+def test_with_duplicates_and_flat_forbid_of_a_given_strategy():
+    @settings(max_examples=15)
+    @given(st.with_duplicates(st.grids(form="fraction"), flat="forbid"))
+    def check(points):
+        exact = exact_points(points)
+        assert len(set(exact)) < len(exact) and not oracle_flat(points)
+
+    check()
+
+
+@pytest.mark.parametrize(
+    "make, match",
+    [
+        (lambda: st.grids(flat="only"), "rarely or never draws a flat set"),
+        (lambda: st.cocircular(flat="only"), "rarely or never"),
+        (lambda: st.collinear(flat="forbid"), "flat='forbid' leaves nothing"),
+        (lambda: st.with_duplicates(distinct=True), "always repeats points"),
+        (lambda: st.point_sets(flat="sometimes"), "flat must be one of allow, forbid, only"),
+        (lambda: st.huge(distinct=1), "distinct must be True or False"),
+    ],
+)
+def test_impossible_options_raise_input_error(make, match):
+    with pytest.raises(InputError, match=match):
+        make()

@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import sympy
-from hypothesis import given, settings
+from hypothesis import Phase, given, settings
 from hypothesis import strategies as st
 
 from exactquads.errors import InputError
@@ -183,7 +183,7 @@ def draw_and_note(strategy) -> tuple[object, list[str]]:
     of the failure report."""
     drawn = []
 
-    @settings(max_examples=1, database=None, derandomize=True)
+    @settings(max_examples=1, database=None, derandomize=True, phases=[Phase.generate])
     @given(strategy)
     def fail(value):
         drawn.append(value)
