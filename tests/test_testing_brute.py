@@ -233,6 +233,11 @@ def on_polygon(polygon: list[Pt], v: Pt) -> bool:
     return oracles.locate(polygon, v) == 0
 
 
+NUMBER = r"(\S+?)(?: \(≈ \S+\))?"
+WITNESS = re.compile(
+    rf"(uncovered|covered twice): \({NUMBER}, {NUMBER}\), just (?:inside hull |outside |left of )?"
+    r"(?:edge )?(\d+)-(\d+)"
+)
 AREAS = re.compile(r"cover area (\S+)(?: \(≈ \S+\))?, the convex hull (\S+)(?: \(≈ \S+\))?:")
 
 
@@ -261,11 +266,37 @@ def test_area_mismatch_in_the_callers_units_and_where(points, rng):
     found = AREAS.search(message)
     assert found, message
     assert (caller_value(found.group(1)), caller_value(found.group(2))) == (covered, whole)
-    # the first place named: an edge of the dropped triangle, by its caller indices
-    place = re.search(r"uncovered: just (inside hull|outside) edge (\d+)-(\d+)", message)
-    assert place, message
-    i, j = int(place.group(2)), int(place.group(3))
-    assert {i, j} <= set(dropped)
+    # the first place named: an edge of the dropped triangle, by its caller indices,
+    # and a witness point in no element, strictly inside the hull
+    place = WITNESS.search(message)
+    assert place and place.group(1) == "uncovered", message
+    assert {int(place.group(4)), int(place.group(5))} <= set(dropped)
+    witness = (caller_value(place.group(2)), caller_value(place.group(3)))
+    assert oracles.locate(gift_wrap(values), witness) == 1
+    assert all(oracles.locate(element(values, t, 3), witness) == -1 for t in triangles)
+
+
+@settings(max_examples=20, deadline=None)
+@given(eqs.point_sets(min_size=4, max_size=9, flat="forbid"), st.randoms(use_true_random=False))
+def test_a_region_covered_twice_is_named_with_a_witness(points, rng):
+    mesh = complete_mesh(points)
+    quads, triangles = mesh.quads.tolist(), mesh.triangles.tolist()
+    if triangles:
+        triangles.append(triangles[rng.randrange(len(triangles))])
+    else:
+        quads.append(quads[rng.randrange(len(quads))])
+    with pytest.raises(AssertionError) as error:
+        assert_valid_mesh(points, quads, triangles)
+    place = WITNESS.search(str(error.value))
+    assert place and place.group(1) == "covered twice", str(error.value)
+    values = exact_rows(points)
+    witness = (caller_value(place.group(2)), caller_value(place.group(3)))
+    owners = re.search(
+        r"inside both (quad|triangle) row (\d+) and (quad|triangle) row (\d+)", str(error.value)
+    )
+    for kind, row in ((owners.group(1), owners.group(2)), (owners.group(3), owners.group(4))):
+        rows, width = (quads, 4) if kind == "quad" else (triangles, 3)
+        assert oracles.locate(element(values, rows[int(row)], width), witness) == 1
 
 
 def test_issue_example_areas_are_rationals_in_the_callers_units():

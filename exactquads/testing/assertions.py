@@ -26,7 +26,7 @@ import numpy as np
 from exactquads.certificate import CertificateReport, Problem, certify, hull
 from exactquads.errors import InputError
 from exactquads.geometry.sweep import Relation, SegmentPair, intersections
-from exactquads.testing.caller import CallerPoints, exact_text, value_text
+from exactquads.testing.caller import CallerPoints, exact_text, listed, value_text
 from exactquads.testing.coverage import coverage_gaps
 from exactquads.testing.reproduce import snippet
 
@@ -111,9 +111,9 @@ def assert_valid_mesh(
      unused_point: point 4 is not a vertex of any element
         point 4 = (2, 0)
      area_mismatch: the elements cover area 1, the convex hull 3/2: 1/2 less
-        uncovered: just inside hull edge 1-4 (from (1, 0) to (2, 0), midpoint (3/2, 0)), ...
-        uncovered: just inside hull edge 4-2 (from (2, 0) to (1, 1), midpoint (3/2, 1/2)), ...
-        uncovered: just outside edge 1-2 (from (1, 0) to (1, 1), midpoint (1, 1/2)) of quad ...
+        uncovered: (3/2, 1/4), just inside hull edge 1-4 (from (1, 0) to (2, 0)), is in no element
+        uncovered: (5/4, 1/4), just inside hull edge 4-2 (from (2, 0) to (1, 1)), is in no element
+        uncovered: (5/4, 1/2), just outside edge 1-2 (from (1, 0) to (1, 1)) of quad row 0, ...
     Reproduce with:
     from exactquads.testing import assert_valid_mesh
     points = [(0, 0), (1, 0), (1, 1), (0, 1), (2, 0)]
@@ -321,8 +321,8 @@ def _problem_lines(caller: CallerPoints, answer: dict[str, Any], problem: Proble
     for k, r in enumerate(problem.rows):
         element = elements[min(k, len(elements) - 1)]
         if element in answer:
-            row = _list(answer[element])[r]
-            indices = [int(v) if isinstance(v, (int, np.integer)) else v for v in _list(row)]
+            row = listed(answer[element])[r]
+            indices = [int(v) if isinstance(v, (int, np.integer)) else v for v in listed(row)]
             corners = " ".join(caller.point(v) for v in indices)
             lines.append(f"    {element} row {r} = {indices}: {corners}")
             shown.update(v for v in indices if isinstance(v, int))
@@ -359,8 +359,8 @@ def _duplicate_points(caller: CallerPoints, answer: dict[str, Any]) -> list[Prob
     ps = caller.ps
     used: dict[int, list[tuple[str, int]]] = {}
     for element, rows in answer.items():
-        for r, row in enumerate(_list(rows)):
-            for v in _list(row):
+        for r, row in enumerate(listed(rows)):
+            for v in listed(row):
                 if isinstance(v, (int, np.integer)) and 0 <= v < ps.n_input:
                     used.setdefault(int(v), []).append((element, r))
     problems = []
@@ -377,17 +377,8 @@ def _duplicate_points(caller: CallerPoints, answer: dict[str, Any]) -> list[Prob
     return problems
 
 
-def _list(value: Any) -> list[Any]:
-    if isinstance(value, np.ndarray):
-        return value.tolist()
-    try:
-        return list(value)
-    except TypeError:
-        return [value]
-
-
 def _count(rows: Any) -> int:
-    return len(_list(rows))
+    return len(listed(rows))
 
 
 def _claim_problems(
@@ -398,7 +389,7 @@ def _claim_problems(
     known = {(pair.first, pair.second): pair for pair in truth.pairs}
     claimed: dict[tuple[int, int], int] = {}
     problems: list[tuple[str, str, tuple[int, ...]]] = []
-    for row, claim in enumerate(_list(claims)):
+    for row, claim in enumerate(listed(claims)):
         parsed = _claim(claim, count)
         if isinstance(parsed, str):
             problems.append(("bad_claim", f"claim row {row} = {claim!r}: {parsed}", ()))

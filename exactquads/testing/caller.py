@@ -33,7 +33,7 @@ import numpy as np
 
 from exactquads.geometry.points import PointSet, as_point_set
 
-__all__ = ["CallerPoints", "exact_text", "value_text"]
+__all__ = ["CallerPoints", "exact_text", "is_float", "listed", "value_text"]
 
 
 def value_text(value: Any) -> str:
@@ -53,7 +53,7 @@ def exact_text(value: Fraction, *, floats: bool) -> str:
     """A computed exact value, written like the input: for float input (`floats`)
     the float's repr when one holds it, else ``p/q`` with its float value;
     for other input an int or ``p/q``."""
-    if floats and _is_float(value):
+    if floats and is_float(value):
         return repr(float(value))
     if value.denominator == 1:
         return str(value.numerator)
@@ -65,7 +65,8 @@ def exact_text(value: Fraction, *, floats: bool) -> str:
         return str(value)
 
 
-def _is_float(value: Fraction) -> bool:
+def is_float(value: Fraction) -> bool:
+    """Whether a float64 holds `value` exactly."""
     try:
         return Fraction(float(value)) == value
     except OverflowError:
@@ -123,6 +124,16 @@ class CallerPoints:
     def exact(self) -> list[tuple[Fraction, Fraction]]:
         """Every caller point's exact value, in the caller's order."""
         return [self.ps.to_exact(int(k)) for k in self.ps.inverse]
+
+
+def listed(value: Any) -> list[Any]:
+    """An answer's table or row as a list, as given (a scalar: a list of itself)."""
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    try:
+        return list(value)
+    except TypeError:
+        return [value]
 
 
 def _rows(points: Any, count: int) -> list[Any] | None:

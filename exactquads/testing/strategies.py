@@ -89,6 +89,7 @@ from hypothesis.control import currently_in_test_context
 from exactquads.errors import InputError
 from exactquads.geometry.points import to_fraction
 from exactquads.paper import pointsets
+from exactquads.testing.caller import is_float
 from exactquads.testing.reproduce import literal
 
 __all__ = [
@@ -276,13 +277,6 @@ def _fractions(points: Any) -> Exact:
     return [tuple(Fraction(v) for v in point) for point in np.asarray(points).tolist()]
 
 
-def _is_float(value: Fraction) -> bool:
-    try:
-        return Fraction(float(value)) == value
-    except OverflowError:
-        return False
-
-
 def _decimal(value: Fraction) -> str | None:
     """The exact decimal string of `value`, or None when it has none."""
     q, twos, fives = value.denominator, 0, 0
@@ -311,7 +305,7 @@ def _any_type(value: Fraction, kind: int) -> Any:
     options.append(f"{value.numerator}/{value.denominator}")
     if value.denominator == 1:
         options.append(value.numerator)
-    if _is_float(value):
+    if is_float(value):
         options.append(float(value))
     text = _decimal(value)
     if text is not None:
@@ -324,7 +318,7 @@ def _in_form(points: Exact, form: str, rng: random.Random) -> Any:
     width = len(points[0]) if points else 2
     if form == "float64":
         array = np.array([[float(v) for v in p] for p in points], dtype=np.float64)
-        assert all(_is_float(v) for p in points for v in p), "a family drew a non-float"
+        assert all(is_float(v) for p in points for v in p), "a family drew a non-float"
         return array.reshape(-1, width)
     if form == "int":
         scale = math.lcm(*(v.denominator for p in points for v in p))
