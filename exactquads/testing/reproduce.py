@@ -34,7 +34,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["literal", "snippet", "SNIPPET_ROWS"]
+__all__ = ["SNIPPET_ROWS", "import_block", "literal", "snippet"]
 
 #: Inputs with more rows than this are not written out in a message's snippet
 #: (a million-point snippet helps no one); hypothesis shrinks far below it.
@@ -120,8 +120,13 @@ def snippet(function: str, arguments: Sequence[tuple[str, Any]], **options: Any)
     names = [name for name, _ in arguments]
     names += [f"{key}={_source(value, imports)}" for key, value in options.items()]
     lines.append(f"{function}({', '.join(names)})")
-    return "\n".join([*sorted(imports, key=_import_order), *lines])
+    return "\n".join([*import_block(imports), *lines])
 
 
-def _import_order(line: str) -> tuple[bool, str]:
-    return (line.startswith("from exactquads"), line)
+def import_block(imports: set[str]) -> list[str]:
+    """Import lines in the usual order: ``import x``, then ``from x import y``,
+    exactquads last."""
+    return sorted(
+        imports,
+        key=lambda line: (line.startswith("from exactquads"), line.startswith("from "), line),
+    )

@@ -48,7 +48,7 @@ from collections.abc import Callable
 from typing import Any, TypeVar
 
 from exactquads.errors import InputError
-from exactquads.testing.reproduce import literal
+from exactquads.testing.reproduce import import_block, literal
 
 __all__ = ["TimeLimitExceeded", "time_limited"]
 
@@ -147,7 +147,9 @@ def _stopped(function: Callable[..., Any], args: Any, kwargs: Any, what: str) ->
         imports.add(f"from {module} import {name}")
     else:
         last += f"  # {name}: defined in {module or 'an unknown module'}"
-    return "\n".join([f"{call} {what}", "Reproduce with:", *sorted(imports), *assignments, last])
+    return "\n".join(
+        [f"{call} {what}", "Reproduce with:", *import_block(imports), *assignments, last]
+    )
 
 
 def _arguments(function: Callable[..., Any], args: Any, kwargs: Any) -> list[tuple[str, Any, str]]:
