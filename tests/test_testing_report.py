@@ -31,6 +31,7 @@ from exactquads.testing import (
     literal,
 )
 from exactquads.testing import strategies as eqs
+from exactquads.testing.reproduce import SNIPPET_ROWS
 
 ROOT = Path(__file__).resolve().parent.parent
 ENV = {**os.environ, "PYTHONPATH": str(ROOT)}
@@ -355,3 +356,10 @@ def test_caller_points_of_a_point_set_and_a_file(tmp_path):
         [reproduction(message(assert_valid_quadrangulation, path, [[0, 1, 2, 3]]))]
     )
     assert "point 4 = (1, 2)" in again[0]
+
+
+def test_inputs_beyond_the_snippet_limit_are_not_written_out():
+    points = [(x, x * x) for x in range(SNIPPET_ROWS + 1)]
+    text = message(assert_valid_quadrangulation, points, [[0, 1, 2, 2]])
+    assert f"points = ...  # {SNIPPET_ROWS + 1} rows: too many to write out here" in text
+    assert "quads = [[0, 1, 2, 2]]" in text

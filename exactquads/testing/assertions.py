@@ -275,7 +275,7 @@ def _flat(caller: CallerPoints) -> bool:
 def _mesh_valid(caller: CallerPoints, report: CertificateReport) -> bool:
     """Mesh mode's verdict with the flat rule: on a collinear set the points
     need not be vertices (the only valid mesh is empty)."""
-    if not _flat(caller):
+    if report.mesh_valid or not _flat(caller):
         return bool(report.mesh_valid)
     return not any(kind != "unused_point" for kind in report.counts)
 

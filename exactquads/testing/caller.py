@@ -13,6 +13,7 @@ value next to it for float input: ``1/9007199254740992 (≈ 1.1102230246251565e-
 Examples
 --------
 >>> from fractions import Fraction
+from functools import cached_property
 >>> points = CallerPoints([(1e30, 0.5), (Fraction(1, 3), 2)])
 >>> points.point(0), points.point(1)
 ('(1e+30, 0.5)', '(1/3, 2)')
@@ -26,6 +27,7 @@ from __future__ import annotations
 
 from decimal import Decimal
 from fractions import Fraction
+from functools import cached_property
 from pathlib import PurePath
 from typing import Any
 
@@ -76,7 +78,9 @@ def is_float(value: Fraction) -> bool:
 class CallerPoints:
     """The caller's points: their exact :class:`PointSet` (`ps`), the input as
     given (`input`, a generator read into a list), its (x, y) rows (`rows`,
-    None for a file or a PointSet) and whether any coordinate is a float."""
+    None for a file or a PointSet) and whether any coordinate is a float
+    (`floats`).  The last two are read only for a message (a passing check
+    pays for the PointSet alone)."""
 
     def __init__(self, points: Any) -> None:
         if not isinstance(points, (np.ndarray, PointSet, str, PurePath)):
@@ -86,9 +90,18 @@ class CallerPoints:
                 pass  # as_point_set names what is wrong
         self.ps = as_point_set(points)
         self.input = points
-        self.rows = _rows(points, self.ps.n_input)
-        self.floats = self.rows is not None and any(
-            isinstance(v, (float, np.floating)) for row in self.rows for v in row
+
+    @cached_property
+    def rows(self) -> list[tuple[Any, ...]] | None:
+        return _rows(self.input, self.ps.n_input)
+
+    @cached_property
+    def floats(self) -> bool:
+        if isinstance(self.input, np.ndarray):
+            return self.input.dtype.kind == "f"
+        rows = self.rows
+        return rows is not None and any(
+            isinstance(v, (float, np.floating)) for row in rows for v in row
         )
 
     def point(self, index: Any) -> str:

@@ -204,14 +204,24 @@ def is_distinct(points: Any) -> bool:
     return len(set(exact)) == len(exact)
 
 
+class _Drawn:
+    """A draw as its note's text: written out only when hypothesis reports it."""
+
+    def __init__(self, name: str, value: Any) -> None:
+        self.name, self.value = name, value
+
+    def __repr__(self) -> str:
+        source, imports = literal(self.value)
+        needs = f"  # {'; '.join(sorted(imports))}" if imports else ""
+        return f"{self.name}() drew: {source}{needs}"
+
+
 def _noting(name: str) -> Callable[[Any], Any]:
     """A map that notes the exact source of a draw (for the failure report)."""
 
     def noted(value: Any) -> Any:
         if currently_in_test_context():
-            source, imports = literal(value)
-            needs = f"  # {'; '.join(sorted(imports))}" if imports else ""
-            note(f"{name}() drew: {source}{needs}")
+            note(_Drawn(name, value))
         return value
 
     return noted
