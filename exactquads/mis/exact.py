@@ -1,12 +1,12 @@
 """Exact maximum independent set by integer programming: HiGHS (default) or SCIP.
 
-Why HiGHS by default: it ships with scipy (``scipy.optimize.milp``) and, in the
-layered solve (:func:`exactquads.mis.portfolio.solve`, 60 s), it does
-best. Measured on the quad graphs of ``random_uniform(700, seed=0)``, 100 liftings,
-candidate seed 0 (one sitting, load 0.6-4 on 2 cores): HiGHS proves 678 on the
-pairs of the first 20 liftings in 17 s and ends at 678 (bound 687 = the counting
-bound) where SCIP, from the 653-quad set of the 5-lifting layer, ends that layer
-unproven at 672 after 44 s.
+Why HiGHS by default (through :mod:`exactquads.highs`, the library's one binding):
+in the layered solve (:func:`exactquads.mis.portfolio.solve`, 60 s) it does best.
+Measured (HiGHS then reached through ``scipy.optimize.milp``) on the quad graphs
+of ``random_uniform(700, seed=0)``, 100 liftings, candidate seed 0 (one sitting,
+load 0.6-4 on 2 cores): HiGHS proves 678 on the pairs of the first 20 liftings in
+17 s and ends at 678 (bound 687 = the counting bound) where SCIP, from the 653-quad
+set of the 5-lifting layer, ends that layer unproven at 672 after 44 s.
 
 Why SCIP (PySCIPOpt, ``backend="scip"``, the extra ``exactquads[scip]``) is offered:
 it takes a start set as its first solution and does real branch and bound where
@@ -24,14 +24,14 @@ OR-Tools CP-SAT was measured and not adopted: from the 678 start it stayed at 67
 with bounds 699-714 after 60 s (its LP is far weaker here). Stronger rows did not
 help: point (stabbing) cliques move the LP bound from 682.25 to 682.0, and local
 Euler counting rows on k-nearest point sets (k = 5-40) are never violated by the LP
-optimum. ``highspy`` (warm start) gave scipy's sizes and bounds in the same time.
+optimum. HiGHS given the start set as a warm start reached the sizes and bounds it
+reaches without one, in the same time, so it gets none.
 
 Before the program, :func:`exactquads.mis.reduce.kernelize` applies the degree-0,
 degree-1 and domination (with simplicial) reductions, vectorised (the independence
 number is kept; the kernel's solution is lifted back). On the 100-lifting graph above
 (20,637 nodes, 1.63 M edges) the kernel has 11,005 nodes and 378 k edges after 5 s.
-The known start set is handed to SCIP as its first solution (``scipy.optimize.milp``
-takes none).
+The known start set is handed to SCIP as its first solution.
 
 Formulation: one binary ``x_v`` per vertex, maximise ``sum x_v`` subject to
 ``sum_{v in K} x_v <= 1`` for every clique ``K`` of a clique cover of the edges.
@@ -61,19 +61,20 @@ from __future__ import annotations
 import importlib.util
 import math
 import time
+from collections.abc import Callable
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 import scipy.sparse as sp
-from scipy.optimize import Bounds, LinearConstraint, milp
 from scipy.sparse.csgraph import connected_components
 
 from exactquads import _validate as check
 from exactquads.errors import InputError
+from exactquads.highs import Model
 from exactquads.mis.bound import lagrangian_bound
-from exactquads.mis.graph import Graph, as_graph, gather_rows
+from exactquads.mis.graph import Graph, as_graph, checked_start, gather_rows
 from exactquads.mis.greedy import greedy_vertices
-from exactquads.mis.local import _start_set
 from exactquads.mis.reduce import Kernel, kernelize
 from exactquads.mis.result import MISResult, make_result
 
@@ -235,24 +236,20 @@ def _program(rows: list[np.ndarray], size: int) -> sp.csr_array:
 def _run_highs(
     matrix: sp.csr_array, seconds: float, start: np.ndarray
 ) -> tuple[np.ndarray | None, float | None, bool]:
-    """Solve with HiGHS (``scipy.optimize.milp``, which takes no start: ``start``
-    is unused). Returns (x, upper bound or None, proven)."""
-    size = matrix.shape[1]
-    result = milp(
-        c=-np.ones(size),
-        integrality=np.ones(size),
-        bounds=Bounds(0, 1),
-        constraints=LinearConstraint(matrix, -np.inf, 1),
-        options={
-            "time_limit": max(seconds, 0.01),
-            "mip_rel_gap": 0.5 / (size + 1),
-            "presolve": size <= _PRESOLVE_MAX,
-        },
+    """Solve with HiGHS (``start`` is unused: it made no difference, see the module
+    docstring). Returns (x, upper bound or None, proven)."""
+    rows, size = matrix.shape
+    model = Model(
+        maximize=True,
+        time_limit=max(seconds, 0.01),
+        mip_rel_gap=0.5 / (size + 1),
+        presolve="on" if size <= _PRESOLVE_MAX else "off",
     )
-    dual = getattr(result, "mip_dual_bound", None)
-    if result.status == 0 and dual is None:
-        dual = result.fun
-    return result.x, None if dual is None else -dual, result.status == 0
+    model.add_rows(np.full(rows, -np.inf), np.ones(rows))
+    model.add_columns(np.ones(size), np.zeros(size), np.ones(size), matrix, integer=True)
+    solution = model.solve()
+    x = solution.values if solution.feasible else None
+    return x, solution.bound, solution.status == "optimal"
 
 
 def _run_scip(
@@ -288,8 +285,19 @@ def _run_scip(
     return x, model.getDualbound(), proven
 
 
+@dataclass(frozen=True)
+class Backend:
+    """A MILP solver :func:`exact` can use: ``run(matrix, seconds, start)`` returns
+    ``(x, upper bound or None, proven)``; `module` is what it imports beyond the
+    dependencies (None: nothing), installed by the pip extra `extra`."""
+
+    run: Callable[[sp.csr_array, float, np.ndarray], tuple[np.ndarray | None, float | None, bool]]
+    module: str | None = None
+    extra: str | None = None
+
+
 #: MILP solvers ``exact`` can use, by name.
-BACKENDS = {"highs": _run_highs, "scip": _run_scip}
+BACKENDS = {"highs": Backend(_run_highs), "scip": Backend(_run_scip, "pyscipopt", "scip")}
 
 
 def _solve_part(
@@ -337,7 +345,7 @@ def _solve_part(
         seconds -= time.perf_counter() - clock
         if chosen.size >= bound:
             return vertices[chosen], bound, True
-    x, dual, proven = BACKENDS[backend](matrix, seconds, chosen)
+    x, dual, proven = BACKENDS[backend].run(matrix, seconds, chosen)
     if x is not None:
         incumbent = np.flatnonzero(x > 0.5)
         if incumbent.size > chosen.size and not sub.to_scipy()[incumbent][:, incumbent].nnz:
@@ -406,7 +414,7 @@ def exact(
         ``"optimal"``, so pass only bounds you have proven. A bound below a set the
         solver holds is detectably wrong and raises :class:`InputError`.
     backend : "highs" or "scip"
-        The MILP solver: HiGHS (``scipy.optimize.milp``, default) or SCIP
+        The MILP solver: HiGHS (default) or SCIP
         (PySCIPOpt, ``pip install 'exactquads[scip]'``); the module docstring says
         when each is better. Reported in ``stats["backend"]``.
 
@@ -429,8 +437,11 @@ def exact(
     time_limit = check.seconds(time_limit)
     if backend not in BACKENDS:
         raise InputError(f"backend must be one of {', '.join(BACKENDS)}; got {backend!r}")
-    if backend == "scip" and importlib.util.find_spec("pyscipopt") is None:
-        raise InputError("backend 'scip' needs PySCIPOpt: pip install 'exactquads[scip]'")
+    needs = BACKENDS[backend]
+    if needs.module is not None and importlib.util.find_spec(needs.module) is None:
+        raise InputError(
+            f"backend {backend!r} needs {needs.module}: pip install 'exactquads[{needs.extra}]'"
+        )
     if time_limit is not None and not time_limit >= 0:
         raise InputError(f"time_limit must be >= 0 seconds, got {time_limit}")
     if upper_bound is not None:
@@ -439,7 +450,7 @@ def exact(
         upper_bound = int(upper_bound)
     deadline = math.inf if time_limit is None else clock + time_limit
     original = as_graph(graph)
-    incumbent = None if start is None else _start_set(original, start)
+    incumbent = None if start is None else checked_start(original, start)
     if upper_bound is not None and incumbent is not None and incumbent.size > upper_bound:
         raise InputError(
             f"upper_bound {upper_bound} is below the size {incumbent.size} of the start set"
