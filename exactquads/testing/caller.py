@@ -13,7 +13,6 @@ value next to it for float input: ``1/9007199254740992 (≈ 1.1102230246251565e-
 Examples
 --------
 >>> from fractions import Fraction
-from functools import cached_property
 >>> points = CallerPoints([(1e30, 0.5), (Fraction(1, 3), 2)])
 >>> points.point(0), points.point(1)
 ('(1e+30, 0.5)', '(1/3, 2)')
