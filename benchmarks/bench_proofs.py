@@ -11,6 +11,16 @@ within 60 s each; n = 100 optimal or a gap of at most one within 10 minutes.
 Run: ``python3 benchmarks/bench_proofs.py [--large] [--time-limit 60]
 [--large-time-limit 600] [--json out.json]`` (``--large`` adds n = 100).
 
+``--table1 [FAMILY ...]`` instead proves Table 1's families at the paper's
+sizes (blocks 255, blocks_filled 280, graph 380, extreme 100, double_circle
+40, cross 100, uniform 700 with ``--random-seeds``, uniform 1000), each with
+``--large-time-limit`` (default 600; targets: optimal or a proven gap of at
+most 1 within 10 minutes, Random 700 optimal on 8 of 10; uniform 1000 with
+``--time-limit 60``: peak memory <= 8 GiB, bound within 1 %), printing quads,
+bound, gap, what the bound rests on, the seconds of the call and of checking
+its bound certificate without a solver, the peak resident memory and the
+default pipeline's quads.
+
 ``--mis700 SEEDS`` (e.g. ``0-9``) instead runs the candidate-graph proof:
 ``quadrangulate(random_uniform(700, seed=s), seed=s, mis="exact",
 time_limit=--time-limit)`` (100 liftings' tetrahedra; target: optimal within
@@ -79,6 +89,60 @@ def measure(name: str, points, time_limit: float) -> dict:
         "stages": stats["proof"].get("stages"),
         "method": stats["proof"]["method"],
     }
+
+
+TABLE1 = {
+    "blocks": lambda seed: pointsets.blocks(255, seed=0),
+    "blocks_filled": lambda seed: pointsets.blocks_filled(280, seed=0),
+    "graph": lambda seed: pointsets.graph(380, seed=0),
+    "extreme": lambda seed: pointsets.extreme(100),
+    "double_circle": lambda seed: pointsets.double_circle(40),
+    "cross": lambda seed: pointsets.cross(100, seed=0),
+    "random": lambda seed: pointsets.random_uniform(700, seed=seed),
+    "uniform1000": lambda seed: pointsets.random_uniform(1000, seed=0),
+}
+
+
+def table1(families: list[str], seeds: list[int], limit: float, short: float) -> list[dict]:
+    """Prove each family (Random 700 once per seed), the certificate checked."""
+    import resource
+
+    from exactquads.bound_certificate import check_bound_certificate
+
+    print(
+        f"{'set':>16} {'quads/bound':>11} {'gap':>3} {'status':>8} {'bound by':>16} "
+        f"{'call s':>7} {'check s':>7} {'peak GiB':>8} {'default':>7}"
+    )
+    rows = []
+    for family in families:
+        for seed in seeds if family == "random" else [0]:
+            points = TABLE1[family](seed)
+            budget = short if family == "uniform1000" else limit
+            clock = time.perf_counter()
+            found = maximum_quadrangulation(points, time_limit=budget, seed=seed, certificate=True)
+            seconds = time.perf_counter() - clock
+            clock = time.perf_counter()
+            check = check_bound_certificate(points, found.stats.pop("certificate"))
+            checking = time.perf_counter() - clock
+            peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 2**20
+            default = len(quadrangulate(points, seed=seed).quads)
+            stats = found.stats
+            row = {
+                "set": f"{family}-{seed}" if family == "random" else family,
+                "n": found.n, "quads": len(found.quads), "bound": stats["bound"],
+                "gap": stats["gap"], "status": stats["status"],
+                "bound_by": stats["proof"]["bound_by"], "seconds": seconds,
+                "check_seconds": checking, "check_valid": check.valid,
+                "peak_gib": peak, "default": default, "proof": stats["proof"],
+            }  # fmt: skip
+            rows.append(row)
+            print(
+                f"{row['set']:>16} {row['quads']:>5}/{row['bound']:<5} {row['gap']:>3} "
+                f"{row['status']:>8} {row['bound_by']:>16} {seconds:>7.1f} "
+                f"{checking:>7.1f}{'' if check.valid else '!'} {peak:>8.2f} {default:>7}",
+                flush=True,
+            )
+    return rows
 
 
 def measure_mis(seed: int, time_limit: float) -> dict:
@@ -152,7 +216,16 @@ def main() -> None:
     parser.add_argument("--large-time-limit", type=float, default=600.0)
     parser.add_argument("--json", default=None)
     parser.add_argument("--mis700", type=_seeds, default=None, metavar="SEEDS")
+    parser.add_argument("--table1", nargs="*", choices=sorted(TABLE1), default=None)
+    parser.add_argument("--random-seeds", type=_seeds, default=[0], metavar="SEEDS")
     args = parser.parse_args()
+    if args.table1 is not None:
+        families = args.table1 or list(TABLE1)
+        rows = table1(families, args.random_seeds, args.large_time_limit, args.time_limit)
+        if args.json:
+            with open(args.json, "w") as out:
+                json.dump(rows, out, indent=1, default=str)
+        return
     if args.mis700 is not None:
         rows = mis700(args.mis700, args.time_limit)
         if args.json:

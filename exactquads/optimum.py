@@ -114,7 +114,7 @@ from exactquads.geometry.hull import hull
 from exactquads.geometry.points import PointSet, as_point_set
 from exactquads.geometry.predicates import canonical_rotation
 from exactquads.highs import Model
-from exactquads.mis.bound import weak_duality_bound
+from exactquads.mis.bound import DualBound, weak_duality_bound
 from exactquads.quads.allquads import MAX_POINTS, empty_faces
 from exactquads.quads.metrics import quad_count_bound
 from exactquads.result import Quadrangulation
@@ -127,6 +127,8 @@ START_ITERATIONS = 100
 _RESERVE = 0.03
 #: Share of the time limit the heuristic start's richer runs get (child process).
 _START_SHARE = 0.2
+#: Share of the time left that listing the faces may take (else: the counting bound).
+_ENUMERATE_SHARE = 0.5
 #: Share of the time left that column generation gets (the bound's LP).
 _LP_SHARE = 0.6
 #: Faces of the first restricted master: every face when there are at most this many.
@@ -342,35 +344,43 @@ def _fan(vertices: np.ndarray, count: int) -> np.ndarray:
 class _Faces:
     """Every closed-empty triangle and valid quad, and the side rows over them."""
 
-    def __init__(self, ps: PointSet, boundary: np.ndarray) -> None:
+    def __init__(self, ps: PointSet, boundary: np.ndarray, deadline: float) -> None:
         view = ps.distinct_view  # distinct-point indices
         self.n = ps.n
-        self.triangles, self.quads = empty_faces(view, max_points=ps.n)
+        self.triangles, self.quads = empty_faces(view, max_points=ps.n, deadline=deadline)
+        if time.perf_counter() > deadline:
+            raise TimeoutError("out of time listing the empty faces")
         n, t = ps.n, len(self.triangles)
-        columns, keys, signs = [], [], []
-        for offset, faces in ((0, self.triangles), (t, self.quads)):
-            ahead = np.roll(faces, -1, axis=1)
-            keys.append((np.minimum(faces, ahead) * n + np.maximum(faces, ahead)).ravel())
-            signs.append(np.where(faces < ahead, 1, -1).ravel())  # face left of low -> high
-            columns.append(np.repeat(np.arange(len(faces)) + offset, faces.shape[1]))
-        key = np.concatenate(keys)
-        self.sides, row = np.unique(key, return_inverse=True)
         self.count = t + len(self.quads)
+        self.gain = np.concatenate([np.zeros(t, np.int64), np.ones(len(self.quads), np.int64)])
+        keys, signs = [], []
+        for faces in (self.triangles, self.quads):
+            ahead = np.roll(faces, -1, axis=1)
+            keys.append(np.minimum(faces, ahead) * n + np.maximum(faces, ahead))
+            signs.append(np.where(faces < ahead, 1, -1))  # face left of low -> high
+        present = np.zeros(n * n, dtype=bool)  # keys below n^2: a dense map, no sort
+        for key in keys:
+            present[key.ravel()] = True
+        self.sides = np.flatnonzero(present)
+        index = np.cumsum(present) - 1
+        # column by column (each face's sides, then the count row last: 2 m + t
+        # = 2q, redundant for the LP; it lets a bound trade quads against
+        # triangles: y = 0 with 1/2 on it gives q), built straight as CSC
+        count_row = len(self.sides)
+        rows = [np.column_stack([index[k], np.full(len(k), count_row)]) for k in keys]
+        values = [
+            np.column_stack([v, np.full(len(v), w)]) for v, w in zip(signs, (1, 2), strict=True)
+        ]
+        sizes = np.repeat([4, 5], [t, len(self.quads)])
         self.A = sparse.csc_matrix(
-            (np.concatenate(signs), (row, np.concatenate(columns))),
-            shape=(len(self.sides), self.count),
-            dtype=np.int64,
-        )
+            (np.concatenate([v.ravel() for v in values]), np.concatenate([r.ravel() for r in rows]),
+             np.concatenate([[0], np.cumsum(sizes)])),
+            shape=(count_row + 1, self.count),
+        )  # fmt: skip
         # hull edges, counter-clockwise: the inside is left of a -> b
         a, b = boundary, np.roll(boundary, -1)
         where = np.searchsorted(self.sides, np.minimum(a, b) * n + np.maximum(a, b))
-        self.gain = np.concatenate(
-            [np.zeros(t, dtype=np.int64), np.ones(len(self.quads), np.int64)]
-        )
-        # the count row last: 2 m + t = 2q (redundant for the LP, it lets a
-        # bound trade quads against triangles: y = 0 with 1/2 on it gives q)
-        self.A = sparse.vstack([self.A, sparse.csr_matrix(1 + self.gain[None, :])]).tocsc()
-        self.b = np.zeros(len(self.sides) + 1, dtype=np.int64)
+        self.b = np.zeros(count_row + 1, dtype=np.int64)
         self.b[where] = np.where(a < b, 1, -1)
         self.b[-1] = 2 * n - len(boundary) - 2
 
@@ -433,7 +443,7 @@ def _column_generation(faces: _Faces, columns: np.ndarray, deadline: float, proo
     inside[columns] = True
     if faces.count <= _MASTER_COLUMNS:
         inside[:] = True
-    best = _bound(faces, np.zeros(len(faces.b)))  # the counting bound q
+    best = _counting(faces)
     model = Model(maximize=True, solver="ipm", run_crossover="off")
     rhs = faces.b.astype(np.float64)
     model.add_rows(rhs, rhs)
@@ -463,6 +473,14 @@ def _column_generation(faces: _Faces, columns: np.ndarray, deadline: float, proo
     return best, np.flatnonzero(inside)
 
 
+def _counting(faces: _Faces) -> DualBound:
+    """The counting bound q as a dual bound: y = 0 and 1/2 on the count row
+    (scale 2), so every reduced cost is gain - w / 2: 0 for quads, -1/2 for triangles."""
+    duals = np.zeros(len(faces.b), dtype=np.int64)
+    duals[-1] = 1
+    return DualBound(2, duals, faces.gain - 1, int(faces.b[-1]))
+
+
 def _bound(faces: _Faces, duals: np.ndarray):
     """:func:`~exactquads.mis.bound.weak_duality_bound` of `duals` on the side
     rows with the count row's dual replaced by the best one for them: the
@@ -483,7 +501,12 @@ def _prove(ps, boundary, best, ceiling, deadline, proof):
     answer's tiling triangles, what the bound rests on and its duals."""
     seconds = proof["seconds"]
     clock = time.perf_counter()
-    faces = _Faces(ps, boundary)
+    try:
+        faces = _Faces(ps, boundary, clock + _ENUMERATE_SHARE * (deadline - clock))
+    except TimeoutError:
+        proof["method"] = "out of time listing the faces"
+        seconds["enumerate"] = time.perf_counter() - clock
+        return best, ceiling, None, "counting-bound", None
     proof["formulation"] = faces.size()
     seconds["enumerate"] = time.perf_counter() - clock
     clock = time.perf_counter()

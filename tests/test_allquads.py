@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import itertools
+import time
 
 import numpy as np
 import pytest
@@ -119,3 +120,8 @@ def test_float_keys_that_tie_are_sorted_exactly():
     points = [(0, 0), (big + 1, big), (big + 2, big + 1), (2, 1), (1, 2), (big, big + 5), (3, 0)]
     _check(points)
     _check([(x, y) for y, x in points])
+
+
+def test_a_passed_deadline_stops_the_listing():
+    with pytest.raises(TimeoutError):
+        empty_faces(pointsets.random_uniform(30, seed=0), deadline=time.perf_counter() - 1)

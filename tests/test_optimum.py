@@ -285,3 +285,13 @@ def test_a_slow_start_is_stopped_at_its_share(monkeypatch):
     result = maximum_quadrangulation(points, time_limit=10)
     assert time.perf_counter() - clock < 20  # not 600
     assert len(result.quads) >= len(original(points, iterations=100, seed=0).quads)
+
+
+def test_out_of_time_listing_faces_keeps_the_answer_and_the_counting_bound(monkeypatch):
+    monkeypatch.setattr(optimum, "_ENUMERATE_SHARE", 0.0)
+    points = pointsets.random_uniform(20, seed=5)
+    result = maximum_quadrangulation(points, start=[], time_limit=30, certificate=True)
+    proof = result.stats["proof"]
+    assert proof["method"] == "out of time listing the faces"
+    assert result.stats["bound"] == _floor_q(_distinct(points)) >= len(result.quads)
+    assert check_bound_certificate(points, result.stats["certificate"]).bound == result.bound

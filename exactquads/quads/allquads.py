@@ -46,6 +46,8 @@ Examples
 from __future__ import annotations
 
 import functools
+import math
+import time
 from typing import Any
 
 import numpy as np
@@ -63,7 +65,9 @@ MAX_POINTS = 1000
 MAX_FACES = 40_000_000
 
 
-def empty_faces(points: Any, *, max_points: int = MAX_POINTS) -> tuple[np.ndarray, np.ndarray]:
+def empty_faces(
+    points: Any, *, max_points: int = MAX_POINTS, deadline: float | None = None
+) -> tuple[np.ndarray, np.ndarray]:
     """Every closed-empty triangle and every valid quad, in one pass.
 
     Returns ``(triangles, quads)`` as :func:`empty_triangles` and
@@ -74,9 +78,11 @@ def empty_faces(points: Any, *, max_points: int = MAX_POINTS) -> tuple[np.ndarra
     InputError
         With more than `max_points` distinct points, or more than
         :data:`MAX_FACES` faces (convex position: about n^4 / 24 quads).
+    TimeoutError
+        When ``time.perf_counter()`` passes `deadline` while listing.
     """
     door = CallerRows(points)
-    triangles, quads = _faces(door.points, max_points, quads=True)
+    triangles, quads = _faces(door.points, max_points, quads=True, deadline=deadline)
     return door.caller(triangles), door.caller(quads)
 
 
@@ -110,21 +116,32 @@ def all_valid_quads(points: Any, *, max_points: int = MAX_POINTS) -> np.ndarray:
     return door.caller(_faces(door.points, max_points, quads=True)[1])
 
 
-def _faces(ps: PointSet, max_points: int, *, quads: bool) -> tuple[np.ndarray, np.ndarray]:
+def _faces(
+    ps: PointSet, max_points: int, *, quads: bool, deadline: float | None = None
+) -> tuple[np.ndarray, np.ndarray]:
     if ps.n > max_points:
         raise InputError(
             f"exhaustive face enumeration is limited to {max_points} points "
             f"(its stars hold n^2 / 2 entries); got {ps.n} distinct points"
         )
+    deadline = math.inf if deadline is None else deadline
     anchor, star, counts = _stars(ps)
-    edges, arrivals = _visibility(ps, star, counts)
+    _in_time(deadline)
+    edges, arrivals = _visibility(ps, star, counts, deadline)
     triangles = np.stack([anchor[edges.src], star[edges.src], star[edges.dst]], axis=1)
     triangles = canonical_rotation(triangles)
     triangles = triangles[_row_order(np.sort(triangles, axis=1), ps.n)]
     if not quads:
         return triangles, np.zeros((0, 4), dtype=np.int64)
+    _in_time(deadline)
     found = canonical_rotation(_quads(anchor, star, edges, arrivals))
+    _in_time(deadline)
     return triangles, found[_row_order(found, ps.n)]
+
+
+def _in_time(deadline: float) -> None:
+    if time.perf_counter() > deadline:
+        raise TimeoutError("out of time listing the empty faces")
 
 
 def _row_order(rows: np.ndarray, n: int) -> np.ndarray:
@@ -240,9 +257,12 @@ class _Edges:
     prv = property(lambda self: self.buffer[2])
 
 
-def _visibility(ps: PointSet, star: np.ndarray, counts: np.ndarray) -> tuple[_Edges, _Buffer]:
+def _visibility(
+    ps: PointSet, star: np.ndarray, counts: np.ndarray, deadline: float
+) -> tuple[_Edges, _Buffer]:
     """The visibility edges of every star, all stars in lock-step (module
-    docstring), and the arrivals (i, j, first left-turning edge out of j)."""
+    docstring), and the arrivals (i, j, first left-turning edge out of j);
+    TimeoutError past `deadline`."""
     live = counts >= 2
     base = (np.cumsum(counts) - counts)[live]  # star position of each live anchor's q_0
     i = base + counts[live] - 2  # each star's current source
@@ -251,7 +271,11 @@ def _visibility(ps: PointSet, star: np.ndarray, counts: np.ndarray) -> tuple[_Ed
     first = np.full(len(star), -1, dtype=np.int64)  # first edge out of j known to turn left
     last = edges.add(i, i + 1, np.full(len(i), -1))  # each source's newest out-edge
     j = i + 1
+    rounds = 0
     while len(i):
+        rounds += 1
+        if rounds % 256 == 0:
+            _in_time(deadline)
         e = back[j]
         left = e >= 0
         left[left] = orient2d(ps, star[i[left]], star[j[left]], star[edges.dst[e[left]]]) > 0
