@@ -325,14 +325,14 @@ def test_importing_the_kit_is_cheap():
         """
         import sys
         import exactquads.testing as kit
-        heavy = ("CGAL", "scipy.optimize", "scipy.spatial", "matplotlib", "hypothesis",
-                 "exactquads.pipeline", "exactquads.quads", "exactquads.mesh", "networkx")
-        loaded = [m for m in heavy if m in sys.modules]
+        heavy = ("CGAL", "scipy", "matplotlib", "networkx", "highspy", "exactquads.pipeline",
+                 "exactquads.quads", "exactquads.mesh")
+        loaded = [m for m in (*heavy, "hypothesis") if m in sys.modules]
         assert not loaded, loaded
         kit.strategies
-        loaded = [m for m in heavy[:-4] if m in sys.modules]
-        assert loaded == ["hypothesis"], loaded
-        assert "exactquads.pipeline" not in sys.modules
+        assert "hypothesis" in sys.modules
+        loaded = [m for m in heavy if m in sys.modules]
+        assert not loaded, loaded
         """
     )
     subprocess.run([sys.executable, "-c", code], check=True, env=ENV, cwd=ROOT)

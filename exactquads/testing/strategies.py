@@ -84,7 +84,7 @@ import numpy as np
 import sympy
 from hypothesis import note
 from hypothesis import strategies as st
-from hypothesis.control import currently_in_test_context
+from hypothesis.errors import InvalidArgument
 
 from exactquads.errors import InputError
 from exactquads.geometry.points import to_fraction
@@ -220,8 +220,10 @@ def _noting(name: str) -> Callable[[Any], Any]:
     """A map that notes the exact source of a draw (for the failure report)."""
 
     def noted(value: Any) -> Any:
-        if currently_in_test_context():
+        try:
             note(_Drawn(name, value))
+        except InvalidArgument:  # drawn outside a test (strategy.example())
+            pass
         return value
 
     return noted
