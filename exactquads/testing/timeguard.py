@@ -14,7 +14,7 @@ C extension that loops while holding the GIL (a stuck Qhull, a regular
 expression backtracking).  Killing a process stops anything, and a crash of
 the code under test (a segmentation fault) is reported the same way instead
 of ending the test run.  The price: each call starts a process (with
-``fork``, on Linux, a few milliseconds; elsewhere ``spawn``, where the
+``fork``, on Linux, milliseconds to tens of milliseconds; elsewhere ``spawn``, where the
 function and its arguments must be picklable, i.e. defined at module level),
 the result comes back pickled, and changes the function makes to its
 arguments or to global state stay in the child.
