@@ -58,6 +58,7 @@ one presolve or root-LP phase (measured with HiGHS: 20 s asked, 37 s taken on a
 
 from __future__ import annotations
 
+import functools
 import importlib.util
 import math
 import time
@@ -76,7 +77,7 @@ from exactquads.mis.bound import lagrangian_bound
 from exactquads.mis.graph import Graph, as_graph, checked_start, gather_rows
 from exactquads.mis.greedy import greedy_vertices
 from exactquads.mis.reduce import Kernel, kernelize
-from exactquads.mis.result import MISResult, make_result
+from exactquads.mis.result import MISResult, proven_result
 
 __all__ = ["BACKENDS", "exact"]
 
@@ -434,6 +435,96 @@ def exact(
     (3, 'optimal', 3)
     """
     clock = time.perf_counter()
+    time_limit, upper_bound = _arguments(time_limit, upper_bound, backend)
+    original = as_graph(graph)
+    incumbent = None if start is None else checked_start(original, start)
+    if upper_bound is not None and incumbent is not None and incumbent.size > upper_bound:
+        raise InputError(
+            f"upper_bound {upper_bound} is below the size {incumbent.size} of the start set"
+        )
+    given = None if cliques is None else _checked_cliques(original, cliques)
+    stats: dict[str, Any] = {"n": original.n, "m": original.m, "backend": backend}
+    answer = functools.partial(_answer, original, stats, upper_bound, clock)
+    if upper_bound is not None and incumbent is not None and incumbent.size >= upper_bound:
+        stats.update(kernel_n=original.n, kernel_m=original.m, reductions=[])
+        return answer(incumbent, upper_bound, "upper_bound")
+
+    vertices, bound = _reduced_and_solved(
+        original, given, incumbent, clock, time_limit, upper_bound, seed, backend, stats
+    )
+    return answer(vertices, bound, None)
+
+
+def _reduced_and_solved(
+    original: Graph,
+    given: sp.csr_array | None,
+    incumbent: np.ndarray | None,
+    clock: float,
+    time_limit: float | None,
+    upper_bound: int | None,
+    seed: int | None,
+    backend: str,
+    stats: dict[str, Any],
+) -> tuple[np.ndarray, int]:
+    """:func:`exact` after its checks: the reductions (the independence number is
+    kept), the clique cover and the kernel's programs; (the set, its bound), with
+    what happened in `stats`; `time_limit` counts from `clock`, the call's start."""
+    deadline = math.inf if time_limit is None else clock + time_limit
+    reduce_deadline = math.inf if time_limit is None else clock + _REDUCE_SHARE * time_limit
+    kernel = kernelize(original, deadline=reduce_deadline)
+    reduce_seconds = time.perf_counter() - clock
+    kernel_start = _kernel_start(kernel, incumbent, original.n)
+    greedy_cliques, given_rows, left_edges = kernel_cover(
+        kernel, given, deadline=None if time_limit is None else deadline
+    )
+    cover_seconds = time.perf_counter() - clock - reduce_seconds
+    taken = int(kernel.taken.size)
+    solved = _solve_kernel(
+        kernel.kernel,
+        greedy_cliques + given_rows,
+        left_edges,
+        kernel_start,
+        deadline,
+        seed=seed,
+        backend=backend,
+        target=None if upper_bound is None else upper_bound - taken,
+    )
+    vertices = kernel.lift(solved.chosen)
+    if solved.proven < solved.programs:
+        vertices = _never_below(vertices, original, seed, incumbent)
+    stats.update(
+        kernel_n=kernel.kernel.n,
+        kernel_m=kernel.kernel.m,
+        reduction_taken=taken,
+        reductions=kernel.log,
+        dominated_removed=int(original.n - kernel.kernel.n - taken),
+        reduce_seconds=reduce_seconds,
+        components=solved.components,
+        programs=solved.programs,
+        programs_proven=solved.proven,
+        greedy_cliques=len(greedy_cliques),
+        given_cliques=len(given_rows),
+        edge_rows=int(left_edges.shape[0]),
+        cover_seconds=cover_seconds,
+    )
+    return vertices, taken + solved.bound
+
+
+def _never_below(
+    vertices: np.ndarray, graph: Graph, seed: int | None, start: np.ndarray | None
+) -> np.ndarray:
+    """The largest of `vertices`, the plain greedy sets of `graph` and the start."""
+    for tie_seed in {None, seed}:
+        plain = greedy_vertices(graph, seed=tie_seed)
+        if plain.size > vertices.size:
+            vertices = plain
+    if start is not None and start.size > vertices.size:
+        vertices = start
+    return vertices
+
+
+def _arguments(time_limit: Any, upper_bound: Any, backend: Any) -> tuple[float | None, int | None]:
+    """:func:`exact`'s time limit and caller bound, checked (and its backend usable)."""
     time_limit = check.seconds(time_limit)
     if backend not in BACKENDS:
         raise InputError(f"backend must be one of {', '.join(BACKENDS)}; got {backend!r}")
@@ -448,88 +539,130 @@ def exact(
         if isinstance(upper_bound, bool) or not isinstance(upper_bound, (int, np.integer)):
             raise InputError(f"upper_bound must be an integer, got {upper_bound!r}")
         upper_bound = int(upper_bound)
-    deadline = math.inf if time_limit is None else clock + time_limit
-    original = as_graph(graph)
-    incumbent = None if start is None else checked_start(original, start)
-    if upper_bound is not None and incumbent is not None and incumbent.size > upper_bound:
-        raise InputError(
-            f"upper_bound {upper_bound} is below the size {incumbent.size} of the start set"
-        )
-    given = None if cliques is None else _checked_cliques(original, cliques)
-    stats: dict[str, Any] = {"n": original.n, "m": original.m, "backend": backend}
+    return time_limit, upper_bound
 
-    def finish(vertices: np.ndarray, bound: int, proof: str | None) -> MISResult:
-        if upper_bound is not None:
-            if vertices.size > upper_bound:
-                raise InputError(
-                    f"upper_bound {upper_bound} is below the size {vertices.size} of an "
-                    "independent set found"
-                )
-            if upper_bound < bound:
-                bound = upper_bound
-                if proof is None and vertices.size >= bound:
-                    proof = "upper_bound"
-        if proof is None and vertices.size >= bound:
-            proof = "solver"
-        stats["proof"] = proof
-        seconds = time.perf_counter() - clock
-        return make_result(
-            original,
-            vertices,
-            solver="exact",
-            status="optimal" if proof is not None else "feasible",
-            bound=int(bound),
-            seconds=seconds,
-            progress=[(seconds, int(vertices.size))],
-            stats=stats,
-        )
 
-    if upper_bound is not None and incumbent is not None and incumbent.size >= upper_bound:
-        stats.update(kernel_n=original.n, kernel_m=original.m, reductions=[])
-        return finish(incumbent, upper_bound, "upper_bound")
-
-    # Reductions (the independence number is kept), then solve the kernel.
-    reduce_deadline = math.inf if time_limit is None else clock + _REDUCE_SHARE * time_limit
-    kernel = kernelize(original, deadline=reduce_deadline)
-    kept = kernel.kept
-    csr = kernel.kernel
-    n = csr.n
-    if given is not None:
-        given = sp.csr_array(given[:, kept])
-        given = given[np.diff(given.indptr) >= 2]
-    reduce_seconds = time.perf_counter() - clock
-    kernel_start = _kernel_start(kernel, incumbent, original.n)
-    greedy_cliques, left_edges = clique_cover(
-        csr, given, deadline=None if time_limit is None else deadline
+def _answer(
+    graph: Graph,
+    stats: dict[str, Any],
+    upper_bound: int | None,
+    clock: float,
+    vertices: np.ndarray,
+    bound: int,
+    proof: str | None,
+) -> MISResult:
+    """:func:`exact`'s result: the bound capped by the caller's, and what a proof rests on."""
+    if upper_bound is not None:
+        if vertices.size > upper_bound:
+            raise InputError(
+                f"upper_bound {upper_bound} is below the size {vertices.size} of an "
+                "independent set found"
+            )
+        if upper_bound < bound:
+            bound = upper_bound
+            if proof is None and vertices.size >= bound:
+                proof = "upper_bound"
+    if proof is None and vertices.size >= bound:
+        proof = "solver"
+    return proven_result(
+        graph, vertices, solver="exact", bound=bound, proof=proof, clock=clock, stats=stats
     )
-    all_cliques: list[np.ndarray] = list(greedy_cliques)
-    if given is not None and given.shape[0]:
-        all_cliques.extend(np.split(given.indices.astype(np.int64), given.indptr[1:-1]))
-    cover_seconds = time.perf_counter() - clock - reduce_seconds
 
-    adjacency = csr.to_scipy()
-    count, labels = connected_components(adjacency, directed=False)
+
+def kernel_cover(
+    kernel: Kernel, given: sp.csr_array | None, *, deadline: float | None
+) -> tuple[list[np.ndarray], list[np.ndarray], np.ndarray]:
+    """The clique rows of a kernel: greedy cliques, the caller's cliques restricted
+    to it (those with two members or more left) and the (u, v) edges left uncovered."""
+    rows: list[np.ndarray] = []
+    if given is not None:
+        given = sp.csr_array(given[:, kernel.kept])
+        given = given[np.diff(given.indptr) >= 2]
+        if given.shape[0]:
+            rows = np.split(given.indices.astype(np.int64), given.indptr[1:-1])
+    greedy_cliques, left = clique_cover(kernel.kernel, given, deadline=deadline)
+    return greedy_cliques, rows, left
+
+
+@dataclass(frozen=True)
+class _Solved:
+    chosen: np.ndarray  # kernel vertices
+    bound: int  # on the kernel's independence number
+    components: int
+    programs: int
+    proven: int
+
+
+def _solve_kernel(
+    csr: Graph,
+    cliques: list[np.ndarray],
+    edges: np.ndarray,
+    start: np.ndarray,
+    deadline: float,
+    *,
+    seed: int | None,
+    backend: str,
+    target: int | None,
+) -> _Solved:
+    """One vertex of every complete component, a program per group of the others.
+
+    Groups are solved smallest first, each in its share (by size) of the time
+    left; unused time flows on. `target` (the caller's bound on the kernel)
+    stops the last group once the whole set reaches it."""
+    n = csr.n
+    count, labels = connected_components(csr.to_scipy(), directed=False)
     sizes = np.bincount(labels, minlength=count)
-    degrees = csr.degrees()
-    edge_counts = np.bincount(labels, weights=degrees, minlength=count) // 2
+    edge_counts = np.bincount(labels, weights=csr.degrees(), minlength=count) // 2
     complete = edge_counts == sizes * (sizes - 1) // 2  # includes isolated vertices
-    chosen: list[np.ndarray] = []
-    bound = int(kernel.taken.size)
     # Complete components (isolated vertices too): one vertex, the smallest.
     first_vertex = np.full(count, n, dtype=np.int64)
     np.minimum.at(first_vertex, labels, np.arange(n, dtype=np.int64))
-    chosen.append(first_vertex[complete])
-    bound += int(complete.sum())
-    found_so_far = int(kernel.taken.size) + int(complete.sum())
-
-    # Group the others: small components batched, processed smallest first.
+    chosen = [first_vertex[complete]]
+    bound = found = int(complete.sum())
     clique_owner: dict[int, list[np.ndarray]] = {}
-    for clique in all_cliques:
+    for clique in cliques:
         clique_owner.setdefault(int(labels[clique[0]]), []).append(clique)
     edge_owner: dict[int, list[np.ndarray]] = {}
-    for edge in left_edges:
+    for edge in edges:
         edge_owner.setdefault(int(labels[edge[0]]), []).append(edge)
     hard = np.flatnonzero(~complete)
+    groups = _groups(hard, sizes)
+    vertices_by_label = np.split(np.argsort(labels, kind="stable"), np.cumsum(sizes)[:-1])
+    in_start = np.zeros(n, dtype=bool)
+    in_start[start] = True
+    pending = int(sizes[hard].sum())
+    proven = 0
+    position = np.zeros(n, dtype=np.int64)
+    for index, group in enumerate(groups):
+        members = np.sort(np.concatenate([vertices_by_label[g] for g in group]))
+        position[members] = np.arange(members.size)
+        budget = (deadline - time.perf_counter()) * members.size / max(pending, 1)
+        group_edges = [e for g in group for e in edge_owner.get(g, [])]
+        # The caller's bound is a stopping rule for the last (largest) group only:
+        # the others' best sets are fixed by then, so it is the size still missing.
+        last = target is not None and index == len(groups) - 1
+        part, upper, solved = _solve_part(
+            csr,
+            members,
+            position,
+            [c for g in group for c in clique_owner.get(g, [])],
+            np.array(group_edges, dtype=np.int64).reshape(-1, 2),
+            np.flatnonzero(in_start[members]),
+            budget,
+            seed,
+            target - found if last else None,
+            backend,
+        )
+        chosen.append(part)
+        found += int(part.size)
+        bound += upper
+        proven += solved
+        pending -= members.size
+    return _Solved(np.concatenate(chosen), bound, int(count), len(groups), int(proven))
+
+
+def _groups(hard: np.ndarray, sizes: np.ndarray) -> list[list[int]]:
+    """Component labels in groups: small components batched, smallest first."""
     hard = hard[np.argsort(sizes[hard], kind="stable")]
     groups: list[list[int]] = []
     batch: list[int] = []
@@ -546,64 +679,4 @@ def exact(
     if batch:
         groups.append(batch)
     groups.sort(key=lambda g: int(sizes[g].sum()))
-
-    vertices_by_label = np.split(np.argsort(labels, kind="stable"), np.cumsum(sizes)[:-1])
-    in_start = np.zeros(n, dtype=bool)
-    in_start[kernel_start] = True
-    pending = int(sizes[hard].sum())
-    proven_groups = 0
-    position = np.zeros(n, dtype=np.int64)
-    for index, group in enumerate(groups):
-        group_vertices = np.sort(np.concatenate([vertices_by_label[g] for g in group]))
-        position[group_vertices] = np.arange(group_vertices.size)
-        share = group_vertices.size / max(pending, 1)
-        budget = (deadline - time.perf_counter()) * share
-        group_cliques = [c for g in group for c in clique_owner.get(g, [])]
-        group_edges = [e for g in group for e in edge_owner.get(g, [])]
-        # The caller's bound is a stopping rule for the last (largest) group only:
-        # the others' best sets are fixed by then, so it is the size still missing.
-        target = None
-        if upper_bound is not None and index == len(groups) - 1:
-            target = upper_bound - found_so_far
-        found, upper, proven = _solve_part(
-            csr,
-            group_vertices,
-            position,
-            group_cliques,
-            np.array(group_edges, dtype=np.int64).reshape(-1, 2),
-            np.flatnonzero(in_start[group_vertices]),
-            budget,
-            seed,
-            target,
-            backend,
-        )
-        chosen.append(found)
-        found_so_far += int(found.size)
-        bound += upper
-        proven_groups += proven
-        pending -= group_vertices.size
-    vertices = kernel.lift(np.concatenate(chosen))
-    if proven_groups < len(groups):
-        # Never return less than the plain greedy set of the input graph (or start).
-        for tie_seed in {None, seed}:
-            plain = greedy_vertices(original, seed=tie_seed)
-            if plain.size > vertices.size:
-                vertices = plain
-        if incumbent is not None and incumbent.size > vertices.size:
-            vertices = incumbent
-    stats.update(
-        kernel_n=n,
-        kernel_m=csr.m,
-        reduction_taken=int(kernel.taken.size),
-        reductions=kernel.log,
-        dominated_removed=int(original.n - n - kernel.taken.size),
-        reduce_seconds=reduce_seconds,
-        components=int(count),
-        programs=len(groups),
-        programs_proven=int(proven_groups),
-        greedy_cliques=len(greedy_cliques),
-        given_cliques=0 if given is None else int(given.shape[0]),
-        edge_rows=int(left_edges.shape[0]),
-        cover_seconds=cover_seconds,
-    )
-    return finish(vertices, bound, None)
+    return groups

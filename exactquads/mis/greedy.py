@@ -41,27 +41,9 @@ def greedy_vertices(
     indptr, indices = graph.indptr, graph.indices
     bounds = indptr.tolist()  # row slices without numpy scalar indexing
     degree = np.diff(indptr)  # current degrees of live vertices
-    if seed is None:
-        rank = np.arange(n, dtype=np.int64)
-        vertex_of_rank = None  # the identity
-    else:
-        rank = np.random.default_rng(seed).permutation(n).astype(np.int64)
-        vertex_of_rank = np.empty(n, dtype=np.int64)
-        vertex_of_rank[rank] = np.arange(n, dtype=np.int64)
-        vertex_of_rank = vertex_of_rank.tolist()
-
+    rank, vertex_of_rank = _ranks(n, seed)
     alive = np.ones(n, dtype=bool)
-    gone = 0
-    if excluded is not None and excluded.any():
-        out = np.flatnonzero(excluded)
-        # the excluded rows' entries, gathered at once: each row's slice of indices
-        lengths = indptr[out + 1] - indptr[out]
-        starts = np.repeat(indptr[out] - np.cumsum(lengths) + lengths, lengths)
-        entries = indices[starts + np.arange(int(lengths.sum()), dtype=np.int64)]
-        degree -= np.bincount(entries, minlength=n).astype(degree.dtype, copy=False)
-        alive[out] = False
-        degree[out] = _DELETED
-        gone = out.size
+    gone = 0 if excluded is None else _exclude(graph, excluded, degree, alive)
     isolated = np.flatnonzero(degree == 0)
     alive[isolated] = False
     chosen: list[np.ndarray] = [isolated]
@@ -134,6 +116,34 @@ def greedy_vertices(
             heap = []  # too many stale keys: rebuilt from the live vertices
     chosen.append(np.asarray(picked, dtype=np.int64))
     return np.concatenate([c.astype(np.int64, copy=False) for c in chosen])
+
+
+def _ranks(n: int, seed: int | None) -> tuple[np.ndarray, list[int] | None]:
+    """Tie-breaking rank of every vertex (the index, or a seeded permutation) and
+    the vertex of every rank (None: the identity)."""
+    if seed is None:
+        return np.arange(n, dtype=np.int64), None
+    rank = np.random.default_rng(seed).permutation(n).astype(np.int64)
+    vertex_of_rank = np.empty(n, dtype=np.int64)
+    vertex_of_rank[rank] = np.arange(n, dtype=np.int64)
+    return rank, vertex_of_rank.tolist()
+
+
+def _exclude(graph: Graph, excluded: np.ndarray, degree: np.ndarray, alive: np.ndarray) -> int:
+    """Delete the `excluded` vertices in place (their neighbours' degrees drop);
+    returns how many."""
+    if not excluded.any():
+        return 0
+    indptr, indices = graph.indptr, graph.indices
+    out = np.flatnonzero(excluded)
+    # the excluded rows' entries, gathered at once: each row's slice of indices
+    lengths = indptr[out + 1] - indptr[out]
+    starts = np.repeat(indptr[out] - np.cumsum(lengths) + lengths, lengths)
+    entries = indices[starts + np.arange(int(lengths.sum()), dtype=np.int64)]
+    degree -= np.bincount(entries, minlength=graph.n).astype(degree.dtype, copy=False)
+    alive[out] = False
+    degree[out] = _DELETED
+    return int(out.size)
 
 
 #: Degree given to deleted vertices: decrements (at most 2m) never bring it

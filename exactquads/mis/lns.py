@@ -66,6 +66,7 @@ Examples
 from __future__ import annotations
 
 import copy
+import functools
 import math
 import os
 import threading
@@ -80,10 +81,10 @@ import scipy.sparse as sp
 from exactquads import _validate as check
 from exactquads.highs import Model
 from exactquads.mis.bound import dual_bound, lp_relaxation, reduced_cost_fixing
-from exactquads.mis.exact import _checked_cliques, _kernel_start, _program, clique_cover
+from exactquads.mis.exact import _checked_cliques, _kernel_start, _program, kernel_cover
 from exactquads.mis.graph import Graph, as_graph, checked_start, gather_rows
-from exactquads.mis.reduce import kernelize
-from exactquads.mis.result import MISResult, make_result
+from exactquads.mis.reduce import Kernel, kernelize
+from exactquads.mis.result import MISResult, proven_result
 
 __all__ = ["lns"]
 
@@ -165,77 +166,30 @@ def lns(
     progress: list[tuple[float, int]] = []
 
     basis = "exact-dual-bound"  # what the bound rests on
-
-    def finish(vertices: np.ndarray, bound: int) -> MISResult:
-        proof = None
-        if upper_bound is not None and upper_bound <= bound:
-            bound, proof = int(upper_bound), "upper_bound"
-        elif vertices.size >= bound:
-            proof = basis
-        if vertices.size < bound:
-            proof = None
-        stats["proof"] = proof
-        seconds = time.perf_counter() - clock
-        return make_result(
-            original,
-            vertices,
-            solver="lns",
-            status="optimal" if proof else "feasible",
-            bound=int(bound),
-            seconds=seconds,
-            progress=progress or [(seconds, int(vertices.size))],
-            stats=stats,
-        )
-
+    finish = functools.partial(_finished, original, upper_bound, stats, progress, clock)
     if upper_bound is not None and incumbent.size >= upper_bound:
-        return finish(incumbent, int(upper_bound))
+        return finish(incumbent, int(upper_bound), basis)
     share = math.inf if time_limit is None else clock + _REDUCE_SHARE * time_limit
     kernel = kernelize(original, deadline=share)
     csr, taken = kernel.kernel, int(kernel.taken.size)
-    if given is not None:
-        given = sp.csr_array(given[:, kernel.kept])
-        given = given[np.diff(given.indptr) >= 2]
-    rows, left = clique_cover(csr, given, deadline=deadline)
-    if given is not None and given.shape[0]:
-        rows.extend(np.split(given.indices.astype(np.int64), given.indptr[1:-1]))
-    rows.extend(left)
-    rows.extend(np.flatnonzero(csr.degrees() == 0)[:, None])  # isolated: x_v <= 1
-    matrix = sp.csr_array(_program(rows, csr.n)) if rows else sp.csr_array((0, csr.n))
+    matrix = _clique_program(kernel, given, deadline)
     stats.update(kernel_n=csr.n, kernel_m=csr.m, taken=taken, rows=matrix.shape[0])
 
-    lp_clock = time.perf_counter()
-    lp_deadline = lp_clock + _LP_SHARE * (deadline - lp_clock)
-    x, y, solved = lp_relaxation(matrix, deadline=lp_deadline)
-    bound = taken + dual_bound(matrix, y)
-    stats["lp"] = {
-        "value": taken + float(x.sum()),
-        "solved": solved,
-        "bound": bound,
-        "seconds": time.perf_counter() - lp_clock,
-    }  # the exact dual bound, also when a MILP verdict lowers the result's bound
+    y, bound = _lp_bound(matrix, taken, deadline, stats)
     if upper_bound is not None:
         bound = min(bound, int(upper_bound))
     if incumbent.size < bound and upper_bound != bound:
         chosen, outcome = _complementary(matrix, y, bound - taken, deadline, stats)
         if chosen is not None:
-            return finish(kernel.lift(chosen), bound)
+            return finish(kernel.lift(chosen), bound, basis)
         if outcome == "infeasible":  # HiGHS's verdict: the exact bound stays in stats
             bound, basis = bound - 1, "milp"
     if refine is not None and incumbent.size < bound and time.perf_counter() < deadline:
-        better = refine(incumbent, bound, deadline)
-        if better is not None:
-            better = checked_start(original, better)
-            incumbent = better if better.size > incumbent.size else incumbent
-            stats["refined"] = int(better.size)
+        incumbent = _refined(refine, original, incumbent, bound, deadline, stats)
     if incumbent.size >= bound:
-        return finish(incumbent, bound)
+        return finish(incumbent, bound, basis)
 
     current = _kernel_start(kernel, incumbent, original.n)
-    # every set of the bound's size avoids these: regions choose among the others
-    allowed = ~reduced_cost_fixing(matrix, y, bound - taken)[0]
-    streams = np.random.SeedSequence(seed).spawn(workers)
-    first = _Search(csr, matrix, current, streams[0], y, allowed)
-    searches = [first, *(first.fork(current, stream) for stream in streams[1:])]
     progress.append((time.perf_counter() - clock, taken + current.size))
 
     def grew(size: int) -> None:
@@ -243,10 +197,108 @@ def lns(
             progress.append((time.perf_counter() - clock, taken + size))
 
     stats["workers"] = workers
-    best = _race(searches, bound - taken, deadline, grew)
+    best = _searched(matrix, y, kernel, current, bound - taken, seed, workers, deadline, grew)
     stats.update(best.stats)
     found = kernel.lift(best.chosen())
-    return finish(found if found.size >= incumbent.size else incumbent, bound)
+    return finish(found if found.size >= incumbent.size else incumbent, bound, basis)
+
+
+def _refined(
+    refine: Callable[[np.ndarray, int, float], Any],
+    graph: Graph,
+    incumbent: np.ndarray,
+    bound: int,
+    deadline: float,
+    stats: dict[str, Any],
+) -> np.ndarray:
+    """The larger of `incumbent` and the caller's refinement of it (checked)."""
+    better = refine(incumbent, bound, deadline)
+    if better is None:
+        return incumbent
+    better = checked_start(graph, better)
+    stats["refined"] = int(better.size)
+    return better if better.size > incumbent.size else incumbent
+
+
+def _lp_bound(
+    matrix: sp.csr_array, taken: int, deadline: float, stats: dict[str, Any]
+) -> tuple[np.ndarray, int]:
+    """The LP duals of the clique rows (in :data:`_LP_SHARE` of the time left) and
+    their exact dual bound plus the vertices the reductions took; logged in
+    ``stats["lp"]``."""
+    clock = time.perf_counter()
+    x, y, solved = lp_relaxation(matrix, deadline=clock + _LP_SHARE * (deadline - clock))
+    bound = taken + dual_bound(matrix, y)
+    stats["lp"] = {
+        "value": taken + float(x.sum()),
+        "solved": solved,
+        "bound": bound,
+        "seconds": time.perf_counter() - clock,
+    }  # the exact dual bound, also when a MILP verdict lowers the result's bound
+    return y, bound
+
+
+def _searched(
+    matrix: sp.csr_array,
+    duals: np.ndarray,
+    kernel: Kernel,
+    start: np.ndarray,
+    goal: int,
+    seed: Any,
+    workers: int,
+    deadline: float,
+    grew: Callable[[int], None],
+) -> _Search:
+    """The best of `workers` region searches racing from `start` (kernel vertices)
+    to `goal`, each with its own random stream."""
+    # every set of the bound's size avoids these: regions choose among the others
+    allowed = ~reduced_cost_fixing(matrix, duals, goal)[0]
+    streams = np.random.SeedSequence(seed).spawn(workers)
+    first = _Search(kernel.kernel, matrix, start, streams[0], duals, allowed)
+    searches = [first, *(first.fork(start, stream) for stream in streams[1:])]
+    return _race(searches, goal, deadline, grew)
+
+
+def _finished(
+    graph: Graph,
+    upper_bound: int | None,
+    stats: dict[str, Any],
+    progress: list[tuple[float, int]],
+    clock: float,
+    vertices: np.ndarray,
+    bound: int,
+    basis: str,
+) -> MISResult:
+    """:func:`lns`'s result, with what an "optimal" rests on (`basis`, or the
+    caller's bound when it is the smaller)."""
+    proof = None
+    if upper_bound is not None and upper_bound <= bound:
+        bound, proof = int(upper_bound), "upper_bound"
+    elif vertices.size >= bound:
+        proof = basis
+    if vertices.size < bound:
+        proof = None
+    return proven_result(
+        graph,
+        vertices,
+        solver="lns",
+        bound=bound,
+        proof=proof,
+        clock=clock,
+        stats=stats,
+        progress=progress,
+    )
+
+
+def _clique_program(kernel: Kernel, given: sp.csr_array | None, deadline: float) -> sp.csr_array:
+    """The clique rows of the kernel (greedy, the caller's, uncovered edges, and
+    ``x_v <= 1`` for isolated vertices) as one 0/1 matrix."""
+    csr = kernel.kernel
+    rows, given_rows, left = kernel_cover(kernel, given, deadline=deadline)
+    rows.extend(given_rows)
+    rows.extend(left)
+    rows.extend(np.flatnonzero(csr.degrees() == 0)[:, None])  # isolated: x_v <= 1
+    return sp.csr_array(_program(rows, csr.n)) if rows else sp.csr_array((0, csr.n))
 
 
 def _workers() -> int:

@@ -42,6 +42,7 @@ from __future__ import annotations
 
 import random
 import time
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -253,77 +254,9 @@ def local_search(
         )
         ceiling = min(ceiling, proven)
     state = _State(csr, initial)
-
-    state.queue.extend(initial.tolist())
-    state.local_search(deadline=deadline)
-    state.log.clear()
-    best_size = state.size
-    best = bytes(state.in_solution)
-    progress = [(0.0, int(initial.size))]
-    if best_size > initial.size:
-        progress.append((time.perf_counter() - clock, best_size))
-
-    iterations = accepted = 0
-    in_solution, tight = state.in_solution, state.tight
-    stopped = "bound"
-    while best_size < ceiling:
-        if max_iterations is not None and iterations >= max_iterations:
-            stopped = "max_iterations"
-            break
-        if deadline is not None and time.perf_counter() >= deadline:
-            stopped = "time_limit"
-            break
-        iterations += 1
-        current = state.size
-        mark = len(state.log)
-        # Perturbation: k = 1 usually; k = i + 1 with probability 1 / 2**i when a
-        # 1 / (2 |S|) coin says "go big" (ARW).
-        k = 1
-        if rng.random() < 1.0 / (2 * max(current, 1)):
-            k = 2
-            while rng.random() < 0.5:
-                k += 1
-        first = -1
-        for _ in range(_TOURNAMENT):
-            v = rng.randrange(n)
-            while in_solution[v]:
-                v = rng.randrange(n)
-            if first < 0 or tight[v] < tight[first]:
-                first = v
-                if tight[v] <= 1:
-                    break
-        forced = [first]
-        if k > 1:
-            near = {w2 for w in state.neighbours(first) for w2 in state.neighbours(w)}
-            near = sorted(v for v in near if not in_solution[v] and v != first)
-            rng.shuffle(near)
-            forced.extend(near[: k - 1])
-        for v in forced:
-            if in_solution[v]:
-                continue
-            for s in state.neighbours(v):
-                if in_solution[s]:
-                    state.remove(s)
-            state.insert(v)
-        fixed = frozenset(forced)
-        state.queue.extend(forced)
-        state.local_search(fixed)
-        new = state.size
-        if new > best_size:
-            best_size = new
-            best = bytes(in_solution)
-            progress.append((time.perf_counter() - clock, best_size))
-        if new >= current:
-            accepted += 1
-            state.log.clear()
-        else:
-            delta, delta_best = current - new, best_size - new
-            if rng.random() < 1.0 / (1.0 + delta * delta_best):
-                accepted += 1
-                state.log.clear()
-            else:
-                state.undo(mark)
-    vertices = np.flatnonzero(np.frombuffer(best, dtype=np.uint8))
+    run = _iterate(state, initial, rng, ceiling, max_iterations, deadline, clock)
+    best_size, stopped = run.size, run.stopped
+    vertices = np.flatnonzero(np.frombuffer(run.best, dtype=np.uint8))
     seconds = time.perf_counter() - clock
     optimal = best_size >= ceiling or csr.m == 0  # nothing larger exists
     if optimal:
@@ -335,18 +268,116 @@ def local_search(
         status="optimal" if optimal else "feasible",
         bound=best_size if optimal else (ceiling if ceiling < n else None),
         seconds=seconds,
-        progress=progress,
+        progress=run.progress,
         stats={
             "n": n,
             "m": csr.m,
             "start_size": int(initial.size),
-            "iterations": iterations,
-            "accepted": accepted,
+            "iterations": run.iterations,
+            "accepted": run.accepted,
             "seed": seed,
             "stopped": stopped,
             "exact_stage": exact_stage,
         },
     )
+
+
+def _iterate(
+    state: _State,
+    initial: np.ndarray,
+    rng: random.Random,
+    ceiling: int,
+    max_iterations: int | None,
+    deadline: float | None,
+    clock: float,
+) -> _Run:
+    """Local search from the state's set, then perturb, search and accept (or undo)
+    until the best set reaches `ceiling` or a budget ends (`initial`: the state's
+    set, sorted)."""
+    state.queue.extend(initial.tolist())
+    state.local_search(deadline=deadline)
+    state.log.clear()
+    best_size = state.size
+    best = bytes(state.in_solution)
+    progress = [(0.0, int(initial.size))]
+    if best_size > initial.size:
+        progress.append((time.perf_counter() - clock, best_size))
+    iterations = accepted = 0
+    in_solution = state.in_solution
+    stopped = "bound"
+    while best_size < ceiling:
+        if max_iterations is not None and iterations >= max_iterations:
+            stopped = "max_iterations"
+            break
+        if deadline is not None and time.perf_counter() >= deadline:
+            stopped = "time_limit"
+            break
+        iterations += 1
+        current = state.size
+        mark = len(state.log)
+        forced = _perturb(state, rng)
+        state.queue.extend(forced)
+        state.local_search(frozenset(forced))
+        new = state.size
+        if new > best_size:
+            best_size = new
+            best = bytes(in_solution)
+            progress.append((time.perf_counter() - clock, best_size))
+        # accept a set not smaller, else with probability 1 / (1 + delta * delta_best)
+        if new >= current or rng.random() < 1.0 / (1.0 + (current - new) * (best_size - new)):
+            accepted += 1
+            state.log.clear()
+        else:
+            state.undo(mark)
+    return _Run(best, best_size, iterations, accepted, progress, stopped)
+
+
+@dataclass(frozen=True)
+class _Run:
+    """What :func:`_iterate` did."""
+
+    best: bytes  # membership of the best set
+    size: int
+    iterations: int
+    accepted: int
+    progress: list[tuple[float, int]]
+    stopped: str
+
+
+def _perturb(state: _State, rng: random.Random) -> list[int]:
+    """Force k non-solution vertices into the solution (their solution neighbours
+    leave) and return them: k = 1 usually; k = i + 1 with probability 1 / 2**i when
+    a 1 / (2 |S|) coin says "go big" (ARW). The first is the least tight of up to
+    :data:`_TOURNAMENT` random ones, the others lie within distance two of it."""
+    in_solution, tight, n = state.in_solution, state.tight, state.n
+    k = 1
+    if rng.random() < 1.0 / (2 * max(state.size, 1)):
+        k = 2
+        while rng.random() < 0.5:
+            k += 1
+    first = -1
+    for _ in range(_TOURNAMENT):
+        v = rng.randrange(n)
+        while in_solution[v]:
+            v = rng.randrange(n)
+        if first < 0 or tight[v] < tight[first]:
+            first = v
+            if tight[v] <= 1:
+                break
+    forced = [first]
+    if k > 1:
+        near = {w2 for w in state.neighbours(first) for w2 in state.neighbours(w)}
+        near = sorted(v for v in near if not in_solution[v] and v != first)
+        rng.shuffle(near)
+        forced.extend(near[: k - 1])
+    for v in forced:
+        if in_solution[v]:
+            continue
+        for s in state.neighbours(v):
+            if in_solution[s]:
+                state.remove(s)
+        state.insert(v)
+    return forced
 
 
 def _solve_small_components(

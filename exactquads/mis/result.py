@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
@@ -118,4 +119,32 @@ def make_result(
         seconds=float(seconds),
         progress=list(progress or []),
         stats=dict(stats or {}),
+    )
+
+
+def proven_result(
+    graph: Graph,
+    vertices: np.ndarray,
+    *,
+    solver: str,
+    bound: int,
+    proof: str | None,
+    clock: float,
+    stats: dict[str, Any],
+    progress: list[tuple[float, int]] | None = None,
+) -> MISResult:
+    """:func:`make_result` of a solver that names what its bound rests on:
+    ``"optimal"`` exactly when `proof` does (it goes to ``stats["proof"]``);
+    seconds since `clock`; progress by default the one final point."""
+    stats["proof"] = proof
+    seconds = time.perf_counter() - clock
+    return make_result(
+        graph,
+        vertices,
+        solver=solver,
+        status="optimal" if proof else "feasible",
+        bound=int(bound),
+        seconds=seconds,
+        progress=progress or [(seconds, int(vertices.size))],
+        stats=stats,
     )
