@@ -51,23 +51,7 @@ def sweep(rows: list[tuple[int, int, int, int]]) -> tuple[list, list, dict[str, 
         ``events`` processed and ``crossings`` queued.
     """
     position = SweepPosition()
-    lefts: list[tuple[int, int, int]] = []
-    rights: list[tuple[int, int, int]] = []
-    keys: list[StatusKey] = []
-    directions: list[int] = []
-    direction_ids: dict[tuple[int, int], int] = {}
-    for index, (x1, y1, x2, y2) in enumerate(rows):
-        if (x2, y2) < (x1, y1):
-            x1, y1, x2, y2 = x2, y2, x1, y1
-        lefts.append((x1, y1, 1))
-        rights.append((x2, y2, 1))
-        dx, dy = x2 - x1, y2 - y1
-        if dx == 0 and dy == 0:
-            directions.append(-1 - index)  # a point: collinear with nothing
-        else:
-            common = gcd(dx, dy)
-            directions.append(direction_ids.setdefault((dx // common, dy // common), index))
-        keys.append(StatusKey(index, x1, y1, dx, dy, position))
+    lefts, rights, keys, directions = _segments(rows, position)
     records, heap = initial_events(lefts, rights)
     initial = len(records)
 
@@ -155,6 +139,30 @@ def sweep(rows: list[tuple[int, int, int, int]]) -> tuple[list, list, dict[str, 
     pairs.sort()
     stats = {"events": stamp, "crossings": len(records) - initial}
     return points, pairs, stats
+
+
+def _segments(rows: list[tuple[int, int, int, int]], position: SweepPosition) -> tuple:
+    """Per segment, left to right: its left and right endpoints (homogeneous, d = 1),
+    its status key, and a direction id shared exactly by parallel segments (a
+    zero-length segment gets one of its own: it is collinear with nothing)."""
+    lefts: list[tuple[int, int, int]] = []
+    rights: list[tuple[int, int, int]] = []
+    keys: list[StatusKey] = []
+    directions: list[int] = []
+    direction_ids: dict[tuple[int, int], int] = {}
+    for index, (x1, y1, x2, y2) in enumerate(rows):
+        if (x2, y2) < (x1, y1):
+            x1, y1, x2, y2 = x2, y2, x1, y1
+        lefts.append((x1, y1, 1))
+        rights.append((x2, y2, 1))
+        dx, dy = x2 - x1, y2 - y1
+        if dx == 0 and dy == 0:
+            directions.append(-1 - index)
+        else:
+            common = gcd(dx, dy)
+            directions.append(direction_ids.setdefault((dx // common, dy // common), index))
+        keys.append(StatusKey(index, x1, y1, dx, dy, position))
+    return lefts, rights, keys, directions
 
 
 def _check(below: StatusKey, above: StatusKey, records: dict, heap: list) -> None:
