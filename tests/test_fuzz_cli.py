@@ -151,12 +151,12 @@ def test_symlink_output_replaces_its_target(tmp_path, grid):
 
 @pytest.mark.parametrize("how", ["same", "symlink", "hardlink"])
 def test_output_equal_to_input_is_refused_before_work(tmp_path, grid, how, monkeypatch):
-    import exactquads.pipeline
+    import exactquads.routes
 
     def no_work(*args, **kwargs):
         raise AssertionError("the output was checked only after the work")
 
-    monkeypatch.setattr(exactquads.pipeline, "quadrangulate", no_work)
+    monkeypatch.setattr(exactquads.routes, "quadrangulate", no_work)
     output = grid
     if how == "symlink":
         output = tmp_path / "link.txt"
@@ -416,7 +416,7 @@ def test_api_pair_and_solvers_check_their_arguments():
     from exactquads.mis import exact, local_search
 
     square = [(0, 0), (1, 0), (1, 1), (0, 1), (2, 3)]
-    for kwargs in ({"seed": -1}, {"seed": "3"}, {"time_limit": math.inf, "method": "exact"}):
+    for kwargs in ({"seed": -1}, {"seed": "3"}, {"time_limit": math.inf, "mis": "exact"}):
         with pytest.raises(InputError):
             pair_triangles(square, **kwargs)
     with pytest.raises(InputError, match="at least 4"):
