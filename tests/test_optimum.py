@@ -270,18 +270,18 @@ def test_assert_bound_certificate():
 
 def test_a_slow_start_is_stopped_at_its_share(monkeypatch):
     # the richer start runs in a child process stopped at its share of the limit
-    import exactquads.pipeline as pipeline
+    import exactquads.optimum as optimum
 
-    original = pipeline.quadrangulate
+    original = optimum.untiled_quadrangulate
 
     def slow(points, **options):
         if options.get("candidates") == "both":
             time.sleep(600)
         return original(points, **options)
 
-    monkeypatch.setattr(pipeline, "quadrangulate", slow)
+    monkeypatch.setattr(optimum, "untiled_quadrangulate", slow)
     points = pointsets.random_uniform(24, seed=2)
     clock = time.perf_counter()
     result = maximum_quadrangulation(points, time_limit=10)
     assert time.perf_counter() - clock < 20  # not 600
-    assert len(result.quads) >= len(original(points, iterations=100, seed=0).quads)
+    assert len(result.quads) >= len(original(points, iterations=100, seed=result.seed).quads)
