@@ -122,7 +122,7 @@ def table1(families: list[str], seeds: list[int], limit: float, short: float) ->
             found = maximum_quadrangulation(points, time_limit=budget, seed=seed, certificate=True)
             seconds = time.perf_counter() - clock
             clock = time.perf_counter()
-            check = check_bound_certificate(points, found.stats.pop("certificate"))
+            check = check_bound_certificate(points, found.stats.certificate)
             checking = time.perf_counter() - clock
             peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 2**20
             default = len(quadrangulate(points, seed=seed).quads)

@@ -103,26 +103,33 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable
+from concurrent.futures import Executor
 from typing import Any
 
 import numpy as np
 from scipy import sparse
 
 from exactquads.certificate import certify
+from exactquads.convex import convex_fan
 from exactquads.errors import CertificationError, InputError
-from exactquads.geometry.hull import hull
 from exactquads.geometry.points import PointSet, as_point_set
-from exactquads.geometry.predicates import canonical_rotation
+from exactquads.geometry.predicates import caller_rows
 from exactquads.highs import Model
 from exactquads.mis.bound import DualBound, weak_duality_bound
+from exactquads.pipeline import untiled_quadrangulate
 from exactquads.quads.allquads import MAX_POINTS, empty_faces
-from exactquads.quads.metrics import quad_count_bound
+from exactquads.quads.metrics import hull_summary
+from exactquads.records import Proof, Stats
 from exactquads.result import Quadrangulation
+from exactquads.seeds import Seed, integer_seed
 
 __all__ = ["full_quadrangulation", "maximum_quadrangulation"]
 
 #: Liftings of the default heuristic start (the default pipeline's count).
 START_ITERATIONS = 100
+#: Seconds of the whole call when no time limit is given.
+TIME_LIMIT = 60.0
 #: Share of the time limit kept back for extracting and certifying the answer.
 _RESERVE = 0.03
 #: Share of the time limit the heuristic start's richer runs get (child process).
@@ -144,11 +151,16 @@ _TARGET_SHARE = 0.4
 def maximum_quadrangulation(
     points: Any,
     *,
-    time_limit: float = 60.0,
+    time_limit: float | None = None,
     start: Any = None,
-    seed: int | None = 0,
+    seed: Seed = None,
     max_points: int = MAX_POINTS,
     certificate: bool = False,
+    iterations: int = START_ITERATIONS,
+    executor: Executor | None = None,
+    progress: Callable[[int, int], None] | None = None,
+    height_scale: float = 1.0,
+    heights: Any = "uniform",
 ) -> Quadrangulation:
     """The largest partial convex quadrangulation of `points`, proven when time allows.
 
@@ -158,7 +170,7 @@ def maximum_quadrangulation(
         Anything :func:`exactquads.geometry.points.as_point_set` accepts.
     time_limit
         Wall-clock seconds for the whole call (start, enumeration, solve,
-        certification): a positive finite number.
+        certification): a positive finite number; None: :data:`TIME_LIMIT`.
     start
         (m, 4) caller point indices of a partial convex quadrangulation to
         start from (never returns fewer quads); by default the best of
@@ -167,7 +179,8 @@ def maximum_quadrangulation(
         (a child process, stopped there), with tetra + pairing candidates,
         greedy and exact.
     seed
-        Seed of the default start's liftings.
+        Seed of the default start's liftings (:mod:`exactquads.seeds`; the int
+        it stands for is ``stats.seed``).
     max_points
         Limit on the distinct points (every face is enumerated).
     certificate
@@ -175,6 +188,9 @@ def maximum_quadrangulation(
         JSON-able dict, :mod:`exactquads.bound_certificate`: the duals per
         segment; checked without a solver by
         :func:`~exactquads.bound_certificate.check_bound_certificate`).
+    iterations, executor, progress, height_scale, heights
+        The default start's liftings, as in :func:`exactquads.quadrangulate`
+        (the richer runs in the child process get the liftings, seed and heights).
 
     Returns
     -------
@@ -192,23 +208,29 @@ def maximum_quadrangulation(
         Bad points or start, a time limit that is not positive and finite, or
         more than `max_points` distinct points.
     """
-    limit, deadline = _deadline(time_limit)
+    limit, deadline = _deadline(TIME_LIMIT if time_limit is None else time_limit)
     clock = time.perf_counter()
+    seed = integer_seed(seed)
     ps = as_point_set(points)
-    vertices, boundary = hull(ps)
-    h, collinear = len(boundary), len(vertices) < 3
-    ceiling = quad_count_bound(ps.n, h, collinear=collinear)
+    summary = hull_summary(ps)
+    vertices, boundary, collinear = summary.vertices, summary.boundary, summary.collinear
+    ceiling = summary.ceiling
     proof: dict[str, Any] = {"ceiling": ceiling, "method": None, "seconds": {}}
     seconds = proof["seconds"]
 
-    convex = ps.n >= 4 and len(vertices) == ps.n
+    convex = summary.convex
     extras = clock + _START_SHARE * limit
-    best = _start(ps, start, collinear, ceiling, heuristic=not convex, seed=seed, until=extras)
+    lifting = {"iterations": iterations, "seed": seed, "height_scale": height_scale}
+    lifting["heights"] = heights
+    run = {"executor": executor, "progress": progress}  # the default pipeline's own
+    best = _start(
+        ps, start, collinear, ceiling, heuristic=not convex, lifting=lifting, run=run, until=extras
+    )
     start_count = len(best)
     seconds["start"] = time.perf_counter() - clock
     bound, tiling, basis, dual = ceiling, None, "counting-bound", None
     if convex:  # no heuristic needed: the fan reaches floor(q)
-        best, proof["method"] = _fan(vertices, ceiling), "convex position: fan of floor(q) quads"
+        best, proof["method"] = convex_fan(ps, vertices), "convex position: fan of floor(q) quads"
     elif len(best) >= ceiling:
         proof["method"] = "start reaches floor(q)"
     else:
@@ -220,12 +242,12 @@ def maximum_quadrangulation(
         best, bound, tiling, basis, dual = _prove(ps, boundary, best, ceiling, deadline, proof)
     status = "optimal" if len(best) >= bound else "feasible"
     proof["bound_by"] = basis
-    result = _result(ps, best, tiling, h, collinear, status, bound, start_count, proof)
+    seconds["total"] = time.perf_counter() - clock
+    result = _result(ps, best, tiling, summary, status, bound, start_count, seed, proof)
     if certificate:
         from exactquads.bound_certificate import bound_certificate
 
-        result.stats["certificate"] = bound_certificate(result, dual)
-    seconds["total"] = time.perf_counter() - clock
+        result = result.with_stats(certificate=bound_certificate(result, dual))
     return result
 
 
@@ -247,12 +269,14 @@ def _start(
     ceiling: int,
     *,
     heuristic: bool,
-    seed: int | None,
+    lifting: dict[str, Any],
+    run: dict[str, Any],
     until: float,
 ) -> np.ndarray:
     """The start as (m, 4) distinct-point quads, certified (without `start`, the
     heuristics' best answer if `heuristic`, else none; the heuristics beyond
-    the default pipeline run `until` then)."""
+    the default pipeline run `until` then; `lifting` are their liftings' options,
+    `run` the default pipeline's executor and progress)."""
     if collinear or ps.n < 4:
         if start is not None and len(np.asarray(start).reshape(-1)):
             raise InputError("start has quads, but the points have none (collinear or n < 4)")
@@ -260,7 +284,7 @@ def _start(
     if start is None and not heuristic:
         return np.zeros((0, 4), dtype=np.int64)
     if start is None:
-        quads = _heuristic_start(ps, seed, until)
+        quads = _heuristic_start(ps, lifting, run, until)
     else:
         quads = np.asarray(start)
         if quads.size == 0:
@@ -276,22 +300,20 @@ def _start(
     return quads
 
 
-def _heuristic_start(ps: PointSet, seed: int | None, until: float) -> np.ndarray:
+def _heuristic_start(ps: PointSet, lifting: dict, run: dict, until: float) -> np.ndarray:
     """The default pipeline's quads (caller rows), or a better answer of the
     richer runs -- tetra + pairing candidates, greedy, then exact over their
     graph (which often reaches the optimum: 90 and 97 quads, the bounds, on
     100 uniform and cross points) -- that a child process finds by `until`."""
-    from exactquads.pipeline import quadrangulate
-
-    best = quadrangulate(ps, iterations=START_ITERATIONS, seed=seed).quads
+    best = untiled_quadrangulate(ps, **lifting, **run).quads
     runs = [{"candidates": "both"}, {"candidates": "both", "mis": "exact"}]
-    for quads in _forked(ps, seed, runs, until):
+    for quads in _forked(ps, lifting, runs, until):
         if len(quads) > len(best):
             best = quads
     return best
 
 
-def _forked(ps: PointSet, seed: int | None, runs: list[dict], until: float) -> list[np.ndarray]:
+def _forked(ps: PointSet, lifting: dict, runs: list[dict], until: float) -> list[np.ndarray]:
     """The quads of the `runs` of quadrangulate that a forked child finishes by
     `until` (the child is stopped then: a run that ignores its time limit
     cannot eat the proof's time).  Without fork (not POSIX): none."""
@@ -301,7 +323,7 @@ def _forked(ps: PointSet, seed: int | None, runs: list[dict], until: float) -> l
         return []
     context = multiprocessing.get_context("fork")
     receive, send = context.Pipe(duplex=False)
-    child = context.Process(target=_run_starts, args=(ps, seed, runs, until, send), daemon=True)
+    child = context.Process(target=_run_starts, args=(ps, lifting, runs, until, send), daemon=True)
     child.start()
     send.close()
     found = []
@@ -317,11 +339,9 @@ def _forked(ps: PointSet, seed: int | None, runs: list[dict], until: float) -> l
     return found
 
 
-def _run_starts(ps: PointSet, seed: int | None, runs: list[dict], until: float, send) -> None:
+def _run_starts(ps: PointSet, lifting: dict, runs: list[dict], until: float, send) -> None:
     """The child of :func:`_forked`: sends each run's quads; a stop ends it quietly."""
     import signal
-
-    from exactquads.pipeline import quadrangulate
 
     signal.signal(signal.SIGTERM, signal.SIG_DFL)  # not the parent's handler (the CLI's)
     for run in runs:
@@ -330,15 +350,7 @@ def _run_starts(ps: PointSet, seed: int | None, runs: list[dict], until: float, 
             break
         if run.get("mis") == "exact":
             run = {**run, "time_limit": left}
-        send.send(quadrangulate(ps, iterations=START_ITERATIONS, seed=seed, **run).quads)
-
-
-def _fan(vertices: np.ndarray, count: int) -> np.ndarray:
-    """Quads (v0, v_2i+1, v_2i+2, v_2i+3) of a convex polygon: floor((n - 2) / 2)."""
-    i = 2 * np.arange(count)
-    return np.stack(
-        [np.full(count, vertices[0]), vertices[i + 1], vertices[i + 2], vertices[i + 3]], axis=1
-    )
+        send.send(untiled_quadrangulate(ps, **lifting, **run).quads)
 
 
 class _Faces:
@@ -644,16 +656,17 @@ def _best_milp(faces, keep, forced, goal, deadline):
     return chosen, upper, solution.nodes
 
 
-def _result(ps, best, tiling, h, collinear, status, bound, start_count, proof):
+def _result(ps, best, tiling, summary, status, bound, start_count, seed, proof):
     """The certified answer (with the solver's tiling, checked as a mesh)."""
-    quads = _caller_rows(ps, best)
+    quads = caller_rows(ps, best)
     if tiling is None:
         report = certify(ps, quads)
     else:
-        report = certify(ps, quads, triangles=_caller_rows(ps, tiling))
+        report = certify(ps, quads, triangles=caller_rows(ps, tiling))
         proof["tiling_triangles"] = len(tiling)
     if not report.valid or report.mesh_valid is False:
         raise CertificationError(f"internal error, the optimum failed certification: {report}")
+    h, collinear = summary.h, summary.collinear
     return Quadrangulation(
         points=ps,
         quads=quads,
@@ -663,20 +676,22 @@ def _result(ps, best, tiling, h, collinear, status, bound, start_count, proof):
         status=status,
         bound=int(bound),
         bound_scope="points",  # over every valid quad of S, not a candidate set
+        seed=seed,
         certified=True,
-        stats={
-            "mis": "optimum",  # the keys of quadrangulate's stats, for one JSON shape
-            "mis_status": status,
-            "mis_bound": int(bound),
-            "candidates": "all",
-            "status": status,
-            "bound": int(bound),
-            "gap": int(bound) - len(quads),
-            "proven_by": proof["bound_by"] if status == "optimal" else None,
-            "full": full_quadrangulation(len(quads), int(bound), ps.n, h, collinear),
-            "start": start_count,
-            "proof": proof,
-        },
+        stats=Stats(
+            mis="optimum",  # the fields of quadrangulate's stats, for one JSON shape
+            mis_status=status,
+            mis_bound=int(bound),
+            proven_by=proof["bound_by"] if status == "optimal" else None,
+            candidates="all",
+            seed=seed,
+            status=status,
+            bound=int(bound),
+            gap=int(bound) - len(quads),
+            full=full_quadrangulation(len(quads), int(bound), ps.n, h, collinear),
+            start=start_count,
+            proof=Proof(**proof),
+        ),
     )
 
 
@@ -698,11 +713,3 @@ def full_quadrangulation(quads: int, bound: int, n: int, h: int, collinear: bool
     if quads >= q:
         return "exists"
     return "impossible" if bound < q else "unknown"
-
-
-def _caller_rows(ps: PointSet, rows: np.ndarray) -> np.ndarray:
-    """Distinct-point rows as caller indices, smallest first, rows sorted."""
-    if len(rows) == 0:
-        return np.zeros((0, rows.shape[1]), dtype=np.int64)
-    rows = canonical_rotation(ps.original[rows])
-    return rows[np.lexsort(rows.T[::-1])]

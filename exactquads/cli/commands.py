@@ -5,6 +5,7 @@ its summary.  :data:`COMMANDS` maps a command's name to its function."""
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import sys
 import time
@@ -46,7 +47,7 @@ def _run_quadrangulate(args: argparse.Namespace) -> int:
 
 def _quadrangulate(args: argparse.Namespace) -> int:
     from exactquads.geometry.points import as_point_set
-    from exactquads.pipeline import quadrangulate
+    from exactquads.routes import quadrangulate
 
     outputs = _outputs(args)
     if args.scheduler is not None and args.workers is not None:
@@ -55,7 +56,7 @@ def _quadrangulate(args: argparse.Namespace) -> int:
     clock = time.perf_counter()
     points = as_point_set(args.points, duplicates=duplicates)
     seconds_read = time.perf_counter() - clock
-    tiled = _tiled(points.n, args)
+    tiled = _tiled(points, args)
     show = not (args.quiet or args.json or not sys.stderr.isatty())
     progress = _progress_bar("tiles" if tiled else "liftings") if show else None
     workers = args.workers
@@ -80,8 +81,9 @@ def _quadrangulate(args: argparse.Namespace) -> int:
             executor=executor,
             tile_size=args.tile_size,
         )
-    result.stats["workers"] = args.scheduler or workers
-    result.stats["timings"]["read"] = seconds_read
+    # the result is frozen: the command's own figures go into a copy
+    stats = result.stats.with_timings(read=seconds_read).replace(workers=args.scheduler or workers)
+    result = dataclasses.replace(result, stats=stats)
     return _finish(result, args, outputs)
 
 
@@ -93,12 +95,12 @@ def _run_optimum(args: argparse.Namespace) -> int:
     outputs = Outputs([args.output, args.plot, args.mesh, args.certificate], inputs=[args.points])
     duplicates = "error" if args.strict_duplicates else "merge"
     points = as_point_set(args.points, duplicates=duplicates)
-    seed = 0 if args.seed is None else args.seed
     wanted = args.certificate is not None
     result = maximum_quadrangulation(
-        points, time_limit=args.time_limit, seed=seed, certificate=wanted
+        points, time_limit=args.time_limit, seed=args.seed, certificate=wanted
     )
-    certificate = result.stats.pop("certificate", None)
+    certificate = result.stats.certificate  # to its file, not into the summary
+    result = result.with_stats(certificate=None)
 
     def write_certificate() -> None:
         from exactquads.io.files import write_text_atomic
@@ -114,7 +116,7 @@ def _run_pair(args: argparse.Namespace) -> int:
     outputs = _outputs(args)
     result = pair_triangles(
         args.points,
-        method=args.method,
+        mis=args.mis,
         seed=args.seed,
         duplicates="error" if args.strict_duplicates else "merge",
     )
@@ -240,14 +242,12 @@ def _run_bench(args: argparse.Namespace) -> int:
     return 0
 
 
-def _tiled(n: int, args: argparse.Namespace) -> bool:
+def _tiled(points, args: argparse.Namespace) -> bool:
     """Does quadrangulate run tile by tile for these options (the progress bar's word)?"""
-    from exactquads import tiling
+    from exactquads.routes import route
 
-    tiles = tiling.auto_tile_size(
-        n, args.tile_size, mis=args.mis, candidates=args.candidates, heights=args.heights
-    )
-    return tiles is not None
+    options = {"mis": args.mis, "candidates": args.candidates, "heights": args.heights}
+    return route(points, tile_size=args.tile_size, **options) == "tiled"
 
 
 def _progress_bar(word: str = "liftings"):

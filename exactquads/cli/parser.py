@@ -59,10 +59,12 @@ def build_parser() -> argparse.ArgumentParser:
     pair = add("pair", "baseline: maximum matching of adjacent Delaunay triangles")
     _add_result_options(pair)
     pair.add_argument(
+        "--mis",
         "--method",
+        dest="mis",
         choices=("matching", "exact"),
         default="matching",
-        help="networkx maximum matching (default) or exact MIS",
+        help="networkx maximum matching (default) or exact MIS (--method: the old name)",
     )
 
     certify = add("certify", "check any partial convex quadrangulation exactly")
