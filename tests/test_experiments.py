@@ -39,6 +39,23 @@ def test_table1_rows_and_markdown():
     assert "| Extreme | 100 |" in lines[2] and "75.00" in lines[2] and "50.00" in lines[2]
 
 
+def test_table1_optimum_column():
+    rows = experiments.table1(
+        runs=1, iterations=3, optimum=True, optimum_time=60.0, families=["DoubleCircle"]
+    )
+    (row,) = rows
+    proven = row["optimum"]
+    (one,) = proven["sets"]
+    assert proven["bound"] == one["bound"] >= one["quads"] == proven["quads"]
+    assert proven["proof"] == one["bound_by"] and proven["optimal"] == (one["status"] == "optimal")
+    for method in ("quads", "pairing"):  # the optimum never has fewer; gaps to its bound
+        assert one["quads"] >= row[method]["quads"]
+        assert proven["gaps"][method] == proven["bound"] - row[method]["quads"]
+    lines = experiments.format_table1(rows).splitlines()
+    assert "optimum (quads/bound)" in lines[0] and "gap pairing" in lines[0]
+    assert lines[2].count("|") == lines[0].count("|") and proven["proof"] in lines[2]
+
+
 def test_table1_rejects_unknown_families():
     with pytest.raises(InputError, match="unknown Table 1 families Foo"):
         experiments.table1(families=["Foo", "Random"])

@@ -203,6 +203,8 @@ def _run_table1(args: argparse.Namespace) -> int:
         local_time=args.local_time,
         exact=args.exact,
         exact_time=args.exact_time,
+        optimum=args.optimum,
+        optimum_time=args.optimum_time,
         families=args.families,
     )
     if args.json_out is not None:

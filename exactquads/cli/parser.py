@@ -199,6 +199,15 @@ def _add_table1_options(command: argparse.ArgumentParser) -> None:
         "--exact-time", type=_SECONDS, default=60.0, metavar="SECONDS", help="budget of --exact"
     )
     command.add_argument(
+        "--optimum",
+        action="store_true",
+        help="add the proven optimum over all valid quads (or best and bound) and each gap",
+    )
+    command.add_argument(
+        "--optimum-time", type=_SECONDS, default=600.0, metavar="SECONDS",
+        help="budget of --optimum per set",
+    )  # fmt: skip
+    command.add_argument(
         "--families", nargs="+", default=None, metavar="NAME", help="only these families"
     )
     command.add_argument(

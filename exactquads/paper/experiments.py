@@ -140,6 +140,8 @@ def table1(
     local_time: float = 30.0,
     exact: bool = False,
     exact_time: float = 60.0,
+    optimum: bool = False,
+    optimum_time: float = 600.0,
     families: list[str] | None = None,
 ) -> list[dict[str, Any]]:
     """Reproduce Table 1: per family, QUADs (median of `runs` by rate) and pairing.
@@ -147,9 +149,12 @@ def table1(
     Random is averaged over `random_sets` sets.  With `improved`, a column with
     local search over tetra + pairing candidates (one run per set, `local_time`
     seconds) is added; with `exact`, one with the exact solver over the same
-    candidates (`exact_time` seconds).  Both budgets are wall-clock time, so
-    these two columns depend on the machine's speed and load.  Returns one
-    JSON-able dict per family, with the paper's numbers beside ours.
+    candidates (`exact_time` seconds); with `optimum`, the proven optimum over
+    all valid quads (:func:`exactquads.optimum.maximum_quadrangulation`,
+    `optimum_time` seconds a set; or its best answer and bound), what its bound
+    rests on, and every method's gap to that bound.  The budgets are
+    wall-clock time, so these columns depend on the machine's speed and load.
+    Returns one JSON-able dict per family, with the paper's numbers beside ours.
     """
     runs, random_sets, iterations = (
         check.integer(value, name, low=1, high=check.MAX_ITERATIONS)
@@ -161,9 +166,10 @@ def table1(
     )
     # every seed used, seed + 1000 * set + run, stays a valid seed
     seed = check.integer(seed, "seed", low=0, high=check.MAX_SEED - 1000 * random_sets - runs)
-    local_time, exact_time = (
+    local_time, exact_time, optimum_time = (
         check.seconds(local_time, "local_time"),
         check.seconds(exact_time, "exact_time"),
+        check.seconds(optimum_time, "optimum_time"),
     )
     unknown = sorted(set(families or ()) - set(PAPER_FAMILIES))
     if unknown:
@@ -180,6 +186,7 @@ def table1(
             "pairing": [],
             "local_both": [],
             "exact_both": [],
+            "optimum": [],
         }
         solvers = [("local_both", "local", local_time)] if improved else []
         solvers += [("exact_both", "exact", exact_time)] if exact else []
@@ -209,6 +216,8 @@ def table1(
                         )
                     )
                 )
+            if optimum:
+                per_set["optimum"].append(_optimum(points, seed + 1000 * s, optimum_time))
         row: dict[str, Any] = {
             "family": name,
             "n": family.n,
@@ -217,11 +226,44 @@ def table1(
             "iterations": iterations,
             "paper": paper.to_json(),
         }
+        proofs = per_set.pop("optimum")
         for key, measured in per_set.items():
             if measured:
                 row[key] = _mean_rows(measured)
+        if proofs:
+            row["optimum"] = _proven(proofs, row)
         rows.append(row)
     return rows
+
+
+def _optimum(points, seed: int, seconds: float) -> dict[str, Any]:
+    from exactquads.optimum import maximum_quadrangulation
+
+    found = maximum_quadrangulation(points, time_limit=seconds, seed=seed)
+    stats = found.stats
+    return {
+        "quads": len(found.quads), "bound": stats.bound, "status": stats.status,
+        "bound_by": stats.proof["bound_by"], "full": stats.full,
+    }  # fmt: skip
+
+
+def _proven(proofs: list[dict[str, Any]], row: dict[str, Any]) -> dict[str, Any]:
+    """The optimum's column: mean quads and bound, optimal sets, the kinds of
+    proof, and each method's mean gap to the bound."""
+    bound = float(np.mean([p["bound"] for p in proofs]))
+    kinds = sorted({p["bound_by"] for p in proofs})
+    return {
+        "quads": float(np.mean([p["quads"] for p in proofs])),
+        "bound": bound,
+        "optimal": sum(p["status"] == "optimal" for p in proofs),
+        "proof": "+".join(kinds),
+        "sets": proofs,
+        "gaps": {
+            key: bound - row[key]["quads"]
+            for key in ("quads", "pairing", "local_both", "exact_both")
+            if key in row
+        },
+    }
 
 
 def _cells(values: dict[str, Any] | None) -> list[str]:
@@ -263,6 +305,10 @@ def format_table1(rows: list[dict[str, Any]]) -> str:
     ]
     for _, title in extra:
         header += [f"{title} rate", "f", "α/β/e"]
+    proven = any("optimum" in row for row in rows)
+    if proven:
+        header += ["optimum (quads/bound)", "proof", "gap QUADs", "gap pairing"]
+        header += [f"gap {title}" for _, title in extra]
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     for row in rows:
         cells = [row["family"], str(row["n"])]
@@ -270,8 +316,25 @@ def format_table1(rows: list[dict[str, Any]]) -> str:
         cells += _cells(row.get("pairing")) + _cells(row["paper"]["pairing"])
         for key, _ in extra:
             cells += _cells(row.get(key))
+        if proven:
+            cells += _optimum_cells(
+                row.get("optimum"), ["quads", "pairing"] + [k for k, _ in extra]
+            )
         lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines)
+
+
+def _optimum_cells(values: dict[str, Any] | None, methods: list[str]) -> list[str]:
+    if not values:
+        return [""] * (2 + len(methods))
+    sets = len(values["sets"])
+    if values["optimal"] == sets:
+        found = f"{values['quads']:g} optimal"
+    else:
+        found = f"{values['quads']:g}/{values['bound']:g}"
+        found += f" ({values['optimal']} of {sets} optimal)" if sets > 1 else ""
+    gaps = [f"{values['gaps'][k]:.1f}" if k in values["gaps"] else "" for k in methods]
+    return [found, values["proof"]] + gaps
 
 
 # --------------------------------------------------------------------- figures
