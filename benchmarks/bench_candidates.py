@@ -8,7 +8,7 @@ threaded), each as a ratio to CGAL's own bulk insertion:
 
 - insert: ``Delaunay_triangulation_3.insert(list of Point_3)``;
 - points: building that list of ``Point_3`` from numpy;
-- extract: finite cells to an (m, 4) index array (``lifting._tetrahedra_of``);
+- extract: finite cells to an (m, 4) index array (``cgal._tetrahedra_of``);
 - project: exact classification and CCW ordering (``project_tetrahedra``);
 - dedup: distinct quads over the K iterations (the library's distinct set,
   ``distinct.distinct_quads``: one int64 key per quad, batched merges);
@@ -37,7 +37,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # run from a checkout
 from exactquads.geometry.points import as_point_set  # noqa: E402
-from exactquads.quads import distinct, lifting  # noqa: E402
+from exactquads.quads import cgal, closest_pair, distinct, lifting  # noqa: E402  # noqa: E402
 from exactquads.quads.projection import project_tetrahedra  # noqa: E402
 from exactquads.quads.tetra import tetra_candidates  # noqa: E402
 from exactquads.quads.validity import empty_mask  # noqa: E402
@@ -51,7 +51,7 @@ def stages(n: int, iterations: int, seed: int) -> dict[str, float]:
     from CGAL.CGAL_Triangulation_3 import Delaunay_triangulation_3
 
     ps = as_point_set(np.random.default_rng(seed).random((n, 2)))
-    c = lifting.closest_pair_distance(ps.ints)
+    c = closest_pair.closest_pair_distance(ps.ints)
     seconds = dict.fromkeys(STAGES, 0.0)
     found, tetrahedra = [], 0
     for child in np.random.SeedSequence(seed).spawn(iterations):
@@ -63,7 +63,7 @@ def stages(n: int, iterations: int, seed: int) -> dict[str, float]:
         tri = Delaunay_triangulation_3()
         tri.insert(points)
         t2 = time.process_time()
-        tetra = lifting._tetrahedra_of(tri, xyz)
+        tetra = cgal._tetrahedra_of(tri, xyz)
         t3 = time.process_time()
         _, quads = project_tetrahedra(ps, tetra)
         t4 = time.process_time()

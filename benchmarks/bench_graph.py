@@ -27,7 +27,9 @@ import numpy as np
 from exactquads.geometry.points import as_point_set
 from exactquads.geometry.predicates import convex_quads
 from exactquads.quads import graph
-from exactquads.quads.lifting import closest_pair_distance, delaunay_tetrahedra, random_heights
+from exactquads.quads.cgal import delaunay_tetrahedra
+from exactquads.quads.closest_pair import closest_pair_distance
+from exactquads.quads.lifting import random_heights
 from exactquads.quads.validity import valid_mask
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -1,4 +1,4 @@
-"""Benchmark of exactquads.quads.lifting: CGAL insertion vs. index extraction, same run.
+"""Benchmark of exactquads.quads.cgal: CGAL insertion vs. index extraction, same run.
 
 Run ``python benchmarks/bench_lifting.py [n ...]`` (default 1e4 and 1e5 uniform
 points in the unit square, integer-scaled, lifted with random heights).  Prints
@@ -16,7 +16,12 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # run from a checkout
-from exactquads.quads import lifting  # noqa: E402
+from exactquads.quads import (  # noqa: E402
+    capped_writes,
+    cgal,
+    closest_pair,
+    lifting,  # noqa: E402
+)
 
 
 def _timed(f, *args):
@@ -32,7 +37,7 @@ def bench(n: int, repeats: int = 3, seed: int = 0) -> dict[str, float]:
 
     rng = np.random.default_rng(seed)
     xy = np.unique(rng.integers(0, 2**30, size=(n, 2)), axis=0)
-    t_cp, c2 = _timed(lifting.closest_pair_squared, xy)
+    t_cp, c2 = _timed(closest_pair.closest_pair_squared, xy)
     h = lifting.random_heights(len(xy), c2**0.5, rng)
     xyz = np.column_stack([xy.astype(np.float64), h])
     rows: dict[str, list[float]] = {k: [] for k in ("points", "insert", "extract", "call")}
@@ -44,13 +49,13 @@ def bench(n: int, repeats: int = 3, seed: int = 0) -> dict[str, float]:
         tri = Delaunay_triangulation_3()
         tri.insert(pts)
         t2 = time.perf_counter()
-        tets = lifting._tetrahedra_of(tri, xyz)
+        tets = cgal._tetrahedra_of(tri, xyz)
         t3 = time.perf_counter()
         rows["points"].append(t1 - t0)
         rows["insert"].append(t2 - t1)
         rows["extract"].append(t3 - t2)
         del tri, pts
-        t_call, tets2 = _timed(lifting.delaunay_tetrahedra, xyz)
+        t_call, tets2 = _timed(cgal.delaunay_tetrahedra, xyz)
         rows["call"].append(t_call)
         assert np.array_equal(tets, tets2) or len(tets) == len(tets2)
         m = len(tets)
@@ -75,7 +80,7 @@ def bench_2d(n: int, repeats: int = 3, seed: int = 0) -> dict[str, float]:
         tri = Delaunay_triangulation_2()
         tri.insert(pts)
         t1 = time.perf_counter()
-        lifting._triangles_of(tri, xy)
+        cgal._triangles_of(tri, xy)
         t2 = time.perf_counter()
         ins.append(t1 - t0)
         ext.append(t2 - t1)
@@ -86,23 +91,23 @@ def bench_write(n: int, repeats: int = 15, seed: int = 0) -> dict[str, float]:
     """Minimum seconds of one Triangulation_3 write, whole and capped (alternating).
 
     The capped write (a file-size limit just past the part that is read) is
-    what processes that call ``lifting.allow_capped_writes()`` get; a library
+    what processes that call ``capped_writes.allow_capped_writes()`` get; a library
     in a caller's process writes the whole file.
     """
     rng = np.random.default_rng(seed)
     xy = np.unique(rng.integers(0, 2**30, size=(n, 2)), axis=0)
-    c = lifting.closest_pair_squared(xy) ** 0.5
+    c = closest_pair.closest_pair_squared(xy) ** 0.5
     xyz = np.column_stack([xy.astype(np.float64), lifting.random_heights(len(xy), c, rng)])
-    tri = lifting._delaunay_3(xyz)
-    bound = lifting._tds3_prefix(tri)
+    tri = cgal._delaunay_3(xyz)
+    bound = cgal._tds3_prefix(tri)
     times: dict[str, list[float]] = {"plain": [], "capped": []}
-    previous = lifting.allow_capped_writes()
+    previous = capped_writes.allow_capped_writes()
     try:
         for _ in range(repeats):
-            times["plain"].append(_timed(lifting._write_and_read, tri)[0])
-            times["capped"].append(_timed(lifting._write_and_read, tri, bound)[0])
+            times["plain"].append(_timed(cgal._write_and_read, tri)[0])
+            times["capped"].append(_timed(cgal._write_and_read, tri, bound)[0])
     finally:
-        lifting.allow_capped_writes(previous)
+        capped_writes.allow_capped_writes(previous)
     return {key: min(values) for key, values in times.items()}
 
 

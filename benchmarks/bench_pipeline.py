@@ -4,7 +4,7 @@ For each n (uniform integer points, K liftings, greedy MIS, tetra candidates) a
 fresh subprocess runs :func:`exactquads.quadrangulate` and reports its wall and
 CPU seconds, the seconds per stage (``stats["timings"]``), its peak resident
 memory (``resource.getrusage``, so one size per process) and, in the same
-process, the CGAL insertion time alone: ``lifting._delaunay_3`` (bulk insert,
+process, the CGAL insertion time alone: ``cgal._delaunay_3`` (bulk insert,
 no extraction) on lifted copies of the same points, timed on
 ``--insert-samples`` liftings and scaled to K.  Then the ratio total /
 insertion (target at n = 1e4, K = 100: at most 4) and the growth
@@ -43,7 +43,7 @@ def measure(n: int, iterations: int, seed: int, samples: int, workers: int = 1) 
 
     from exactquads import quadrangulate
     from exactquads.geometry.points import as_point_set
-    from exactquads.quads import lifting
+    from exactquads.quads import cgal, closest_pair, lifting
 
     points = np.random.default_rng(seed).integers(0, 2**24, size=(n, 2))
     wall, cpu = time.perf_counter(), time.process_time()
@@ -57,14 +57,14 @@ def measure(n: int, iterations: int, seed: int, samples: int, workers: int = 1) 
     children = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss * 1024
 
     ps = as_point_set(points)
-    c = lifting.closest_pair_distance(ps.ints)
+    c = closest_pair.closest_pair_distance(ps.ints)
     rng = np.random.default_rng(seed + 1)
     samples = max(1, min(samples, iterations))
     insert = []
     for _ in range(samples):
         xyz = np.column_stack([ps.floats, lifting.random_heights(ps.n, c, rng)])
         clock = time.perf_counter()
-        lifting._delaunay_3(xyz)
+        cgal._delaunay_3(xyz)
         insert.append(time.perf_counter() - clock)
     insertion = float(np.mean(insert)) * iterations
     return {

@@ -28,7 +28,7 @@ from exactquads.io import plot
 from exactquads.mesh import complete_mesh
 from exactquads.paper import pointsets
 from exactquads.paper.experiments import demo_points
-from exactquads.quads import graph, lifting
+from exactquads.quads import cgal, closest_pair, graph, lifting
 from exactquads.quads.classification import Projection
 from exactquads.quads.projection import project_tetrahedra
 from exactquads.quads.tetra import tetra_candidates
@@ -95,9 +95,9 @@ def tutorial() -> None:
 
     # step 1, one lifting: the same heights as iteration 0 of tetra_candidates(seed=1)
     child = np.random.SeedSequence(LIFT_SEED).spawn(1)[0]
-    c = lifting.closest_pair_distance(ps.ints)
+    c = closest_pair.closest_pair_distance(ps.ints)
     heights = lifting.random_heights(ps.n, c, np.random.default_rng(child))
-    tetrahedra = lifting.delaunay_tetrahedra(np.column_stack([ps.floats, heights]))
+    tetrahedra = cgal.delaunay_tetrahedra(np.column_stack([ps.floats, heights]))
     kinds, quads = project_tetrahedra(ps, tetrahedra)
     valid = valid_mask(ps, quads)
     triangle_rows = tetrahedra[kinds == Projection.TRIANGLE]

@@ -180,7 +180,7 @@ def _constrained_triangles(ps: PointSet, edges: np.ndarray) -> np.ndarray:
     """CGAL's constrained Delaunay triangulation when it sees the true points, else
     the exact one of :mod:`exactquads.geometry.triangulation` (any magnitude)."""
     if ps.float_exact:
-        from exactquads.quads.lifting import constrained_triangles
+        from exactquads.quads.cgal import constrained_triangles
 
         return constrained_triangles(ps.floats, edges)
     return constrained_triangulation(ps, edges)

@@ -91,7 +91,7 @@ def test_cgal_is_imported_by_one_module() -> None:
         for name, path in MODULES.items()
         if any(m == "CGAL" or m.startswith("CGAL.") for m in imports_of(path))
     )
-    assert importers == ["exactquads.quads.lifting"]
+    assert importers == ["exactquads.quads.cgal"]
 
 
 def test_geometry_and_mis_are_independent_of_each_other() -> None:

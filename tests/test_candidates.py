@@ -22,7 +22,7 @@ from exactquads.errors import InputError
 from exactquads.geometry.image import float_image
 from exactquads.geometry.points import as_point_set
 from exactquads.paper import pointsets
-from exactquads.quads import candidates, distinct, lifting, quadkeys
+from exactquads.quads import candidates, cgal, closest_pair, distinct, lifting, quadkeys
 from exactquads.quads.allquads import all_valid_quads
 from exactquads.quads.candidates import candidate_quads
 from exactquads.quads.classification import Projection
@@ -159,7 +159,7 @@ def test_tetra_candidates_are_exactly_the_valid_projected_tetrahedra(points, rou
     seen: set[tuple[int, ...]] = set()
     first: dict[tuple[int, ...], int] = {}
     for i, h in enumerate(heights):
-        tetra = {tuple(sorted(t)) for t in lifting.delaunay_tetrahedra(lifted(ps, h)).tolist()}
+        tetra = {tuple(sorted(t)) for t in cgal.delaunay_tetrahedra(lifted(ps, h)).tolist()}
         row = result.per_iteration[i]
         assert row["tetrahedra"] == len(tetra)
         kinds = [brute_kind(P, t) for t in tetra]
@@ -190,7 +190,7 @@ def test_seed_recipe_is_spawned_children():
     points = np.concatenate([[[0, 0], [0, 1]], np.column_stack([cells // 40, cells % 40])])
     ps = as_point_set(points).distinct_view
     assert ps.unit == 1 and ps.n == ps.n_input
-    c = math.sqrt(lifting.closest_pair_squared(ps.ints))
+    c = math.sqrt(closest_pair.closest_pair_squared(ps.ints))
     children = np.random.SeedSequence(2024).spawn(4)
     heights = [
         lifting.random_heights(ps.n, c, np.random.default_rng(s), scale=2.5) for s in children
@@ -356,7 +356,7 @@ def test_pairing_candidates_are_exactly_the_valid_adjacent_pairs(points, route):
     P = distinct_coordinates(points, ps)
     found = pairing_candidates(ps)
     # CGAL triangulates the float image (the points' doubles, or a faithful stand-in)
-    triangles = lifting.delaunay_triangles_2d(float_image(ps).coordinates)
+    triangles = cgal.delaunay_triangles_2d(float_image(ps).coordinates)
     assert np.array_equal(found.triangles, triangles)
     expected = set()
     for i, j in itertools.combinations(range(len(triangles)), 2):

@@ -11,7 +11,7 @@ from oracles import convex_order, locate
 
 from exactquads import InputError, certify, quadrangulate
 from exactquads.geometry.points import as_point_set
-from exactquads.quads import candidates, lifting, tetra
+from exactquads.quads import candidates, closest_pair, lifting, tetra
 from exactquads.seeds import seed_sequence
 
 
@@ -87,7 +87,7 @@ def test_a_toy_height_law_end_to_end(registered, how):
     law = "squared" if how == "name" else squared_uniform
     ps = as_point_set(POINTS)
     found = tetra.tetra_candidates(ps, iterations=6, seed=9, heights=law, height_scale=2.0)
-    c = 2.0 * float(np.sqrt(lifting.closest_pair_squared(ps.ints)))
+    c = 2.0 * float(np.sqrt(closest_pair.closest_pair_squared(ps.ints)))
     children = seed_sequence(9).spawn(6)
     arrays = [squared_uniform(ps.floats, c, np.random.default_rng(s)) for s in children]
     given = tetra.tetra_candidates(ps, heights=np.array(arrays))  # units: ps.unit is 1

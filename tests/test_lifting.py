@@ -1,4 +1,5 @@
-"""Tests of exactquads.quads.lifting: exact closest pair, heights, CGAL index mapping."""
+"""Tests of the liftings: exact closest pair, heights, CGAL and its index mapping
+(exactquads.quads.closest_pair, lifting, cgal, tdsfile, vertex_rows, capped_writes)."""
 
 from __future__ import annotations
 
@@ -12,7 +13,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from exactquads.errors import InputError, PerformanceWarning
-from exactquads.quads import lifting
+from exactquads.quads import cgal, closest_pair, lifting, tdsfile, vertex_rows
+from exactquads.quads.capped_writes import allow_capped_writes
 
 # ---------------------------------------------------------------------------
 # Helpers written independently of the module under test
@@ -48,8 +50,8 @@ def as_sorted(a: np.ndarray) -> list[tuple[int, ...]]:
 def check_tetrahedra(xyz: np.ndarray) -> np.ndarray:
     """Fast route equals slow route on one CGAL triangulation; structural checks."""
     xyz = np.asarray(xyz, dtype=np.float64)
-    tri = lifting._delaunay_3(xyz)
-    fast = lifting._tetrahedra_of(tri, xyz)
+    tri = cgal._delaunay_3(xyz)
+    fast = cgal._tetrahedra_of(tri, xyz)
     assert fast.dtype == np.int64 and fast.ndim == 2 and fast.shape[1] == 4
     if tri.dimension() < 3:
         assert fast.shape == (0, 4)
@@ -73,8 +75,8 @@ def check_tetrahedra(xyz: np.ndarray) -> np.ndarray:
 def check_triangles(xy: np.ndarray) -> np.ndarray:
     """Same checks for the 2D Delaunay triangulation."""
     xy = np.asarray(xy, dtype=np.float64)
-    tri = lifting._delaunay_2(xy)
-    fast = lifting._triangles_of(tri, xy)
+    tri = cgal._delaunay_2(xy)
+    fast = cgal._triangles_of(tri, xy)
     assert fast.dtype == np.int64 and fast.ndim == 2 and fast.shape[1] == 3
     if tri.dimension() < 2:
         assert fast.shape == (0, 3)
@@ -146,7 +148,7 @@ def test_tetrahedra_negative_zero_merged():
 )
 def test_tetrahedra_degenerate_give_none(xyz):
     assert check_tetrahedra(xyz).shape == (0, 4)
-    assert lifting.delaunay_tetrahedra(xyz).shape == (0, 4)
+    assert cgal.delaunay_tetrahedra(xyz).shape == (0, 4)
 
 
 def test_tetrahedra_cospherical():
@@ -169,7 +171,7 @@ def test_tetrahedra_public_api_and_volume():
 
     rng = np.random.default_rng(7)
     xyz = rng.random((300, 3))
-    tets = lifting.delaunay_tetrahedra(xyz)
+    tets = cgal.delaunay_tetrahedra(xyz)
     p = xyz[tets]
     vol = np.einsum("ij,ij->i", p[:, 1] - p[:, 0], np.cross(p[:, 2] - p[:, 0], p[:, 3] - p[:, 0]))
     assert (vol > 0).all()  # CGAL cells are positively oriented
@@ -179,13 +181,13 @@ def test_tetrahedra_public_api_and_volume():
 @pytest.mark.parametrize("bad", [np.zeros((3, 2)), np.array([[0.0, 0, np.nan]] * 5)])
 def test_tetrahedra_bad_input(bad):
     with pytest.raises(InputError):
-        lifting.delaunay_tetrahedra(bad)
+        cgal.delaunay_tetrahedra(bad)
 
 
 def test_mapping_detects_mismatch():
     coords = np.array([[0.0, 0], [1, 0], [0, 1]])
     with pytest.raises(ValueError):
-        lifting._rows_of_vertices(np.array([[0.0, 0], [1, 0], [0, 2]]), coords)
+        vertex_rows.rows_of_vertices(np.array([[0.0, 0], [1, 0], [0, 2]]), coords)
 
 
 @settings(max_examples=25, deadline=None)
@@ -201,20 +203,20 @@ def test_row_index_matches_the_sort_route(n, seed, shape):
         xy = np.array([(i, j) for i in range(k) for j in range(k)], dtype=np.float64)[:n]
     else:
         xy = np.column_stack([np.arange(n), 3 * np.arange(n) + 1]).astype(np.float64)
-    index = lifting.RowIndex(xy)
+    index = vertex_rows.RowIndex(xy)
     assert index.ok
     xyz = np.column_stack([xy, rng.random(len(xy))])
-    tri = lifting._delaunay_3(xyz)
+    tri = cgal._delaunay_3(xyz)
     if tri.dimension() == 3:
-        lines, _ = lifting._parse_tds3_file(lifting._write_and_read(tri), 3)
+        lines, _ = tdsfile.parse_tds3_file(cgal._write_and_read(tri), 3)
         verts = lines.floats()
         xy_int = lines.int_xy()  # the fast exact read of x and y
         assert xy_int is not None and xy_int.dtype == np.int64
         assert [[int(v) for v in r] for r in verts[:, :2]] == xy_int.tolist()
-        assert np.array_equal(index.rows_of(xy_int), lifting._rows_of_vertices(verts, xyz))
-    fast = lifting.delaunay_tetrahedra(xyz, index=index)
-    assert np.array_equal(fast, lifting._tetrahedra_of(tri, xyz)) or as_sorted(fast) == as_sorted(
-        lifting.delaunay_tetrahedra(xyz)
+        assert np.array_equal(index.rows_of(xy_int), vertex_rows.rows_of_vertices(verts, xyz))
+    fast = cgal.delaunay_tetrahedra(xyz, index=index)
+    assert np.array_equal(fast, cgal._tetrahedra_of(tri, xyz)) or as_sorted(fast) == as_sorted(
+        cgal.delaunay_tetrahedra(xyz)
     )
 
 
@@ -232,8 +234,8 @@ def test_int_xy_reads_integer_coordinates_exactly_or_declines(xy, exact):
     """_VertexLines.int_xy equals the float parse on integer coordinates and
     returns None on anything it cannot read as plain digits."""
     xyz = np.column_stack([np.array(xy, dtype=np.float64), [0.1, 0.7, 0.3, 0.9, 0.2]])
-    tri = lifting._delaunay_3(xyz)
-    lines, _ = lifting._parse_tds3_file(lifting._write_and_read(tri), 3)
+    tri = cgal._delaunay_3(xyz)
+    lines, _ = tdsfile.parse_tds3_file(cgal._write_and_read(tri), 3)
     got = lines.int_xy()
     if exact:
         assert got is not None
@@ -244,11 +246,11 @@ def test_int_xy_reads_integer_coordinates_exactly_or_declines(xy, exact):
 
 
 def test_row_index_refuses_what_it_cannot_key_exactly():
-    assert not lifting.RowIndex(np.array([[0.5, 0.0], [1.0, 2.0]])).ok  # not integers
-    assert not lifting.RowIndex(np.array([[0.0, 0.0], [2.0**30, 1.0]])).ok  # too large
-    assert not lifting.RowIndex(np.array([[1.0, 2.0], [3.0, 4.0], [1.0, 2.0]])).ok  # duplicate
-    assert not lifting.RowIndex(np.array([[np.nan, 0.0]])).ok
-    index = lifting.RowIndex(np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]]))
+    assert not vertex_rows.RowIndex(np.array([[0.5, 0.0], [1.0, 2.0]])).ok  # not integers
+    assert not vertex_rows.RowIndex(np.array([[0.0, 0.0], [2.0**30, 1.0]])).ok  # too large
+    assert not vertex_rows.RowIndex(np.array([[1.0, 2.0], [3.0, 4.0], [1.0, 2.0]])).ok  # duplicate
+    assert not vertex_rows.RowIndex(np.array([[np.nan, 0.0]])).ok
+    index = vertex_rows.RowIndex(np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]]))
     xy = np.array([[0, 0], [1, 0], [0, 1]])
     assert index.rows_of(xy[[2, 0, 1]]).tolist() == [2, 0, 1]
     for bad in (xy[[2, 0]], xy[[2, 2, 1]], xy + [1, 0], xy - [2**30, 0]):
@@ -258,9 +260,9 @@ def test_row_index_refuses_what_it_cannot_key_exactly():
     pts = np.random.default_rng(1).integers(0, 50, (60, 2)).astype(np.float64)
     pts = np.unique(pts, axis=0)
     lifted = np.column_stack([pts, np.random.default_rng(2).random(len(pts))])
-    wrong = lifting.RowIndex(pts[::-1][: len(pts) - 1])  # one row short: never matches
-    assert as_sorted(lifting.delaunay_tetrahedra(lifted, index=wrong)) == as_sorted(
-        lifting.delaunay_tetrahedra(lifted)
+    wrong = vertex_rows.RowIndex(pts[::-1][: len(pts) - 1])  # one row short: never matches
+    assert as_sorted(cgal.delaunay_tetrahedra(lifted, index=wrong)) == as_sorted(
+        cgal.delaunay_tetrahedra(lifted)
     )
 
 
@@ -286,17 +288,17 @@ def test_malformed_vertex_lines_raise_and_the_slow_route_answers(how, monkeypatc
     rng = np.random.default_rng(4)
     xy = rng.choice(1000, size=(40, 2), replace=False).astype(np.float64)
     xyz = np.column_stack([xy, rng.random(40)])
-    good = lifting._write_and_read(lifting._delaunay_3(xyz))
-    lifting._parse_tds3_file(good, 3)  # the unharmed file parses
+    good = cgal._write_and_read(cgal._delaunay_3(xyz))
+    tdsfile.parse_tds3_file(good, 3)  # the unharmed file parses
     for bad in (_corrupt_vertex_section(good, how), good[: len(good) // 8]):
         with pytest.raises(ValueError):
-            lifting._parse_tds3_file(bad, 3)
-    expected = as_sorted(lifting.delaunay_tetrahedra(xyz, index=lifting.RowIndex(xy)))
+            tdsfile.parse_tds3_file(bad, 3)
+    expected = as_sorted(cgal.delaunay_tetrahedra(xyz, index=vertex_rows.RowIndex(xy)))
     monkeypatch.setattr(
-        lifting, "_write_and_read", lambda tri, needed=None: _corrupt_vertex_section(good, how)
+        cgal, "_write_and_read", lambda tri, needed=None: _corrupt_vertex_section(good, how)
     )
     with pytest.warns(PerformanceWarning):
-        assert as_sorted(lifting.delaunay_tetrahedra(xyz, index=lifting.RowIndex(xy))) == expected
+        assert as_sorted(cgal.delaunay_tetrahedra(xyz, index=vertex_rows.RowIndex(xy))) == expected
 
 
 def test_long_vertex_lines_are_found_by_the_second_scan():
@@ -305,8 +307,8 @@ def test_long_vertex_lines_are_found_by_the_second_scan():
     rng = np.random.default_rng(6)
     xy = -(2**29) - rng.choice(2**29, size=(50, 2), replace=False).astype(np.float64)
     xyz = np.column_stack([xy, 1e-5 + 1e-6 * rng.random(50)])
-    data = lifting._write_and_read(lifting._delaunay_3(xyz))
-    lines, _ = lifting._parse_tds3_file(data, 3)
+    data = cgal._write_and_read(cgal._delaunay_3(xyz))
+    lines, _ = tdsfile.parse_tds3_file(data, 3)
     assert lines.stop - lines.start > 50 * (12 * 3 + 8)  # beyond the first guess
     assert lines.int_xy().tolist() == lines.floats()[:, :2].astype(np.int64).tolist()
     assert sorted(map(tuple, lines.floats().tolist())) == sorted(map(tuple, xyz.tolist()))
@@ -340,20 +342,20 @@ def test_capped_write_keeps_all_the_parser_reads(n, kind, seed):
         "mixed signs": lambda: rng.standard_normal((n, 2)) * 1e-7,
     }[kind]()
     xyz = np.column_stack([xy, rng.random(n) * 10.0 ** rng.integers(-300, 300)])
-    tri = lifting._delaunay_3(xyz)
-    whole = lifting._write_and_read(tri)
-    bound = lifting._tds3_prefix(tri)
+    tri = cgal._delaunay_3(xyz)
+    whole = cgal._write_and_read(tri)
+    bound = cgal._tds3_prefix(tri)
     assert bound >= _first_neighbour_end(whole)
     limit = resource.getrlimit(resource.RLIMIT_FSIZE)
-    previous = lifting.allow_capped_writes()  # as in the package's own processes
+    previous = allow_capped_writes()  # as in the package's own processes
     try:
-        capped = lifting._write_and_read(tri, bound)
+        capped = cgal._write_and_read(tri, bound)
     finally:
-        lifting.allow_capped_writes(previous)
+        allow_capped_writes(previous)
     assert resource.getrlimit(resource.RLIMIT_FSIZE) == limit
     assert whole.startswith(capped) and len(capped) >= _first_neighbour_end(whole)
-    lines, cells = lifting._parse_tds3_file(capped, 3)
-    whole_lines, whole_cells = lifting._parse_tds3_file(whole, 3)
+    lines, cells = tdsfile.parse_tds3_file(capped, 3)
+    whole_lines, whole_cells = tdsfile.parse_tds3_file(whole, 3)
     assert np.array_equal(cells, whole_cells)
     assert np.array_equal(lines.floats(), whole_lines.floats())
 
@@ -361,9 +363,9 @@ def test_capped_write_keeps_all_the_parser_reads(n, kind, seed):
 @pytest.fixture
 def capped_writes():
     """This test process allows capped writes (as the package's own processes do)."""
-    previous = lifting.allow_capped_writes()
+    previous = allow_capped_writes()
     yield
-    lifting.allow_capped_writes(previous)
+    allow_capped_writes(previous)
 
 
 def test_capped_write_stops_early_only_when_no_other_thread_runs(capped_writes):
@@ -372,10 +374,10 @@ def test_capped_write_stops_early_only_when_no_other_thread_runs(capped_writes):
     alive nothing is capped, since the limit is process-wide."""
     rng = np.random.default_rng(8)
     xy = rng.choice(10**6, size=(3000, 2), replace=False).astype(np.float64)
-    tri = lifting._delaunay_3(np.column_stack([xy, rng.random(3000)]))
-    whole = lifting._write_and_read(tri)
-    bound = lifting._tds3_prefix(tri)
-    capped = lifting._write_and_read(tri, bound)
+    tri = cgal._delaunay_3(np.column_stack([xy, rng.random(3000)]))
+    whole = cgal._write_and_read(tri)
+    bound = cgal._tds3_prefix(tri)
+    capped = cgal._write_and_read(tri, bound)
     if threading.active_count() == 1:
         assert len(capped) == bound < len(whole) - tri.number_of_cells()
     else:
@@ -384,7 +386,7 @@ def test_capped_write_stops_early_only_when_no_other_thread_runs(capped_writes):
     other = threading.Thread(target=release.wait)
     other.start()
     try:
-        assert lifting._write_and_read(tri, bound) == whole
+        assert cgal._write_and_read(tri, bound) == whole
     finally:
         release.set()
         other.join()
@@ -403,9 +405,9 @@ def test_the_callers_file_size_limit_is_never_touched(monkeypatch):
     monkeypatch.setattr(resource, "setrlimit", lambda *args: calls.append(args))
     limit = resource.getrlimit(resource.RLIMIT_FSIZE)
     xyz = _uniform_lift(3000, 3)
-    tri = lifting._delaunay_3(xyz)
-    assert len(lifting._write_and_read(tri, lifting._tds3_prefix(tri))) > lifting._tds3_prefix(tri)
-    lifting.delaunay_tetrahedra(xyz)
+    tri = cgal._delaunay_3(xyz)
+    assert len(cgal._write_and_read(tri, cgal._tds3_prefix(tri))) > cgal._tds3_prefix(tri)
+    cgal.delaunay_tetrahedra(xyz)
     from exactquads.quads.tetra import tetra_candidates
 
     tetra_candidates(xyz[:200, :2].astype(np.int64), iterations=2, seed=0)
@@ -422,13 +424,13 @@ def test_capped_writes_in_owned_workers_give_the_same_candidates():
     points = _uniform_lift(2000, 5)[:, :2].astype(np.int64)
     limit = resource.getrlimit(resource.RLIMIT_FSIZE)
     serial = tetra_candidates(points, iterations=3, seed=1)
-    with ProcessPoolExecutor(2, initializer=lifting.allow_capped_writes) as pool:
+    with ProcessPoolExecutor(2, initializer=allow_capped_writes) as pool:
         parallel = tetra_candidates(points, iterations=3, seed=1, executor=pool)
-        assert all(pool.map(lifting.allow_capped_writes, [True, True]))  # they were on
+        assert all(pool.map(allow_capped_writes, [True, True]))  # they were on
     assert np.array_equal(serial.quads, parallel.quads)
     assert np.array_equal(serial.first_iteration, parallel.first_iteration)
     assert resource.getrlimit(resource.RLIMIT_FSIZE) == limit
-    assert lifting.allow_capped_writes(False) is False  # still off here
+    assert allow_capped_writes(False) is False  # still off here
 
 
 def test_an_unreadable_file_is_a_visible_slow_route(monkeypatch):
@@ -438,27 +440,27 @@ def test_an_unreadable_file_is_a_visible_slow_route(monkeypatch):
 
     xyz = _uniform_lift(300, 7)
     points = xyz[:, :2].astype(np.int64)
-    expected = as_sorted(lifting.delaunay_tetrahedra(xyz))
+    expected = as_sorted(cgal.delaunay_tetrahedra(xyz))
     fast = tetra_candidates(points, iterations=2, seed=4)
     assert fast.stats["totals"]["slow_reads"] == 0
-    real = lifting._write_and_read
-    monkeypatch.setattr(lifting, "_write_and_read", lambda tri, needed=None: real(tri)[:1000])
+    real = cgal._write_and_read
+    monkeypatch.setattr(cgal, "_write_and_read", lambda tri, needed=None: real(tri)[:1000])
     with pytest.warns(PerformanceWarning, match="iterating CGAL's cells"):
-        assert as_sorted(lifting.delaunay_tetrahedra(xyz)) == expected
+        assert as_sorted(cgal.delaunay_tetrahedra(xyz)) == expected
     with pytest.warns(PerformanceWarning, match="2 triangulation"):
         slow = tetra_candidates(points, iterations=2, seed=4)
     assert [row["slow_reads"] for row in slow.per_iteration] == [1, 1]
     assert np.array_equal(slow.quads, fast.quads)
     with pytest.warns(PerformanceWarning, match="delaunay_triangles_2d"):
-        lifting.delaunay_triangles_2d(xyz[:, :2])
+        cgal.delaunay_triangles_2d(xyz[:, :2])
 
 
 @pytest.mark.parametrize("text", [b"", b"1 2", b"1 2 ", b"1 2\n"])
 def test_parse_numbers_refuses_short_input(text):
     """Three numbers asked of fewer: ValueError, never made-up values."""
     with pytest.raises(ValueError):
-        lifting._parse_numbers(text, 0, 3, np.int64)
-    assert lifting._parse_numbers(b"7 1 2 3 4", 1, 3, np.int64).tolist() == [1, 2, 3]
+        tdsfile._parse_numbers(text, 0, 3, np.int64)
+    assert tdsfile._parse_numbers(b"7 1 2 3 4", 1, 3, np.int64).tolist() == [1, 2, 3]
 
 
 def test_cells_cut_short_raise():
@@ -466,13 +468,13 @@ def test_cells_cut_short_raise():
     neighbour index after them) is refused, never read as shorter numbers."""
     rng = np.random.default_rng(9)
     xyz = np.column_stack([rng.choice(500, size=(30, 2), replace=False), rng.random(30)])
-    whole = lifting._write_and_read(lifting._delaunay_3(xyz.astype(np.float64)))
+    whole = cgal._write_and_read(cgal._delaunay_3(xyz.astype(np.float64)))
     end = _first_neighbour_end(whole)
     first = len(whole[:end].rsplit(b"\n", 1)[1])  # the first neighbour index's digits
     for cut in (end - first - 1, end - first - 2):  # after the last cell; inside its last index
         with pytest.raises(ValueError):
-            lifting._parse_tds3_file(whole[:cut], 3)
-    lifting._parse_tds3_file(whole[:end], 3)
+            tdsfile.parse_tds3_file(whole[:cut], 3)
+    tdsfile.parse_tds3_file(whole[:end], 3)
 
 
 # ---------------------------------------------------------------------------
@@ -495,7 +497,7 @@ def test_triangles_grid_with_duplicates(a, b, seed):
     xy = g[rng.permutation(np.r_[np.arange(len(g)), rng.integers(0, len(g), 5)])]
     tris = check_triangles(xy)
     assert len(tris) == (0 if min(a, b) == 1 else 2 * (a - 1) * (b - 1))
-    assert len(lifting.delaunay_triangles_2d(xy)) == len(tris)
+    assert len(cgal.delaunay_triangles_2d(xy)) == len(tris)
 
 
 @pytest.mark.parametrize(
@@ -503,7 +505,7 @@ def test_triangles_grid_with_duplicates(a, b, seed):
     [np.zeros((0, 2)), np.array([[1.0, 2]]), np.array([[0.0, 0]] * 4), np.c_[range(6), range(6)]],
 )
 def test_triangles_degenerate(xy):
-    assert lifting.delaunay_triangles_2d(np.asarray(xy, dtype=float)).shape == (0, 3)
+    assert cgal.delaunay_triangles_2d(np.asarray(xy, dtype=float)).shape == (0, 3)
 
 
 # ---------------------------------------------------------------------------
@@ -535,7 +537,7 @@ coord = st.one_of(
 @settings(max_examples=150)
 @given(st.lists(st.tuples(coord, coord), min_size=2, max_size=60, unique=True))
 def test_closest_pair_random(pts):
-    assert lifting.closest_pair_squared(to_array(pts)) == brute_closest(pts)
+    assert closest_pair.closest_pair_squared(to_array(pts)) == brute_closest(pts)
 
 
 @settings(max_examples=100)
@@ -547,45 +549,45 @@ def test_closest_pair_random(pts):
 def test_closest_pair_offset_and_scale(pts, offset, scale):
     """Huge offsets with small spread (sweep fallback), huge scales (float path)."""
     pts = [(offset + scale * x, offset - scale * y) for x, y in pts]
-    assert lifting.closest_pair_squared(to_array(pts)) == brute_closest(pts)
+    assert closest_pair.closest_pair_squared(to_array(pts)) == brute_closest(pts)
 
 
 @settings(max_examples=60)
 @given(st.lists(st.tuples(coord, coord), min_size=2, max_size=60, unique=True))
 def test_closest_pair_sweep_directly(pts):
     xs, ys = [p[0] for p in pts], [p[1] for p in pts]
-    assert lifting._closest_pair_squared_sweep(xs, ys) == brute_closest(pts)
+    assert closest_pair._closest_pair_squared_sweep(xs, ys) == brute_closest(pts)
 
 
 @pytest.mark.parametrize("k", [2, 3, 10, 40])
 def test_closest_pair_grids(k):
     for s in (1, 3, 2**35, 2**66 + 1):
         pts = [(s * i, s * j) for i in range(k) for j in range(k)]
-        assert lifting.closest_pair_squared(to_array(pts)) == s * s
+        assert closest_pair.closest_pair_squared(to_array(pts)) == s * s
     pts = [(i, 0) for i in range(k)] + [(0, 10**30)]
-    assert lifting.closest_pair_squared(to_array(pts)) == 1
+    assert closest_pair.closest_pair_squared(to_array(pts)) == 1
 
 
 def test_closest_pair_duplicates_and_errors():
-    assert lifting.closest_pair_squared(np.array([[1, 2], [5, 5], [1, 2]])) == 0
-    assert lifting.closest_pair_squared(to_array([(2**70, 1), (2**70, 1), (0, 0)])) == 0
-    assert lifting.closest_pair_distance(np.array([[0, 0], [3, 4]])) == 5.0
+    assert closest_pair.closest_pair_squared(np.array([[1, 2], [5, 5], [1, 2]])) == 0
+    assert closest_pair.closest_pair_squared(to_array([(2**70, 1), (2**70, 1), (0, 0)])) == 0
+    assert closest_pair.closest_pair_distance(np.array([[0, 0], [3, 4]])) == 5.0
     with pytest.raises(InputError):
-        lifting.closest_pair_squared(np.array([[1, 2]]))
+        closest_pair.closest_pair_squared(np.array([[1, 2]]))
     with pytest.raises(InputError):
-        lifting.closest_pair_squared(np.array([[0.5, 1.0], [2.0, 3.0]]))
+        closest_pair.closest_pair_squared(np.array([[0.5, 1.0], [2.0, 3.0]]))
     with pytest.raises(InputError):
-        lifting.closest_pair_squared(np.array([[1, 2, 3], [4, 5, 6]]))
+        closest_pair.closest_pair_squared(np.array([[1, 2, 3], [4, 5, 6]]))
 
 
 def test_closest_pair_larger_uniform():
     rng = np.random.default_rng(3)
     xy = np.unique(rng.integers(0, 10**5, size=(3000, 2)), axis=0)
-    d = lifting.closest_pair_squared(xy)
+    d = closest_pair.closest_pair_squared(xy)
     from scipy.spatial.distance import pdist
 
     assert d == int(pdist(xy, "sqeuclidean").min())  # exact here: values < 2**53
-    assert lifting._closest_pair_squared_sweep(xy[:, 0].tolist(), xy[:, 1].tolist()) == d
+    assert closest_pair._closest_pair_squared_sweep(xy[:, 0].tolist(), xy[:, 1].tolist()) == d
 
 
 # ---------------------------------------------------------------------------
@@ -635,13 +637,13 @@ def test_heights_empty_interval(c):
 def test_slow_fallback_matches_fast_route():
     rng = np.random.default_rng(11)
     xyz = rng.integers(0, 4, size=(40, 3)).astype(np.float64)  # with duplicate rows
-    tri = lifting._delaunay_3(xyz)
-    slow = lifting._extract_by_iteration(tri, tri.finite_cells(), 4, xyz)
-    assert as_sorted(slow) == as_sorted(lifting._tetrahedra_of(tri, xyz))
+    tri = cgal._delaunay_3(xyz)
+    slow = cgal._extract_by_iteration(tri, tri.finite_cells(), 4, xyz)
+    assert as_sorted(slow) == as_sorted(cgal._tetrahedra_of(tri, xyz))
     xy = rng.random((40, 2))
-    tri2 = lifting._delaunay_2(xy)
-    slow2 = lifting._extract_by_iteration(tri2, tri2.finite_faces(), 3, xy)
-    assert as_sorted(slow2) == as_sorted(lifting._triangles_of(tri2, xy))
+    tri2 = cgal._delaunay_2(xy)
+    slow2 = cgal._extract_by_iteration(tri2, tri2.finite_faces(), 3, xy)
+    assert as_sorted(slow2) == as_sorted(cgal._triangles_of(tri2, xy))
 
 
 def test_triangles_of_reads_constrained_triangulation():
@@ -653,4 +655,4 @@ def test_triangles_of_reads_constrained_triangulation():
     tri = Constrained_Delaunay_triangulation_2()
     tri.insert(pts)
     tri.insert_constraint(pts[0], pts[1])
-    assert as_sorted(lifting._triangles_of(tri, xy)) == slow_cells(tri, xy, 3)
+    assert as_sorted(cgal._triangles_of(tri, xy)) == slow_cells(tri, xy, 3)

@@ -18,7 +18,7 @@ from exactquads.errors import CertificationError, InputError
 from exactquads.geometry.points import as_point_set
 from exactquads.io.meshfile import MESH_FORMATS, file_coordinates, read_mesh, write_mesh
 from exactquads.mesh import Mesh, complete_mesh
-from exactquads.quads.lifting import constrained_triangles
+from exactquads.quads.cgal import constrained_triangles
 from exactquads.testing.strategies import lattice_circle, point_sets
 
 # ------------------------------------------------------------------ the oracle

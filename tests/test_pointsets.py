@@ -13,7 +13,7 @@ from exactquads.geometry.points import as_point_set
 from exactquads.mis import exact
 from exactquads.paper import pointsets
 from exactquads.paper.pointsets import FAMILIES, PAPER_FAMILIES
-from exactquads.quads.lifting import delaunay_triangles_2d
+from exactquads.quads.cgal import delaunay_triangles_2d
 
 
 def _rows(points) -> list[tuple]:

@@ -16,7 +16,7 @@ from hypothesis import strategies as st
 from exactquads.errors import InputError
 from exactquads.geometry.kernel import Route
 from exactquads.geometry.points import as_point_set
-from exactquads.quads import lifting, validity
+from exactquads.quads import cgal, validity
 from exactquads.quads.validity import (
     PointIndex,
     classify_quads,
@@ -180,7 +180,7 @@ def test_chunking_does_not_change_the_answer(monkeypatch):
     points = rng.integers(0, 60, (400, 2))
     ps = as_point_set(points).distinct_view
     lifted = np.column_stack([ps.floats, rng.random(ps.n)])
-    quads = lifting.delaunay_tetrahedra(lifted)  # local 4-tuples, many valid
+    quads = cgal.delaunay_tetrahedra(lifted)  # local 4-tuples, many valid
     convex, ordered, valid = classify_quads(ps, quads)
     monkeypatch.setattr(validity, "PAIRS_PER_CHUNK", 7)
     again = empty_mask(ps, ordered[convex])

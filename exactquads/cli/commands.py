@@ -32,7 +32,7 @@ def _outputs(args: argparse.Namespace) -> Outputs:
 
 def _run_quadrangulate(args: argparse.Namespace) -> int:
     from exactquads.pipeline import check_methods
-    from exactquads.quads.lifting import allow_capped_writes
+    from exactquads.quads.capped_writes import allow_capped_writes
 
     check_methods(mis=args.mis, candidates=args.candidates, heights=args.heights)
     # this run is the command's own: its liftings may cap writes (restored after,

@@ -103,7 +103,7 @@ def _silence_cancelled_futures(manager: threading.Thread | None) -> None:
 def _worker_setup(parent: int) -> None:
     """Pool initializer: default signal handling (a SIGTERM ends the worker; Ctrl-C
     is the parent's to handle) and, on Linux, death with the parent process."""
-    from exactquads.quads.lifting import allow_capped_writes
+    from exactquads.quads.capped_writes import allow_capped_writes
 
     allow_capped_writes()  # the worker is the command's own process
     signal.signal(signal.SIGTERM, signal.SIG_DFL)

@@ -32,10 +32,10 @@ polynomial                                  terms  where
 ==========================================  =====  ======================
 orient2d (b - a) x (c - a)                  2      predicates, graph
 edge test ex py - ey px >= ex vy - ey vx    2      validity (two sides)
-area of 123 as d023 - d013 + d012           6      candidates
+area of 123 as d023 - d013 + d012           6      classification
 crossing: (s_f against e) + d_e x d_f       4      graph
 midpoint test, doubled midpoint             4      graph.diagonal_cliques
-squared distance dx**2 + dy**2              2      lifting.closest_pair
+squared distance dx**2 + dy**2              2      closest_pair
 ==========================================  =====  ======================
 
 The routes

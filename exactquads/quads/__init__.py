@@ -1,7 +1,10 @@
 """The pieces of a quadrangulation: liftings, candidates, validity, the graph, metrics.
 
-- :mod:`~exactquads.quads.lifting`: random heights and CGAL (the only module
-  importing CGAL);
+- :mod:`~exactquads.quads.lifting`: the height laws of the liftings;
+- :mod:`~exactquads.quads.closest_pair`: the exact closest pair (their scale);
+- :mod:`~exactquads.quads.cgal`: CGAL's triangulations as index arrays (the only
+  module importing CGAL), read through :mod:`~exactquads.quads.tdsfile`,
+  :mod:`~exactquads.quads.vertex_rows` and :mod:`~exactquads.quads.capped_writes`;
 - :mod:`~exactquads.quads.candidates`: the candidate sources behind one registry;
 - :mod:`~exactquads.quads.tetra`: the lifting loop (source "tetra");
 - :mod:`~exactquads.quads.projection`, :mod:`~exactquads.quads.classification`:
@@ -22,6 +25,11 @@ __getattr__, __dir__ = lazy_modules(
     __name__,
     (
         "lifting",
+        "closest_pair",
+        "cgal",
+        "tdsfile",
+        "vertex_rows",
+        "capped_writes",
         "candidates",
         "tetra",
         "projection",

@@ -21,7 +21,7 @@ import numpy as np
 
 from exactquads.geometry.image import float_image
 from exactquads.geometry.predicates import convex_quads, orient2d
-from exactquads.quads import lifting as lifting_module
+from exactquads.quads.cgal import delaunay_triangles_2d
 from exactquads.quads.validity import CallerRows, empty_mask
 
 __all__ = ["PairingCandidates", "pairing_candidates"]
@@ -69,7 +69,7 @@ def pairing_candidates(points: Any) -> PairingCandidates:
     if ps.n < 3:
         triangles = np.zeros((0, 3), dtype=np.int64)
     else:
-        triangles = lifting_module.delaunay_triangles_2d(image.coordinates)
+        triangles = delaunay_triangles_2d(image.coordinates)
     cgal = time.perf_counter() - clock
     clock = time.perf_counter()
     t = len(triangles)

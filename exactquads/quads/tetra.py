@@ -2,7 +2,7 @@
 
 Each iteration lifts the points to random heights in (0, c) (c the
 closest-pair distance), asks CGAL for the 3D Delaunay tetrahedra
-(:mod:`exactquads.quads.lifting`) and projects them back to the plane
+(:mod:`exactquads.quads.cgal`) and projects them back to the plane
 (:mod:`exactquads.quads.projection`).  The strictly convex quads of all
 iterations are deduplicated and each distinct quad is checked for validity
 once, exactly (:mod:`exactquads.quads.distinct`).  CGAL works on rounded
@@ -40,12 +40,15 @@ import numpy as np
 from exactquads.errors import InputError
 from exactquads.geometry.image import float_image
 from exactquads.geometry.points import PointSet, index_rows
-from exactquads.quads import lifting as lifting_module
 from exactquads.quads.candidate_result import CandidateResult, to_caller
+from exactquads.quads.cgal import read_tetrahedra, warn_slow
 from exactquads.quads.classification import Projection
+from exactquads.quads.closest_pair import closest_pair_squared
 from exactquads.quads.distinct import distinct_quads
+from exactquads.quads.lifting import height_law
 from exactquads.quads.projection import project
 from exactquads.quads.validity import CallerRows
+from exactquads.quads.vertex_rows import RowIndex
 from exactquads.seeds import Seed, seed_sequence
 
 __all__ = ["STAT_NAMES", "Lifting", "as_lifting", "tetra_candidates"]
@@ -120,9 +123,7 @@ def as_lifting(lifting: Lifting | None, options: dict[str, Any]) -> Lifting:
 
 def _closest_distance(ps: PointSet, xy: np.ndarray) -> float:
     """c: distance of the closest pair of `xy`, the image CGAL sees of `ps`."""
-    squared = lifting_module.closest_pair_squared(
-        ps.ints if xy is ps.floats else xy.astype(np.int64)
-    )
+    squared = closest_pair_squared(ps.ints if xy is ps.floats else xy.astype(np.int64))
     try:
         return math.sqrt(squared)
     except OverflowError:
@@ -141,7 +142,7 @@ def _lift_and_project(task: tuple) -> dict[str, Any]:
         heights = _law_heights(function(xy, c, np.random.default_rng(seed)), ps.n, name)
     xyz = np.column_stack([xy, heights])
     lifted = time.perf_counter()
-    tetrahedra, slow = lifting_module._tetrahedra(xyz, index)
+    tetrahedra, slow = read_tetrahedra(xyz, index)
     built = time.perf_counter()
     kinds, quads = project(ps, _trusted_rows(tetrahedra, ps.n))
     counts = np.bincount(kinds, minlength=3)
@@ -160,7 +161,7 @@ def _lift_and_project(task: tuple) -> dict[str, Any]:
 
 
 def _trusted_rows(rows: np.ndarray, n: int) -> np.ndarray:
-    """Rows from :mod:`exactquads.quads.lifting`, checked in two reductions (no copy);
+    """Rows from :mod:`exactquads.quads.cgal`, checked in two reductions (no copy);
     anything unexpected goes through :func:`index_rows`, which names it."""
     if (
         isinstance(rows, np.ndarray)
@@ -276,7 +277,7 @@ def tetra_candidates(
     scale = _check_scale(drawn.height_scale)
     law = None
     if _is_law(drawn.heights):
-        law = lifting_module.height_law("uniform" if drawn.heights is None else drawn.heights)
+        law = height_law("uniform" if drawn.heights is None else drawn.heights)
         count = 100 if drawn.iterations is None else _check_iterations(drawn.iterations)
         sequence = seed_sequence(drawn.seed)
         seeds = sequence.spawn(count)
@@ -302,7 +303,7 @@ def tetra_candidates(
             raise InputError("explicit heights need coordinates within the float64 range")
         c = 0.0 if law is None else _closest_distance(ps, xy)
         timings["closest_pair"] = time.perf_counter() - clock
-        index = lifting_module.RowIndex(xy)  # CGAL vertex -> row, shared by the liftings
+        index = RowIndex(xy)  # CGAL vertex -> row, shared by the liftings
         shipped = None if xy is ps.floats else xy
         tasks = [
             (ps, shipped, s, h, law, c * scale, index)
@@ -324,7 +325,7 @@ def tetra_candidates(
         timings[stage] = sum(r[f"seconds_{stage}"] for r in results)
     slow = sum(r["slow_reads"] for r in results)
     if slow:
-        lifting_module._warn_slow("tetra_candidates", slow)
+        warn_slow("tetra_candidates", slow)
     stats = {
         "iterations": per_iteration,
         "totals": {
