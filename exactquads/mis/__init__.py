@@ -21,6 +21,7 @@ from exactquads.mis.portfolio import (
     register_solver,
     solve,
     solver_record,
+    time_budget,
 )
 from exactquads.mis.result import MISResult
 
@@ -37,4 +38,5 @@ __all__ = [
     "register_solver",
     "solve",
     "solver_record",
+    "time_budget",
 ]

@@ -62,7 +62,15 @@ from exactquads.mis.lns import lns
 from exactquads.mis.local import local_search
 from exactquads.mis.result import MISResult, make_result
 
-__all__ = ["SOLVERS", "Problem", "SolverRecord", "register_solver", "solve", "solver_record"]
+__all__ = [
+    "SOLVERS",
+    "Problem",
+    "SolverRecord",
+    "register_solver",
+    "solve",
+    "solver_record",
+    "time_budget",
+]
 
 _LAYER_SHARE = 0.5  # of "local"'s remaining time, per layered subproblem
 _LOCAL_EXACT_SHARE = 0.5  # share of "local"'s time on exact subproblems
