@@ -108,7 +108,11 @@ def quadrangulate(
     mis
         A name of :data:`exactquads.mis.SOLVERS`: "greedy" (the paper's
         min-degree heuristic), "local" (iterated local search) or "exact"
-        (HiGHS, optimal within `time_limit`); or a solver function.
+        (HiGHS, optimal within `time_limit`); or a solver function. Where the
+        whole graph does not fit ("local"/"exact" tiled, or on more than
+        :data:`exactquads.improve.WHOLE_GRAPH_MAX` candidates) the greedy
+        answer is improved window by window instead (:mod:`exactquads.improve`,
+        ``stats.improve``).
     candidates
         A name of :data:`exactquads.quads.candidates.SOURCES`: "tetra"
         (projected tetrahedra), "pairing" (unions of adjacent Delaunay
@@ -131,8 +135,9 @@ def quadrangulate(
     time_limit
         Wall-clock seconds for the whole call; None: the method's default
         budget (its solver record's: none for "greedy", 10 s for "local",
-        60 s for "exact" and the optimum). A tiled run stops improving its
-        seams at the limit (the tiles themselves always run).
+        60 s for "exact" and the optimum; by windows: their passes, no wall
+        limit). A tiled run stops improving its seams and windows at the
+        limit (the tiles themselves always run).
     duplicates
         "merge" (equal points count once) or "error" (they raise InputError).
     progress
