@@ -25,7 +25,10 @@ Why each decision is the one :func:`exactquads.certify` makes on all of S:
   quads have meeting bounding boxes, so the owner of either has the other
   among its quads and decides the pair; pairs found twice are counted once.
 - The row checks run in the caller's process on chunks of rows, with the
-  caller's indices (certify's own check); the hull and q are certify's too.
+  caller's indices (certify's own check).
+- *The hull* (h and q): a point on the hull boundary of S is on the hull
+  boundary of its cell, so the hull of the cells' hull boundary points has
+  the boundary of S.
 
 So the report has the same ``valid``, ``counts``, ``n``, ``h``, ``q``,
 ``rate`` and ``quads`` as :func:`exactquads.certify`, and the same problems
@@ -104,7 +107,9 @@ def certify_tiled(
     for kind in TILE_KINDS:
         found = sorted({p for answer in answers for p in answer[kind]})
         problems.add(kind, len(found), lambda k, f=found: f[k][-1])
-    vertices, boundary = hull(ps)
+    # a point on the hull boundary of S is on the hull boundary of its cell
+    candidates = np.unique(np.concatenate([answer["hull"] for answer in answers]))
+    vertices, boundary = hull(ps.ints[candidates])
     h = len(boundary)
     q = None if len(vertices) < 3 else ps.n - h / 2 - 1
     return CertificateReport(
@@ -157,7 +162,7 @@ def _check_rows(
     for begin in range(0, max(len(quads), 1), ROW_CHUNK):
         chunk = _Problems(problems.cap - len(problems.listed))
         rows, ids, _ = _check_elements(ps, quads[begin : begin + ROW_CHUNK], 4, "quad", chunk)
-        kept.append(rows)
+        kept.append(rows.astype(np.int32) if ps.n < 2**31 else rows)
         kept_ids.append(ids + begin)
         problems.listed.extend(_shift_rows(p, begin) for p in chunk.listed)
         for kind, count in chunk.counts.items():
@@ -190,45 +195,60 @@ def _relabel(problem: Problem, row, point) -> Problem:
     )
 
 
-def _cells(ps: PointSet, tile_size: int) -> np.ndarray:
-    """The cell of every distinct point: slabs of equal count by x rank, each cut
-    into cells of equal count by y rank (exact ranks, ties by row)."""
+def _cells(ps: PointSet, tile_size: int) -> tuple[np.ndarray, np.ndarray]:
+    """Points in cells of about `tile_size`: slabs of equal count by x rank, each
+    cut into cells of equal count by y rank (exact ranks, ties by row).  Returns
+    (the points sorted by cell, where each cell starts in that order)."""
     (_, rx), (_, ry) = ps.dense_ranks
     n = ps.n
     count = max(1, -(-n // tile_size))
     slabs = max(1, int(np.ceil(np.sqrt(count))))
     per_slab = -(-count // slabs)
-    by_x = np.lexsort((np.arange(n), ry, rx))
     slab = np.empty(n, dtype=np.int64)
-    slab[by_x] = np.arange(n) * slabs // max(n, 1)
-    by_slab_y = np.lexsort((np.arange(n), rx, ry, slab))
-    place = np.empty(n, dtype=np.int64)
-    first = np.searchsorted(slab[by_slab_y], np.arange(slabs))
+    slab[np.argsort(rx, kind="stable")] = np.arange(n) * slabs // n
+    order = np.argsort(slab * (int(ry.max()) + 1) + ry, kind="stable")  # by slab, then y
+    first = np.searchsorted(slab[order], np.arange(slabs))
     size = np.diff(np.append(first, n))
-    place[by_slab_y] = np.arange(n) - np.repeat(first, size)
-    return slab * per_slab + place * per_slab // np.maximum(size[slab], 1)
+    place = np.arange(n) - np.repeat(first, size)
+    cell = slab[order] * per_slab + place * per_slab // np.repeat(np.maximum(size, 1), size)
+    return order, np.searchsorted(cell, np.arange(slabs * per_slab + 1))
+
+
+def _boxes(ps: PointSet, rows: np.ndarray) -> np.ndarray:
+    """Rank bounding boxes ``(x0, x1, y0, y1)`` of distinct-point rows, int32."""
+    (_, rx), (_, ry) = ps.dense_ranks
+    boxes = np.empty((len(rows), 4), dtype=np.int32)
+    for axis, rank in ((0, rx), (2, ry)):
+        boxes[:, axis] = boxes[:, axis + 1] = rank[rows[:, 0]]
+        for c in (1, 2, 3):
+            r = rank[rows[:, c]]
+            np.minimum(boxes[:, axis], r, out=boxes[:, axis])
+            np.maximum(boxes[:, axis + 1], r, out=boxes[:, axis + 1])
+    return boxes
 
 
 def _tasks(ps: PointSet, rows: np.ndarray, ids: np.ndarray, tile_size: int):
-    """One task per cell owning a quad: what :func:`_certify_tile` needs."""
-    if not len(rows):
-        return
+    """One task per cell: its points (for the hull) and, when it owns quads, what
+    :func:`_certify_tile` needs."""
     (_, rx), (_, ry) = ps.dense_ranks
-    cell = _cells(ps, tile_size)
-    owner = cell[rows.min(axis=1)]
-    x, y = rx[rows], ry[rows]
-    boxes = np.stack([x.min(axis=1), x.max(axis=1), y.min(axis=1), y.max(axis=1)], axis=1)
-    del x, y
+    by_cell, cell_start = _cells(ps, tile_size)
+    cell_of = np.empty(ps.n, dtype=np.int32)
+    cell_of[by_cell] = np.repeat(np.arange(len(cell_start) - 1), np.diff(cell_start))
+    owner = cell_of[rows.min(axis=1)] if len(rows) else np.zeros(0, dtype=np.int32)
+    boxes = _boxes(ps, rows)
     by_x0 = np.argsort(boxes[:, 0], kind="stable")
     sorted_x0 = boxes[by_x0, 0]
-    widest = int((boxes[:, 1] - boxes[:, 0]).max())
+    widest = int((boxes[:, 1] - boxes[:, 0]).max(initial=0))
     points_by_x = np.argsort(rx, kind="stable")
     sorted_rx = rx[points_by_x]
     by_owner = np.argsort(owner, kind="stable")
-    starts = np.searchsorted(owner[by_owner], np.arange(int(owner.max()) + 2))
-    for t in range(len(starts) - 1):
+    starts = np.searchsorted(owner[by_owner], np.arange(len(cell_start)))
+    for t in range(len(cell_start) - 1):
+        own_points = np.sort(by_cell[cell_start[t] : cell_start[t + 1]])
         owned = by_owner[starts[t] : starts[t + 1]]
         if not len(owned):
+            if len(own_points):
+                yield {"hull": ps.ints[own_points], "hull_ids": own_points}
             continue
         x0, x1 = boxes[owned, 0].min(), boxes[owned, 1].max()
         y0, y1 = boxes[owned, 2].min(), boxes[owned, 3].max()
@@ -244,6 +264,8 @@ def _tasks(ps: PointSet, rows: np.ndarray, ids: np.ndarray, tile_size: int):
         members = members[order]
         local = np.union1d(inside, rows[near].ravel())
         yield {
+            "hull": ps.ints[own_points],
+            "hull_ids": own_points,
             "ints": ps.ints[local],
             "rows": np.searchsorted(local, rows[members]),
             "owned": order < len(owned),
@@ -253,14 +275,18 @@ def _tasks(ps: PointSet, rows: np.ndarray, ids: np.ndarray, tile_size: int):
         }
 
 
-def _certify_tile(task: dict[str, Any]) -> dict[str, list[tuple]]:
-    """Certify one tile and return its decisions, each as a tuple ending in the
+def _certify_tile(task: dict[str, Any]) -> dict[str, Any]:
+    """Certify one tile: the hull boundary of its cell's points (``"hull"``, as
+    distinct points) and per kind its decisions, each a tuple ending in the
     :class:`~exactquads.certificate.Problem` (caller's rows and points) and
     starting with the key certify lists it by."""
+    out: dict[str, Any] = {kind: [] for kind in TILE_KINDS}
+    out["hull"] = task["hull_ids"][hull(task["hull"])[1]]
+    if "rows" not in task:
+        return out
     report = certify(task["ints"], task["rows"], max_problems=sys.maxsize)
     owned, caller_rows = task["owned"], task["caller_rows"]
     caller_points, distinct, rows = task["caller_points"], task["distinct"], task["rows"]
-    out: dict[str, list[tuple]] = {kind: [] for kind in TILE_KINDS}
     for problem in report.problems:
         if problem.kind not in out or (problem.kind != "overlap" and not owned[problem.rows[0]]):
             continue

@@ -1,0 +1,70 @@
+"""Tiled certificate at scale: a perturbed grid and all its cells, certified by
+:func:`exactquads.tiled_certificate.certify_tiled` in a process pool, with the
+peak memory of the caller's process and of the largest worker.
+
+    PYTHONPATH=$PWD python benchmarks/bench_tiled_certificate.py --points 10000000 --workers 2
+    PYTHONPATH=$PWD python benchmarks/bench_tiled_certificate.py --points 1000000 --compare
+
+``--compare`` also runs :func:`exactquads.certify` in one process (same report).
+"""
+
+from __future__ import annotations
+
+import argparse
+import resource
+import time
+from concurrent.futures import ProcessPoolExecutor
+
+import numpy as np
+
+from exactquads.certificate import certify
+from exactquads.tiled_certificate import TILE_POINTS, certify_tiled
+
+
+def perturbed_grid(side: int, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    """side x side points, each moved by at most 3 units from the grid of spacing
+    16, and every cell of the grid as a quad (a full quadrangulation: the cells
+    stay strictly convex and empty under such moves)."""
+    rng = np.random.default_rng(seed)
+    i, j = np.divmod(np.arange(side * side, dtype=np.int64), side)
+    xy = np.stack([i * 16, j * 16], axis=1) + rng.integers(-3, 4, size=(side * side, 2))
+    corner = (i * side + j).reshape(side, side)[:-1, :-1].ravel()
+    quads = np.stack([corner, corner + side, corner + side + 1, corner + 1], axis=1)
+    return xy, quads
+
+
+def peak_gib(who: int) -> float:
+    """Peak resident memory (Linux ru_maxrss is in KiB)."""
+    return resource.getrusage(who).ru_maxrss / 2**20
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--points", type=int, default=1_000_000)
+    parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--tile-size", type=int, default=TILE_POINTS)
+    parser.add_argument("--compare", action="store_true")
+    args = parser.parse_args()
+    side = int(round(args.points**0.5))
+    xy, quads = perturbed_grid(side)
+    print(f"{side * side:,} points, {len(quads):,} quads (all cells), tiles of {args.tile_size:,}")
+    clock = time.perf_counter()
+    with ProcessPoolExecutor(args.workers) as pool:
+        report = certify_tiled(xy, quads, tile_size=args.tile_size, executor=pool)
+    tiled = time.perf_counter() - clock
+    print(
+        f"tiled ({args.workers} workers): {tiled:.1f} s, valid {report.valid}, rate "
+        f"{report.rate:.4f} %, peak caller {peak_gib(resource.RUSAGE_SELF):.2f} GiB, "
+        f"largest worker {peak_gib(resource.RUSAGE_CHILDREN):.2f} GiB"
+    )
+    if args.compare:
+        clock = time.perf_counter()
+        whole = certify(xy, quads)
+        print(
+            f"certify (one process): {time.perf_counter() - clock:.1f} s, same report "
+            f"{whole == report}, peak caller {peak_gib(resource.RUSAGE_SELF):.2f} GiB"
+        )
+
+
+if __name__ == "__main__":
+    main()
