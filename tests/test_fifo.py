@@ -1,0 +1,94 @@
+"""exactquads.quads.fifo: the prefix of a file read through a named pipe, the
+same bytes as the plain file, the writer stopped after them, nothing left
+behind on errors, and no route where SIGPIPE would kill the process."""
+
+from __future__ import annotations
+
+import os
+import signal
+
+import numpy as np
+import pytest
+
+from exactquads.quads import fifo, lifting
+
+pytestmark = pytest.mark.skipif(not fifo.available(), reason="needs mkfifo and head")
+
+
+def children() -> set[str] | None:
+    """This process's child processes (Linux), None where /proc does not list them."""
+    tasks = "/proc/self/task"
+    if not os.path.isdir(tasks):
+        return None
+    found = set()
+    for task in os.listdir(tasks):
+        with open(os.path.join(tasks, task, "children")) as fh:
+            found.update(fh.read().split())
+    return found
+
+
+def lifted(n: int, seed: int) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    xy = np.unique(rng.integers(0, 2**24, size=(n, 2)), axis=0).astype(np.float64)
+    return np.column_stack([xy, rng.random(len(xy))])
+
+
+@pytest.mark.parametrize(("n", "seed"), [(4, 0), (60, 1), (3000, 2)])
+def test_same_bytes_as_the_file_route(tmp_path, n, seed):
+    tri = lifting._delaunay_3(lifted(n, seed))
+    whole = lifting._write_and_read(tri)
+    needed = lifting._tds3_prefix(tri)
+    got = fifo.read_prefix(lambda path: tri.write_to_file(path, 17), needed, str(tmp_path))
+    assert got == whole[:needed] and len(got) == min(needed, len(whole))
+    assert fifo.read_prefix(lambda path: tri.write_to_file(path, 17), 10**9, str(tmp_path)) == whole
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_the_writer_is_stopped_after_the_prefix(tmp_path):
+    written = []
+
+    def write(path: str) -> None:
+        with open(path, "wb", buffering=0) as fh:
+            try:
+                for k in range(10_000):
+                    fh.write(bytes([k % 251]) * 4096)
+                    written.append(4096)
+            except BrokenPipeError:
+                pass
+
+    got = fifo.read_prefix(write, 100_000, str(tmp_path))
+    assert got == b"".join(bytes([k % 251]) * 4096 for k in range(25))[:100_000]
+    assert sum(written) < 10_000 * 4096 // 10  # stopped long before the end
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_an_error_in_the_writer_passes_on_and_nothing_is_left(tmp_path):
+    before = children()
+
+    def write(path: str) -> None:
+        with open(path, "wb") as fh:
+            fh.write(b"partial")
+        raise RuntimeError("writer failed")
+
+    with pytest.raises(RuntimeError, match="writer failed"):
+        fifo.read_prefix(write, 1_000_000, str(tmp_path))
+    assert list(tmp_path.iterdir()) == []
+
+    def never_opens(path: str) -> None:
+        raise OSError("no such thing")
+
+    with pytest.raises(OSError, match="no such thing"):
+        fifo.read_prefix(never_opens, 10, str(tmp_path))
+    assert list(tmp_path.iterdir()) == []
+    assert children() == before  # the reader was killed and reaped
+
+
+def test_no_route_where_sigpipe_is_not_ignored(tmp_path):
+    previous = signal.signal(signal.SIGPIPE, signal.SIG_DFL)
+    try:
+        assert not fifo.available()
+        assert fifo.read_prefix(lambda path: pytest.fail("wrote"), 10, str(tmp_path)) is None
+    finally:
+        signal.signal(signal.SIGPIPE, previous)
+    assert fifo.available()
+    assert list(tmp_path.iterdir()) == []
