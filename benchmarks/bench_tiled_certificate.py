@@ -14,6 +14,7 @@ import argparse
 import resource
 import time
 from concurrent.futures import ProcessPoolExecutor
+from multiprocessing import get_context
 
 import numpy as np
 
@@ -24,12 +25,17 @@ from exactquads.tiled_certificate import TILE_POINTS, certify_tiled
 def perturbed_grid(side: int, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
     """side x side points, each moved by at most 3 units from the grid of spacing
     16, and every cell of the grid as a quad (a full quadrangulation: the cells
-    stay strictly convex and empty under such moves)."""
+    stay strictly convex and empty under such moves).  Built column by column,
+    so the peak is the two arrays."""
     rng = np.random.default_rng(seed)
-    i, j = np.divmod(np.arange(side * side, dtype=np.int64), side)
-    xy = np.stack([i * 16, j * 16], axis=1) + rng.integers(-3, 4, size=(side * side, 2))
-    corner = (i * side + j).reshape(side, side)[:-1, :-1].ravel()
-    quads = np.stack([corner, corner + side, corner + side + 1, corner + 1], axis=1)
+    n = side * side
+    xy = rng.integers(-3, 4, size=(n, 2))
+    xy[:, 0] += np.repeat(np.arange(side) * 16, side)
+    xy[:, 1] += np.tile(np.arange(side) * 16, side)
+    corner = (np.arange(side - 1)[:, None] * side + np.arange(side - 1)).ravel()
+    quads = np.empty((len(corner), 4), dtype=np.int64)
+    for c, step in enumerate((0, side, side + 1, 1)):
+        quads[:, c] = corner + step
     return xy, quads
 
 
@@ -47,9 +53,13 @@ def main() -> None:
     args = parser.parse_args()
     side = int(round(args.points**0.5))
     xy, quads = perturbed_grid(side)
-    print(f"{side * side:,} points, {len(quads):,} quads (all cells), tiles of {args.tile_size:,}")
+    print(
+        f"{side * side:,} points, {len(quads):,} quads (all cells), tiles of "
+        f"{args.tile_size:,}; input built, peak {peak_gib(resource.RUSAGE_SELF):.2f} GiB"
+    )
     clock = time.perf_counter()
-    with ProcessPoolExecutor(args.workers) as pool:
+    # spawned workers: a forked one would count the caller's pages as its own
+    with ProcessPoolExecutor(args.workers, mp_context=get_context("spawn")) as pool:
         report = certify_tiled(xy, quads, tile_size=args.tile_size, executor=pool)
     tiled = time.perf_counter() - clock
     print(

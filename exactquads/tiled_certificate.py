@@ -162,8 +162,8 @@ def _check_rows(
     for begin in range(0, max(len(quads), 1), ROW_CHUNK):
         chunk = _Problems(problems.cap - len(problems.listed))
         rows, ids, _ = _check_elements(ps, quads[begin : begin + ROW_CHUNK], 4, "quad", chunk)
-        kept.append(rows.astype(np.int32) if ps.n < 2**31 else rows)
-        kept_ids.append(ids + begin)
+        kept.append(_index(rows))
+        kept_ids.append(_index(ids + begin))
         problems.listed.extend(_shift_rows(p, begin) for p in chunk.listed)
         for kind, count in chunk.counts.items():
             problems.counts[kind] = problems.counts.get(kind, 0) + count
@@ -195,28 +195,36 @@ def _relabel(problem: Problem, row, point) -> Problem:
     )
 
 
-def _cells(ps: PointSet, tile_size: int) -> tuple[np.ndarray, np.ndarray]:
+def _index(values: np.ndarray) -> np.ndarray:
+    """Indices as int32 (half the memory of int64) when they fit."""
+    return values.astype(np.int32) if values.size == 0 or values.max() < 2**31 else values
+
+
+def _ranks(ps: PointSet) -> tuple[np.ndarray, np.ndarray]:
+    """The exact dense ranks of x and y (order-preserving), int32."""
+    return tuple(_index(np.unique(ps.ints[:, c], return_inverse=True)[1].ravel()) for c in (0, 1))
+
+
+def _cells(rx: np.ndarray, ry: np.ndarray, tile_size: int) -> tuple[np.ndarray, np.ndarray]:
     """Points in cells of about `tile_size`: slabs of equal count by x rank, each
     cut into cells of equal count by y rank (exact ranks, ties by row).  Returns
     (the points sorted by cell, where each cell starts in that order)."""
-    (_, rx), (_, ry) = ps.dense_ranks
-    n = ps.n
+    n = len(rx)
     count = max(1, -(-n // tile_size))
     slabs = max(1, int(np.ceil(np.sqrt(count))))
     per_slab = -(-count // slabs)
-    slab = np.empty(n, dtype=np.int64)
-    slab[np.argsort(rx, kind="stable")] = np.arange(n) * slabs // n
-    order = np.argsort(slab * (int(ry.max()) + 1) + ry, kind="stable")  # by slab, then y
-    first = np.searchsorted(slab[order], np.arange(slabs))
-    size = np.diff(np.append(first, n))
-    place = np.arange(n) - np.repeat(first, size)
-    cell = slab[order] * per_slab + place * per_slab // np.repeat(np.maximum(size, 1), size)
-    return order, np.searchsorted(cell, np.arange(slabs * per_slab + 1))
+    slab = np.empty(n, dtype=np.int32)
+    slab[np.argsort(rx, kind="stable")] = _index(np.arange(n, dtype=np.int64) * slabs // n)
+    order = _index(np.argsort(slab.astype(np.int64) * (int(ry.max()) + 1) + ry, kind="stable"))
+    first = np.searchsorted(slab[order], np.arange(slabs + 1))  # slab s: first[s]..first[s+1]
+    size = np.diff(first)
+    k = np.arange(per_slab)
+    starts = first[:-1, None] + (k * size[:, None] + per_slab - 1) // per_slab
+    return order, np.append(starts.ravel(), n)
 
 
-def _boxes(ps: PointSet, rows: np.ndarray) -> np.ndarray:
+def _boxes(rx: np.ndarray, ry: np.ndarray, rows: np.ndarray) -> np.ndarray:
     """Rank bounding boxes ``(x0, x1, y0, y1)`` of distinct-point rows, int32."""
-    (_, rx), (_, ry) = ps.dense_ranks
     boxes = np.empty((len(rows), 4), dtype=np.int32)
     for axis, rank in ((0, rx), (2, ry)):
         boxes[:, axis] = boxes[:, axis + 1] = rank[rows[:, 0]]
@@ -230,20 +238,22 @@ def _boxes(ps: PointSet, rows: np.ndarray) -> np.ndarray:
 def _tasks(ps: PointSet, rows: np.ndarray, ids: np.ndarray, tile_size: int):
     """One task per cell: its points (for the hull) and, when it owns quads, what
     :func:`_certify_tile` needs."""
-    (_, rx), (_, ry) = ps.dense_ranks
-    by_cell, cell_start = _cells(ps, tile_size)
+    rx, ry = _ranks(ps)
+    by_cell, cell_start = _cells(rx, ry, tile_size)
+    cells = len(cell_start) - 1
     cell_of = np.empty(ps.n, dtype=np.int32)
-    cell_of[by_cell] = np.repeat(np.arange(len(cell_start) - 1), np.diff(cell_start))
+    cell_of[by_cell] = np.repeat(np.arange(cells, dtype=np.int32), np.diff(cell_start))
     owner = cell_of[rows.min(axis=1)] if len(rows) else np.zeros(0, dtype=np.int32)
-    boxes = _boxes(ps, rows)
-    by_x0 = np.argsort(boxes[:, 0], kind="stable")
+    del cell_of
+    boxes = _boxes(rx, ry, rows)
+    by_x0 = _index(np.argsort(boxes[:, 0], kind="stable"))
     sorted_x0 = boxes[by_x0, 0]
     widest = int((boxes[:, 1] - boxes[:, 0]).max(initial=0))
-    points_by_x = np.argsort(rx, kind="stable")
+    points_by_x = _index(np.argsort(rx, kind="stable"))
     sorted_rx = rx[points_by_x]
-    by_owner = np.argsort(owner, kind="stable")
-    starts = np.searchsorted(owner[by_owner], np.arange(len(cell_start)))
-    for t in range(len(cell_start) - 1):
+    by_owner = _index(np.argsort(owner, kind="stable"))
+    starts = np.searchsorted(owner[by_owner], np.arange(cells + 1))
+    for t in range(cells):
         own_points = np.sort(by_cell[cell_start[t] : cell_start[t + 1]])
         owned = by_owner[starts[t] : starts[t + 1]]
         if not len(owned):

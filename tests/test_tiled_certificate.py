@@ -104,7 +104,8 @@ def test_one_overlapping_quad_across_a_seam():
     or more cells of the partition (and once inside one), it is found."""
     side, tile_size = 10, 10
     points, cells = grid_cells(side)
-    order, start = tiled_certificate._cells(as_point_set(points), tile_size)
+    ranks = tiled_certificate._ranks(as_point_set(points))
+    order, start = tiled_certificate._cells(*ranks, tile_size)
     cell_of = np.repeat(np.arange(len(start) - 1), np.diff(start))[np.argsort(order)]
     placements = {True: [], False: []}
     for x in range(side - 2):
