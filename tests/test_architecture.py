@@ -107,6 +107,15 @@ def test_the_certificate_uses_only_the_geometry_layer() -> None:
     assert {room(m) for m in used} <= {"base", "geometry"}, used
 
 
+def test_the_tiled_certificate_uses_only_the_certificate_and_geometry() -> None:
+    used = {
+        m
+        for m in imports_of(MODULES["exactquads.tiled_certificate"])
+        if m.startswith("exactquads.") and m != "exactquads.certificate"
+    }
+    assert {room(m) for m in used} <= {"base", "geometry"}, used
+
+
 def test_the_room_rule_catches_an_upward_import() -> None:
     # the check itself can fail: a geometry module importing the pipeline is caught
     assert RANKS[room("exactquads.pipeline")] > RANKS[room("exactquads.geometry.points")]
