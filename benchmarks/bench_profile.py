@@ -40,7 +40,8 @@ from exactquads import quadrangulate
 from exactquads.geometry.image import float_image
 from exactquads.geometry.points import as_point_set
 from exactquads.quads import lifting
-from exactquads.quads.candidates import _project as project
+from exactquads.quads.classification import classify
+from exactquads.quads.projection import project
 
 FLOOR = """
 import sys, time
@@ -89,7 +90,15 @@ def lifting_stages(n: int, liftings: int) -> dict[str, float]:
     from CGAL.CGAL_Triangulation_3 import Delaunay_triangulation_3
 
     seconds = dict.fromkeys(
-        ("points", "insertion", "read-back capped", "read-back uncapped", "projection"), 0.0
+        (
+            "points",
+            "insertion",
+            "read-back capped",
+            "read-back uncapped",
+            "classification",
+            "projection",
+        ),
+        0.0,
     )
     for _ in range(liftings):
         xyz = np.column_stack([xy, lifting.random_heights(ps.n, c, rng)])
@@ -107,7 +116,9 @@ def lifting_stages(n: int, liftings: int) -> dict[str, float]:
         capped = time.perf_counter()
         lifting._tetrahedra_of(tri, xyz, index)
         uncapped = time.perf_counter()
-        project(ps, tetrahedra)
+        classify(ps, np.ascontiguousarray(tetrahedra.T))
+        classified = time.perf_counter()
+        project(ps, tetrahedra)  # classifies again: its own part is the difference
         projected = time.perf_counter()
         del tri, points
         for name, value in zip(
@@ -117,7 +128,8 @@ def lifting_stages(n: int, liftings: int) -> dict[str, float]:
                 inserted - built,
                 capped - inserted,
                 uncapped - capped,
-                projected - uncapped,
+                classified - uncapped,
+                projected - classified - (classified - uncapped),
             ),
             strict=True,
         ):

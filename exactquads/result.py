@@ -133,14 +133,23 @@ class Quadrangulation:
         return "\n".join(lines)
 
 
-def certified(result: Quadrangulation) -> Quadrangulation:
-    """`result` with ``certified=True`` once :func:`exactquads.certify` accepts it.
+def certified(
+    result: Quadrangulation, *, tiled: bool = False, executor: Any = None
+) -> Quadrangulation:
+    """`result` with ``certified=True`` once :func:`exactquads.certify` accepts it
+    (`tiled`: the same check by tiles on `executor`,
+    :func:`exactquads.tiled_certificate.certify_tiled`, memory per tile).
 
     Raises :class:`~exactquads.errors.CertificationError` otherwise (an internal
     error of the producer); the check's time goes to ``stats.timings["certify"]``.
     """
     clock = time.perf_counter()
-    report = result.certificate()
+    if tiled:
+        from exactquads.tiled_certificate import certify_tiled
+
+        report = certify_tiled(result.points, result.quads, executor=executor)
+    else:
+        report = result.certificate()
     seconds = time.perf_counter() - clock
     if not report.valid:
         raise CertificationError(

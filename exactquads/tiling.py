@@ -27,8 +27,9 @@ quads along the seams. So the seams are then re-solved (:func:`seam_windows`):
 windows straddling each k-d split line release the chosen quads lying in them
 and improve them by local search over their own candidates, with the chosen
 quads around them fixed, by the same exact rules as a tile; a window never
-returns fewer quads than it released. The union is certified by
-:func:`exactquads.certify` as in the untiled pipeline.
+returns fewer quads than it released. The union is certified by tiles on the
+same executor (:func:`exactquads.tiled_certificate.certify_tiled`, the report of
+:func:`exactquads.certify`).
 
 Each tile's seed is ``SeedSequence(seed).spawn(tiles + windows)[tile]`` (the
 windows' follow), and results are gathered in tile (window) order, so serial
@@ -506,7 +507,7 @@ def tiled_quadrangulate(
         per_iteration=(),
         timings=timings,
     )
-    return _finish(ps, quads, summary, stats)
+    return _finish(ps, quads, summary, stats, pool)
 
 
 def _check_tiled(mis: Any, candidates: Any, heights: Any, iterations: int):
@@ -634,8 +635,11 @@ def _repair_seams(
     return quads, per_window
 
 
-def _finish(ps: PointSet, rows: np.ndarray, summary: HullSummary, stats: Stats) -> Quadrangulation:
-    """The certified Quadrangulation of distinct-point rows (sorted, caller's indices)."""
+def _finish(
+    ps: PointSet, rows: np.ndarray, summary: HullSummary, stats: Stats, pool: Executor | None
+) -> Quadrangulation:
+    """The certified Quadrangulation of distinct-point rows (sorted, caller's indices),
+    certified by tiles on the tiles' executor."""
     quads = caller_rows(ps, rows.reshape(-1, 4))
     bound = summary.ceiling
     status = "optimal" if len(quads) == bound else "feasible"
@@ -651,4 +655,4 @@ def _finish(ps: PointSet, rows: np.ndarray, summary: HullSummary, stats: Stats) 
         seed=stats.seed,
         stats=stats.replace(mis_status=status, mis_bound=bound),
     )
-    return certified(result)
+    return certified(result, tiled=True, executor=pool)
