@@ -11,7 +11,6 @@ peak memory of the caller's process and of the largest worker.
 from __future__ import annotations
 
 import argparse
-import resource
 import time
 from concurrent.futures import ProcessPoolExecutor
 from multiprocessing import get_context
@@ -39,9 +38,17 @@ def perturbed_grid(side: int, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
     return xy, quads
 
 
-def peak_gib(who: int) -> float:
-    """Peak resident memory (Linux ru_maxrss is in KiB)."""
-    return resource.getrusage(who).ru_maxrss / 2**20
+def peak_gib() -> float:
+    """This process's peak resident memory, GiB (Linux VmHWM: unlike ru_maxrss,
+    it does not count what a process started by fork and exec held before exec)."""
+    with open("/proc/self/status") as fh:
+        kib = next(int(line.split()[1]) for line in fh if line.startswith("VmHWM:"))
+    return kib / 2**20
+
+
+def worker_peak(_: int) -> float:
+    time.sleep(0.5)  # so that each worker takes one of these tasks
+    return peak_gib()
 
 
 def main() -> None:
@@ -55,24 +62,24 @@ def main() -> None:
     xy, quads = perturbed_grid(side)
     print(
         f"{side * side:,} points, {len(quads):,} quads (all cells), tiles of "
-        f"{args.tile_size:,}; input built, peak {peak_gib(resource.RUSAGE_SELF):.2f} GiB"
+        f"{args.tile_size:,}; input built, peak {peak_gib():.2f} GiB"
     )
     clock = time.perf_counter()
     # spawned workers: a forked one would count the caller's pages as its own
     with ProcessPoolExecutor(args.workers, mp_context=get_context("spawn")) as pool:
         report = certify_tiled(xy, quads, tile_size=args.tile_size, executor=pool)
-    tiled = time.perf_counter() - clock
+        tiled = time.perf_counter() - clock
+        workers = max(pool.map(worker_peak, range(args.workers)))
     print(
         f"tiled ({args.workers} workers): {tiled:.1f} s, valid {report.valid}, rate "
-        f"{report.rate:.4f} %, peak caller {peak_gib(resource.RUSAGE_SELF):.2f} GiB, "
-        f"largest worker {peak_gib(resource.RUSAGE_CHILDREN):.2f} GiB"
+        f"{report.rate:.4f} %, peak caller {peak_gib():.2f} GiB, largest worker {workers:.2f} GiB"
     )
     if args.compare:
         clock = time.perf_counter()
         whole = certify(xy, quads)
         print(
             f"certify (one process): {time.perf_counter() - clock:.1f} s, same report "
-            f"{whole == report}, peak caller {peak_gib(resource.RUSAGE_SELF):.2f} GiB"
+            f"{whole == report}, peak caller {peak_gib():.2f} GiB"
         )
 
 
