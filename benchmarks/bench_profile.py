@@ -39,19 +39,20 @@ import numpy as np
 from exactquads import quadrangulate
 from exactquads.geometry.image import float_image
 from exactquads.geometry.points import as_point_set
-from exactquads.quads import lifting
+from exactquads.quads import capped_writes, cgal, closest_pair, lifting
 from exactquads.quads.classification import classify
 from exactquads.quads.projection import project
+from exactquads.quads.vertex_rows import RowIndex
 
 FLOOR = """
 import sys, time
 import numpy as np
 from exactquads.geometry.points import as_point_set
-from exactquads.quads import lifting
+from exactquads.quads import cgal, closest_pair, lifting
 ps = as_point_set(np.loadtxt(sys.argv[1], dtype=np.int64))
-c = lifting.closest_pair_distance(ps.ints)
+c = closest_pair.closest_pair_distance(ps.ints)
 rng = np.random.default_rng(1)
-point = lifting._point_constructor(3)
+point = cgal._point_constructor(3)
 from CGAL.CGAL_Triangulation_3 import Delaunay_triangulation_3
 seconds = 0.0
 for _ in range(int(sys.argv[2])):
@@ -83,9 +84,9 @@ def lifting_stages(n: int, liftings: int) -> dict[str, float]:
     """Seconds of each per-lifting stage, summed over `liftings` liftings."""
     ps = as_point_set(uniform(n))
     xy = float_image(ps).coordinates
-    c = lifting.closest_pair_distance(ps.ints)
-    index = lifting.RowIndex(xy)
-    point = lifting._point_constructor(3)
+    c = closest_pair.closest_pair_distance(ps.ints)
+    index = RowIndex(xy)
+    point = cgal._point_constructor(3)
     rng = np.random.default_rng(1)
     from CGAL.CGAL_Triangulation_3 import Delaunay_triangulation_3
 
@@ -94,7 +95,8 @@ def lifting_stages(n: int, liftings: int) -> dict[str, float]:
             "points",
             "insertion",
             "read-back capped",
-            "read-back uncapped",
+            "read-back pipe",
+            "read-back plain file",
             "classification",
             "projection",
         ),
@@ -108,14 +110,21 @@ def lifting_stages(n: int, liftings: int) -> dict[str, float]:
         tri = Delaunay_triangulation_3()
         tri.insert(points)
         inserted = time.perf_counter()
-        previous = lifting.allow_capped_writes(True)
+        previous = capped_writes.allow_capped_writes(True)
         try:
-            tetrahedra = lifting._tetrahedra_of(tri, xyz, index)
+            tetrahedra = cgal._tetrahedra_of(tri, xyz, index)
         finally:
-            lifting.allow_capped_writes(previous)
+            capped_writes.allow_capped_writes(previous)
         capped = time.perf_counter()
-        lifting._tetrahedra_of(tri, xyz, index)
+        piped = cgal._tetrahedra_of(tri, xyz, index)  # a library caller's: the pipe
+        fifo_route = time.perf_counter()
+        cgal.read_prefix, saved = (lambda *args: None), cgal.read_prefix  # the plain file
+        try:
+            plain = cgal._tetrahedra_of(tri, xyz, index)
+        finally:
+            cgal.read_prefix = saved
         uncapped = time.perf_counter()
+        assert np.array_equal(piped, tetrahedra) and np.array_equal(plain, tetrahedra)
         classify(ps, np.ascontiguousarray(tetrahedra.T))
         classified = time.perf_counter()
         project(ps, tetrahedra)  # classifies again: its own part is the difference
@@ -127,7 +136,8 @@ def lifting_stages(n: int, liftings: int) -> dict[str, float]:
                 built - clock,
                 inserted - built,
                 capped - inserted,
-                uncapped - capped,
+                fifo_route - capped,
+                uncapped - fifo_route,
                 classified - uncapped,
                 projected - classified - (classified - uncapped),
             ),
@@ -142,7 +152,7 @@ def run_stages(n: int, liftings: int, workers: int) -> dict[str, float]:
     points = uniform(n)
     clock = time.perf_counter()
     if workers > 1:
-        with ProcessPoolExecutor(workers, initializer=lifting.allow_capped_writes) as pool:
+        with ProcessPoolExecutor(workers, initializer=capped_writes.allow_capped_writes) as pool:
             result = quadrangulate(points, iterations=liftings, seed=1, executor=pool)
     else:
         result = quadrangulate(points, iterations=liftings, seed=1)

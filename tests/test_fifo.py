@@ -10,7 +10,7 @@ import signal
 import numpy as np
 import pytest
 
-from exactquads.quads import fifo, lifting
+from exactquads.quads import capped_writes, cgal, fifo
 
 pytestmark = pytest.mark.skipif(not fifo.available(), reason="needs mkfifo and head")
 
@@ -35,9 +35,9 @@ def lifted(n: int, seed: int) -> np.ndarray:
 
 @pytest.mark.parametrize(("n", "seed"), [(4, 0), (60, 1), (3000, 2)])
 def test_same_bytes_as_the_file_route(tmp_path, n, seed):
-    tri = lifting._delaunay_3(lifted(n, seed))
-    whole = lifting._write_and_read(tri)
-    needed = lifting._tds3_prefix(tri)
+    tri = cgal._delaunay_3(lifted(n, seed))
+    whole = cgal._write_and_read(tri)
+    needed = cgal._tds3_prefix(tri)
     got = fifo.read_prefix(lambda path: tri.write_to_file(path, 17), needed, str(tmp_path))
     assert got == whole[:needed] and len(got) == min(needed, len(whole))
     assert fifo.read_prefix(lambda path: tri.write_to_file(path, 17), 10**9, str(tmp_path)) == whole
@@ -92,3 +92,29 @@ def test_no_route_where_sigpipe_is_not_ignored(tmp_path):
         signal.signal(signal.SIGPIPE, previous)
     assert fifo.available()
     assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize(("n", "seed"), [(5, 3), (800, 4)])
+def test_a_library_caller_gets_the_same_tetrahedra_through_the_pipe(monkeypatch, n, seed):
+    """Capping is off in this process (no allow_capped_writes), so the pipe reads
+    the triangulation; the plain file and the capped file give the same rows."""
+    xyz = lifted(n, seed)
+    calls = []
+    real = cgal.read_prefix
+
+    def spy(*args):
+        calls.append(args[1])
+        return real(*args)
+
+    monkeypatch.setattr(cgal, "read_prefix", spy)
+    piped = cgal.delaunay_tetrahedra(xyz)
+    assert len(calls) == 1 and len(piped) > 0
+    monkeypatch.setattr(cgal, "read_prefix", lambda *args: None)
+    assert np.array_equal(cgal.delaunay_tetrahedra(xyz), piped)  # the plain file
+    previous = capped_writes.allow_capped_writes(True)
+    try:
+        monkeypatch.setattr(cgal, "read_prefix", spy)
+        assert np.array_equal(cgal.delaunay_tetrahedra(xyz), piped)  # the capped file
+        assert len(calls) == 1  # capping won: no pipe
+    finally:
+        capped_writes.allow_capped_writes(previous)

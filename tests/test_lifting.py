@@ -14,7 +14,7 @@ from hypothesis import strategies as st
 
 from exactquads.errors import InputError, PerformanceWarning
 from exactquads.quads import cgal, closest_pair, lifting, tdsfile, vertex_rows
-from exactquads.quads.capped_writes import allow_capped_writes
+from exactquads.quads.capped_writes import allow_capped_writes, can_cap
 
 # ---------------------------------------------------------------------------
 # Helpers written independently of the module under test
@@ -368,25 +368,26 @@ def capped_writes():
     allow_capped_writes(previous)
 
 
-def test_capped_write_stops_early_only_when_no_other_thread_runs(capped_writes):
+def test_capped_write_stops_early_only_when_no_other_thread_runs(capped_writes, monkeypatch):
     """Where allowed, at 3,000 points the cap drops the tail of the file (the
     one-line-a-cell part after the neighbours); with a second Python thread
-    alive nothing is capped, since the limit is process-wide."""
+    alive nothing is capped, since the limit is process-wide: the named pipe
+    then gives the same prefix, and without the pipe the whole file is read."""
     rng = np.random.default_rng(8)
     xy = rng.choice(10**6, size=(3000, 2), replace=False).astype(np.float64)
     tri = cgal._delaunay_3(np.column_stack([xy, rng.random(3000)]))
     whole = cgal._write_and_read(tri)
     bound = cgal._tds3_prefix(tri)
-    capped = cgal._write_and_read(tri, bound)
-    if threading.active_count() == 1:
-        assert len(capped) == bound < len(whole) - tri.number_of_cells()
-    else:
-        assert capped == whole
+    assert bound < len(whole) - tri.number_of_cells()
+    assert cgal._write_and_read(tri, bound) == whole[:bound]  # capped, or the pipe
     release = threading.Event()
     other = threading.Thread(target=release.wait)
     other.start()
     try:
-        assert cgal._write_and_read(tri, bound) == whole
+        assert not can_cap(bound)
+        assert cgal._write_and_read(tri, bound) == whole[:bound]  # the pipe
+        monkeypatch.setattr(cgal, "read_prefix", lambda *args: None)
+        assert cgal._write_and_read(tri, bound) == whole  # the plain file
     finally:
         release.set()
         other.join()
@@ -400,13 +401,14 @@ def _uniform_lift(n: int, seed: int) -> np.ndarray:
 
 def test_the_callers_file_size_limit_is_never_touched(monkeypatch):
     """By default (a library in someone else's process) no lifting, serial or
-    through candidates, calls setrlimit, and the file is written whole."""
+    through candidates, calls setrlimit; the prefix comes through the pipe."""
     calls = []
     monkeypatch.setattr(resource, "setrlimit", lambda *args: calls.append(args))
     limit = resource.getrlimit(resource.RLIMIT_FSIZE)
     xyz = _uniform_lift(3000, 3)
     tri = cgal._delaunay_3(xyz)
-    assert len(cgal._write_and_read(tri, cgal._tds3_prefix(tri))) > cgal._tds3_prefix(tri)
+    bound = cgal._tds3_prefix(tri)
+    assert cgal._write_and_read(tri, bound) == cgal._write_and_read(tri)[:bound]
     cgal.delaunay_tetrahedra(xyz)
     from exactquads.quads.tetra import tetra_candidates
 

@@ -4,7 +4,8 @@
 - :mod:`~exactquads.quads.closest_pair`: the exact closest pair (their scale);
 - :mod:`~exactquads.quads.cgal`: CGAL's triangulations as index arrays (the only
   module importing CGAL), read through :mod:`~exactquads.quads.tdsfile`,
-  :mod:`~exactquads.quads.vertex_rows` and :mod:`~exactquads.quads.capped_writes`;
+  :mod:`~exactquads.quads.vertex_rows`, :mod:`~exactquads.quads.capped_writes`
+  and :mod:`~exactquads.quads.fifo`;
 - :mod:`~exactquads.quads.candidates`: the candidate sources behind one registry;
 - :mod:`~exactquads.quads.tetra`: the lifting loop (source "tetra");
 - :mod:`~exactquads.quads.projection`, :mod:`~exactquads.quads.classification`:
@@ -30,6 +31,7 @@ __getattr__, __dir__ = lazy_modules(
         "tdsfile",
         "vertex_rows",
         "capped_writes",
+        "fifo",
         "candidates",
         "tetra",
         "projection",

@@ -15,7 +15,7 @@ try:
 except ImportError:  # not on Windows: writes are never capped there
     resource = None
 
-__all__ = ["allow_capped_writes", "file_size_cap"]
+__all__ = ["allow_capped_writes", "can_cap", "file_size_cap"]
 
 _capped_writes_allowed = False
 
@@ -33,12 +33,29 @@ def allow_capped_writes(allowed: bool = True) -> bool:
     is process-wide, so a library must not set it in its caller's process:
     capping is off unless the process's owner turns it on, as the exactquads
     command does for itself and as the initializer of its worker pool
-    (``ProcessPoolExecutor(initializer=allow_capped_writes)``).  Outputs are
-    the same either way.
+    (``ProcessPoolExecutor(initializer=allow_capped_writes)``); everywhere else
+    the write goes through a named pipe closed after the part that is read
+    (:mod:`~exactquads.quads.fifo`), nearly as fast.  Outputs are the same
+    every way.
     """
     global _capped_writes_allowed
     previous, _capped_writes_allowed = _capped_writes_allowed, bool(allowed)
     return previous
+
+
+def can_cap(size: int | None) -> bool:
+    """Whether :func:`file_size_cap` would cap at `size` bytes here and now."""
+    if (
+        size is None
+        or not _capped_writes_allowed
+        or resource is None
+        or threading.active_count() != 1
+        or signal.getsignal(signal.SIGXFSZ) != signal.SIG_IGN
+    ):
+        return False
+    soft, hard = resource.getrlimit(resource.RLIMIT_FSIZE)
+    unlimited = resource.RLIM_INFINITY
+    return (soft == unlimited or soft > size) and (hard == unlimited or hard >= size)
 
 
 @contextmanager
@@ -53,20 +70,10 @@ def file_size_cap(size: int | None) -> Iterator[None]:
     killing the process) and the current limit is larger; else the block runs
     uncapped.  The old limit is always restored.
     """
-    if (
-        size is None
-        or not _capped_writes_allowed
-        or resource is None
-        or threading.active_count() != 1
-        or signal.getsignal(signal.SIGXFSZ) != signal.SIG_IGN
-    ):
+    if not can_cap(size):
         yield
         return
     soft, hard = resource.getrlimit(resource.RLIMIT_FSIZE)
-    unlimited = resource.RLIM_INFINITY
-    if (soft != unlimited and soft <= size) or (hard != unlimited and hard < size):
-        yield
-        return
     resource.setrlimit(resource.RLIMIT_FSIZE, (size, hard))
     try:
         yield

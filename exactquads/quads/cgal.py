@@ -11,7 +11,8 @@ integer arrays of row indices and never imports CGAL.
 
 A triangulation is read back through ``write_to_file`` into a RAM-backed
 temporary file (capped just past the part that is read where
-:mod:`~exactquads.quads.capped_writes` allows it), parsed
+:mod:`~exactquads.quads.capped_writes` allows it, else through a named pipe
+closed there, :mod:`~exactquads.quads.fifo`), parsed
 (:mod:`~exactquads.quads.tdsfile`) and matched to rows exactly
 (:mod:`~exactquads.quads.vertex_rows`); where the file is unreadable, CGAL's
 cells are iterated, with a :class:`~exactquads.errors.PerformanceWarning`.
@@ -33,7 +34,8 @@ from collections.abc import Callable
 import numpy as np
 
 from exactquads.errors import CertificationError, InputError, PerformanceWarning
-from exactquads.quads.capped_writes import file_size_cap
+from exactquads.quads.capped_writes import can_cap, file_size_cap
+from exactquads.quads.fifo import read_prefix
 from exactquads.quads.tdsfile import TOKEN_MAX, VertexLines, parse_tds2_file, parse_tds3_file
 from exactquads.quads.vertex_rows import RowIndex, finite_simplices, rows_of_vertices
 
@@ -58,10 +60,15 @@ def _write_and_read(tri: object, needed: int | None = None) -> bytes:
     """Return the bytes of ``tri.write_to_file`` (17 digits), via a temporary file.
 
     ``needed``, an upper bound on the length of the part the caller parses, lets
-    the file end there in a process that allows it
-    (:func:`~exactquads.quads.capped_writes.allow_capped_writes`), so the data
-    may stop mid-line after that part.
+    the file end there (capped where
+    :func:`~exactquads.quads.capped_writes.allow_capped_writes` allows it, else
+    through a named pipe, :func:`~exactquads.quads.fifo.read_prefix`), so the
+    data may stop mid-line after that part.
     """
+    if needed is not None and not can_cap(needed):
+        data = read_prefix(lambda path: tri.write_to_file(path, _PREC), needed, _ram_dir())
+        if data is not None:
+            return data
     fd, path = tempfile.mkstemp(prefix="exactquads-", suffix=".tri", dir=_ram_dir())
     os.close(fd)
     try:
