@@ -31,10 +31,10 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.spatial import cKDTree
 
-from exactquads.mis import exact, greedy, local_search
+from exactquads.mis import greedy, local_search, milp
 from exactquads.mis.bound import dual_bound, lp_relaxation
-from exactquads.mis.exact import BACKENDS
 from exactquads.mis.graph import Graph, as_graph
+from exactquads.mis.milp import BACKENDS
 
 
 def geometric_graph(n: int, degree: float, seed: int = 0) -> sp.csr_array:
@@ -78,7 +78,7 @@ def compare(
     row.update(local=improved.size, local_s=improved.seconds)
     row["local_iters"] = improved.stats["iterations"]
     if exact_seconds > 0:
-        solved = exact(csr, time_limit=exact_seconds, cliques=cliques, seed=seed, backend=backend)
+        solved = milp(csr, time_limit=exact_seconds, cliques=cliques, seed=seed, backend=backend)
         reference = solved.size if solved.status == "optimal" else solved.bound
         row.update(
             exact=solved.size,
@@ -145,7 +145,7 @@ def cached_quad_graph(n: int, iterations: int) -> dict[str, Any]:
 
 def _kernel_program(csr: Any, kernel: Any, cliques: tuple[np.ndarray, np.ndarray]) -> Any:
     """The clique program ``exact`` builds on the kernel (same rows, same order)."""
-    from exactquads.mis.exact import _checked_cliques, _program, clique_cover
+    from exactquads.mis.milp import _checked_cliques, _program, clique_cover
 
     given = _checked_cliques(csr, cliques)
     given = sp.csr_array(given[:, kernel.kept])
@@ -196,13 +196,13 @@ def exact_report(
         members = np.flatnonzero(first < 20)
         sub_cliques = _restrict(cliques, members, csr.n)
         # HiGHS, as the pipeline's layered solve (it finds this start fastest).
-        sub = exact(csr.subgraph(members), time_limit=seconds, cliques=sub_cliques)
+        sub = milp(csr.subgraph(members), time_limit=seconds, cliques=sub_cliques)
         start = members[sub.vertices]
         print(
             f"  start: first 20 liftings ({members.size} nodes) {sub.size} {sub.status} "
             f"bound {sub.bound} in {sub.seconds:.1f} s"
         )
-    result = exact(
+    result = milp(
         csr,
         time_limit=seconds,
         cliques=cliques,

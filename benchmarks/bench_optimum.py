@@ -27,7 +27,7 @@ from exactquads import pair_triangles, quadrangulate
 from exactquads.certificate import hull
 from exactquads.geometry.points import as_point_set
 from exactquads.geometry.predicates import canonical_rotation
-from exactquads.mis import exact
+from exactquads.mis import milp
 from exactquads.paper import pointsets
 from exactquads.quads.allquads import all_valid_quads
 from exactquads.quads.graph import diagonal_cliques, intersection_graph
@@ -65,7 +65,7 @@ def optimum(points, time_limit: float, starts) -> dict:
     quads = all_valid_quads(ps)
     graph = intersection_graph(ps, quads)
     start = max((_rows_of(ps, quads, found) for found in starts), key=len)
-    result = exact(
+    result = milp(
         graph,
         cliques=diagonal_cliques(ps, quads, graph),
         time_limit=time_limit,

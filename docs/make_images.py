@@ -170,7 +170,7 @@ def tutorial() -> None:
     mesh = complete_mesh(result)
     plot.plot_result(mesh, IMAGES / "tutorial-6-mesh.png", size=(480, 480))
     print("docs/images/tutorial-6-mesh.png")
-    assert mis.greedy(g).size <= mis.exact(g).size
+    assert mis.greedy(g).size <= mis.milp(g).size
 
 
 def _outer_triangle(ps, row):

@@ -9,7 +9,7 @@ pairs as possible:
   are the triangles and whose edges are the valid pairs (networkx
   ``max_weight_matching`` with unit weights and ``maxcardinality=True``);
 - ``mis="exact"``: an exact maximum independent set
-  (:func:`exactquads.mis.exact`) in the conflict graph of the pair candidates.
+  (:func:`exactquads.mis.milp`) in the conflict graph of the pair candidates.
   Two quads of the same triangulation overlap iff they share a triangle, so the
   candidates holding one triangle form a clique (at most 3 of them), and those
   cliques cover every edge of the conflict graph; they are handed to the solver
@@ -99,7 +99,7 @@ def _exact(pairs: np.ndarray, triangles: int, seed: int | None, time_limit: floa
     import scipy.sparse as sp
 
     adjacency = sp.csr_array((np.ones(len(rows), dtype=np.int8), (rows, cols)), shape=(k, k))
-    return mis_solvers.exact(adjacency, cliques=cliques or None, seed=seed, time_limit=time_limit)
+    return mis_solvers.milp(adjacency, cliques=cliques or None, seed=seed, time_limit=time_limit)
 
 
 def _triangulates(ps: PointSet, candidates: PairingCandidates) -> bool:

@@ -413,7 +413,7 @@ def test_api_pair_and_solvers_check_their_arguments():
     import networkx as nx
 
     from exactquads import InputError, pair_triangles
-    from exactquads.mis import exact, local_search
+    from exactquads.mis import local_search, milp
 
     square = [(0, 0), (1, 0), (1, 1), (0, 1), (2, 3)]
     for kwargs in ({"seed": -1}, {"seed": "3"}, {"time_limit": math.inf, "mis": "exact"}):
@@ -421,7 +421,7 @@ def test_api_pair_and_solvers_check_their_arguments():
             pair_triangles(square, **kwargs)
     with pytest.raises(InputError, match="at least 4"):
         pair_triangles(square[:3])
-    for solver in (local_search, exact):
+    for solver in (local_search, milp):
         for limit in (math.inf, 1e308, "1", -1.0):
             with pytest.raises(InputError):
                 solver(nx.cycle_graph(7), time_limit=limit)

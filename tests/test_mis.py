@@ -16,13 +16,13 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from exactquads.errors import CertificationError, InputError
-from exactquads.mis import MISResult, exact, greedy, local_search
+from exactquads.mis import MISResult, greedy, local_search, milp
 from exactquads.mis.bound import lagrangian_bound
 from exactquads.mis.graph import Graph, as_graph, check_independent
 from exactquads.mis.reduce import _dominated, common_neighbours, kernelize
 
-exact_module = importlib.import_module("exactquads.mis.exact")
-BACKENDS = exact_module.BACKENDS
+milp_module = importlib.import_module("exactquads.mis.milp")
+BACKENDS = milp_module.BACKENDS
 
 # ---------------------------------------------------------------- oracles (independent)
 
@@ -219,7 +219,7 @@ def test_greedy_with_small_heap_batches_matches_sequential_rule(monkeypatch, bat
 @given(small_graphs(max_n=20))
 def test_exact_matches_brute_force(backend, graph):
     n, edges = graph
-    result = exact(csr_of(n, edges), time_limit=30, backend=backend)
+    result = milp(csr_of(n, edges), time_limit=30, backend=backend)
     assert result.status == "optimal" and result.stats["backend"] == backend
     assert result.size == brute_force_alpha(n, edges) == result.bound
     assert is_independent(edges, result.vertices)
@@ -235,7 +235,7 @@ def test_each_backend_solves_irreducible_programs(backend):
     n = union.number_of_nodes()
     alpha = sum(brute_force_alpha(g.number_of_nodes(), list(g.edges())) for g in graphs)
     start = np.array([0, 2, 4])  # independent in the 9-cycle
-    result = exact(union, time_limit=30, backend=backend, start=start)
+    result = milp(union, time_limit=30, backend=backend, start=start)
     assert result.stats["programs"] >= 1 and result.stats["kernel_n"] > 0
     assert result.status == "optimal" and result.size == alpha == result.bound
     assert is_independent(edges, result.vertices) and n == union.number_of_nodes()
@@ -243,16 +243,16 @@ def test_each_backend_solves_irreducible_programs(backend):
 
 def test_unknown_or_missing_backend_is_refused(monkeypatch):
     with pytest.raises(InputError, match="backend must be one of"):
-        exact(nx.path_graph(3), backend="cplex")
-    real = exact_module.importlib.util.find_spec
+        milp(nx.path_graph(3), backend="cplex")
+    real = milp_module.importlib.util.find_spec
     monkeypatch.setattr(
-        exact_module.importlib.util,
+        milp_module.importlib.util,
         "find_spec",
         lambda name, *a: None if name == "pyscipopt" else real(name, *a),
     )
     with pytest.raises(InputError, match=r"exactquads\[scip\]"):
-        exact(nx.path_graph(3), backend="scip")
-    assert exact(nx.path_graph(3)).stats["backend"] == "highs"  # the default needs no extra
+        milp(nx.path_graph(3), backend="scip")
+    assert milp(nx.path_graph(3)).stats["backend"] == "highs"  # the default needs no extra
 
 
 @settings(max_examples=40)
@@ -264,7 +264,7 @@ def test_exact_with_given_cliques(graph, data):
     nxg.add_nodes_from(range(n))
     nxg.add_edges_from(edges)
     cliques = [c for c in nx.find_cliques(nxg) if data.draw(st.booleans())]
-    result = exact(csr_of(n, edges), cliques=cliques)
+    result = milp(csr_of(n, edges), cliques=cliques)
     assert result.size == brute_force_alpha(n, edges)
     assert result.status == "optimal"
     assert is_independent(edges, result.vertices)
@@ -277,13 +277,13 @@ def test_exact_clique_forms_are_equivalent():
     members = np.array(as_list).reshape(-1)
     incidence = sp.csr_array((np.ones(12), members, indptr), shape=(6, 6))
     for cliques in (as_list, (indptr, members), incidence):
-        result = exact(cycle, cliques=cliques)
+        result = milp(cycle, cliques=cliques)
         assert (result.size, result.status, result.stats["greedy_cliques"]) == (3, "optimal", 0)
 
 
 def test_exact_rejects_a_non_clique():
     with pytest.raises(InputError, match="not a clique"):
-        exact(nx.path_graph(3), cliques=[[0, 1, 2]])
+        milp(nx.path_graph(3), cliques=[[0, 1, 2]])
 
 
 def test_exact_components_and_bound_at_zero_time():
@@ -291,9 +291,9 @@ def test_exact_components_and_bound_at_zero_time():
     graph = nx.disjoint_union_all(
         [nx.cycle_graph(5)] * 30 + [nx.empty_graph(7), nx.complete_graph(3)]
     )
-    solved = exact(graph)
+    solved = milp(graph)
     assert (solved.size, solved.status, solved.bound) == (68, "optimal", 68)
-    rushed = exact(graph, time_limit=0)
+    rushed = milp(graph, time_limit=0)
     assert rushed.size <= 68 <= rushed.bound
     assert is_independent(list(graph.edges), rushed.vertices)
 
@@ -301,7 +301,7 @@ def test_exact_components_and_bound_at_zero_time():
 def test_exact_medium_geometric_graph_beats_or_equals_heuristics():
     matrix = geometric_graph(400, 10, seed=3)
     edges = [(int(u), int(v)) for u, v in zip(*sp.triu(matrix).nonzero(), strict=True)]
-    result = exact(matrix, time_limit=30)
+    result = milp(matrix, time_limit=30)
     assert result.status == "optimal"
     assert is_independent(edges, result.vertices)
     # networkx's exact maximum clique of the complement is too slow here; check bounds.
@@ -367,7 +367,7 @@ def test_all_three_input_forms_agree():
             (np.ones(len(edges)), ([u for u, _ in edges], [v for _, v in edges])), shape=(60, 60)
         ),
     ]
-    for solver in (greedy, exact):
+    for solver in (greedy, milp):
         sizes = {solver(form).size for form in forms}
         vertex_sets = {tuple(solver(form).vertices.tolist()) for form in forms}
         assert len(sizes) == 1 and len(vertex_sets) == 1
@@ -421,7 +421,7 @@ def test_independence_check_survives_python_dash_o():
 
 
 def test_result_to_json_round_trips():
-    result = exact(nx.cycle_graph(5))
+    result = milp(nx.cycle_graph(5))
     assert isinstance(result, MISResult)
     data = json.loads(json.dumps(result.to_json()))
     assert data["size"] == 2 and data["status"] == "optimal" and data["bound"] == 2
@@ -434,7 +434,7 @@ def test_result_to_json_round_trips():
 def test_exact_out_of_time_is_never_below_greedy():
     matrix = geometric_graph(600, 12, seed=9)
     for seed in (None, 3):
-        rushed = exact(matrix, time_limit=0, seed=seed)
+        rushed = milp(matrix, time_limit=0, seed=seed)
         assert rushed.status == "feasible"
         assert greedy(matrix).size <= rushed.size <= rushed.bound
 
@@ -520,7 +520,7 @@ def test_kernelize_is_deterministic_and_exact_with_seed_too():
     matrix = geometric_graph(500, 9, seed=4)
     first, again = kernelize(as_graph(matrix)), kernelize(as_graph(matrix))
     assert np.array_equal(first.kept, again.kept) and np.array_equal(first.taken, again.taken)
-    runs = [exact(matrix, time_limit=30, seed=5) for _ in range(2)]
+    runs = [milp(matrix, time_limit=30, seed=5) for _ in range(2)]
     assert np.array_equal(runs[0].vertices, runs[1].vertices)
     assert runs[0].status == "optimal"
     assert runs[0].stats["kernel_n"] < 500
@@ -530,7 +530,7 @@ def test_kernelize_is_deterministic_and_exact_with_seed_too():
 @given(structured_graphs(max_n=20))
 def test_exact_on_structured_graphs(graph):
     n, edges = graph
-    result = exact(csr_of(n, edges), time_limit=30)
+    result = milp(csr_of(n, edges), time_limit=30)
     assert result.status == "optimal" and result.stats["proof"] == "solver"
     assert result.size == brute_force_alpha(n, edges) == result.bound
     assert is_independent(edges, result.vertices)
@@ -544,7 +544,7 @@ def test_exact_on_structured_graphs(graph):
 def test_upper_bound_at_or_above_alpha(graph, extra):
     n, edges = graph
     alpha = brute_force_alpha(n, edges)
-    result = exact(csr_of(n, edges), time_limit=30, upper_bound=alpha + extra)
+    result = milp(csr_of(n, edges), time_limit=30, upper_bound=alpha + extra)
     assert result.size == alpha and result.status == "optimal"
     assert result.bound == alpha  # min(solver's bound, caller's bound)
     assert result.stats["proof"] in ("solver", "upper_bound")
@@ -554,7 +554,7 @@ def test_upper_bound_at_or_above_alpha(graph, extra):
 def test_upper_bound_reached_by_start_stops_at_once():
     graph = nx.disjoint_union_all([nx.cycle_graph(7)] * 20)  # alpha 60
     start = [7 * k + j for k in range(20) for j in (0, 2, 4)]
-    result = exact(graph, start=start, upper_bound=60)
+    result = milp(graph, start=start, upper_bound=60)
     assert (result.size, result.status, result.bound) == (60, "optimal", 60)
     assert result.stats["proof"] == "upper_bound"
 
@@ -568,7 +568,7 @@ def test_too_small_upper_bound_is_trusted_only_as_documented(graph):
     n, edges = graph
     alpha = brute_force_alpha(n, edges)
     try:
-        result = exact(csr_of(n, edges), time_limit=30, upper_bound=alpha - 1)
+        result = milp(csr_of(n, edges), time_limit=30, upper_bound=alpha - 1)
     except InputError as error:
         assert "upper_bound" in str(error)
         return
@@ -579,24 +579,24 @@ def test_too_small_upper_bound_is_trusted_only_as_documented(graph):
 
 def test_upper_bound_below_start_raises():
     with pytest.raises(InputError, match="upper_bound 1 is below"):
-        exact(nx.empty_graph(3), start=[0, 1, 2], upper_bound=1)
+        milp(nx.empty_graph(3), start=[0, 1, 2], upper_bound=1)
     with pytest.raises(InputError, match="upper_bound must be an integer"):
-        exact(nx.empty_graph(3), upper_bound=2.5)
+        milp(nx.empty_graph(3), upper_bound=2.5)
 
 
 def test_exact_out_of_time_bound_is_the_solver_bound_not_the_partition():
     # Thirty disjoint 5-wheels plus a large 5-cycle-of-cliques: out of time at 0 s
     # the bound is the reductions' count plus a clique partition, still valid.
     graph = nx.disjoint_union_all([nx.cycle_graph(5)] * 30)
-    rushed = exact(graph, time_limit=0, upper_bound=70)
+    rushed = milp(graph, time_limit=0, upper_bound=70)
     assert rushed.size <= 60 <= rushed.bound <= 70
 
 
 def test_exact_prints_nothing():
     code = (
         "import networkx as nx\n"
-        "from exactquads.mis import exact\n"
-        "r = exact(nx.cycle_graph(7))\n"
+        "from exactquads.mis import milp\n"
+        "r = milp(nx.cycle_graph(7))\n"
         "print(r.size)\n"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
@@ -629,9 +629,9 @@ def test_lagrangian_bound_is_valid(graph, maximal):
 def test_lagrangian_bound_is_near_the_lp_on_a_geometric_graph():
     matrix = geometric_graph(1500, 10, seed=2)
     csr = as_graph(matrix)
-    cliques, left = exact_module.clique_cover(csr)
-    rows = exact_module._program(cliques + list(left), csr.n)
-    result = exact(matrix, time_limit=60)
+    cliques, left = milp_module.clique_cover(csr)
+    rows = milp_module._program(cliques + list(left), csr.n)
+    result = milp(matrix, time_limit=60)
     bound = lagrangian_bound(rows, lower=greedy(matrix).size, iterations=300)
     assert result.status == "optimal"
     assert result.size <= bound <= 1.1 * result.size

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from exactquads.geometry.points import as_point_set
-from exactquads.mis import exact
+from exactquads.mis import milp
 from exactquads.paper import pointsets
 from exactquads.paper.pointsets import FAMILIES, PAPER_FAMILIES
 from exactquads.quads.cgal import delaunay_triangles_2d
@@ -240,7 +240,7 @@ def _max_valid_quads(P: np.ndarray) -> int:
         )
         if not separated:
             G.add_edge(i, j)
-    result = exact(nx.convert_node_labels_to_integers(G))
+    result = milp(nx.convert_node_labels_to_integers(G))
     assert result.status == "optimal"
     return result.size
 

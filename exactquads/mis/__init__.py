@@ -1,4 +1,4 @@
-"""Maximum independent sets on any graph: greedy, local search, exact (HiGHS or SCIP).
+"""Maximum independent sets on any graph: greedy, local search, exact MILP (HiGHS or SCIP).
 
 Graphs are :class:`Graph` objects (symmetric CSR; the intersection graph of
 :mod:`exactquads.quads.graph` is one), CSR arrays ``(indptr, indices)``,
@@ -10,10 +10,10 @@ tells what a solver is (its :class:`SolverRecord`: default budget, warm start,
 proof, tiles). Nothing here knows geometry.
 """
 
-from exactquads.mis.exact import exact
 from exactquads.mis.graph import Graph, as_graph
 from exactquads.mis.greedy import greedy
 from exactquads.mis.local import local_search
+from exactquads.mis.milp import milp
 from exactquads.mis.portfolio import (
     SOLVERS,
     Problem,
@@ -32,9 +32,9 @@ __all__ = [
     "Problem",
     "SolverRecord",
     "as_graph",
-    "exact",
     "greedy",
     "local_search",
+    "milp",
     "register_solver",
     "solve",
     "solver_record",

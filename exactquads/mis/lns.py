@@ -81,8 +81,8 @@ import scipy.sparse as sp
 from exactquads import _validate as check
 from exactquads.highs import Model
 from exactquads.mis.bound import dual_bound, lp_relaxation, reduced_cost_fixing
-from exactquads.mis.exact import _checked_cliques, _kernel_start, _program, kernel_cover
 from exactquads.mis.graph import Graph, as_graph, checked_start, gather_rows
+from exactquads.mis.milp import _checked_cliques, _kernel_start, _program, kernel_cover
 from exactquads.mis.reduce import Kernel, kernelize
 from exactquads.mis.result import MISResult, proven_result
 
@@ -122,7 +122,7 @@ def lns(
     graph
         Anything :func:`~exactquads.mis.graph.as_graph` accepts.
     cliques
-        Known cliques (as :func:`~exactquads.mis.exact.exact` takes them, checked);
+        Known cliques (as :func:`~exactquads.mis.milp.milp` takes them, checked);
         uncovered edges get greedy cliques.
     start
         An independent set to start from (the result is never smaller); default

@@ -25,7 +25,7 @@ When it stops: at the time limit, after ``max_iterations``, or when nothing larg
 can exist: the best set reaches a proven bound.  The bound is the caller's
 ``upper_bound``, capped (with a finite ``time_limit``) by what an exact solve of the
 small connected components proves first: the components of at most
-:data:`EXACT_COMPONENT` vertices go to :func:`exactquads.mis.exact.exact` together
+:data:`EXACT_COMPONENT` vertices go to :func:`exactquads.mis.milp.milp` together
 (within half the time limit), which gives their optimum (or a bound) and their
 best set; the large components add their vertex count.  So a small graph (7 points'
 quads) is solved, proven and returned at once whatever the time limit, instead of
@@ -50,9 +50,9 @@ from scipy.sparse.csgraph import connected_components
 
 from exactquads import _validate as check
 from exactquads.errors import InputError
-from exactquads.mis.exact import exact
 from exactquads.mis.graph import Graph, as_graph, checked_start, gather_rows
 from exactquads.mis.greedy import greedy_vertices
+from exactquads.mis.milp import milp
 from exactquads.mis.result import MISResult, make_result
 from exactquads.seeds import Seed, integer_seed
 
@@ -398,7 +398,7 @@ def _solve_small_components(
     position = np.full(graph.n, -1, dtype=np.int64)
     position[members] = np.arange(members.size)
     mapped = position[start]
-    result = exact(
+    result = milp(
         graph.subgraph(members), start=mapped[mapped >= 0], time_limit=time_limit, seed=seed
     )
     chosen = np.union1d(start[~small[start]], members[result.vertices])

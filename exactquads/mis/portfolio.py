@@ -55,11 +55,11 @@ import numpy as np
 
 from exactquads import _validate as check
 from exactquads.errors import InputError
-from exactquads.mis.exact import _cliques_to_csr, exact
 from exactquads.mis.graph import Graph, as_graph, check_independent, checked_start
 from exactquads.mis.greedy import greedy, greedy_vertices
 from exactquads.mis.lns import lns
 from exactquads.mis.local import local_search
+from exactquads.mis.milp import _cliques_to_csr, milp
 from exactquads.mis.result import MISResult, make_result
 
 __all__ = [
@@ -468,7 +468,7 @@ def _layered(problem: Problem, cliques: Any, deadline: float) -> np.ndarray | No
         if best is not None:
             mapped = position[best]
             sub_start = mapped[mapped >= 0]
-        result = exact(
+        result = milp(
             graph.subgraph(members),
             time_limit=remaining * _LAYER_SHARE,
             cliques=_restrict_cliques(cliques, members, m),

@@ -79,7 +79,7 @@ from exactquads.mis.greedy import greedy_vertices
 from exactquads.mis.reduce import Kernel, kernelize
 from exactquads.mis.result import MISResult, proven_result
 
-__all__ = ["BACKENDS", "exact"]
+__all__ = ["BACKENDS", "milp"]
 
 _BATCH_COMPONENT = 64  # components with fewer vertices are batched together
 _BATCH_SIZE = 4096  # up to this many vertices per batch
@@ -376,7 +376,7 @@ def _kernel_start(kernel: Kernel, incumbent: np.ndarray | None, n: int) -> np.nd
     return np.sort(inside)
 
 
-def exact(
+def milp(
     graph: Any,
     *,
     time_limit: float | None = 60.0,
@@ -430,7 +430,7 @@ def exact(
     Examples
     --------
     >>> import networkx as nx
-    >>> r = exact(nx.cycle_graph(7))
+    >>> r = milp(nx.cycle_graph(7))
     >>> r.size, r.status, r.bound
     (3, 'optimal', 3)
     """
@@ -565,7 +565,7 @@ def _answer(
     if proof is None and vertices.size >= bound:
         proof = "solver"
     return proven_result(
-        graph, vertices, solver="exact", bound=bound, proof=proof, clock=clock, stats=stats
+        graph, vertices, solver="milp", bound=bound, proof=proof, clock=clock, stats=stats
     )
 
 
