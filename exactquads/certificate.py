@@ -39,6 +39,16 @@ a quad; conversely each of these gives an interior overlap.  When emptiness
 fails the answer is already invalid, and the overlap list may then be
 incomplete.
 
+Convex position (every point of S a strict hull vertex, found by the
+vectorised test of :func:`_convex_position_cycle`) needs neither search.
+Every element is empty: a strict hull vertex is not in the convex hull of
+the other points, so it lies in no closed element it is not a vertex of.
+And two edges cross properly iff their ends interleave along the hull, a
+question of the hull positions alone (:func:`_interleave`, a sort).  So a
+valid answer on convex points is certified in O(n log n) exact orientation
+signs; only when some edges interleave does the general crossing search run,
+to list the overlapping pairs.
+
 Mesh mode (``triangles`` given) also checks every triangle (distinct points,
 non-degenerate, empty), overlaps between all elements, that the union is
 the convex hull (the exact doubled areas sum to the hull's doubled area;
@@ -228,6 +238,9 @@ def hull(points: Any) -> tuple[np.ndarray, np.ndarray]:
     if n <= 2:
         everything = np.arange(n, dtype=np.int64)
         return everything, everything  # fewer than 3 vertices: collinear
+    cycle = _convex_position_cycle(ps)
+    if cycle is not None:
+        return cycle, cycle
     candidates = _hull_candidates(ps)
     coordinates = ps.ints[candidates].tolist()
     order = sorted(
@@ -258,6 +271,32 @@ def hull(points: Any) -> tuple[np.ndarray, np.ndarray]:
         np.array([ids[k] for k in strict], dtype=np.int64),
         np.array([ids[k] for k in loose], dtype=np.int64),
     )
+
+
+def _convex_position_cycle(ps: PointSet) -> np.ndarray | None:
+    """Every point in counter-clockwise order from the lexicographically
+    smallest, when all are strict hull vertices; else None.  Vectorised.
+
+    Let L and R be the lexicographically smallest and largest points.  The
+    cycle is L, the points strictly right of the line LR in increasing
+    lexicographic order, R, the points strictly left of it in decreasing
+    order (a third point on the line LR is no strict vertex: None).  The
+    first chain lies strictly below the line but for its ends, the second
+    strictly above, and each is monotone in the lexicographic order (an
+    infinitesimal rotation makes it x-monotone), so the cycle is a simple
+    polygon.  If every three consecutive points turn strictly left, that
+    simple polygon is strictly convex with every point of S a vertex: it is
+    the hull, and every point a strict vertex.
+    """
+    xy = ps.exact_ints()
+    order = np.array(sorted(range(ps.n), key=xy.__getitem__), dtype=np.int64)
+    low, high, middle = order[0], order[-1], order[1:-1]
+    side = orient2d(ps, np.full(len(middle), low), np.full(len(middle), high), middle)
+    if (side == 0).any():
+        return None
+    cycle = np.concatenate([[low], middle[side < 0], [high], middle[side > 0][::-1]])
+    turns = orient2d(ps, cycle, np.roll(cycle, -1), np.roll(cycle, -2))
+    return cycle if (turns > 0).all() else None
 
 
 def _hull_candidates(ps: PointSet) -> np.ndarray:
@@ -457,6 +496,43 @@ def _crossing_segments(ps: PointSet, grid: _RankGrid, segments: np.ndarray) -> n
     if not found:
         return np.zeros((0, 2), dtype=np.int64)
     return np.concatenate(found)
+
+
+def _interleave(ends: np.ndarray) -> bool:
+    """True iff two chords interleave: a < c < b < d for chords (a, b), (c, d),
+    given as rows of two distinct places 0..n-1 along a convex polygon.
+
+    For points in strictly convex position, in their order along the hull,
+    two segments with 4 distinct ends cross properly iff their ends
+    interleave, and segments sharing an end never do.  No two interleave iff
+    the chords nest like parentheses: list each chord's opening (at its low
+    end) and closing (at its high end) by place, closings before openings at
+    one place, closings of longer chords later and openings of longer chords
+    earlier; then the chords nest iff each chord's closing is the first event
+    after its opening at which the depth (openings minus closings so far)
+    drops below the depth just after the opening.  Sorting: O(k log k).
+    """
+    k = len(ends)
+    if k < 2:
+        return False
+    low, high = ends.min(axis=1), ends.max(axis=1)
+    place = np.concatenate([low, high])
+    opening = np.concatenate([np.ones(k, dtype=np.int64), np.zeros(k, dtype=np.int64)])
+    tie = np.concatenate([-high, -low])  # openings: longer first; closings: shorter first
+    order = np.lexsort((tie, opening, place))
+    depth = np.cumsum(np.where(opening[order] == 1, 1, -1))
+    event = np.empty(2 * k, dtype=np.int64)
+    event[order] = np.arange(2 * k)
+    start, stop = event[:k], event[k:]
+    # the first event after each opening whose depth is one below the opening's
+    by_depth = np.lexsort((np.arange(2 * k), depth))
+    width = 2 * k + 1
+    keys = depth[by_depth] * width + by_depth
+    wanted = (depth[start] - 1) * width + start + 1
+    found = np.searchsorted(keys, wanted)
+    first = np.where(found < 2 * k, by_depth[np.minimum(found, 2 * k - 1)], -1)
+    hit = (found < 2 * k) & (depth[first] == depth[start] - 1)
+    return not bool((hit & (first == stop)).all())
 
 
 # --------------------------------------------------------------------- parsing
@@ -703,10 +779,14 @@ def certify(
             ),
         )
 
+    vertices, boundary = hull(ps)
+    # in convex position every point is a strict hull vertex, so none lies in
+    # the closed hull of others: every element is empty (see the module)
+    convex_position = len(vertices) == ps.n >= 3
     grid = _RankGrid.build(ps)
     # emptiness of every element (closed): points inside or on the boundary
     for rows, ids, element in ((qrows, qids, "quad"), (trows, tids, "triangle")):
-        if not len(rows):
+        if not len(rows) or convex_position:
             continue
         problems.scope = element
         e, p, loc = _points_in_elements(ps, grid, rows)
@@ -728,9 +808,12 @@ def certify(
                 ),
             )
 
-    _check_overlaps(ps, grid, qrows, qids, trows, tids, problems)
+    position = None
+    if convex_position:
+        position = np.empty(ps.n, dtype=np.int64)
+        position[vertices] = np.arange(ps.n)
+    _check_overlaps(ps, grid, qrows, qids, trows, tids, problems, position)
 
-    vertices, boundary = hull(ps)
     h = len(boundary)
     collinear = len(vertices) < 3
     q = None if collinear else ps.n - h / 2 - 1
@@ -754,10 +837,14 @@ def certify(
     )
 
 
-def _check_overlaps(ps, grid, qrows, qids, trows, tids, problems: _Problems) -> None:
+def _check_overlaps(
+    ps, grid, qrows, qids, trows, tids, problems: _Problems, position: np.ndarray | None
+) -> None:
     """Interior overlaps between all elements (quads, then triangles): proper edge
     crossings, a triangle on 3 of a quad's points, an edge equal to a quad's
-    diagonal (see the module docstring for why this is complete)."""
+    diagonal (see the module docstring for why this is complete).  `position`:
+    each point's place along the hull when all are strict hull vertices (then
+    edges that do not interleave there cannot cross, see :func:`_interleave`)."""
     elements = [r for r in (qrows, trows) if len(r)]
     if not elements:
         return
@@ -776,7 +863,10 @@ def _check_overlaps(ps, grid, qrows, qids, trows, tids, problems: _Problems) -> 
     key = np.sort(seg_all, axis=1)
     unique, inverse = np.unique(key, axis=0, return_inverse=True)
     inverse = inverse.ravel()
-    crossing = _crossing_segments(ps, grid, unique)
+    if position is not None and not _interleave(position[unique]):
+        crossing = np.zeros((0, 2), dtype=np.int64)
+    else:
+        crossing = _crossing_segments(ps, grid, unique)
     if len(crossing):
         # segment -> elements (CSR), then all element pairs of crossing segments
         order = np.argsort(inverse, kind="stable")

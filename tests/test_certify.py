@@ -14,6 +14,7 @@ from hypothesis import strategies as st
 from exactquads.certificate import certify, hull_boundary_count
 from exactquads.errors import InputError
 from exactquads.io.quadfile import read_quads
+from exactquads.testing.strategies import lattice_circle
 
 GRID = [(x, y) for y in range(3) for x in range(3)]  # index = 3 y + x
 SQUARES = [[0, 1, 4, 3], [1, 2, 5, 4], [3, 4, 7, 6], [4, 5, 8, 7]]
@@ -224,3 +225,111 @@ def test_large_input_is_fast_enough():
     bad = quads.copy()
     bad[0] = [0, 2 * side, 2 * side + 2, 2]  # a 2x2 block containing a point
     assert "point_inside" in kinds(certify(points, bad))
+
+
+# ------------------------------------------------------------- convex position
+
+
+def rational_circle(n, spread=Fraction(3)):
+    """n rational points on the unit circle, in counter-clockwise order."""
+    ts = [spread * Fraction(k + 1, n + 1) - spread / 2 for k in range(n)]
+    return [((1 - t * t) / (1 + t * t), 2 * t / (1 + t * t)) for t in ts]
+
+
+def strict_vertices(points) -> bool:
+    """Brute force: no point in a closed triangle or on a closed segment of others."""
+    for p in points:
+        others = [q for q in points if q != p]
+        for a, b in combinations(others, 2):
+            if cross(a, b, p) == 0 and min(a, b) <= p <= max(a, b):
+                return False
+        for a, b, c in combinations(others, 3):
+            signs = {(cross(a, b, p) > 0) - (cross(a, b, p) < 0)}
+            signs |= {(cross(b, c, p) > 0) - (cross(b, c, p) < 0)}
+            signs |= {(cross(c, a, p) > 0) - (cross(c, a, p) < 0)}
+            if not ({1, -1} <= signs):
+                return False
+    return True
+
+
+def ccw(points, quad):
+    """The quad's indices counter-clockwise (its points are in convex position)."""
+    for order in permutations(quad):
+        p = [points[k] for k in order]
+        if all(cross(p[k], p[(k + 1) % 4], p[(k + 2) % 4]) > 0 for k in range(4)):
+            return list(order)
+    return None
+
+
+convex_sets = st.one_of(
+    st.lists(st.integers(-30, 30), min_size=4, max_size=9, unique=True).map(
+        lambda ts: [(t, t * t) for t in ts]
+    ),
+    st.integers(4, 9).map(rational_circle),
+    st.lists(st.integers(0, 11), min_size=4, max_size=9, unique=True).map(
+        lambda ks: [lattice_circle(25)[k] for k in sorted(ks)]
+    ),
+)
+
+
+@settings(max_examples=150, deadline=None)
+@given(convex_sets, st.randoms(use_true_random=False))
+def test_convex_position_answers_match_brute_force(points, random):
+    """The convex-position path (no emptiness search, overlaps by interleaving
+    along the hull) gives brute force's verdict and overlap count."""
+    assert strict_vertices(points)
+    quads = [list(q) for q in combinations(range(len(points)), 4)]
+    chosen = random.sample(quads, min(len(quads), random.randint(1, 5)))
+    ordered = [ccw(points, q) for q in chosen]
+    overlapping = sum(
+        1 for a, b in combinations(ordered, 2) if set(a) != set(b) and overlap(points, a, b)
+    )
+    report = certify(points, [random.sample(q, 4) for q in chosen])
+    assert report.valid == (overlapping == 0 and len({frozenset(q) for q in chosen}) == len(chosen))
+    assert report.counts.get("overlap", 0) == overlapping
+    assert "point_inside" not in report.counts and "point_on_boundary" not in report.counts
+
+
+@settings(max_examples=200, deadline=None)
+@given(
+    st.lists(st.tuples(st.integers(0, 5), st.integers(0, 5)), min_size=3, max_size=8, unique=True)
+)
+def test_the_convex_position_cycle_is_found_exactly_when_every_point_is_a_vertex(points):
+    from exactquads.certificate import _convex_position_cycle, hull
+    from exactquads.geometry.points import as_point_set
+
+    ps = as_point_set(points)
+    cycle = _convex_position_cycle(ps)
+    assert (cycle is not None) == strict_vertices(points)
+    if cycle is not None:
+        assert np.array_equal(cycle, hull(ps)[0])  # the hull from the smallest point
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.lists(st.tuples(st.integers(0, 9), st.integers(0, 9)), max_size=12))
+def test_interleaving_chords_match_brute_force(pairs):
+    from exactquads.certificate import _interleave
+
+    chords = sorted({(min(a, b), max(a, b)) for a, b in pairs if a != b})
+    expected = any(a < c < b < d or c < a < d < b for (a, b), (c, d) in combinations(chords, 2))
+    assert _interleave(np.array(chords, dtype=np.int64).reshape(-1, 2)) == expected
+
+
+def test_a_fan_on_2000_rational_cocircular_points_skips_the_searches(monkeypatch):
+    """2,000 points on the unit circle (13,000-bit grid): the fan is certified
+    without the emptiness search or the segment broad phase (93 s before)."""
+    import exactquads.certificate as certificate
+
+    def forbidden(*args):
+        raise AssertionError("convex position must not search")
+
+    monkeypatch.setattr(certificate, "_points_in_elements", forbidden)
+    monkeypatch.setattr(certificate, "_crossing_segments", forbidden)
+    points = rational_circle(2000)
+    fan = [[0, i, i + 1, i + 2] for i in range(1, 1998, 2)]
+    report = certify(points, fan)
+    assert report.valid and report.quads == 999 and report.h == 2000 and report.q == 999
+    monkeypatch.undo()
+    wrong = fan + [[0, 1, 2, 4]]  # overlaps the first two fan quads
+    report = certify(points, wrong)
+    assert not report.valid and report.counts["overlap"] == 2

@@ -28,10 +28,13 @@ from weakref import WeakKeyDictionary
 import numpy as np
 
 from exactquads.geometry.kernel import (
+    SCALED_BITS,
     Route,
+    bit_lengths,
     coordinate_bound,
     orient2d_filtered,
     orient2d_route,
+    orient2d_scaled,
     route_for,
 )
 from exactquads.geometry.points import PointSet, as_point_set
@@ -147,11 +150,11 @@ def _farthest(ps: PointSet, int64: bool, edges: int, a, b, point, edge) -> np.nd
     Exact: in int64 when it is exact, else a float filter proposes, for each
     edge, the points whose distance may reach the largest lower bound (the
     float determinant with twice the kernel's error bound, which also covers
-    the rounding of these sums), and Python ints decide among them.
+    the rounding of these sums), and Python ints decide among them when
+    there are several.
     """
     if not int64:
-        route = orient2d_route(ps)
-        det, error = orient2d_filtered(*(ps.floats[v] for v in (a, b, point)), route)
+        det, error = _filtered_cross(ps, edges, a, b, point, edge)
         with np.errstate(invalid="ignore", over="ignore"):
             error *= 2.0
             high, low = error - det, -det - error  # bounds on the distance -det
@@ -160,6 +163,13 @@ def _farthest(ps: PointSet, int64: bool, edges: int, a, b, point, edge) -> np.nd
         np.maximum.at(best, edge[known], low[known])
         proposed = np.flatnonzero(~known | (high >= best[edge]))
         a, b, point, edge = a[proposed], b[proposed], point[proposed], edge[proposed]
+        # a lone proposal is the farthest point: every other is certainly nearer
+        alone = np.bincount(edge, minlength=edges)[edge] == 1
+        far = np.full(edges, -1, dtype=np.int64)
+        far[edge[alone]] = point[alone]
+        if alone.all():
+            return far
+        a, b, point, edge = a[~alone], b[~alone], point[~alone], edge[~alone]
     distance = -_cross(ps.ints, a, b, point, int64)  # > 0: outer side of a CCW edge
     if int64:  # only the farthest of each edge need the tie-break
         best = np.zeros(edges, dtype=np.int64)
@@ -168,9 +178,24 @@ def _farthest(ps: PointSet, int64: bool, edges: int, a, b, point, edge) -> np.nd
         a, b, point, edge, distance = a[tied], b[tied], point[tied], edge[tied], distance[tied]
     order = np.lexsort((_dot(ps.ints, a, b, point, int64), distance, edge))
     last = np.flatnonzero(np.append(edge[order][1:] != edge[order][:-1], True))
-    far = np.full(edges, -1, dtype=np.int64)
+    if int64:
+        far = np.full(edges, -1, dtype=np.int64)
     far[edge[order][last]] = point[order][last]
     return far
+
+
+def _filtered_cross(ps: PointSet, edges: int, a, b, point, edge):
+    """Float (b - a) x (p - a) with an error bound, on one scale per edge: the
+    float copies when they are finite (the kernel's FILTERED or ROUNDED
+    route), else the exact differences shifted by one count of bits per edge
+    (:func:`~exactquads.geometry.kernel.orient2d_scaled`, whose bound is in
+    the module docstring of the kernel)."""
+    if np.isfinite(ps.floats).all():
+        return orient2d_filtered(*(ps.floats[v] for v in (a, b, point)), orient2d_route(ps))
+    ab, ap = _differences(ps.ints, a, b, point, False)
+    bits = np.zeros(edges, dtype=np.int64)
+    np.maximum.at(bits, edge, bit_lengths(ab, ap))
+    return orient2d_scaled(ab, ap, np.maximum(bits - SCALED_BITS, 0)[edge])
 
 
 def _differences(P: np.ndarray, a, b, p, int64: bool) -> tuple[np.ndarray, np.ndarray]:

@@ -30,7 +30,7 @@ from exactquads.geometry.kernel import (
     Route,
     orient2d_filtered,
     orient2d_int64,
-    orient2d_python,
+    orient2d_python_signs,
     orient2d_route,
     sign,
 )
@@ -153,7 +153,7 @@ def orient2d(points: PointSet, a: np.ndarray, b: np.ndarray, c: np.ndarray) -> n
     if undecided.any():
         # convert only the undecided rows: converting all of ints per call is O(n)
         A, B, C = (points.ints[v[undecided]].astype(object) for v in (a, b, c))
-        result[undecided] = sign(orient2d_python(A, B, C))
+        result[undecided] = orient2d_python_signs(A, B, C)
     return result
 
 
