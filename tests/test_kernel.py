@@ -210,32 +210,37 @@ def test_filtered_difference_certifies_exact_signs(triples):
     assert (np.sign(det[certain]).astype(int) == expected[certain]).all()
 
 
+def _scaled_rows(triples):
+    """The three (k, 2) float rows of `triples` in one scaled copy (all their
+    coordinates share the shift, as a PointSet's do)."""
+    coordinates = np.array([v for t in triples for p in t for v in p], dtype=object)
+    copy = kernel.scaled_floats(coordinates).reshape(len(triples), 3, 2)
+    return [copy[:, k].copy() for k in range(3)]
+
+
 @settings(max_examples=200)
 @given(
-    st.sampled_from([3, 61, 62, 63, 200, 1100, 5000, 13600]).flatmap(
+    st.sampled_from([499, 500, 501, 1023, 1100, 5000, 13600]).flatmap(
         lambda bits: st.lists(near_collinear_triples(bits), min_size=1, max_size=20)
-    ),
-    st.booleans(),
+    )
 )
-def test_scaled_filter_signs_match_python_ints(triples, negate):
-    """orient2d_python_signs (scaled float filter, then products) against Python
-    ints, on near-collinear triples up to 13,600 bits, both signs of coordinates."""
-    if negate:
-        triples = [[(-x, y) for x, y in t] for t in triples]
-    expected = exact_orient(triples)
-    columns = [np.array([t[k] for t in triples], dtype=object) for k in range(3)]
-    assert kernel.orient2d_python_signs(*columns).tolist() == expected
+def test_scaled_copies_filter_signs_exactly(triples):
+    """Route ROUNDED on copies scaled by a power of two (coordinates of 2**500
+    and more): every sign it certifies is the exact one, up to 13,600 bits."""
+    expected = np.array(exact_orient(triples))
+    det, bound = kernel.orient2d_filtered(*_scaled_rows(triples), Route.ROUNDED)
+    certain = np.abs(det) > bound
+    assert (np.sign(det[certain]).astype(int) == expected[certain]).all()
 
 
-def test_scaled_filter_decides_generic_huge_triples_without_products(monkeypatch):
+def test_scaled_copies_decide_generic_huge_triples():
     rng = np.random.default_rng(3)
     triples = [
         [tuple(int(v) << 13_000 for v in rng.integers(1, 2**40, 2)) for _ in range(3)]
         for _ in range(200)
-    ]
-    expected = exact_orient(triples)
-    columns = [np.array([t[k] for t in triples], dtype=object) for k in range(3)]
-    calls = []
-    monkeypatch.setattr(kernel, "orient2d_python", lambda *rows: calls.append(rows))
-    assert kernel.orient2d_python_signs(*columns).tolist() == expected
-    assert calls == []  # every sign came from the filter
+    ] + [[(0, 0), (1, 0), (0, 1)]]  # small coordinates beside huge ones underflow
+    expected = np.array(exact_orient(triples))
+    det, bound = kernel.orient2d_filtered(*_scaled_rows(triples), Route.ROUNDED)
+    certain = np.abs(det) > bound
+    assert certain[:-1].all() and not certain[-1]  # the underflowed triple is left undecided
+    assert (np.sign(det[certain]).astype(int) == expected[certain]).all()

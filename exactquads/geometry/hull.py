@@ -28,17 +28,14 @@ from weakref import WeakKeyDictionary
 import numpy as np
 
 from exactquads.geometry.kernel import (
-    SCALED_BITS,
     Route,
-    bit_lengths,
     coordinate_bound,
     orient2d_filtered,
     orient2d_route,
-    orient2d_scaled,
     route_for,
 )
 from exactquads.geometry.points import PointSet, as_point_set
-from exactquads.geometry.predicates import orient2d
+from exactquads.geometry.predicates import float_copy, orient2d
 
 __all__ = ["hull", "hull_boundary_count"]
 
@@ -154,7 +151,8 @@ def _farthest(ps: PointSet, int64: bool, edges: int, a, b, point, edge) -> np.nd
     there are several.
     """
     if not int64:
-        det, error = _filtered_cross(ps, edges, a, b, point, edge)
+        route = orient2d_route(ps)
+        det, error = orient2d_filtered(*(float_copy(ps)[v] for v in (a, b, point)), route)
         with np.errstate(invalid="ignore", over="ignore"):
             error *= 2.0
             high, low = error - det, -det - error  # bounds on the distance -det
@@ -182,20 +180,6 @@ def _farthest(ps: PointSet, int64: bool, edges: int, a, b, point, edge) -> np.nd
         far = np.full(edges, -1, dtype=np.int64)
     far[edge[order][last]] = point[order][last]
     return far
-
-
-def _filtered_cross(ps: PointSet, edges: int, a, b, point, edge):
-    """Float (b - a) x (p - a) with an error bound, on one scale per edge: the
-    float copies when they are finite (the kernel's FILTERED or ROUNDED
-    route), else the exact differences shifted by one count of bits per edge
-    (:func:`~exactquads.geometry.kernel.orient2d_scaled`, whose bound is in
-    the module docstring of the kernel)."""
-    if np.isfinite(ps.floats).all():
-        return orient2d_filtered(*(ps.floats[v] for v in (a, b, point)), orient2d_route(ps))
-    ab, ap = _differences(ps.ints, a, b, point, False)
-    bits = np.zeros(edges, dtype=np.int64)
-    np.maximum.at(bits, edge, bit_lengths(ab, ap))
-    return orient2d_scaled(ab, ap, np.maximum(bits - SCALED_BITS, 0)[edge])
 
 
 def _differences(P: np.ndarray, a, b, p, int64: bool) -> tuple[np.ndarray, np.ndarray]:

@@ -8,9 +8,13 @@ real geometry to propose good candidates. Four images, tried in order:
 
 - ``"exact"``: every integer coordinate is below 2**53, so its float64 is the
   integer itself and CGAL sees the true points;
-- ``"rounded"``: the nearest float64 of each coordinate, if all are finite and
-  no two distinct points round to the same pair (each is within a relative
-  2**-53 of the point);
+- ``"rounded"``: the nearest float64 of each coordinate, if all are below
+  2**200 and no two distinct points round to the same pair (each is within a
+  relative 2**-53 of the point).  The bound keeps every float CGAL and the
+  lifting derive from the image finite and in its fast range: heights of the
+  size of the closest-pair distance, and lifted predicates of degree up to 5
+  (2**1000 < 2**1024); coordinates of 2**600 used to give an infinite height
+  interval;
 - ``"scaled"``: the coordinates shifted right by the k bits that bring the
   largest below 2**53 (``x >> k``, exact on integers): the points up to a
   rounding of 2**k, if no two distinct points collide;
@@ -41,9 +45,11 @@ import numpy as np
 from exactquads.geometry.kernel import FLOAT_COORDINATES
 from exactquads.geometry.points import PointSet
 
-__all__ = ["FloatImage", "float_image"]
+__all__ = ["ROUNDED_LIMIT", "FloatImage", "float_image"]
 
 ImageKind = Literal["exact", "rounded", "scaled", "ranks"]
+#: The "rounded" image only below this (see the module).
+ROUNDED_LIMIT = 2.0**200
 
 
 @dataclass(frozen=True, eq=False)
@@ -69,7 +75,10 @@ def float_image(ps: PointSet) -> FloatImage:
     """The most faithful injective float64 image of `ps` (see the module)."""
     if ps.float_exact:
         return FloatImage(ps.floats, "exact")
-    if np.isfinite(ps.floats).all() and len(np.unique(ps.floats, axis=0)) == ps.n:
+    if (
+        np.abs(ps.floats).max(initial=0.0) < ROUNDED_LIMIT
+        and len(np.unique(ps.floats, axis=0)) == ps.n
+    ):
         return FloatImage(ps.floats, "rounded")
     top = max(int(ps.ints[:, 0].max()), int(ps.ints[:, 1].max())) if ps.n else 0
     shift = max(top.bit_length() - (FLOAT_COORDINATES.bit_length() - 1), 0)

@@ -84,21 +84,18 @@ to Python ints.
     which :data:`ROUNDED_ERRBOUND` ``= 8u`` times that sum, computed in
     floats, exceeds.
 
-Past both filters (coordinates beyond the float64 range, about 2**1024, or
-undecided triples), :func:`orient2d_python_signs` filters once more before
-multiplying Python ints, whose products cost time quadratic-ish in their
-length (a product of two 13,000-bit ints takes some 0.5 ms).  The
-differences ``B - A`` and ``C - A`` are exact (subtraction is linear in the
-length); each row is shifted right by the ``s`` bits that bring its largest
-difference below 2**62 (``x >> s`` floors: off by less than 1) and converted
-to float64 (off by at most ``2**-53`` times itself).  So each float ``â``
-is within ``E = 1 + 2**-52 |â|`` of the true ``x / 2**s``; with ``m`` the
-row's largest ``|â|`` plus 1, each product is off by at most ``2 m E + E**2
-+ 2**-53 m**2`` and the final subtraction adds ``2**-52 m**2``: in all at
-most ``4m + 2 + 2**-50 m + (2**-50 + 2**-51 + 2**-103) m**2``, which the
-bound ``8m + 8 + 2**-48 m**2`` (computed in floats, the slack covering their
-rounding) exceeds.  Where ``|det| > bound`` the float sign is the sign of
-``det / 4**s``, hence of the determinant; only the rest is multiplied out.
+``Route.ROUNDED`` with scaled copies: coordinates of 2**500 and more.
+    Their float64 copies would overflow, or their products would, so the
+    copies are ``x / 2**s`` correctly rounded (:func:`scaled_floats`, Python's
+    true division of ints rounds correctly), with ``s`` the bits that bring
+    the largest coordinate below 2**500.  Scaling by a power of two leaves
+    the proof above intact (each copy off by at most ``u`` times itself, the
+    determinant that of the scaled points, ``det / 4**s``), but for copies
+    that underflow: those are off by at most 2**-1074, which moves each
+    product of differences (at most 2**501 each) by less than 2**-570;
+    ``ROUNDED_SLACK = 2**-500`` added to the bound covers it.  Products of
+    Python ints then run only for the undecided triples (a product of two
+    13,000-bit ints costs some 0.5 ms).
 
 The coordinate classes of a point set
 -------------------------------------
@@ -144,18 +141,17 @@ __all__ = [
     "FLOAT_COORDINATES",
     "INT64_COORDINATES",
     "ROUNDED_ERRBOUND",
+    "ROUNDED_SLACK",
+    "SCALED_LIMIT",
     "Route",
     "coordinate_bound",
     "filtered_difference",
     "orient2d_filtered",
     "orient2d_int64",
     "orient2d_python",
-    "orient2d_python_signs",
-    "orient2d_scaled",
-    "bit_lengths",
-    "SCALED_BITS",
     "orient2d_route",
     "route_for",
+    "scaled_floats",
     "sign",
     "value_bound",
 ]
@@ -240,46 +236,23 @@ def orient2d_python(A: np.ndarray, B: np.ndarray, C: np.ndarray) -> np.ndarray:
     return B[..., 0] * C[..., 1] - B[..., 1] * C[..., 0]
 
 
-def orient2d_python_signs(A: np.ndarray, B: np.ndarray, C: np.ndarray) -> np.ndarray:
-    """Exact signs (int8) of (B - A) x (C - A) on Python-int rows (..., 2):
-    :func:`orient2d_scaled` with each row's own shift, then Python-int
-    products for the rows it cannot decide."""
-    U, V = B - A, C - A
-    det, bound = orient2d_scaled(U, V, np.maximum(bit_lengths(U, V) - SCALED_BITS, 0))
-    certain = np.abs(det) > bound
-    result = np.zeros(det.shape, dtype=np.int8)
-    result[certain] = np.sign(det[certain]).astype(np.int8)
-    undecided = ~certain
-    if undecided.any():
-        result[undecided] = sign(orient2d_python(A[undecided], B[undecided], C[undecided]))
-    return result
+#: Scaled float copies keep every coordinate below this (see the module).
+SCALED_LIMIT = 2**500
+#: Absolute slack of the ROUNDED bound for scaled copies (underflow; see the module).
+ROUNDED_SLACK = 2.0**-500
 
 
-def bit_lengths(U: np.ndarray, V: np.ndarray) -> np.ndarray:
-    """Per row of the Python-int rows U, V (..., 2), the largest bit length of
-    their four entries (int64)."""
-    terms = np.stack([U[..., 0], U[..., 1], V[..., 0], V[..., 1]], axis=-1)
-    return _bit_length(terms).astype(np.int64).max(axis=-1, initial=0)
-
-
-def orient2d_scaled(
-    U: np.ndarray, V: np.ndarray, shift: np.ndarray
-) -> tuple[np.ndarray, np.ndarray]:
-    """Float64 ``(U x V) / 4**shift`` and a bound on its error (see the module),
-    for Python-int rows U, V (..., 2) whose entries all have at most
-    ``SCALED_BITS + shift`` bits.  Rows sharing a shift compare on one scale."""
-    shift = shift[..., None]
-    u = _shift_right(U, shift).astype(np.float64)
-    v = _shift_right(V, shift).astype(np.float64)
-    det = u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]
-    m = np.maximum(np.abs(u).max(axis=-1), np.abs(v).max(axis=-1)) + 1.0
-    return det, 8.0 * m + 8.0 + 2.0**-48 * m * m
-
-
-#: Bits of the shifted differences of :func:`orient2d_scaled` (below 2**62).
-SCALED_BITS = 62
-_bit_length = np.frompyfunc(lambda value: abs(int(value)).bit_length(), 1, 1)
-_shift_right = np.frompyfunc(lambda value, bits: int(value) >> int(bits), 2, 1)
+def scaled_floats(ints: np.ndarray) -> np.ndarray:
+    """float64 copies of non-negative integer coordinates for route ROUNDED:
+    as they are below :data:`SCALED_LIMIT`, else each ``x / 2**s`` correctly
+    rounded, ``s`` the bits that bring the largest below it (see the module)."""
+    top = int(ints.max()) if ints.size else 0
+    shift = max(top.bit_length() - (SCALED_LIMIT.bit_length() - 1), 0)
+    if not shift:
+        return ints.astype(np.float64)
+    scale = 1 << shift
+    values = [int(v) / scale for v in ints.ravel().tolist()]
+    return np.array(values, dtype=np.float64).reshape(ints.shape)
 
 
 def filtered_difference(left: np.ndarray, right: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -309,6 +282,7 @@ def orient2d_filtered(
         bound = S * T
         bound += S2 * T2
         bound *= ROUNDED_ERRBOUND
+        bound += ROUNDED_SLACK
         B -= A
         C -= A
         det = B[..., 0] * C[..., 1] - B[..., 1] * C[..., 0]

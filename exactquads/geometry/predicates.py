@@ -23,6 +23,7 @@ from __future__ import annotations
 
 from enum import IntEnum
 from fractions import Fraction
+from weakref import WeakKeyDictionary
 
 import numpy as np
 
@@ -30,8 +31,9 @@ from exactquads.geometry.kernel import (
     Route,
     orient2d_filtered,
     orient2d_int64,
-    orient2d_python_signs,
+    orient2d_python,
     orient2d_route,
+    scaled_floats,
     sign,
 )
 from exactquads.geometry.points import PointSet
@@ -41,6 +43,7 @@ __all__ = [
     "Relation",
     "canonical_rotation",
     "convex_quads",
+    "float_copy",
     "locate_in_convex",
     "locate_in_convex_exact",
     "orient2d",
@@ -146,15 +149,33 @@ def orient2d(points: PointSet, a: np.ndarray, b: np.ndarray, c: np.ndarray) -> n
     if route is Route.INT64:
         return sign(orient2d_int64(*(_rows(points.ints, v) for v in (a, b, c))))
     result = np.zeros(a.shape, dtype=np.int8)
-    det, bound = orient2d_filtered(*(_rows(points.floats, v) for v in (a, b, c)), route)
+    det, bound = orient2d_filtered(*(_rows(float_copy(points), v) for v in (a, b, c)), route)
     certain = np.abs(det) > bound  # False for nan / inf: those go to exact arithmetic
     result[certain] = sign(det[certain])
     undecided = ~certain
     if undecided.any():
         # convert only the undecided rows: converting all of ints per call is O(n)
         A, B, C = (points.ints[v[undecided]].astype(object) for v in (a, b, c))
-        result[undecided] = orient2d_python_signs(A, B, C)
+        result[undecided] = sign(orient2d_python(A, B, C))
     return result
+
+
+#: Each PointSet's float copy for the ROUNDED route, computed once (see float_copy).
+_FLOAT_COPIES: WeakKeyDictionary[PointSet, np.ndarray] = WeakKeyDictionary()
+
+
+def float_copy(points: PointSet) -> np.ndarray:
+    """The float64 coordinates orient2d filters on: ``points.floats``, or for
+    coordinates of 2**500 and more their copies scaled by a power of two
+    (:func:`~exactquads.geometry.kernel.scaled_floats`), so that neither they
+    nor their products overflow.  Computed once per PointSet."""
+    if points.float_exact:
+        return points.floats
+    copy = _FLOAT_COPIES.get(points)
+    if copy is None:
+        copy = _FLOAT_COPIES[points] = scaled_floats(points.ints)
+        copy.setflags(write=False)
+    return copy
 
 
 def _rows(values: np.ndarray, index: np.ndarray) -> np.ndarray:

@@ -52,7 +52,7 @@ import numpy as np
 
 from exactquads.errors import InputError
 from exactquads.geometry.points import PointSet
-from exactquads.geometry.predicates import canonical_rotation, orient2d
+from exactquads.geometry.predicates import canonical_rotation, float_copy, orient2d
 from exactquads.quads.validity import CallerRows, _ranks_within
 
 __all__ = ["MAX_FACES", "MAX_POINTS", "all_valid_quads", "empty_faces", "empty_triangles"]
@@ -154,7 +154,8 @@ def _stars(ps: PointSet) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     rank = _bottom_up(ps)
     low, high = np.triu_indices(n, 1)
     anchor, point = rank[low], rank[high]
-    d = ps.floats[point] - ps.floats[anchor]
+    floats = float_copy(ps)  # finite at any magnitude: keys are checked exactly below
+    d = floats[point] - floats[anchor]
     with np.errstate(divide="ignore", invalid="ignore"):
         key = np.where(d[:, 1] > 0, -d[:, 0] / d[:, 1], -np.inf)  # increases with the angle
     order = np.lexsort((high, key, low))
