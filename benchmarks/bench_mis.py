@@ -31,8 +31,10 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.spatial import cKDTree
 
-from exactquads.mis import exact, greedy, local_search
+from exactquads.mis import greedy, local_search, milp
+from exactquads.mis.bound import dual_bound, lp_relaxation
 from exactquads.mis.graph import Graph, as_graph
+from exactquads.mis.milp import BACKENDS
 
 
 def geometric_graph(n: int, degree: float, seed: int = 0) -> sp.csr_array:
@@ -76,7 +78,7 @@ def compare(
     row.update(local=improved.size, local_s=improved.seconds)
     row["local_iters"] = improved.stats["iterations"]
     if exact_seconds > 0:
-        solved = exact(csr, time_limit=exact_seconds, cliques=cliques, seed=seed, backend=backend)
+        solved = milp(csr, time_limit=exact_seconds, cliques=cliques, seed=seed, backend=backend)
         reference = solved.size if solved.status == "optimal" else solved.bound
         row.update(
             exact=solved.size,
@@ -143,7 +145,7 @@ def cached_quad_graph(n: int, iterations: int) -> dict[str, Any]:
 
 def _kernel_program(csr: Any, kernel: Any, cliques: tuple[np.ndarray, np.ndarray]) -> Any:
     """The clique program ``exact`` builds on the kernel (same rows, same order)."""
-    from exactquads.mis.exact import _checked_cliques, _program, clique_cover
+    from exactquads.mis.milp import _checked_cliques, _program, clique_cover
 
     given = _checked_cliques(csr, cliques)
     given = sp.csr_array(given[:, kernel.kept])
@@ -180,18 +182,12 @@ def exact_report(
     print(f"  kernel program: {matrix.shape[0]} clique rows, {matrix.nnz} nonzeros")
     if lp:
         clock = time.perf_counter()
-        from scipy.optimize import linprog
-
-        relaxation = linprog(
-            -np.ones(matrix.shape[1]),
-            A_ub=matrix,
-            b_ub=np.ones(matrix.shape[0]),
-            bounds=(0, 1),
-            method="highs",
-        )
+        x, duals, solved = lp_relaxation(matrix)  # as mis="exact" computes it
+        proven = dual_bound(matrix, duals) + kernel.taken.size
         print(
-            f"  LP bound: kernel {-relaxation.fun:.2f} + taken {kernel.taken.size} = "
-            f"{-relaxation.fun + kernel.taken.size:.2f}  ({time.perf_counter() - clock:.1f} s)"
+            f"  LP bound: kernel {x.sum():.2f} + taken {kernel.taken.size} = "
+            f"{x.sum() + kernel.taken.size:.2f}, exact dual bound {proven}"
+            f"{'' if solved else ' (LP unfinished)'}  ({time.perf_counter() - clock:.1f} s)"
         )
     # The start a pipeline run hands on: the optimum over the first 20 liftings.
     first = data["first"]
@@ -200,13 +196,13 @@ def exact_report(
         members = np.flatnonzero(first < 20)
         sub_cliques = _restrict(cliques, members, csr.n)
         # HiGHS, as the pipeline's layered solve (it finds this start fastest).
-        sub = exact(csr.subgraph(members), time_limit=seconds, cliques=sub_cliques)
+        sub = milp(csr.subgraph(members), time_limit=seconds, cliques=sub_cliques)
         start = members[sub.vertices]
         print(
             f"  start: first 20 liftings ({members.size} nodes) {sub.size} {sub.status} "
             f"bound {sub.bound} in {sub.seconds:.1f} s"
         )
-    result = exact(
+    result = milp(
         csr,
         time_limit=seconds,
         cliques=cliques,
@@ -283,7 +279,7 @@ def main(argv: list[str] | None = None) -> None:
     )
     parser.add_argument("--exact-seconds", type=float, default=60.0)
     parser.add_argument(
-        "--backend", choices=("highs", "scip"), default="highs", help="MILP solver of exact"
+        "--backend", choices=sorted(BACKENDS), default="highs", help="MILP solver of exact"
     )
     parser.add_argument(
         "--no-lp", action="store_true", help="skip the LP bound (over 15 min at 3,000 x 100)"

@@ -5,6 +5,7 @@ its summary.  :data:`COMMANDS` maps a command's name to its function."""
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import sys
 import time
@@ -32,7 +33,7 @@ def _outputs(args: argparse.Namespace) -> Outputs:
 
 def _run_quadrangulate(args: argparse.Namespace) -> int:
     from exactquads.pipeline import check_methods
-    from exactquads.quads.lifting import allow_capped_writes
+    from exactquads.quads.capped_writes import allow_capped_writes
 
     check_methods(mis=args.mis, candidates=args.candidates, heights=args.heights)
     # this run is the command's own: its liftings may cap writes (restored after,
@@ -46,7 +47,7 @@ def _run_quadrangulate(args: argparse.Namespace) -> int:
 
 def _quadrangulate(args: argparse.Namespace) -> int:
     from exactquads.geometry.points import as_point_set
-    from exactquads.pipeline import quadrangulate
+    from exactquads.routes import quadrangulate
 
     outputs = _outputs(args)
     if args.scheduler is not None and args.workers is not None:
@@ -55,7 +56,7 @@ def _quadrangulate(args: argparse.Namespace) -> int:
     clock = time.perf_counter()
     points = as_point_set(args.points, duplicates=duplicates)
     seconds_read = time.perf_counter() - clock
-    tiled = _tiled(points.n, args)
+    tiled = _tiled(points, args)
     show = not (args.quiet or args.json or not sys.stderr.isatty())
     progress = _progress_bar("tiles" if tiled else "liftings") if show else None
     workers = args.workers
@@ -80,8 +81,9 @@ def _quadrangulate(args: argparse.Namespace) -> int:
             executor=executor,
             tile_size=args.tile_size,
         )
-    result.stats["workers"] = args.scheduler or workers
-    result.stats["timings"]["read"] = seconds_read
+    # the result is frozen: the command's own figures go into a copy
+    stats = result.stats.with_timings(read=seconds_read).replace(workers=args.scheduler or workers)
+    result = dataclasses.replace(result, stats=stats)
     return _finish(result, args, outputs)
 
 
@@ -89,12 +91,23 @@ def _run_optimum(args: argparse.Namespace) -> int:
     from exactquads.geometry.points import as_point_set
     from exactquads.optimum import maximum_quadrangulation
 
-    outputs = _outputs(args)
+    _outputs(args)  # formats and paths checked before any work, the certificate's too
+    outputs = Outputs([args.output, args.plot, args.mesh, args.certificate], inputs=[args.points])
     duplicates = "error" if args.strict_duplicates else "merge"
     points = as_point_set(args.points, duplicates=duplicates)
-    seed = 0 if args.seed is None else args.seed
-    result = maximum_quadrangulation(points, time_limit=args.time_limit, seed=seed)
-    return _finish(result, args, outputs)
+    wanted = args.certificate is not None
+    result = maximum_quadrangulation(
+        points, time_limit=args.time_limit, seed=args.seed, certificate=wanted
+    )
+    certificate = result.stats.certificate  # to its file, not into the summary
+    result = result.with_stats(certificate=None)
+
+    def write_certificate() -> None:
+        from exactquads.io.files import write_text_atomic
+
+        write_text_atomic(args.certificate, json.dumps(certificate) + "\n")
+
+    return _finish(result, args, outputs, also=write_certificate if wanted else None)
 
 
 def _run_pair(args: argparse.Namespace) -> int:
@@ -103,21 +116,23 @@ def _run_pair(args: argparse.Namespace) -> int:
     outputs = _outputs(args)
     result = pair_triangles(
         args.points,
-        method=args.method,
+        mis=args.mis,
         seed=args.seed,
         duplicates="error" if args.strict_duplicates else "merge",
     )
     return _finish(result, args, outputs)
 
 
-def _finish(result, args: argparse.Namespace, outputs: Outputs) -> int:
-    """Write the outputs a result command asked for (all or none), then print
-    its summary."""
+def _finish(result, args: argparse.Namespace, outputs: Outputs, also=None) -> int:
+    """Write the outputs a result command asked for (all or none; `also`
+    writes further ones), then print its summary."""
     from exactquads.io.quadfile import write_quads
 
     summary = result.to_json()
     mesh = None
     with outputs:
+        if also is not None:
+            also()
         if args.mesh is not None:
             from exactquads.io.meshfile import write_mesh
             from exactquads.mesh import complete_mesh
@@ -152,8 +167,20 @@ def _run_certify(args: argparse.Namespace) -> int:
 
     points = as_point_set(args.points)
     report = certify(points, read_quads(args.quads))
-    say(json.dumps(report.to_json(), sort_keys=True) if args.json else report.summary())
-    return 0 if report.valid else 1
+    if args.bound_certificate is None:
+        say(json.dumps(report.to_json(), sort_keys=True) if args.json else report.summary())
+        return 0 if report.valid else 1
+    from exactquads.bound_certificate import check_bound_certificate
+
+    check = check_bound_certificate(points, args.bound_certificate)
+    optimal = report.valid and check.valid and check.bound == report.quads
+    if args.json:
+        found = {**report.to_json(), "bound_certificate": {**vars(check), "optimal": optimal}}
+        say(json.dumps(found, sort_keys=True))
+    else:
+        verdict = f"; optimal: {report.quads} quads" if optimal else ""
+        say(f"{report.summary()}\nbound certificate: {check.message}{verdict}")
+    return 0 if report.valid and check.valid else 1
 
 
 def _run_intersections(args: argparse.Namespace) -> int:
@@ -176,6 +203,8 @@ def _run_table1(args: argparse.Namespace) -> int:
         local_time=args.local_time,
         exact=args.exact,
         exact_time=args.exact_time,
+        optimum=args.optimum,
+        optimum_time=args.optimum_time,
         families=args.families,
     )
     if args.json_out is not None:
@@ -215,14 +244,12 @@ def _run_bench(args: argparse.Namespace) -> int:
     return 0
 
 
-def _tiled(n: int, args: argparse.Namespace) -> bool:
+def _tiled(points, args: argparse.Namespace) -> bool:
     """Does quadrangulate run tile by tile for these options (the progress bar's word)?"""
-    from exactquads import tiling
+    from exactquads.routes import route
 
-    tiles = tiling.auto_tile_size(
-        n, args.tile_size, mis=args.mis, candidates=args.candidates, heights=args.heights
-    )
-    return tiles is not None
+    options = {"mis": args.mis, "candidates": args.candidates, "heights": args.heights}
+    return route(points, tile_size=args.tile_size, **options) == "tiled"
 
 
 def _progress_bar(word: str = "liftings"):

@@ -32,10 +32,10 @@ polynomial                                  terms  where
 ==========================================  =====  ======================
 orient2d (b - a) x (c - a)                  2      predicates, graph
 edge test ex py - ey px >= ex vy - ey vx    2      validity (two sides)
-area of 123 as d023 - d013 + d012           6      candidates
+area of 123 as d023 - d013 + d012           6      classification
 crossing: (s_f against e) + d_e x d_f       4      graph
 midpoint test, doubled midpoint             4      graph.diagonal_cliques
-squared distance dx**2 + dy**2              2      lifting.closest_pair
+squared distance dx**2 + dy**2              2      closest_pair
 ==========================================  =====  ======================
 
 The routes
@@ -137,15 +137,10 @@ from enum import Enum
 import numpy as np
 
 __all__ = [
-    "CCW_ERRBOUND_A",
     "FLOAT_COORDINATES",
     "INT64_COORDINATES",
-    "ROUNDED_ERRBOUND",
-    "ROUNDED_SLACK",
-    "SCALED_LIMIT",
     "Route",
     "coordinate_bound",
-    "filtered_difference",
     "orient2d_filtered",
     "orient2d_int64",
     "orient2d_python",
