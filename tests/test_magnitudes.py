@@ -16,7 +16,7 @@ from exactquads.geometry.image import ROUNDED_LIMIT, float_image
 from exactquads.geometry.points import as_point_set
 from exactquads.optimum import maximum_quadrangulation
 from exactquads.pairing import pair_triangles
-from exactquads.pipeline import quadrangulate
+from exactquads.routes import quadrangulate
 
 
 def spread_at(bits: int, n: int = 30, seed: int = 0) -> list[tuple[Fraction, Fraction]]:
