@@ -177,7 +177,7 @@ def maximum_quadrangulation(
         :func:`exactquads.quadrangulate` (the default pipeline, so never
         fewer than it with the same seed) and, within 20 % of the time limit
         (a child process, stopped there), with tetra + pairing candidates,
-        greedy and exact.
+        greedy, local search and exact.
     seed
         Seed of the default start's liftings (:mod:`exactquads.seeds`; the int
         it stands for is ``stats.seed``).
@@ -302,11 +302,11 @@ def _start(
 
 def _heuristic_start(ps: PointSet, lifting: dict, run: dict, until: float) -> np.ndarray:
     """The default pipeline's quads (caller rows), or a better answer of the
-    richer runs -- tetra + pairing candidates, greedy, then exact over their
+    richer runs -- tetra + pairing candidates, greedy, local search, then exact over their
     graph (which often reaches the optimum: 90 and 97 quads, the bounds, on
     100 uniform and cross points) -- that a child process finds by `until`."""
     best = untiled_quadrangulate(ps, **lifting, **run).quads
-    runs = [{"candidates": "both"}, {"candidates": "both", "mis": "exact"}]
+    runs = [{"candidates": "both", "mis": mis} for mis in ("greedy", "local", "exact")]
     for quads in _forked(ps, lifting, runs, until):
         if len(quads) > len(best):
             best = quads
@@ -348,8 +348,8 @@ def _run_starts(ps: PointSet, lifting: dict, runs: list[dict], until: float, sen
         left = until - time.perf_counter()
         if left <= 0:
             break
-        if run.get("mis") == "exact":
-            run = {**run, "time_limit": left}
+        if run["mis"] != "greedy":  # local a third of what is left, exact the rest
+            run = {**run, "time_limit": left / 3 if run["mis"] == "local" else left}
         send.send(untiled_quadrangulate(ps, **lifting, **run).quads)
 
 
