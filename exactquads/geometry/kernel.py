@@ -84,6 +84,19 @@ to Python ints.
     which :data:`ROUNDED_ERRBOUND` ``= 8u`` times that sum, computed in
     floats, exceeds.
 
+``Route.ROUNDED`` with scaled copies: coordinates of 2**500 and more.
+    Their float64 copies would overflow, or their products would, so the
+    copies are ``x / 2**s`` correctly rounded (:func:`scaled_floats`, Python's
+    true division of ints rounds correctly), with ``s`` the bits that bring
+    the largest coordinate below 2**500.  Scaling by a power of two leaves
+    the proof above intact (each copy off by at most ``u`` times itself, the
+    determinant that of the scaled points, ``det / 4**s``), but for copies
+    that underflow: those are off by at most 2**-1074, which moves each
+    product of differences (at most 2**501 each) by less than 2**-570;
+    ``ROUNDED_SLACK = 2**-500`` added to the bound covers it.  Products of
+    Python ints then run only for the undecided triples (a product of two
+    13,000-bit ints costs some 0.5 ms).
+
 The coordinate classes of a point set
 -------------------------------------
 :class:`~exactquads.geometry.points.PointSet` flags two classes once, when
@@ -133,6 +146,7 @@ __all__ = [
     "orient2d_python",
     "orient2d_route",
     "route_for",
+    "scaled_floats",
     "sign",
     "value_bound",
 ]
@@ -217,6 +231,25 @@ def orient2d_python(A: np.ndarray, B: np.ndarray, C: np.ndarray) -> np.ndarray:
     return B[..., 0] * C[..., 1] - B[..., 1] * C[..., 0]
 
 
+#: Scaled float copies keep every coordinate below this (see the module).
+SCALED_LIMIT = 2**500
+#: Absolute slack of the ROUNDED bound for scaled copies (underflow; see the module).
+ROUNDED_SLACK = 2.0**-500
+
+
+def scaled_floats(ints: np.ndarray) -> np.ndarray:
+    """float64 copies of non-negative integer coordinates for route ROUNDED:
+    as they are below :data:`SCALED_LIMIT`, else each ``x / 2**s`` correctly
+    rounded, ``s`` the bits that bring the largest below it (see the module)."""
+    top = int(ints.max()) if ints.size else 0
+    shift = max(top.bit_length() - (SCALED_LIMIT.bit_length() - 1), 0)
+    if not shift:
+        return ints.astype(np.float64)
+    scale = 1 << shift
+    values = [int(v) / scale for v in ints.ravel().tolist()]
+    return np.array(values, dtype=np.float64).reshape(ints.shape)
+
+
 def filtered_difference(left: np.ndarray, right: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """``left - right`` and Shewchuk's bound on its error, for float products
     of differences of exact float coordinates (route FILTERED): the sign of
@@ -244,6 +277,7 @@ def orient2d_filtered(
         bound = S * T
         bound += S2 * T2
         bound *= ROUNDED_ERRBOUND
+        bound += ROUNDED_SLACK
         B -= A
         C -= A
         det = B[..., 0] * C[..., 1] - B[..., 1] * C[..., 0]
