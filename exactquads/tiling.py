@@ -31,8 +31,9 @@ its kept candidates lying in a seam window meeting it (all of them when the
 whole plane is improved after, ``mis="local"`` or ``"exact"``), so no window
 lifts its points again; a candidate whose box lies in a tile's rectangle was
 tested against every point that could lie in it. A window never returns
-fewer quads than it released. The union is certified by
-:func:`exactquads.certify` as in the untiled pipeline.
+fewer quads than it released. The union is certified by tiles on the same
+executor (:func:`exactquads.tiled_certificate.certify_tiled`, the report of
+:func:`exactquads.certify`).
 
 Each tile's seed is ``SeedSequence(seed).spawn(tiles)[tile]``, each window's
 ``SeedSequence(seed, spawn_key=(tag, pass, window))``, and results are
@@ -536,7 +537,7 @@ def tiled_quadrangulate(
         per_iteration=(),
         timings=timings,
     )
-    return _finish(ps, quads, summary, stats)
+    return _finish(ps, quads, summary, stats, pool)
 
 
 #: Seconds per point kept back from a time limit for the final certificate
@@ -653,8 +654,11 @@ def _task(ps, tiles, i, rects, chosen, boxes, ranks, seed, lifts: _Lifts, keep):
     )
 
 
-def _finish(ps: PointSet, rows: np.ndarray, summary: HullSummary, stats: Stats) -> Quadrangulation:
-    """The certified Quadrangulation of distinct-point rows (sorted, caller's indices)."""
+def _finish(
+    ps: PointSet, rows: np.ndarray, summary: HullSummary, stats: Stats, pool: Executor | None
+) -> Quadrangulation:
+    """The certified Quadrangulation of distinct-point rows (sorted, caller's indices),
+    certified by tiles on the tiles' executor."""
     quads = caller_rows(ps, rows.reshape(-1, 4))
     bound = summary.ceiling
     status = "optimal" if len(quads) == bound else "feasible"
@@ -670,4 +674,4 @@ def _finish(ps: PointSet, rows: np.ndarray, summary: HullSummary, stats: Stats) 
         seed=stats.seed,
         stats=stats.replace(mis_status=status, mis_bound=bound),
     )
-    return certified(result)
+    return certified(result, tiled=True, executor=pool)

@@ -35,7 +35,7 @@ from exactquads.geometry.kernel import (
     route_for,
 )
 from exactquads.geometry.points import PointSet, as_point_set
-from exactquads.geometry.predicates import orient2d
+from exactquads.geometry.predicates import float_copy, orient2d
 
 __all__ = ["hull", "hull_boundary_count"]
 
@@ -147,11 +147,12 @@ def _farthest(ps: PointSet, int64: bool, edges: int, a, b, point, edge) -> np.nd
     Exact: in int64 when it is exact, else a float filter proposes, for each
     edge, the points whose distance may reach the largest lower bound (the
     float determinant with twice the kernel's error bound, which also covers
-    the rounding of these sums), and Python ints decide among them.
+    the rounding of these sums), and Python ints decide among them when
+    there are several.
     """
     if not int64:
         route = orient2d_route(ps)
-        det, error = orient2d_filtered(*(ps.floats[v] for v in (a, b, point)), route)
+        det, error = orient2d_filtered(*(float_copy(ps)[v] for v in (a, b, point)), route)
         with np.errstate(invalid="ignore", over="ignore"):
             error *= 2.0
             high, low = error - det, -det - error  # bounds on the distance -det
@@ -160,6 +161,13 @@ def _farthest(ps: PointSet, int64: bool, edges: int, a, b, point, edge) -> np.nd
         np.maximum.at(best, edge[known], low[known])
         proposed = np.flatnonzero(~known | (high >= best[edge]))
         a, b, point, edge = a[proposed], b[proposed], point[proposed], edge[proposed]
+        # a lone proposal is the farthest point: every other is certainly nearer
+        alone = np.bincount(edge, minlength=edges)[edge] == 1
+        far = np.full(edges, -1, dtype=np.int64)
+        far[edge[alone]] = point[alone]
+        if alone.all():
+            return far
+        a, b, point, edge = a[~alone], b[~alone], point[~alone], edge[~alone]
     distance = -_cross(ps.ints, a, b, point, int64)  # > 0: outer side of a CCW edge
     if int64:  # only the farthest of each edge need the tie-break
         best = np.zeros(edges, dtype=np.int64)
@@ -168,7 +176,8 @@ def _farthest(ps: PointSet, int64: bool, edges: int, a, b, point, edge) -> np.nd
         a, b, point, edge, distance = a[tied], b[tied], point[tied], edge[tied], distance[tied]
     order = np.lexsort((_dot(ps.ints, a, b, point, int64), distance, edge))
     last = np.flatnonzero(np.append(edge[order][1:] != edge[order][:-1], True))
-    far = np.full(edges, -1, dtype=np.int64)
+    if int64:
+        far = np.full(edges, -1, dtype=np.int64)
     far[edge[order][last]] = point[order][last]
     return far
 
