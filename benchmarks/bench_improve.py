@@ -3,7 +3,8 @@
 For each point source (a count of uniform integer points in [0, 2**24)^2, or
 a point file such as a CG:SHOP instance) it runs, each in a fresh subprocess
 (so peaks are one run's): the default ``quadrangulate`` (greedy), then
-``quadrangulate(mis=MODE, time_limit=FACTOR x the default's wall)``. Printed
+``quadrangulate(mis=MODE, candidates=CANDIDATES, time_limit=FACTOR x the
+default's wall)``. Printed
 per run: quads, rate, wall, peak RSS of the process and of its largest
 worker, and whether the answer was certified; for the improved run, its rate
 after each pass of windows against the seconds since the call began (the
@@ -11,7 +12,7 @@ rate-vs-time curve), and the gain over the default in rate points. With
 ``--plot out.png`` the curves are drawn, one panel per source.
 
 Run: ``python benchmarks/bench_improve.py 10000 [FILE ...] [--iterations 100]
-[--mode exact] [--factor 3] [--workers 2] [--json out.json] [--plot out.png]``.
+[--mode exact] [--candidates both] [--factor 3] [--workers 2] [--json out.json] [--plot out.png]``.
 """
 
 from __future__ import annotations
@@ -37,7 +38,9 @@ def _points(source: str):
     return load_points(source)
 
 
-def measure(source: str, mis: str, iterations: int, workers: int, limit: float | None) -> dict:
+def measure(
+    source: str, mis: str, candidates: str, iterations: int, workers: int, limit: float | None
+) -> dict:
     """One run in this process: figures and, for an improved run, its curve."""
     from concurrent.futures import ProcessPoolExecutor
 
@@ -48,7 +51,13 @@ def measure(source: str, mis: str, iterations: int, workers: int, limit: float |
     pool = ProcessPoolExecutor(workers) if workers > 1 else None
     try:
         result = quadrangulate(
-            points, iterations=iterations, seed=1, mis=mis, time_limit=limit, executor=pool
+            points,
+            iterations=iterations,
+            seed=1,
+            mis=mis,
+            candidates=candidates,
+            time_limit=limit,
+            executor=pool,
         )
     finally:
         if pool is not None:
@@ -58,6 +67,7 @@ def measure(source: str, mis: str, iterations: int, workers: int, limit: float |
     row = {
         "source": source,
         "mis": mis,
+        "candidates": candidates,
         "n": result.n,
         "quads": len(result.quads),
         "rate": result.rate,
@@ -70,18 +80,16 @@ def measure(source: str, mis: str, iterations: int, workers: int, limit: float |
     if improve is not None:
         q = float(result.q)
         stage_start = wall - improve.seconds - result.stats.timings.get("certify", 0.0)
-        start_quads = len(result.quads) - improve.gained
-        curve, elapsed = [(stage_start, 100 * start_quads / q)], stage_start
-        for one in improve.passes:
-            elapsed += one.seconds
-            curve.append((elapsed, 100 * one.quads / q))
+        curve = [(stage_start, 100 * improve.start / q)]
+        curve += [(stage_start + seconds, 100 * quads / q) for seconds, quads in improve.trace]
         row |= {"curve": curve, "improve": improve.to_json()}
     return row
 
 
 def _run(source: str, mis: str, args: argparse.Namespace, limit: float | None) -> dict:
-    """`measure` in a fresh subprocess."""
-    command = [sys.executable, __file__, "--one", source, mis, str(args.iterations)]
+    """`measure` in a fresh subprocess (the default run: greedy over tetra)."""
+    candidates = "tetra" if mis == "greedy" else args.candidates
+    command = [sys.executable, __file__, "--one", source, mis, candidates, str(args.iterations)]
     command += [str(args.workers), "" if limit is None else str(limit)]
     done = subprocess.run(command, capture_output=True, text=True, cwd=ROOT, check=True)
     return json.loads(done.stdout.strip().splitlines()[-1])
@@ -114,15 +122,17 @@ def main() -> int:
     parser.add_argument("sources", nargs="*", default=["10000"])
     parser.add_argument("--iterations", type=int, default=100)
     parser.add_argument("--mode", default="exact", choices=["local", "exact"])
+    parser.add_argument("--candidates", default="both", choices=["tetra", "pairing", "both"])
     parser.add_argument("--factor", type=float, default=3.0)
     parser.add_argument("--workers", type=int, default=1)
     parser.add_argument("--json", type=Path)
     parser.add_argument("--plot", type=Path)
-    parser.add_argument("--one", nargs=5, help=argparse.SUPPRESS)
+    parser.add_argument("--one", nargs=6, help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.one:
-        source, mis, iterations, workers, limit = args.one
-        row = measure(source, mis, int(iterations), int(workers), float(limit) if limit else None)
+        source, mis, candidates, iterations, workers, limit = args.one
+        seconds = float(limit) if limit else None
+        row = measure(source, mis, candidates, int(iterations), int(workers), seconds)
         print(json.dumps(row))
         return 0
     rows = []

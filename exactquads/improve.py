@@ -17,9 +17,13 @@ window starts from the quads it released and returns at least as many:
   (:func:`~exactquads.mis.local.local_search`), :data:`LOCAL_ROUNDS`
   iterations per released quad;
 - ``"exact"``: the same, then :func:`~exactquads.mis.lns.lns` on the window
-  (its exact LP bound, then region MILPs) within :data:`WINDOW_SECONDS`:
-  most windows end proven optimal (100 random points a window, 20 liftings:
-  753 released quads became 777).
+  (its exact LP bound, then region MILPs) within :data:`WINDOW_SECONDS`
+  (100 random points a window, 20 liftings: 753 released quads became 777).
+
+An untiled run's windows see the candidates of the first
+:data:`WINDOW_LIFTINGS` liftings and the pairing's (the chosen quads always):
+the later liftings add few quads worth choosing and make each window's
+search slower.
 
 Windows are the k-d leaves of :data:`WINDOW_SIZE` points, grown by
 :data:`MARGIN` mean spacings; each pass cuts the plane at shifted split
@@ -88,9 +92,15 @@ MARGIN = 2.0
 PASSES = 2
 MAX_TIMED_PASSES = 12
 #: Local-search iterations per released quad; seconds of a window's region search
-#: ("exact": 100-point windows end proven optimal in 1-9 s on one shared core).
+#: ("exact": 100-point windows end proven optimal in 1-9 s on one shared core, but
+#: 2 s a window gained as much as 5 s per second spent: 99.27 % against 99.22 %).
 LOCAL_ROUNDS = 2
-WINDOW_SECONDS = 5.0
+WINDOW_SECONDS = 2.0
+#: An untiled run's windows choose among the candidates of the first this many
+#: liftings and the pairing's (and the chosen quads; None: all). 2,000 random
+#: points, 100 liftings, "exact", one shared core: all 60,559 candidates 98.77 %
+#: after 293 s, the first 20 liftings' 28,469 99.27 % after 68 s
+WINDOW_LIFTINGS: int | None = 20
 #: An untiled run whose graph has more vertices than this improves by windows.
 WHOLE_GRAPH_MAX = 60_000
 MODES = ("local", "exact")
@@ -99,12 +109,12 @@ MODES = ("local", "exact")
 @dataclass(frozen=True)
 class Budget:
     """What a window may spend: the mode, local-search iterations per released
-    quad, seconds of the exact mode's region search, and a ``time.time()``
-    deadline for the stage (None: none)."""
+    quad, seconds of the exact mode's region search (None: :data:`WINDOW_SECONDS`),
+    and a ``time.time()`` deadline for the stage (None: none)."""
 
     mode: str
     rounds: int = LOCAL_ROUNDS
-    seconds: float = WINDOW_SECONDS
+    seconds: float | None = None
     deadline: float | None = None
 
 
@@ -272,7 +282,7 @@ def improve_window(task: WindowTask) -> dict[str, Any]:
 def _exact(points, quads, graph, current, budget: Budget, seed) -> tuple[np.ndarray, int]:
     """The window's set by :func:`~exactquads.mis.lns.lns` (LP bound, region MILPs)
     from `current`, within the window's seconds: (set, quads it gained)."""
-    seconds = budget.seconds
+    seconds = WINDOW_SECONDS if budget.seconds is None else budget.seconds
     remaining = _remaining(budget.deadline)
     if remaining is not None:
         seconds = min(seconds, remaining)
@@ -332,7 +342,7 @@ def improve(
     mapper: Callable = map,
     progress: Callable[..., None] | None = None,
     tag: int = 0,
-    window_size: int = WINDOW_SIZE,
+    window_size: int | None = None,
 ) -> tuple[np.ndarray, ImproveStats, list[dict[str, Any]]]:
     """The chosen quads (distinct-point rows) after the windows' passes, with stats.
 
@@ -346,10 +356,12 @@ def improve(
     if budget.mode not in MODES:
         raise InputError(f"improvement mode must be one of {', '.join(MODES)}, got {budget.mode!r}")
     clock = time.perf_counter()
+    window_size = WINDOW_SIZE if window_size is None else window_size
     timed = budget.deadline is not None
     count = len(passes) if passes is not None else (MAX_TIMED_PASSES if timed else PASSES)
     quads = np.asarray(quads, dtype=np.int64).reshape(-1, 4)
-    records, per_window, stopped = [], [], "passes"
+    begun = len(quads)
+    records, per_window, stopped, trace = [], [], "passes", []
     done = total = 0
     for number in range(count):
         if _past(budget.deadline):
@@ -357,7 +369,7 @@ def improve(
             break
         rects = passes[number] if passes is not None else _phase_windows(ps, window_size, number)
         total += len(rects)
-        reported = (progress, done, total, sum(r.gained for r in records))
+        reported = (progress, done, total, sum(r.gained for r in records), trace, clock)
         quads, record, windows = _one_pass(
             ps, quads, store, rects, budget, seed, (tag, number), mapper, reported
         )
@@ -373,8 +385,10 @@ def improve(
         solved=sum(r.solved for r in records),
         released=sum(r.released for r in records),
         gained=sum(r.gained for r in records),
+        start=begun,
         candidates=len(store),
         passes=tuple(records),
+        trace=tuple(trace),
         stopped=stopped,
         seconds=time.perf_counter() - clock,
     )
@@ -389,8 +403,9 @@ def _phase_windows(ps: PointSet, size: int, number: int) -> np.ndarray:
 
 def _one_pass(ps, quads, store, rects, budget, seed, key, mapper, reported):
     """One pass of windows in colour classes: (quads, PassStats, per-window figures);
-    `reported` is (progress, windows done and total so far, quads gained before)."""
-    progress, done, total, before = reported
+    `reported` is (progress, windows done and total so far, quads gained before,
+    the stage's trace to extend and its start on the perf_counter clock)."""
+    progress, done, total, before, trace, begun = reported
     clock = time.perf_counter()
     solved = released_count = gained = milp = 0
     windows = []
@@ -422,6 +437,7 @@ def _one_pass(ps, quads, store, rects, budget, seed, key, mapper, reported):
             milp += figures["milp"]
             windows.append(figures | {"window": i})
         done += len(members)
+        trace.append((time.perf_counter() - begun, len(quads)))
         report(progress, done, total, before + gained)
     record = PassStats(
         windows=len(rects),

@@ -11,6 +11,7 @@ Examples
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Callable
 from concurrent.futures import Executor, ThreadPoolExecutor
@@ -46,6 +47,18 @@ from exactquads.seeds import Seed, integer_seed
 __all__ = ["check_methods", "untiled_quadrangulate"]
 
 _MATCHING_MAX_TRIANGLES = 6000  # networkx matching above this is slow (minutes at 2e4)
+#: networkx's matching takes about this many seconds per squared triangle (4,000
+#: triangles: 22 s on one shared core); under a deadline it runs only if it fits
+#: a quarter of the time left, else the greedy matching stands in
+_MATCHING_SECONDS = 1.5e-6
+#: Seconds per graph vertex a whole-graph solver needs before it gains anything:
+#: "local" its setup (starts, cliques: 28,680 vertices 6.5 s on one shared core),
+#: "exact" also its LP bound (the same graph: not solved in 14 s). Under a
+#: whole-call limit a graph that would need over half the time left improves by
+#: windows instead
+_SETUP_SECONDS_PER_VERTEX = {"local": 2e-4, "exact": 1e-3}
+#: Seconds per point kept back from a whole-call limit for the certificate
+_CERTIFY_SECONDS_PER_POINT = 5e-5
 _LAYERS = (5, 20, 40)  # liftings per exact subproblem, before the full graph
 
 
@@ -67,22 +80,35 @@ def _rows_in(quads: np.ndarray, targets: np.ndarray, n: int) -> np.ndarray:
     return rows
 
 
-def _pairing_start(found, n: int, graph: mis_solvers.Graph, seed: int | None):
+def _pairing_start(
+    found, n: int, graph: mis_solvers.Graph, seed: int | None, matching: bool = True
+):
     """The pairing baseline's quads as graph vertices: an independent set (or None).
 
-    A maximum matching of the Delaunay pairs (networkx) when the triangulation is
-    small enough, else the min-degree greedy set of the pairs' subgraph (a greedy
-    matching: 97.2-97.4% of the maximum at 1e4 points, in well under a second).
+    A maximum matching of the Delaunay pairs (networkx) when asked (`matching`)
+    and the triangulation is small enough, else the min-degree greedy set of the
+    pairs' subgraph (a greedy matching: 97.2-97.4% of the maximum at 1e4 points,
+    in well under a second).
     """
     pairing = getattr(found, "pairing", None)
     if pairing is None or len(pairing.pairs) == 0:
         return None
     rows = _rows_in(found.quads, pairing.quads, n)
-    if len(pairing.triangles) <= _MATCHING_MAX_TRIANGLES:
+    if matching and len(pairing.triangles) <= _MATCHING_MAX_TRIANGLES:
         chosen = rows[maximum_matching(pairing.pairs, len(pairing.triangles), seed)]
         return np.unique(chosen[chosen >= 0])
     members = np.unique(rows[rows >= 0])
     return members[mis_solvers.greedy(graph.subgraph(members)).vertices]
+
+
+def _matching_fits(found, deadline: float | None) -> bool:
+    """Does the maximum matching fit a quarter of the time left before a
+    ``time.perf_counter()`` `deadline` (None: always)?"""
+    pairing = getattr(found, "pairing", None)
+    if deadline is None or pairing is None:
+        return True
+    seconds = _MATCHING_SECONDS * len(pairing.triangles) ** 2
+    return seconds <= 0.25 * (deadline - time.perf_counter())
 
 
 def _tetra_start(found, graph: mis_solvers.Graph):
@@ -117,24 +143,29 @@ def _graph(work, quads: np.ndarray, *, threaded: bool) -> mis_solvers.Graph:
         return intersection_graph(work, quads, executor=threads)
 
 
-def _independent_set(work, found, graph, solver, mis, ceiling, time_limit, seed):
+def _independent_set(work, found, graph, solver, mis, ceiling, time_limit, seed, deadline):
     """mis.solve over the candidates' graph, with the pipeline's starts, cliques and layers.
 
     A solver whose limit is wall clock for the whole call gets its cliques within
     a share of it (its record's ``clique_share``); the others count building them
-    as setup (:mod:`exactquads.mis.portfolio`).
+    as setup (:mod:`exactquads.mis.portfolio`), except before a whole-call
+    `deadline` (``time.perf_counter()``), which everything meets.
     """
     clique_deadline = None
     if solver.clique_share is not None:
         clique_deadline = time.perf_counter() + solver.clique_share * time_budget(
             solver, time_limit
         )
+    if deadline is not None:
+        share = 0.25 if solver.clique_share is None else solver.clique_share
+        now = time.perf_counter()
+        clique_deadline = min(clique_deadline or math.inf, now + share * (deadline - now))
     n = work.n
     return mis_solvers.solve(
         graph,
         mis,
         starts=lambda: {
-            "pairing": _pairing_start(found, n, graph, seed),
+            "pairing": _pairing_start(found, n, graph, seed, _matching_fits(found, deadline)),
             "tetra": _tetra_start(found, graph),
         },
         cliques=lambda: diagonal_cliques(work, found.quads, graph, deadline=clique_deadline),
@@ -142,15 +173,25 @@ def _independent_set(work, found, graph, solver, mis, ceiling, time_limit, seed)
         time_limit=time_limit,
         upper_bound=ceiling,
         seed=seed,
+        deadline=deadline,
     )
 
 
 def _by_windows(work, found, graph, solver, ceiling, seed, deadline, executor, progress):
-    """The greedy set improved window by window (:mod:`exactquads.improve`), for a
-    graph too large for the whole-graph solver: (MISResult, ImproveStats)."""
+    """The largest start (greedy, the pairing's, the default's) improved window by
+    window (:mod:`exactquads.improve`), for a graph too large for the whole-graph
+    solver: (MISResult, ImproveStats)."""
     clock = time.perf_counter()
-    start = mis_solvers.greedy(graph).vertices
-    store = improvement.CandidateStore(work, [found.quads])
+    starts = {
+        "greedy": mis_solvers.greedy(graph).vertices,
+        "pairing": _pairing_start(found, work.n, graph, seed, matching=False),
+        "tetra": _tetra_start(found, graph),
+    }
+    start = max((v for v in starts.values() if v is not None), key=len)
+    layer = improvement.WINDOW_LIFTINGS
+    first = found.first_iteration
+    kept = found.quads if layer is None else found.quads[first < layer]
+    store = improvement.CandidateStore(work, [kept])
     budget = improvement.Budget(solver.windows, deadline=deadline)
     mapper = map if executor is None else executor.map
     quads, stats, _ = improvement.improve(
@@ -163,6 +204,18 @@ def _by_windows(work, found, graph, solver, ceiling, seed, deadline, executor, p
         graph, vertices, solver=solver.name, status=status, bound=ceiling, seconds=seconds
     )
     return chosen, stats
+
+
+def _whole_graph_fits(graph: mis_solvers.Graph, mode: str, deadline: float | None) -> bool:
+    """Does the whole-graph solver of a window `mode` fit: at most
+    :data:`exactquads.improve.WHOLE_GRAPH_MAX` vertices and, before a
+    ``time.perf_counter()`` `deadline`, its setup estimated within half the time left?"""
+    if graph.n > improvement.WHOLE_GRAPH_MAX:
+        return False
+    if deadline is None:
+        return True
+    needed = _SETUP_SECONDS_PER_VERTEX[mode] * graph.n
+    return needed <= 0.5 * (deadline - time.perf_counter())
 
 
 def check_methods(*, mis: Any, candidates: Any, heights: Any = "uniform") -> CandidateSource:
@@ -206,6 +259,12 @@ def untiled_quadrangulate(
     timings: dict[str, float] = {}
     clock, started = time.perf_counter(), time.time()
     points = as_point_set(points, duplicates=duplicates).require(4)
+    # a caller's limit holds for the whole call of a solver that can improve by
+    # windows (the certificate's time kept back): on both clocks
+    whole = wall = None
+    if time_limit is not None and solver.windows is not None:
+        wall = started + time_limit - _CERTIFY_SECONDS_PER_POINT * points.n
+        whole = clock + (wall - started)
     summary = hull_summary(points)
     timings["input"] = time.perf_counter() - clock
 
@@ -230,14 +289,13 @@ def untiled_quadrangulate(
 
     clock = time.perf_counter()
     improved = None
-    if solver.windows is not None and graph.n > improvement.WHOLE_GRAPH_MAX:
-        deadline = None if time_limit is None else started + time_limit - 5e-5 * work.n
+    if solver.windows is not None and not _whole_graph_fits(graph, solver.windows, whole):
         chosen, improved = _by_windows(
-            work, found, graph, solver, summary.ceiling, seed, deadline, executor, progress
+            work, found, graph, solver, summary.ceiling, seed, wall, executor, progress
         )
     else:
         chosen = _independent_set(
-            work, found, graph, solver, mis, summary.ceiling, time_limit, seed
+            work, found, graph, solver, mis, summary.ceiling, time_limit, seed, whole
         )
     timings["mis"] = time.perf_counter() - clock
 

@@ -213,10 +213,15 @@ class ImproveStats(Record):
         "local" (local search per window) or "exact" (then region MILPs).
     windows, solved, released, gained
         The passes' figures, summed (:class:`PassStats`).
+    start
+        Quads chosen when the stage began (the largest start: ``gained`` is over it).
     candidates
         Candidate quads the windows chose from (kept from the tiles or the run).
     passes
         Each pass's :class:`PassStats`, in order: gains per pass.
+    trace
+        ``(seconds, quads)`` after each class of windows, seconds since the stage
+        began: the anytime curve.
     stopped
         Why it ended: "passes" (its iteration budget), "converged" (a pass pair
         gained nothing) or "time_limit".
@@ -229,8 +234,10 @@ class ImproveStats(Record):
     solved: int = 0
     released: int = 0
     gained: int = 0
+    start: int = 0
     candidates: int = 0
     passes: tuple[PassStats, ...] = ()
+    trace: tuple[tuple[float, int], ...] = ()
     stopped: str | None = None
     seconds: float = 0.0
 

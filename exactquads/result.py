@@ -127,6 +127,13 @@ class Quadrangulation:
         if self.bound is not None:
             over = "all valid quads" if self.bound_scope == "points" else "these candidates"
             lines.append(f"{self.status}: at most {self.bound} quads over {over}")
+        stage = self.stats.improve
+        if stage is not None:
+            lines.append(
+                f"improved by windows ({stage.mode}): {stage.start} -> {stage.start + stage.gained}"
+                f" quads in {len(stage.passes)} passes of {stage.windows} windows"
+                f" ({stage.seconds:.1f}s, stopped: {stage.stopped})"
+            )
         timings = self.stats.timings
         if timings:
             lines.append("timings: " + ", ".join(f"{k} {v:.3f}s" for k, v in timings.items()))

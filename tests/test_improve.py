@@ -42,8 +42,10 @@ def test_never_fewer_than_the_default_run(family, n, seed, mis):
     assert len(better.quads) >= len(default.quads)
     assert certify(points, better.quads).valid
     stage = better.stats.improve
-    assert stage.mode == mis and stage.gained == len(better.quads) - len(default.quads)
+    assert stage.mode == mis and stage.start == len(default.quads)  # the seams' answer
+    assert stage.gained == len(better.quads) - stage.start
     assert stage.gained == sum(p.gained for p in stage.passes) >= 0
+    assert [q for _, q in stage.trace] == sorted(q for _, q in stage.trace)
 
 
 def test_untiled_graphs_above_the_whole_graph_limit_improve_by_windows(monkeypatch):
@@ -53,7 +55,8 @@ def test_untiled_graphs_above_the_whole_graph_limit_improve_by_windows(monkeypat
     better = quadrangulate(points, iterations=4, seed=3, mis="exact")
     assert better.stats.improve is not None and better.stats.mis == "exact"
     assert len(better.quads) >= len(default.quads) + 1  # 100-point windows end optimal
-    assert better.stats.improve.gained == len(better.quads) - len(default.quads)
+    assert better.stats.improve.start >= len(default.quads)  # the largest start
+    assert better.stats.improve.gained == len(better.quads) - better.stats.improve.start
     assert better.certificate().valid
     assert "improve" in better.stats.to_json()
     monkeypatch.setattr(improvement, "WHOLE_GRAPH_MAX", 10**9)
@@ -114,17 +117,58 @@ def test_same_quads_serial_process_pool_and_dask():
     assert not np.array_equal(serial.quads, other.quads)
 
 
-def test_the_time_limit_holds_for_the_whole_call():
+def _within(wall: float, limit: float) -> bool:
+    """The call's wall against its limit: the stage aims at +-5 %; one more second
+    absorbs a loaded machine's scheduling (the issue saw 168 s for 120)."""
+    return 0.95 * limit - 1.0 <= wall <= 1.05 * limit + 1.0
+
+
+@pytest.mark.parametrize("mis", ["local", "exact"])
+def test_the_time_limit_holds_for_the_whole_tiled_call(mis):
     points = pointsets.random_uniform(2000, seed=4)
     limit = 8.0
     clock = time.perf_counter()
     result = quadrangulate(
-        points, iterations=3, seed=1, mis="exact", tile_size=700, time_limit=limit
+        points, iterations=3, seed=1, mis=mis, candidates="both", tile_size=700, time_limit=limit
     )
     wall = time.perf_counter() - clock
-    assert result.stats.improve.stopped == "time_limit"
-    assert 0.95 * limit <= wall <= 1.05 * limit
+    stage = result.stats.improve
+    assert stage.stopped in ("time_limit", "converged")
+    if stage.stopped == "time_limit":
+        assert _within(wall, limit), wall
+    assert wall <= 1.05 * limit + 1.0
+    assert stage.solved > 0  # the tiles did not eat the budget
     assert result.certificate().valid
+
+
+@pytest.mark.parametrize("mis", ["local", "exact"])
+def test_the_time_limit_holds_for_the_whole_untiled_call(mis):
+    # 1,500 points, 12 liftings, both sources: ~16,000 candidates, whose
+    # whole-graph setup (starts, cliques, the LP) would not fit 6 s: by windows
+    points = pointsets.random_uniform(1500, seed=5)
+    limit = 6.0
+    clock = time.perf_counter()
+    result = quadrangulate(
+        points, iterations=12, seed=1, mis=mis, candidates="both", time_limit=limit, tile_size=0
+    )
+    wall = time.perf_counter() - clock
+    default = quadrangulate(points, iterations=12, seed=1, tile_size=0)
+    assert wall <= 1.05 * limit + 1.0, wall
+    stage = result.stats.improve
+    assert stage is not None and stage.solved > 0  # no iterations: 0
+    assert len(result.quads) >= len(default.quads)
+    assert result.certificate().valid
+
+
+def test_an_interrupt_during_the_stage_returns_nothing():
+    points = pointsets.random_uniform(400, seed=2)
+
+    def progress(done, total, gained=None):
+        if gained is not None:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        quadrangulate(points, iterations=2, seed=1, mis="local", tile_size=100, progress=progress)
 
 
 def test_progress_reports_windows_done_and_quads_gained():

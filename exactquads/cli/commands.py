@@ -253,13 +253,16 @@ def _tiled(points, args: argparse.Namespace) -> bool:
 
 
 def _progress_bar(word: str = "liftings"):
-    """A minimal stderr progress bar of liftings or tiles (only used on a terminal)."""
+    """A minimal stderr progress bar of liftings or tiles, then of the improvement
+    stage's windows with the quads gained (only used on a terminal)."""
 
-    def show(done: int, total: int) -> None:
+    def show(done: int, total: int, gained: int | None = None) -> None:
         width = 30
         filled = width * done // max(total, 1)
         end = "\n" if done >= total else ""
-        sys.stderr.write(f"\r{word} [{'#' * filled}{'.' * (width - filled)}] {done}/{total}{end}")
+        label, tail = (word, "") if gained is None else ("windows", f" +{gained} quads")
+        bar = f"[{'#' * filled}{'.' * (width - filled)}]"
+        sys.stderr.write(f"\r{label} {bar} {done}/{total}{tail}{end}")
         sys.stderr.flush()
 
     return show

@@ -104,6 +104,9 @@ class Problem:
     started
         ``time.perf_counter()`` when :func:`solve` was called: a solver whose time
         limit is wall-clock for the whole call (``"exact"``) counts from here.
+    deadline
+        A ``time.perf_counter()`` by which the call returns, setup included (the
+        caller's whole-call limit), or None: the budgets alone.
     """
 
     graph: Graph
@@ -116,6 +119,11 @@ class Problem:
     _cliques: Any = field(default=None, repr=False)
     started: float = field(default_factory=time.perf_counter)
     _resolved: list = field(default_factory=list, repr=False)
+    deadline: float | None = None
+
+    def ends(self, deadline: float) -> float:
+        """`deadline`, or the caller's when that is earlier."""
+        return deadline if self.deadline is None else min(deadline, self.deadline)
 
     def cliques(self) -> Any:
         """The caller's cliques (computed on the first call if given as a function)."""
@@ -260,6 +268,7 @@ def solve(
     time_limit: float | None = None,
     upper_bound: int | None = None,
     seed: int | None = None,
+    deadline: float | None = None,
 ) -> MISResult:
     """A large independent set of ``graph`` by the named solver, warm-started.
 
@@ -289,6 +298,9 @@ def solve(
         it caps the reported bound, and a set of that size is ``"optimal"``.
     seed
         Seed of the solver's random choices (the greedy start breaks ties by index).
+    deadline
+        A ``time.perf_counter()`` by which the search ends, setup (cliques, layers)
+        included: a limit for the whole call, which the budgets then never pass.
 
     Returns
     -------
@@ -334,7 +346,7 @@ def solve(
         clock = time.perf_counter()
     budget = time_budget(record, time_limit)
     problem = Problem(
-        graph, start, subsets, budget, upper_bound, seed, log, cliques, started=started
+        graph, start, subsets, budget, upper_bound, seed, log, cliques, started, deadline=deadline
     )
     answer = record.function(problem)
     if not isinstance(answer, MISResult):
@@ -379,9 +391,9 @@ def _local(problem: Problem) -> MISResult:
     if problem.layers and 0 < graph.n <= _LOCAL_EXACT_MAX:
         cliques = problem.cliques()
         deadline += time.perf_counter() - clock  # building cliques is setup, not search
-        sub_deadline = time.perf_counter() + _LOCAL_EXACT_SHARE * budget
+        sub_deadline = problem.ends(time.perf_counter() + _LOCAL_EXACT_SHARE * budget)
         start = _layered(problem, cliques, sub_deadline)
-    remaining = max(deadline - time.perf_counter(), 0.0)
+    remaining = max(problem.ends(deadline) - time.perf_counter(), 0.0)
     result = local_search(
         graph, start=start, time_limit=remaining, seed=problem.seed, upper_bound=problem.upper_bound
     )
@@ -396,7 +408,7 @@ def _exact(problem: Problem) -> MISResult:
     random points the 20-lifting layer took 15 s and, on half of the sets, ended
     unproven below its start; the region search does more with that time."""
     graph = problem.graph
-    deadline = problem.started + problem.time_limit
+    deadline = problem.ends(problem.started + problem.time_limit)
     cliques = problem.cliques()
 
     def refine(start: np.ndarray, bound: int, until: float) -> np.ndarray:
