@@ -243,5 +243,8 @@ def test_the_diagonal_cliques_get_a_share_of_the_time_limit(monkeypatch):
         called, deadline = seen[0]
         assert deadline is not None and began < deadline <= called + 0.25 * budget
     seen.clear()  # "local" (layered subproblems from 25 liftings) builds them as setup
-    quadrangulate(points, iterations=25, seed=1, mis="local", time_limit=2.0)
+    quadrangulate(points, iterations=25, seed=1, mis="local")
     assert seen and all(deadline is None for _, deadline in seen)
+    seen.clear()  # ... but a caller's limit holds for the whole call: a quarter of it
+    quadrangulate(points, iterations=25, seed=1, mis="local", time_limit=2.0)
+    assert seen and all(called < d <= called + 0.25 * 2.0 for called, d in seen)
