@@ -170,7 +170,8 @@ def maximum_quadrangulation(
         Anything :func:`exactquads.geometry.points.as_point_set` accepts.
     time_limit
         Wall-clock seconds for the whole call (start, enumeration, solve,
-        certification): a positive finite number; None: :data:`TIME_LIMIT`.
+        certification): a finite number at least 0 (0: the start and its
+        bound, no search); None: :data:`TIME_LIMIT`.
     start
         (m, 4) caller point indices of a partial convex quadrangulation to
         start from (never returns fewer quads); by default the best of
@@ -205,13 +206,14 @@ def maximum_quadrangulation(
     Raises
     ------
     InputError
-        Bad points or start, a time limit that is not positive and finite, or
-        more than `max_points` distinct points.
+        Bad points (fewer than 4 distinct, as :func:`exactquads.quadrangulate`)
+        or start, a time limit that is not finite and at least 0, or more than
+        `max_points` distinct points.
     """
     limit, deadline = _deadline(TIME_LIMIT if time_limit is None else time_limit)
     clock = time.perf_counter()
     seed = integer_seed(seed)
-    ps = as_point_set(points)
+    ps = as_point_set(points).require(4)  # quadrangulate's rule
     summary = hull_summary(ps)
     vertices, boundary, collinear = summary.vertices, summary.boundary, summary.collinear
     ceiling = summary.ceiling
@@ -257,8 +259,8 @@ def _deadline(time_limit: Any) -> tuple[float, float]:
         limit = float(time_limit)
     except (TypeError, ValueError):
         raise InputError(f"time_limit must be a number of seconds, got {time_limit!r}") from None
-    if not math.isfinite(limit) or limit <= 0:
-        raise InputError(f"time_limit must be positive and finite, got {time_limit!r}")
+    if not math.isfinite(limit) or limit < 0:
+        raise InputError(f"time_limit must be finite and at least 0, got {time_limit!r}")
     return limit, time.perf_counter() + limit * (1 - _RESERVE)
 
 

@@ -104,6 +104,10 @@ def _two_q(pts) -> int:
 
 def _check_against_brute_force(points, **options) -> None:
     pts = _distinct(points)
+    if len(pts) < 4:  # quadrangulate's rule
+        with pytest.raises(InputError, match="at least 4 distinct points"):
+            maximum_quadrangulation(points, time_limit=60, **options)
+        return
     result = maximum_quadrangulation(points, time_limit=60, certificate=True, **options)
     check = check_bound_certificate(points, json.loads(json.dumps(result.stats["certificate"])))
     assert certify(points, result.quads).valid
@@ -198,17 +202,22 @@ def test_bad_start_is_refused():
         maximum_quadrangulation(grid, start=[[0, 2, 8, 6]])  # holds points: not valid
 
 
-@pytest.mark.parametrize("limit", [-1.0, 0.0, math.nan, math.inf, -math.inf, "soon"])
+@pytest.mark.parametrize("limit", [-1.0, -0.001, math.nan, math.inf, -math.inf, "soon"])
 def test_bad_time_limit(limit):
     with pytest.raises(InputError, match="time_limit"):
         maximum_quadrangulation([(0, 0), (1, 0), (1, 1), (0, 1)], time_limit=limit)
 
 
-def test_too_few_or_collinear_points_have_no_quads():
-    for points in ([(0, 0), (1, 1), (2, 2), (3, 3), (5, 5)], [(0, 0), (1, 0), (0, 1)]):
-        result = maximum_quadrangulation(points)
-        assert len(result.quads) == 0 and result.stats["bound"] == 0
-        assert result.stats["status"] == "optimal"
+def test_collinear_points_have_no_quads():
+    result = maximum_quadrangulation([(0, 0), (1, 1), (2, 2), (3, 3), (5, 5)])
+    assert len(result.quads) == 0 and result.stats["bound"] == 0
+    assert result.stats["status"] == "optimal"
+
+
+@pytest.mark.parametrize("points", [[(0, 0), (1, 0), (0, 1)], [(1, 1)] * 100])
+def test_fewer_than_four_distinct_points_are_refused_as_by_quadrangulate(points):
+    with pytest.raises(InputError, match="at least 4 distinct points"):
+        maximum_quadrangulation(points)
 
 
 @settings(max_examples=15)

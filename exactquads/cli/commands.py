@@ -52,6 +52,8 @@ def _quadrangulate(args: argparse.Namespace) -> int:
     outputs = _outputs(args)
     if args.scheduler is not None and args.workers is not None:
         raise InputError("--scheduler and --workers exclude each other")
+    if args.scheduler is not None:
+        executors.scheduler_address(args.scheduler)  # a bad address is refused before any work
     duplicates = "error" if args.strict_duplicates else "merge"
     clock = time.perf_counter()
     points = as_point_set(args.points, duplicates=duplicates)

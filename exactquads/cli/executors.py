@@ -7,6 +7,7 @@ from __future__ import annotations
 import contextlib
 import os
 import signal
+import socket
 import sys
 import threading
 from concurrent.futures import InvalidStateError
@@ -132,6 +133,42 @@ def auto_workers(n: int, iterations: int, candidates: Any) -> int:
     return max(1, min(cpus, iterations))
 
 
+#: Seconds a dask scheduler has to answer --scheduler.
+_CONNECT_SECONDS = 10
+#: Address schemes of a dask scheduler reachable over the network.
+_SCHEMES = ("tcp", "tls")
+
+
+def scheduler_address(address: str) -> tuple[str, str, int]:
+    """``(address, host, port)`` if `address` names a dask scheduler: ``HOST:PORT``,
+    ``tcp://HOST:PORT`` or ``tls://HOST:PORT`` (HOST:PORT means tcp); else an
+    InputError in one line."""
+    scheme, _, location = address.rpartition("://") if "://" in address else ("tcp", "", address)
+    host, _, port = location.rpartition(":")
+    if scheme not in _SCHEMES or not host or not port.isascii() or not port.isdigit():
+        raise InputError(
+            f"--scheduler {address!r}: not a dask scheduler address "
+            "(HOST:PORT, tcp://HOST:PORT or tls://HOST:PORT)"
+        )
+    if not 0 < int(port) < 65536 or any(c.isspace() for c in host):
+        raise InputError(f"--scheduler {address!r}: not a host and port")
+    return (address if "://" in address else f"tcp://{address}"), host.strip("[]"), int(port)
+
+
+@contextlib.contextmanager
+def _quiet(logger: str):
+    """`logger` (and its children) silent inside: dask logs a failed connection
+    with a traceback, and the CLI's answer is one line."""
+    import logging
+
+    log = logging.getLogger(logger)
+    level, log.level = log.level, logging.CRITICAL + 1
+    try:
+        yield
+    finally:
+        log.setLevel(level)
+
+
 @contextlib.contextmanager
 def cluster(address: str):
     """The executor of the dask cluster at `address`, closed with the run."""
@@ -139,10 +176,23 @@ def cluster(address: str):
         from distributed import Client
     except ImportError:
         raise InputError("--scheduler needs dask: pip install 'exactquads[dask]'") from None
-    try:
-        client = Client(address, timeout=30)
-    except (OSError, TimeoutError) as error:
+    address, host, port = scheduler_address(address)
+    try:  # a refused or unreachable port fails here at once, not after dask's retries
+        socket.create_connection((host, port), timeout=_CONNECT_SECONDS).close()
+    except OSError as error:
         raise InputError(f"--scheduler {address}: cannot connect ({error})") from None
+    try:
+        with _quiet("distributed"):
+            client = Client(address, timeout=_CONNECT_SECONDS)
+    except (OSError, TimeoutError):
+        raise InputError(
+            f"--scheduler {address}: no dask scheduler answered within {_CONNECT_SECONDS} s"
+        ) from None
+    except Exception:  # a peer speaking another protocol fails in many ways
+        raise InputError(
+            f"--scheduler {address}: the peer is not a dask scheduler "
+            "(it does not answer dask's handshake)"
+        ) from None
     try:
         yield client.get_executor()
     finally:
