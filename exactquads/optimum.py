@@ -118,6 +118,7 @@ from exactquads.geometry.predicates import caller_rows
 from exactquads.highs import Model
 from exactquads.mis.bound import DualBound, weak_duality_bound
 from exactquads.pipeline import untiled_quadrangulate
+from exactquads.plugins import as_executor
 from exactquads.quads.allquads import MAX_POINTS, empty_faces
 from exactquads.quads.metrics import hull_summary
 from exactquads.records import Proof, Stats
@@ -224,7 +225,7 @@ def maximum_quadrangulation(
     extras = clock + _START_SHARE * limit
     lifting = {"iterations": iterations, "seed": seed, "height_scale": height_scale}
     lifting["heights"] = heights
-    run = {"executor": executor, "progress": progress}  # the default pipeline's own
+    run = {"executor": as_executor(executor), "progress": progress}  # the default pipeline's
     best = _start(
         ps, start, collinear, ceiling, heuristic=not convex, lifting=lifting, run=run, until=extras
     )

@@ -211,9 +211,13 @@ def untiled_quadrangulate(
     # solver's smaller bound only for the sets of these candidates.
     scope = "points" if chosen.bound == summary.ceiling else "candidates"
     proven_by = None
+    claim = chosen.log.get("claim")  # a plugin's optimal or bound (exactquads.plugins)
     if solver.proves and chosen.status == "optimal":  # see exactquads.mis.lns
         basis = (chosen.log.get("lns") or {}).get("proof") or "exact-dual-bound"
         proven_by = "counting-bound" if scope == "points" else basis
+    elif claim is not None:
+        checked = chosen.status == "optimal"  # it reached floor(q)
+        proven_by = "counting-bound" if checked else f"claim of solver {claim['solver']!r}"
     result = Quadrangulation(
         points=points,
         quads=quads,

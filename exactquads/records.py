@@ -226,8 +226,10 @@ class Stats(Record):
         none): the result's ``status`` and ``bound``.
     proven_by
         What an "optimal" rests on: "counting-bound" (floor(q) quads),
-        "exact-dual-bound", "milp" (HiGHS's verdict) or a plugin's claim;
-        None (not set) when unproven.
+        "exact-dual-bound" or "milp" (HiGHS's verdict); None (not set) when
+        unproven; "claim of solver 'NAME'" when a plugin solver claimed an
+        optimum or a bound the library did not check (the status stays
+        "feasible"; the claim is ``mis_detail["claim"]``).
     candidates
         The candidate source's name.
     iterations, seed

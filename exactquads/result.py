@@ -127,6 +127,14 @@ class Quadrangulation:
         if self.bound is not None:
             over = "all valid quads" if self.bound_scope == "points" else "these candidates"
             lines.append(f"{self.status}: at most {self.bound} quads over {over}")
+        claim = (self.stats.mis_detail or {}).get("claim")
+        if claim and not claim["checked"]:  # exactquads.plugins: never called proven
+            said = (
+                claim["status"]
+                if claim["bound"] is None
+                else f"{claim['status']}, bound {claim['bound']}"
+            )
+            lines.append(f"solver {claim['solver']!r} claims {said}: its claim, not checked")
         timings = self.stats.timings
         if timings:
             lines.append("timings: " + ", ".join(f"{k} {v:.3f}s" for k, v in timings.items()))

@@ -45,6 +45,7 @@ from exactquads.geometry.predicates import caller_rows
 from exactquads.mis import solver_record
 from exactquads.optimum import maximum_quadrangulation
 from exactquads.pipeline import check_methods, untiled_quadrangulate
+from exactquads.plugins import as_executor
 from exactquads.quads.candidates import SourceFunction, candidate_source
 from exactquads.quads.lifting import HeightLaw
 from exactquads.quads.metrics import hull_summary
@@ -162,7 +163,7 @@ def quadrangulate(
     lifting = {
         "iterations": iterations,
         "seed": seed,
-        "executor": executor,
+        "executor": as_executor(executor),  # a bad one is refused before any work
         "height_scale": height_scale,
         "heights": heights,
         "progress": progress,

@@ -67,6 +67,7 @@ from exactquads.certificate import (
 )
 from exactquads.errors import InputError
 from exactquads.geometry.points import PointSet, as_point_set
+from exactquads.plugins import as_executor
 
 __all__ = ["TILE_POINTS", "certify_tiled"]
 
@@ -98,7 +99,7 @@ def certify_tiled(
     """
     if isinstance(tile_size, bool) or not isinstance(tile_size, int) or tile_size < 1:
         raise InputError(f"tile_size must be a positive integer, got {tile_size!r}")
-    pool = _as_executor(executor)
+    pool = as_executor(executor)
     ps = as_point_set(points)
     problems = _Problems(max_problems)
     rows, ids, m = _check_rows(ps, quads, problems)
@@ -122,17 +123,6 @@ def certify_tiled(
         valid=not problems.quads_invalid,
         problems=problems.listed,
         counts=dict(problems.counts),
-    )
-
-
-def _as_executor(executor: Any) -> Executor | None:
-    """A dask ``Client`` becomes its executor; Executors and None pass as they are."""
-    if executor is None or isinstance(executor, Executor):
-        return executor
-    if hasattr(executor, "get_executor"):
-        return executor.get_executor()
-    raise InputError(
-        f"executor must be a concurrent.futures.Executor or a dask Client, got {executor!r}"
     )
 
 

@@ -62,6 +62,7 @@ from exactquads.geometry.predicates import caller_rows
 from exactquads.mis import solver_record
 from exactquads.mis.greedy import greedy_vertices
 from exactquads.mis.local import local_search
+from exactquads.plugins import as_executor
 from exactquads.quads.budget import within_edge_budget
 from exactquads.quads.candidates import SOURCES, candidate_quads, candidate_source
 from exactquads.quads.graph import intersection_graph
@@ -399,17 +400,6 @@ def _same_rows(ours: np.ndarray, theirs: np.ndarray) -> np.ndarray:
     return np.isin(inverse[: len(a)], inverse[len(a) :])
 
 
-def _as_executor(executor: Any) -> Executor | None:
-    """A dask ``distributed.Client`` becomes its executor; Executors pass as they are."""
-    if executor is None or isinstance(executor, Executor):
-        return executor
-    if hasattr(executor, "get_executor"):
-        return executor.get_executor()
-    raise InputError(
-        f"executor must be a concurrent.futures.Executor or a dask Client, got {executor!r}"
-    )
-
-
 def tiled_quadrangulate(
     points: Any,
     *,
@@ -447,7 +437,7 @@ def tiled_quadrangulate(
     seed = integer_seed(seed)
     time_limit = check.seconds(time_limit)
     deadline = None if time_limit is None else clock + time_limit
-    pool = _as_executor(executor)
+    pool = as_executor(executor)
     timings: dict[str, float] = {}
     ps = as_point_set(points, duplicates=duplicates).require(4)
     summary = hull_summary(ps)

@@ -25,7 +25,7 @@ RANKS = {
     "cli": 8,
     "top": 9,  # the package's __init__ and __main__
 }
-BASE = {"errors", "_lazy", "seeds", "_validate", "highs", "records", "__version__"}
+BASE = {"errors", "_lazy", "seeds", "_validate", "highs", "records", "plugins", "__version__"}
 
 
 def room(module: str) -> str:

@@ -16,7 +16,7 @@ import pytest
 
 import exactquads
 from exactquads import mis
-from exactquads.errors import CertificationError, InputError
+from exactquads.errors import InputError
 
 # 30 distinct random lattice points: the greedy start stays below floor(q(n, h)), so
 # the solver is asked.
@@ -100,7 +100,7 @@ def test_a_solver_that_cheats_is_caught():
         assert problem.graph.m > 0
         return np.arange(problem.graph.n)
 
-    with pytest.raises(CertificationError):
+    with pytest.raises(InputError, match="everything' returned .* are adjacent"):
         exactquads.quadrangulate(POINTS, iterations=6, seed=3, mis=everything)
 
 

@@ -48,6 +48,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             say("", end="")  # stdout's last buffered text fails here, not at exit
             return status
     except ExactQuadsError as error:
+        _plugin_traceback(error)
         return _fail(_one_line(error), EXIT_BAD_INPUT)
     except OSError as error:
         if error.filename == STDOUT or (
@@ -71,6 +72,16 @@ def _fail(message: str, status: int) -> int:
     with contextlib.suppress(OSError, ValueError):
         print(f"exactquads: error: {message}", file=sys.stderr)
     return status
+
+
+def _plugin_traceback(error: Exception) -> None:
+    """A plugin's traceback on stderr, when EXACTQUADS_TRACEBACK asks for it."""
+    from exactquads.plugins import show_traceback
+
+    text = getattr(error, "plugin_traceback", None)
+    if text and show_traceback():
+        with contextlib.suppress(OSError, ValueError):
+            print(text, end="", file=sys.stderr)
 
 
 def _one_line(error: Exception) -> str:

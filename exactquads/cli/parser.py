@@ -283,8 +283,9 @@ def _plugin(text: str) -> Any:
     module_name, _, attribute = text.partition(":")
     try:
         function = getattr(importlib.import_module(module_name), attribute)
-    except (ImportError, AttributeError, ValueError) as error:
-        raise argparse.ArgumentTypeError(f"cannot load {text!r}: {error}") from None
+    except Exception as error:  # a module may raise anything while it is imported
+        reason = " ".join(f"{type(error).__name__}: {error}".split())
+        raise argparse.ArgumentTypeError(f"cannot load {text!r}: {reason}") from None
     if not callable(function):
         raise argparse.ArgumentTypeError(f"{text!r} is not callable")
     return function

@@ -309,11 +309,21 @@ def check_independent(graph: Graph, vertices: np.ndarray) -> None:
             raise CertificationError("independent set holds a vertex outside 0..n-1")
         if np.unique(vertices).size != vertices.size:
             raise CertificationError("independent set lists a vertex twice")
-    member = np.zeros(n, dtype=bool)
+    if edge_inside(graph, vertices) is not None:
+        raise CertificationError("solver returned a set that is not independent")
+
+
+def edge_inside(graph: Graph, vertices: np.ndarray) -> tuple[int, int] | None:
+    """The first edge ``(u, v)`` with both ends among the distinct in-range
+    ``vertices`` (``u`` in their order), or None: they are independent."""
+    member = np.zeros(graph.n, dtype=bool)
     member[vertices] = True
     neighbours = gather_rows(graph.indptr, graph.indices, vertices)
-    if member[neighbours].any():
-        raise CertificationError("solver returned a set that is not independent")
+    inside = np.flatnonzero(member[neighbours])
+    if not inside.size:
+        return None
+    owner = np.repeat(vertices, graph.indptr[vertices + 1] - graph.indptr[vertices])
+    return int(owner[inside[0]]), int(neighbours[inside[0]])
 
 
 def checked_start(graph: Graph, start: Any) -> np.ndarray:

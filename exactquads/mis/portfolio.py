@@ -55,12 +55,13 @@ import numpy as np
 
 from exactquads import _validate as check
 from exactquads.errors import InputError
-from exactquads.mis.graph import Graph, as_graph, check_independent, checked_start
+from exactquads.mis.graph import Graph, as_graph, check_independent, checked_start, edge_inside
 from exactquads.mis.greedy import greedy, greedy_vertices
 from exactquads.mis.lns import lns
 from exactquads.mis.local import local_search
 from exactquads.mis.milp import _cliques_to_csr, milp
 from exactquads.mis.result import MISResult, make_result
+from exactquads.plugins import Plugin, own
 
 __all__ = [
     "SOLVERS",
@@ -321,16 +322,83 @@ def solve(
     problem = Problem(
         graph, start, subsets, budget, upper_bound, seed, log, cliques, started=started
     )
-    answer = record.function(problem)
-    if not isinstance(answer, MISResult):
-        vertices = np.asarray(answer if isinstance(answer, np.ndarray) else list(answer))
-        if vertices.size and not np.issubdtype(vertices.dtype, np.integer):
-            raise InputError(f"solver {name!r} returned non-integer vertices ({vertices.dtype})")
+    plugin = _plugin(record)
+    answer = plugin.call(record.function, problem)
+    if not plugin.builtin:  # a plugin's set is checked, its optimal or bound is its claim
+        vertices, claim = _plugin_answer(plugin, answer, graph)
+        if claim is not None:
+            log["claim"] = {"solver": plugin.name, **claim, "checked": False}
         seconds = time.perf_counter() - clock
         answer = make_result(
             graph, vertices, solver=name, status="feasible", bound=None, seconds=seconds
         )
-    return _finish(graph, answer, upper_bound, log)
+    result = _finish(graph, answer, upper_bound, log)
+    if "claim" in log:  # checked only where the set reaches the caller's proven bound
+        log["claim"]["checked"] = result.status == "optimal"
+    return result
+
+
+def _plugin(record: SolverRecord) -> Plugin:
+    """The record's solver at the plugin boundary (by its registered name, if any)."""
+    registered = SOLVERS.get(record.name) is record
+    return Plugin.of("solver", record.function, record.name if registered else None)
+
+
+_VERTICES = "an MISResult or the vertices of an independent set (integers 0..n-1, each once)"
+
+
+def _plugin_answer(plugin: Plugin, answer: Any, graph: Graph) -> tuple[np.ndarray, dict | None]:
+    """The sorted vertices a plugin solver returned, checked an independent set
+    of `graph`, and its claim (``{"status", "bound"}`` when it reported
+    ``"optimal"`` or a bound, else None): never taken as proven here."""
+    claim = None
+    vertices = answer
+    if isinstance(answer, MISResult):
+        vertices = answer.vertices
+        if answer.status not in ("optimal", "feasible"):
+            raise plugin.returned(answer, _VERTICES, f"status {answer.status!r}")
+        bound = answer.bound
+        if bound is not None and (
+            isinstance(bound, bool) or not isinstance(bound, (int, np.integer))
+        ):
+            raise plugin.returned(answer, _VERTICES, f"bound {bound!r} is not an integer")
+        if answer.status == "optimal" or bound is not None:
+            claim = {"status": answer.status, "bound": None if bound is None else int(bound)}
+    chosen = _vertices(plugin, answer, vertices, graph)
+    if isinstance(answer, MISResult) and answer.size != chosen.size:
+        raise plugin.returned(answer, _VERTICES, f"size {answer.size} of {chosen.size} vertices")
+    if claim and claim["bound"] is not None and claim["bound"] < chosen.size:
+        raise plugin.returned(answer, _VERTICES, f"bound {claim['bound']} below its own set")
+    return chosen, claim
+
+
+def _vertices(plugin: Plugin, answer: Any, vertices: Any, graph: Graph) -> np.ndarray:
+    """`vertices` (part of `answer`) as sorted int64, or the InputError naming why not."""
+    if vertices is None or isinstance(vertices, (str, bytes)) or np.ndim(vertices) == 0:
+        raise plugin.returned(answer, _VERTICES)
+    try:
+        array = np.asarray(vertices if isinstance(vertices, np.ndarray) else list(vertices))
+    except (TypeError, ValueError) as error:
+        raise plugin.returned(answer, _VERTICES, str(error)) from None
+    if array.ndim != 1:
+        raise plugin.returned(answer, _VERTICES, f"shape {array.shape}")
+    if array.size == 0:
+        return np.zeros(0, dtype=np.int64)
+    if array.dtype.kind not in "iu":
+        raise plugin.returned(answer, _VERTICES, f"dtype {array.dtype}")
+    array = array.astype(np.int64)
+    outside = np.flatnonzero((array < 0) | (array >= graph.n))
+    if outside.size:
+        detail = f"vertex {int(array[outside[0]])} of a graph on 0..{graph.n - 1}"
+        raise plugin.returned(answer, _VERTICES, detail)
+    chosen = np.sort(array)
+    repeated = np.flatnonzero(chosen[1:] == chosen[:-1])
+    if repeated.size:
+        raise plugin.returned(answer, _VERTICES, f"vertex {int(chosen[repeated[0]])} twice")
+    edge = edge_inside(graph, chosen)
+    if edge is not None:
+        raise plugin.returned(answer, _VERTICES, "vertices {} and {} are adjacent".format(*edge))
+    return chosen
 
 
 def _finish(graph: Graph, result: MISResult, upper_bound: int | None, log: dict) -> MISResult:
@@ -484,8 +552,8 @@ def _layered(problem: Problem, cliques: Any, deadline: float) -> np.ndarray | No
     return best
 
 
-register_solver("greedy", _greedy, warm_start=False, tiles=True)
-register_solver("local", _local, time_limit=10.0)
+register_solver("greedy", own(_greedy), warm_start=False, tiles=True)
+register_solver("local", own(_local), time_limit=10.0)
 # "exact"'s limit is wall clock for the whole call of solve, so the cliques it asks
 # for get a share of it; "local" counts building them as setup
-register_solver("exact", _exact, time_limit=60.0, proves=True, clique_share=0.25)
+register_solver("exact", own(_exact), time_limit=60.0, proves=True, clique_share=0.25)

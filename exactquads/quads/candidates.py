@@ -30,8 +30,9 @@ from typing import Any
 import numpy as np
 
 from exactquads.errors import InputError
-from exactquads.geometry.points import PointSet
+from exactquads.geometry.points import PointSet, index_rows
 from exactquads.geometry.predicates import convex_quads
+from exactquads.plugins import Plugin, own
 from exactquads.quads.candidate_result import CandidateResult, to_caller
 from exactquads.quads.pairs import pairing_candidates
 from exactquads.quads.quadkeys import row_keys
@@ -136,10 +137,38 @@ def candidate_quads(
     """
     source = candidate_source(candidates)
     door = CallerRows(points)
-    found = source.function(door.points, as_lifting(lifting, options))
+    registered = SOURCES.get(source.name) is source
+    plugin = Plugin.of("candidate source", source.function, source.name if registered else None)
+    found = plugin.call(source.function, door.points, as_lifting(lifting, options))
     if not isinstance(found, CandidateResult):
-        found = checked_candidates(door.points, found)
+        with plugin.checking(found, _ROWS):
+            found = checked_candidates(door.points, found)
+    elif not plugin.builtin:  # a plugin's result holds only valid quads, or is refused
+        found = _checked_result(plugin, door.points, found)
     return to_caller(door, found)
+
+
+#: What a candidate source returns.
+_ROWS = "an (m, 4) integer array of point indices or a CandidateResult of valid quads"
+
+
+def _checked_result(plugin: Plugin, ps: PointSet, found: CandidateResult) -> CandidateResult:
+    """A plugin's CandidateResult: distinct valid quads in the library's row form
+    (counter-clockwise, smallest index first, sorted), one first iteration each."""
+    with plugin.checking(found, _ROWS):
+        rows = index_rows(found.quads, 4, count=ps.n, what="candidate quad")
+        first = np.asarray(found.first_iteration)
+        if first.shape != (len(rows),) or (first.size and first.dtype.kind not in "iu"):
+            raise InputError(f"first_iteration of shape {first.shape}, expected ({len(rows)},)")
+        if not isinstance(found.stats, dict) or not isinstance(found.stats.get("totals"), dict):
+            raise InputError("stats without a 'totals' dict")
+        valid = checked_candidates(ps, rows).quads
+        if len(valid) != len(rows) or not np.array_equal(valid, rows):
+            raise InputError(
+                f"{len(rows) - len(valid)} of its {len(rows)} rows are not distinct valid "
+                "quads, counter-clockwise from the smallest index, in sorted order"
+            )
+    return found
 
 
 def checked_candidates(points: Any, quads: Any) -> CandidateResult:
@@ -213,22 +242,24 @@ def _both_source(ps: PointSet, lifting: Lifting) -> CandidateResult:
 
 register_source(
     "tetra",
-    tetra_candidates,
+    own(tetra_candidates),
     lifts=True,
     description="projected tetrahedra of random liftings",
     tiled=True,
 )
 register_source(
     "pairing",
-    _pairing_source,
+    own(_pairing_source),
     lifts=False,
     description="unions of two adjacent Delaunay triangles",
     tiled=True,
 )
 register_source(
-    "both", _both_source, lifts=True, description="tetra and pairing together", tiled=True
+    "both", own(_both_source), lifts=True, description="tetra and pairing together", tiled=True
 )
-register_source("all", _all_source, lifts=False, description="every valid quad (small sets only)")
+register_source(
+    "all", own(_all_source), lifts=False, description="every valid quad (small sets only)"
+)
 
 
 def _fixed_source(

@@ -14,6 +14,7 @@ from collections.abc import Callable
 import numpy as np
 
 from exactquads.errors import InputError
+from exactquads.plugins import own
 
 __all__ = [
     "HEIGHT_LAWS",
@@ -58,7 +59,7 @@ def uniform_heights(xy: np.ndarray, c: float, rng: np.random.Generator) -> np.nd
 
 
 #: The height laws by name (``heights="uniform"``); :func:`register_height_law` adds one.
-HEIGHT_LAWS: dict[str, HeightLaw] = {"uniform": uniform_heights}
+HEIGHT_LAWS: dict[str, HeightLaw] = {"uniform": own(uniform_heights)}
 
 
 def register_height_law(name: str, law: HeightLaw) -> None:

@@ -40,12 +40,13 @@ import numpy as np
 from exactquads.errors import InputError
 from exactquads.geometry.image import float_image
 from exactquads.geometry.points import PointSet, index_rows
+from exactquads.plugins import Plugin, as_executor, law_heights
 from exactquads.quads.candidate_result import CandidateResult, to_caller
 from exactquads.quads.cgal import read_tetrahedra, warn_slow
 from exactquads.quads.classification import Projection
 from exactquads.quads.closest_pair import closest_pair_squared
 from exactquads.quads.distinct import distinct_quads
-from exactquads.quads.lifting import height_law
+from exactquads.quads.lifting import HEIGHT_LAWS, height_law
 from exactquads.quads.projection import project
 from exactquads.quads.validity import CallerRows
 from exactquads.quads.vertex_rows import RowIndex
@@ -138,8 +139,9 @@ def _lift_and_project(task: tuple) -> dict[str, Any]:
     xy = ps.floats if image is None else image
     clock = time.perf_counter()
     if heights is None:
-        name, function = law
-        heights = _law_heights(function(xy, c, np.random.default_rng(seed)), ps.n, name)
+        plugin, function = law
+        drawn = plugin.call(function, xy, c, np.random.default_rng(seed))
+        heights = drawn if plugin.builtin else law_heights(plugin, drawn, ps.n)
     xyz = np.column_stack([xy, heights])
     lifted = time.perf_counter()
     tetrahedra, slow = read_tetrahedra(xyz, index)
@@ -174,22 +176,6 @@ def _trusted_rows(rows: np.ndarray, n: int) -> np.ndarray:
     return index_rows(rows, 4, count=n, what="tetrahedra row")
 
 
-def _law_heights(values: Any, n: int, name: str) -> np.ndarray:
-    """The heights a law returned, checked: n finite float64 values."""
-    try:
-        heights = np.asarray(values, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise InputError(
-            f"height law {name!r} returned {type(values).__name__}, not numbers"
-        ) from None
-    if heights.shape != (n,):
-        raise InputError(f"height law {name!r} returned shape {heights.shape}, expected ({n},)")
-    if not np.isfinite(heights).all():
-        bad = int(np.flatnonzero(~np.isfinite(heights))[0])
-        raise InputError(f"height law {name!r} returned {heights[bad]!r} at row {bad}")
-    return heights
-
-
 def _is_law(heights: Any) -> bool:
     """Whether `heights` names a law (None, a string, a callable) rather than values."""
     return heights is None or isinstance(heights, str) or callable(heights)
@@ -213,9 +199,12 @@ def _heights_list(ps: PointSet, heights: Any, iterations: int | None) -> list[np
     result = []
     for k, values in enumerate(arrays):
         try:
-            values = np.asarray(values, dtype=np.float64)
+            values = np.asarray(values)
+            if values.dtype.kind not in "biuf":  # complex heights are refused, not cast
+                raise TypeError(values.dtype)
+            values = values.astype(np.float64)
         except (TypeError, ValueError):
-            raise InputError(f"heights[{k}]: not an array of numbers") from None
+            raise InputError(f"heights[{k}]: not an array of real numbers") from None
         if values.shape != (ps.n_input,):
             raise InputError(
                 f"heights[{k}]: expected one height per input point ({ps.n_input}), "
@@ -275,9 +264,11 @@ def tetra_candidates(
     door = CallerRows(points)
     ps = door.points
     scale = _check_scale(drawn.height_scale)
-    law = None
+    law, law_name = None, None
     if _is_law(drawn.heights):
-        law = height_law("uniform" if drawn.heights is None else drawn.heights)
+        law_name, function = height_law("uniform" if drawn.heights is None else drawn.heights)
+        registered = HEIGHT_LAWS.get(law_name) is function
+        law = (Plugin.of("height law", function, law_name if registered else None), function)
         count = 100 if drawn.iterations is None else _check_iterations(drawn.iterations)
         sequence = seed_sequence(drawn.seed)
         seeds = sequence.spawn(count)
@@ -289,7 +280,7 @@ def tetra_candidates(
         seeds = [None] * count
     timings = {"input": time.perf_counter() - clock}
 
-    executor, progress = drawn.executor, drawn.progress
+    executor, progress = as_executor(drawn.executor), drawn.progress
     distinct = distinct_quads(ps, count, executor)
     results: list[dict[str, Any]] = []
     if ps.n < 4:
@@ -340,7 +331,7 @@ def tetra_candidates(
         "timings": timings,
         "seed": None if sequence is None else sequence.entropy,
         "height_scale": scale,
-        "heights": "caller" if law is None else law[0],
+        "heights": "caller" if law is None else law_name,
     }
     found = CandidateResult(quads=valid_quads, first_iteration=valid_first, stats=stats)
     return to_caller(door, found)
