@@ -211,14 +211,17 @@ def as_executor(executor: Any) -> Executor | None:
 
 class _Task:
     """A task's function, marking what it raises as the task's own (not the
-    executor's); picklable when the function is."""
+    executor's); `star`: called with one tuple of the arguments. Picklable when
+    the function is."""
 
-    def __init__(self, function: Callable[..., Any]) -> None:
-        self.function = function
+    def __init__(self, function: Callable[..., Any], star: bool = False) -> None:
+        self.function, self.star = function, star
 
-    def __call__(self, *args: Any) -> Any:
+    def __call__(self, *args: Any, **kwargs: Any) -> Any:
         try:
-            return self.function(*args)
+            if self.star:
+                return self.function(*args[0])
+            return self.function(*args, **kwargs)
         except Exception as error:
             with contextlib.suppress(AttributeError, TypeError):
                 error.exactquads_task = True
@@ -266,22 +269,28 @@ class CheckedExecutor(Executor):
         return _Future(future, self.plugin)
 
     def map(self, fn: Callable[..., Any], *iterables: Any, **options: Any) -> Iterator[Any]:
-        tasks = [list(iterable) for iterable in iterables]
-        return self._checked_map(fn, tasks, options)
+        """The executor's map of `fn`; the tasks are drawn as it draws them."""
+        sent = [0]
 
-    def _checked_map(self, fn: Callable[..., Any], tasks: list, options: dict) -> Iterator[Any]:
-        expected = min(map(len, tasks), default=0)
+        def counted() -> Iterator[tuple]:
+            for arguments in zip(*iterables, strict=False):  # as Executor.map
+                sent[0] += 1
+                yield arguments
+
+        return self._checked_map(_Task(fn, star=True), counted(), sent, options)
+
+    def _checked_map(self, task: _Task, tasks: Any, sent: list, options: dict) -> Iterator[Any]:
         count = 0
         try:
-            for result in self.executor.map(_Task(fn), *tasks, **options):
+            for result in self.executor.map(task, tasks, **options):
                 count += 1
                 yield result
         except Exception as error:
             raise _executor_failure(self.plugin, error) from error
-        if count != expected:
+        if count != sent[0]:
             failure = InputError(
                 f"executor {self.plugin.name!r}: map returned {count} results for "
-                f"{expected} tasks; expected one result per task"
+                f"{sent[0]} tasks; expected one result per task"
             )
             failure.plugin = self.plugin.name
             raise failure
