@@ -588,12 +588,59 @@ def _rows(values: np.ndarray) -> tuple[int, ...]:
     return tuple(int(v) for v in np.atleast_1d(values))
 
 
+def _add_rows(
+    problems: _Problems,
+    kind: str,
+    where: np.ndarray,
+    row_ids: np.ndarray,
+    array: np.ndarray,
+    element: str,
+    says: str,
+) -> None:
+    """Count a problem of `kind` for each of the rows `where` (positions in
+    `array`, caller rows `row_ids`); its message is the row, its indices and `says`."""
+
+    def make(k: int) -> Problem:
+        r = where[k]
+        row = int(row_ids[r])
+        text = f"{element} row {row} = {array[r].tolist()}{says}"
+        return Problem(kind, (row,), text, element, _rows(array[r]))
+
+    problems.add(kind, len(where), make)
+
+
 def _check_elements(
     ps: PointSet, given: Any, width: int, element: str, problems: _Problems
 ) -> tuple[np.ndarray, np.ndarray, int]:
     """Shape, range, distinctness and strict convexity of the rows of one element
     type.  Returns (CCW distinct-point rows that passed, their caller rows, count)."""
     problems.scope = element
+    array, row_ids, total = _indices_in_range(ps, given, width, element, problems)
+    distinct = ps.inverse[array] if len(array) else array
+    srt = np.sort(distinct, axis=1)
+    repeated = (srt[:, 1:] == srt[:, :-1]).any(axis=1)
+    _add_rows(
+        problems,
+        "not_convex",
+        np.flatnonzero(repeated),
+        row_ids,
+        array,
+        element,
+        " uses one point twice (equal indices or merged duplicate points)",
+    )
+    distinct, array, row_ids = distinct[~repeated], array[~repeated], row_ids[~repeated]
+    if width == 3:
+        rows, passed = _ccw_triangles(ps, distinct, array, row_ids, problems)
+    else:
+        rows, passed = _ccw_convex_quads(ps, distinct, array, row_ids, element, problems)
+    return rows, row_ids[passed], total
+
+
+def _indices_in_range(
+    ps: PointSet, given: Any, width: int, element: str, problems: _Problems
+) -> tuple[np.ndarray, np.ndarray, int]:
+    """The rows of `width` indices in 0..n_input-1 (int64), their caller rows and
+    the count of rows given; the others counted as problems."""
     array, good = _as_rows(given, width, f"{element}s")
     total = len(good)
     bad = np.flatnonzero(~good)
@@ -611,7 +658,7 @@ def _check_elements(
     n_input = ps.n_input
     if len(array):
         out = np.zeros(len(array), dtype=bool)
-        for c in range(width):
+        for c in range(width):  # Python ints of any size: compared exactly
             out |= np.array([not (0 <= v < n_input) for v in array[:, c].tolist()], dtype=bool)
         where = np.flatnonzero(out)
         problems.add(
@@ -626,68 +673,54 @@ def _check_elements(
             ),
         )
         array, row_ids = array[~out].astype(np.int64), row_ids[~out]
-    array = array.astype(np.int64).reshape(-1, width)
-    distinct = ps.inverse[array] if len(array) else array
-    srt = np.sort(distinct, axis=1)
-    repeated = (srt[:, 1:] == srt[:, :-1]).any(axis=1)
-    where = np.flatnonzero(repeated)
+    return array.astype(np.int64).reshape(-1, width), row_ids, total
 
-    def repeated_problem(k: int) -> Problem:
-        r = where[k]
-        return Problem(
-            "not_convex",
-            (int(row_ids[r]),),
-            f"{element} row {int(row_ids[r])} = {array[r].tolist()} uses one point "
-            "twice (equal indices or merged duplicate points)",
-            element,
-            _rows(array[r]),
-        )
 
-    problems.add("not_convex", len(where), repeated_problem)
-    distinct, array, row_ids = distinct[~repeated], array[~repeated], row_ids[~repeated]
-    if width == 3:
-        sign = orient2d(ps, distinct[:, 0], distinct[:, 1], distinct[:, 2])
-        flat = np.flatnonzero(sign == 0)
-        problems.add(
-            "degenerate_triangle",
-            len(flat),
-            lambda k: Problem(
-                "degenerate_triangle",
-                (int(row_ids[flat[k]]),),
-                f"triangle row {int(row_ids[flat[k]])} = {array[flat[k]].tolist()} has collinear "
-                "points",
-                element,
-                _rows(array[flat[k]]),
-            ),
-        )
-        ccw = distinct.copy()
-        ccw[sign < 0] = ccw[sign < 0][:, ::-1]
-        keep = sign != 0
-        return ccw[keep], row_ids[keep], total
+def _ccw_triangles(
+    ps: PointSet, distinct: np.ndarray, array: np.ndarray, row_ids: np.ndarray, problems: _Problems
+) -> tuple[np.ndarray, np.ndarray]:
+    """The non-degenerate triangles among `distinct` (rows of distinct points),
+    counter-clockwise, and the mask of those kept; the collinear ones counted."""
+    sign = orient2d(ps, distinct[:, 0], distinct[:, 1], distinct[:, 2])
+    flat = np.flatnonzero(sign == 0)
+    _add_rows(
+        problems, "degenerate_triangle", flat, row_ids, array, "triangle", " has collinear points"
+    )
+    ccw = distinct.copy()
+    ccw[sign < 0] = ccw[sign < 0][:, ::-1]
+    keep = sign != 0
+    return ccw[keep], keep
+
+
+#: The 3 ways to read 4 points as a cyclic order; in the convex position exactly
+#: one of them has diagonals (order[0], order[2]) and (order[1], order[3]) that cross.
+_QUAD_ORDERS = ((0, 1, 2, 3), (0, 2, 1, 3), (0, 1, 3, 2))
+
+
+def _ccw_convex_quads(
+    ps: PointSet,
+    distinct: np.ndarray,
+    array: np.ndarray,
+    row_ids: np.ndarray,
+    element: str,
+    problems: _Problems,
+) -> tuple[np.ndarray, np.ndarray]:
+    """The strictly convex quads among `distinct` (rows of distinct points) in
+    counter-clockwise order, and the mask of those kept; the others counted."""
     triples = [(0, 1, 2), (0, 1, 3), (0, 2, 3), (1, 2, 3)]
     s = [orient2d(ps, *(distinct[:, t] for t in triple)).astype(np.int16) for triple in triples]
     collinear = (s[0] == 0) | (s[1] == 0) | (s[2] == 0) | (s[3] == 0)
-    where = np.flatnonzero(collinear)
-    problems.add(
+    _add_rows(
+        problems,
         "collinear_triple",
-        len(where),
-        lambda k: Problem(
-            "collinear_triple",
-            (int(row_ids[where[k]]),),
-            f"quad row {int(row_ids[where[k]])} = {array[where[k]].tolist()} has three collinear "
-            "points",
-            element,
-            _rows(array[where[k]]),
-        ),
+        np.flatnonzero(collinear),
+        row_ids,
+        array,
+        element,
+        " has three collinear points",
     )
-    # exactly one of the 3 pairings of the 4 points into 2 segments crosses iff convex
     order = np.full((len(distinct), 4), -1, dtype=np.int64)
-    for perm, (ta, tb, tc, td) in (
-        ((0, 1, 2, 3), (0, 2, 1, 3)),
-        ((0, 2, 1, 3), (0, 1, 2, 3)),
-        ((0, 1, 3, 2), (1, 2, 0, 3)),
-    ):
-        # diagonals (perm[0], perm[2]) and (perm[1], perm[3]) cross properly
+    for perm in _QUAD_ORDERS:
         a, b, c, d = (distinct[:, i] for i in perm)
         o1 = orient2d(ps, a, c, b).astype(np.int16)
         o2 = orient2d(ps, a, c, d).astype(np.int16)
@@ -695,25 +728,20 @@ def _check_elements(
         o4 = orient2d(ps, b, d, c).astype(np.int16)
         hit = (o1 * o2 < 0) & (o3 * o4 < 0) & ~collinear
         order[hit] = np.array(perm)
-        del ta, tb, tc, td
     convex = (order[:, 0] >= 0) & ~collinear
-    where = np.flatnonzero(~convex & ~collinear)
-    problems.add(
+    _add_rows(
+        problems,
         "not_convex",
-        len(where),
-        lambda k: Problem(
-            "not_convex",
-            (int(row_ids[where[k]]),),
-            f"quad row {int(row_ids[where[k]])} = {array[where[k]].tolist()}: one point is inside "
-            "the triangle of the other three",
-            element,
-            _rows(array[where[k]]),
-        ),
+        np.flatnonzero(~convex & ~collinear),
+        row_ids,
+        array,
+        element,
+        ": one point is inside the triangle of the other three",
     )
     rows = np.take_along_axis(distinct[convex], order[convex], axis=1)
     clockwise = orient2d(ps, rows[:, 0], rows[:, 1], rows[:, 2]) < 0
     rows[clockwise] = rows[clockwise][:, ::-1]
-    return rows, row_ids[convex], total
+    return rows, convex
 
 
 def certify(

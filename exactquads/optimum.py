@@ -300,20 +300,28 @@ def _start(
     return quads
 
 
+#: The richer starts, each with its share of the time left when it begins
+#: (None: it has no time limit): greedy, local search a third, exact the rest.
+_RICHER_STARTS = (
+    ({"candidates": "both", "mis": "greedy"}, None),
+    ({"candidates": "both", "mis": "local"}, 1 / 3),
+    ({"candidates": "both", "mis": "exact"}, 1.0),
+)
+
+
 def _heuristic_start(ps: PointSet, lifting: dict, run: dict, until: float) -> np.ndarray:
     """The default pipeline's quads (caller rows), or a better answer of the
     richer runs -- tetra + pairing candidates, greedy, local search, then exact over their
     graph (which often reaches the optimum: 90 and 97 quads, the bounds, on
     100 uniform and cross points) -- that a child process finds by `until`."""
     best = untiled_quadrangulate(ps, **lifting, **run).quads
-    runs = [{"candidates": "both", "mis": mis} for mis in ("greedy", "local", "exact")]
-    for quads in _forked(ps, lifting, runs, until):
+    for quads in _forked(ps, lifting, _RICHER_STARTS, until):
         if len(quads) > len(best):
             best = quads
     return best
 
 
-def _forked(ps: PointSet, lifting: dict, runs: list[dict], until: float) -> list[np.ndarray]:
+def _forked(ps: PointSet, lifting: dict, runs: tuple, until: float) -> list[np.ndarray]:
     """The quads of the `runs` of quadrangulate that a forked child finishes by
     `until` (the child is stopped then: a run that ignores its time limit
     cannot eat the proof's time).  Without fork (not POSIX): none."""
@@ -339,17 +347,18 @@ def _forked(ps: PointSet, lifting: dict, runs: list[dict], until: float) -> list
     return found
 
 
-def _run_starts(ps: PointSet, lifting: dict, runs: list[dict], until: float, send) -> None:
-    """The child of :func:`_forked`: sends each run's quads; a stop ends it quietly."""
+def _run_starts(ps: PointSet, lifting: dict, runs: tuple, until: float, send) -> None:
+    """The child of :func:`_forked`: sends each run's quads (a run is its options
+    and its share of the time left); a stop ends it quietly."""
     import signal
 
     signal.signal(signal.SIGTERM, signal.SIG_DFL)  # not the parent's handler (the CLI's)
-    for run in runs:
+    for run, share in runs:
         left = until - time.perf_counter()
         if left <= 0:
             break
-        if run["mis"] != "greedy":  # local a third of what is left, exact the rest
-            run = {**run, "time_limit": left / 3 if run["mis"] == "local" else left}
+        if share is not None:
+            run = {**run, "time_limit": left * share}
         send.send(untiled_quadrangulate(ps, **lifting, **run).quads)
 
 

@@ -181,3 +181,36 @@ def test_no_import_cycle_between_modules() -> None:
 
 def test_the_cycle_check_finds_a_cycle() -> None:
     assert _cycles({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}) == [["a", "b", "c"]]
+
+
+#: Lines of code a function may have, its docstring left out (issue: no function
+#: holds more than one screenful of ideas).
+MAX_FUNCTION_LINES = 100
+
+
+def _long_functions(source: str, limit: int = MAX_FUNCTION_LINES) -> list[tuple[str, int]]:
+    """``(name, lines)`` of the functions of `source` with more than `limit` lines
+    of code (from ``def`` to the last line, the docstring not counted)."""
+    found = []
+    for node in ast.walk(ast.parse(source)):
+        if isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef):
+            lines = node.end_lineno - node.lineno + 1
+            first = node.body[0]
+            if isinstance(first, ast.Expr) and isinstance(first.value, ast.Constant):
+                if isinstance(first.value.value, str):
+                    lines -= first.end_lineno - first.lineno + 1
+            if lines > limit:
+                found.append((node.name, lines))
+    return found
+
+
+@pytest.mark.parametrize("name", sorted(MODULES))
+def test_no_function_above_the_limit(name: str) -> None:
+    assert _long_functions(MODULES[name].read_text(encoding="utf-8")) == []
+
+
+def test_the_length_check_counts_code_not_docstrings() -> None:
+    body = "".join(f"    x{i} = {i}\n" for i in range(4))
+    doc = '    """' + "\n" * 10 + '    """\n'
+    source = f"def short():\n{doc}{body}\ndef long():\n{body}{body}"
+    assert _long_functions(source, limit=6) == [("long", 9)]
