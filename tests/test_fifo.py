@@ -112,6 +112,9 @@ def test_a_library_caller_gets_the_same_tetrahedra_through_the_pipe(monkeypatch,
     monkeypatch.setattr(cgal, "read_prefix", lambda *args: None)
     assert np.array_equal(cgal.delaunay_tetrahedra(xyz), piped)  # the plain file
     previous = capped_writes.allow_capped_writes(True)
+    # capping needs this to be the process's only thread; a thread an earlier test
+    # of the suite left behind (a dask client's, say) must not decide the route
+    monkeypatch.setattr(capped_writes.threading, "active_count", lambda: 1)
     try:
         monkeypatch.setattr(cgal, "read_prefix", spy)
         assert np.array_equal(cgal.delaunay_tetrahedra(xyz), piped)  # the capped file
