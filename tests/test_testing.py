@@ -515,6 +515,46 @@ def test_flat_only_draws_flat_sets(strategy):
     check()
 
 
+def exact_segments(segments) -> list[tuple[tuple[Fraction, Fraction], ...]]:
+    rows = segments.tolist() if isinstance(segments, np.ndarray) else segments
+    return [(oracles.exact_point(row[:2]), oracles.exact_point(row[2:])) for row in map(list, rows)]
+
+
+def oracle_segments_flat(segments) -> bool:
+    ends = list(dict.fromkeys(e for seg in exact_segments(segments) for e in seg))
+    return all(cross(ends[0], ends[1], c) == 0 for c in ends[2:])
+
+
+@pytest.mark.parametrize("form", ["float64", "fraction", "mixed"])
+def test_segments_options(form):
+    @settings(max_examples=15)
+    @given(st.segments(form=form, distinct=True), st.segments(form=form, flat="only"))
+    def check(distinct, flat):
+        keys = [frozenset(seg) for seg in exact_segments(distinct)]
+        assert len(distinct) >= 1 and len(set(keys)) == len(keys)
+        assert oracle_segments_flat(flat)
+
+    @settings(max_examples=15)
+    @given(st.segments(form=form, flat="forbid", distinct=True))
+    def check_forbid(segments):
+        assert not oracle_segments_flat(segments)
+
+    check()
+    check_forbid()
+
+
+def test_segments_on_a_line_overlap_repeat_and_shrink():
+    # the flat family is not a set of disjoint pieces: it draws what sweeps get wrong
+    drawn = find(
+        st.segments(flat="only", form="fraction", min_size=3),
+        lambda s: (
+            len({frozenset(g) for g in exact_segments(s)}) < len(s)
+            and any(a == b for a, b in exact_segments(s))
+        ),
+    )
+    assert oracle_segments_flat(drawn)
+
+
 def test_with_duplicates_and_flat_forbid_of_a_given_strategy():
     @settings(max_examples=15)
     @given(st.with_duplicates(st.grids(form="fraction"), flat="forbid"))
@@ -534,6 +574,8 @@ def test_with_duplicates_and_flat_forbid_of_a_given_strategy():
         (lambda: st.with_duplicates(distinct=True), "always repeats points"),
         (lambda: st.point_sets(flat="sometimes"), "flat must be one of allow, forbid, only"),
         (lambda: st.huge(distinct=1), "distinct must be True or False"),
+        (lambda: st.segments(flat="never"), "flat must be one of allow, forbid, only"),
+        (lambda: st.segments(distinct="yes"), "distinct must be True or False"),
     ],
 )
 def test_impossible_options_raise_input_error(make, match):

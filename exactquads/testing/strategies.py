@@ -229,6 +229,14 @@ def _noting(name: str) -> Callable[[Any], Any]:
     return noted
 
 
+def _check_options(distinct: Any, flat: Any) -> None:
+    """InputError unless ``distinct`` is a bool and ``flat`` one of :data:`FLAT`."""
+    if not isinstance(distinct, bool):
+        raise InputError(f"distinct must be True or False, not {distinct!r}")
+    if flat not in FLAT:
+        raise InputError(f"flat must be one of {', '.join(FLAT)}; got {flat!r}")
+
+
 def _finish(
     strategy: st.SearchStrategy[Any],
     name: str,
@@ -243,10 +251,7 @@ def _finish(
     `flatness` says what the family draws: "never", "always" or "sometimes"
     flat sets ("sometimes" is filtered for ``flat="forbid"``), or "unknown" (a
     caller's strategy: filtered either way); `repeats`: it always repeats points."""
-    if not isinstance(distinct, bool):
-        raise InputError(f"distinct must be True or False, not {distinct!r}")
-    if flat not in FLAT:
-        raise InputError(f"flat must be one of {', '.join(FLAT)}; got {flat!r}")
+    _check_options(distinct, flat)
     if distinct and repeats:
         raise InputError(f"{name}() always repeats points: distinct=True leaves nothing")
     if (flat, flatness) == ("forbid", "always"):
@@ -809,8 +814,50 @@ def _segments(size: int, rng: random.Random, floats_only: bool) -> Exact:
     ]
 
 
+@_family("segments_on_a_line", 0, 200, (1, 12))
+def _segments_on_a_line(size: int, rng: random.Random, floats_only: bool) -> Exact:
+    """Segments whose endpoints all lie on one line (``segments(flat="only")``):
+    pieces at parameters k/4 of one lattice segment, so they overlap, touch,
+    nest, repeat and shrink to points; the line is vertical a fifth of the time."""
+    x, y = rng.randint(-(10**6), 10**6), rng.randint(-(10**6), 10**6)
+    vertical = rng.random() < 0.2
+    dx, dy = (0 if vertical else rng.randint(1, 8)), rng.randint(1 if vertical else -8, 8)
+    scale = Fraction(2) ** rng.choice([0, 0, -20, 20])
+    at = [Fraction(k, 4) for k in range(-4, 9)]
+    rows: Exact = []
+    for _ in range(size):
+        s, t = rng.choice(at), rng.choice(at)
+        rows.append(tuple(scale * v for v in (x + s * dx, y + s * dy, x + t * dx, y + t * dy)))
+    return rows
+
+
+def _segment_keys(segments: Any) -> list[tuple[tuple[Fraction, ...], ...]]:
+    """Each segment as the sorted pair of its exact endpoints."""
+    return [tuple(sorted((row[:2], row[2:]))) for row in _rows(segments)]
+
+
+def _without_repeats(segments: Any) -> Any:
+    """`segments` with every segment that repeats an earlier one (either way
+    round, exactly) left out; the same type of container."""
+    first: dict[tuple, int] = {}
+    for i, key in enumerate(_segment_keys(segments)):
+        first.setdefault(key, i)
+    kept = list(first.values())
+    return segments[kept] if isinstance(segments, np.ndarray) else [segments[i] for i in kept]
+
+
+def _flat_segments(segments: Any) -> bool:
+    """Whether every endpoint of `segments` lies on one line, decided exactly."""
+    return is_flat([end for row in _rows(segments) for end in (row[:2], row[2:])])
+
+
 def segments(
-    *, min_size: int = 1, max_size: int = 12, form: Form = "float64"
+    *,
+    min_size: int = 1,
+    max_size: int = 12,
+    form: Form = "float64",
+    distinct: bool = False,
+    flat: Flat = "allow",
 ) -> st.SearchStrategy[Any]:
     """Segments ``(x1, y1, x2, y2)`` between a few pool points (so endpoints are
     shared and segments cross, touch and repeat), plus collinear overlaps
@@ -819,5 +866,17 @@ def segments(
     The pool is lattice points (shifted, scaled by a power of two) or, a third
     of the time, Kettner et al.'s points near y = x with (12, 12), (24, 24)
     and two points off the line, where float64 orientation fails.  float64:
-    an ``(s, 4)`` array."""
-    return _segments(min_size=min_size, max_size=max_size, form=form)
+    an ``(s, 4)`` array.
+
+    ``distinct=True``: no segment repeats another (either way round, exactly;
+    repeats are left out of a draw, which keeps at least `min_size`).
+    ``flat``: ``"only"`` puts every endpoint on one line (overlapping, nested,
+    touching and zero-length pieces of it), ``"forbid"`` never."""
+    _check_options(distinct, flat)
+    family = _RAW["segments_on_a_line" if flat == "only" else "segments"]
+    drawn = family(min_size=min_size, max_size=max_size, form=form)
+    if distinct:
+        drawn = drawn.map(_without_repeats).filter(lambda rows: len(rows) >= min_size)
+    if flat == "forbid":
+        drawn = drawn.filter(lambda rows: not _flat_segments(rows))
+    return drawn.map(_noting("segments"))
