@@ -51,10 +51,10 @@ def test_a_seed_sequence_seeds_its_stream():
     "make", [lambda: np.random.default_rng(8), lambda: np.random.SeedSequence(8)]
 )
 def test_quadrangulate_reports_the_int_that_reproduces_a_run(make):
-    first = quadrangulate(POINTS, iterations=3, seed=make(), mis="local", time_limit=0.2)
-    again = quadrangulate(
-        POINTS, iterations=3, seed=first.stats["seed"], mis="local", time_limit=0.2
-    )
+    # the greedy solver: a time-limited local search stops where the machine's
+    # speed says, which no seed can reproduce
+    first = quadrangulate(POINTS, iterations=3, seed=make())
+    again = quadrangulate(POINTS, iterations=3, seed=first.stats["seed"])
     assert first.stats["seed"] == integer_seed(make())
     assert first.quads.tolist() == again.quads.tolist()
 
