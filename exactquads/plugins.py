@@ -269,17 +269,12 @@ class CheckedExecutor(Executor):
         return _Future(future, self.plugin)
 
     def map(self, fn: Callable[..., Any], *iterables: Any, **options: Any) -> Iterator[Any]:
-        """The executor's map of `fn`; the tasks are drawn as it draws them."""
-        sent = [0]
+        """The executor's map of `fn` over the tasks, listed first (as
+        ``Executor.map`` submits them all, and dask maps lists only)."""
+        tasks = list(zip(*iterables, strict=False))  # as Executor.map
+        return self._checked_map(_Task(fn, star=True), tasks, options)
 
-        def counted() -> Iterator[tuple]:
-            for arguments in zip(*iterables, strict=False):  # as Executor.map
-                sent[0] += 1
-                yield arguments
-
-        return self._checked_map(_Task(fn, star=True), counted(), sent, options)
-
-    def _checked_map(self, task: _Task, tasks: Any, sent: list, options: dict) -> Iterator[Any]:
+    def _checked_map(self, task: _Task, tasks: list, options: dict) -> Iterator[Any]:
         count = 0
         try:
             for result in self.executor.map(task, tasks, **options):
@@ -287,10 +282,10 @@ class CheckedExecutor(Executor):
                 yield result
         except Exception as error:
             raise _executor_failure(self.plugin, error) from error
-        if count != sent[0]:
+        if count != len(tasks):
             failure = InputError(
                 f"executor {self.plugin.name!r}: map returned {count} results for "
-                f"{sent[0]} tasks; expected one result per task"
+                f"{len(tasks)} tasks; expected one result per task"
             )
             failure.plugin = self.plugin.name
             raise failure
