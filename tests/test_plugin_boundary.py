@@ -6,6 +6,7 @@ a solver's claim is labelled as its own; executors are checked too."""
 
 from __future__ import annotations
 
+import json
 import sys
 from concurrent.futures import ThreadPoolExecutor
 
@@ -97,6 +98,14 @@ def test_a_law_failing_in_worker_processes_is_one_line(name, says, points_file, 
     one_line(status, capsys.readouterr().err, f"height law 'hostile_plugins:{name}'", says)
 
 
+def test_a_law_failing_in_tiles_on_worker_processes_is_one_line(tmp_path, capsys):
+    path = tmp_path / "many.txt"
+    np.savetxt(path, pointsets.random_uniform(1500, seed=4), fmt="%d")
+    argv = ["quadrangulate", str(path), "-k", "2", "--tile-size", "500", "--workers", "2"]
+    status = main([*argv, "--heights", "hostile_plugins:law_complex"])
+    one_line(status, capsys.readouterr().err, "law 'hostile_plugins:law_complex'", "complex128")
+
+
 def test_the_traceback_is_printed_on_request(points_file, capsys, monkeypatch):
     monkeypatch.setenv("EXACTQUADS_TRACEBACK", "1")
     argv = ["quadrangulate", str(points_file), "-k", "2", "--workers", "2"]
@@ -141,6 +150,13 @@ def test_a_false_optimal_claim_is_labelled_and_not_called_proven(points_file, ca
     out = capsys.readouterr().out
     assert status == 0 and "feasible: at most 35 quads" in out and "optimal:" not in out
     assert "its claim, not checked" in out
+    status = main(["quadrangulate", str(points_file), "-k", "3", "--mis", name, "--json"])
+    summary = json.loads(capsys.readouterr().out)
+    assert (summary["status"], summary["mis_status"], summary["mis_bound"]) == ("feasible",) * 2 + (
+        35,
+    )
+    assert summary["proven_by"] == f"claim of solver {name!r}"
+    assert summary["mis_detail"]["claim"] == claim
 
 
 def test_a_claim_the_library_can_check_is_proven_by_counting():
