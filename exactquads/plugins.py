@@ -14,7 +14,9 @@ plugin returns or raises is checked here, at the call:
 - a return value of the wrong kind, shape, type or range is an InputError
   naming the plugin, what it returned and what was expected;
 - a solver's ``"optimal"`` or bound is the plugin's claim: the result keeps it
-  under ``log["claim"]`` and is only called optimal when the library checks it.
+  under ``log["claim"]`` and is only called optimal when the library checks it;
+- what a plugin is handed is read-only (:func:`read_only`): it cannot move a
+  point or an edge the library goes on to trust.
 
 Each call site asks this module: :mod:`exactquads.mis.portfolio` (solvers:
 the vertices of an independent set, the claim apart),
@@ -58,6 +60,7 @@ __all__ = [
     "describe",
     "law_heights",
     "own",
+    "read_only",
     "show_traceback",
 ]
 
@@ -97,6 +100,31 @@ def describe(value: Any) -> str:
     return f"{type(value).__name__} {' '.join(text.split())}"
 
 
+def read_only(value: Any) -> Any:
+    """What a plugin is handed, so that it cannot change the library's data: an
+    array as a read-only view, a dataclass (a PointSet, a Graph, a solver's
+    Problem) as a copy whose arrays and dataclasses are read-only in turn;
+    anything else as it is."""
+    if isinstance(value, np.ndarray):
+        view = value.view()
+        view.flags.writeable = False
+        return view
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        inner = {
+            field.name: read_only(getattr(value, field.name))
+            for field in dataclasses.fields(value)
+            if field.init and _guarded(getattr(value, field.name))
+        }
+        return dataclasses.replace(value, **inner) if inner else value
+    return value
+
+
+def _guarded(value: Any) -> bool:
+    return isinstance(value, np.ndarray) or (
+        dataclasses.is_dataclass(value) and not isinstance(value, type)
+    )
+
+
 def _one_line(error: BaseException) -> str:
     text = " ".join(str(error).split())
     return f"{type(error).__name__}: {text}" if text else type(error).__name__
@@ -126,10 +154,12 @@ class Plugin:
         return cls(kind, name, builtin)
 
     def call(self, function: Callable[..., Any], *args: Any, **kwargs: Any) -> Any:
-        """``function(*args, **kwargs)``; an exception of a plugin (but running out
-        of memory) becomes :meth:`raised`."""
+        """``function(*args, **kwargs)``, arrays in `args` (and in dataclasses
+        there) read-only; an exception of a plugin (but running out of memory)
+        becomes :meth:`raised`."""
         if self.builtin:
             return function(*args, **kwargs)
+        args = tuple(read_only(value) for value in args)  # it cannot change our data
         try:
             return function(*args, **kwargs)
         except MemoryError:

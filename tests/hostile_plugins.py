@@ -172,3 +172,21 @@ def solver_exact_claim(problem):
     from exactquads import mis
 
     return mis.solve(problem.graph, "exact", upper_bound=problem.upper_bound, time_limit=5)
+
+
+def solver_vandal(problem):
+    """Tries to rewrite the graph and the start in place."""
+    problem.graph.indices[:] = 0
+    return []
+
+
+def source_vandal(ps, lifting):
+    """Tries to move the points in place."""
+    ps.ints[:] = 0
+    return []
+
+
+def law_vandal(xy, c, rng):
+    """Tries to move the points CGAL sees in place."""
+    xy *= 2
+    return c * rng.random(len(xy))

@@ -218,3 +218,15 @@ def test_a_good_executor_gives_the_serial_answer():
     with ThreadPoolExecutor(2) as pool:
         pooled = exactquads.quadrangulate(POINTS, iterations=4, seed=3, executor=pool)
     assert np.array_equal(serial.quads, pooled.quads)
+
+
+@pytest.mark.parametrize(
+    "option, name",
+    [("mis", "solver_vandal"), ("candidates", "source_vandal"), ("heights", "law_vandal")],
+)
+def test_a_plugin_cannot_change_the_librarys_data(option, name):
+    """What a plugin is handed is read-only: writing into it is the plugin's error."""
+    with pytest.raises(
+        InputError, match=f"'hostile_plugins:{name}' raised ValueError: .*read-only"
+    ):
+        exactquads.quadrangulate(POINTS, iterations=3, **{option: getattr(hostile, name)})
