@@ -206,6 +206,18 @@ def _by_windows(work, found, graph, solver, ceiling, seed, deadline, executor, p
     return chosen, stats
 
 
+def _choose(work, found, graph, solver, mis, summary, limits, seed, executor, progress):
+    """The independent set, on the whole graph or by windows where that does not fit:
+    (MISResult, ImproveStats or None); `limits` are the caller's time limit and the
+    whole call's deadline on the perf_counter and time.time clocks."""
+    time_limit, whole, wall = limits
+    ceiling = summary.ceiling
+    if solver.windows is not None and not _whole_graph_fits(graph, solver.windows, whole):
+        return _by_windows(work, found, graph, solver, ceiling, seed, wall, executor, progress)
+    chosen = _independent_set(work, found, graph, solver, mis, ceiling, time_limit, seed, whole)
+    return chosen, None
+
+
 def _whole_graph_fits(graph: mis_solvers.Graph, mode: str, deadline: float | None) -> bool:
     """Does the whole-graph solver of a window `mode` fit: at most
     :data:`exactquads.improve.WHOLE_GRAPH_MAX` vertices and, before a
@@ -288,15 +300,10 @@ def untiled_quadrangulate(
     timings["graph"] = time.perf_counter() - clock
 
     clock = time.perf_counter()
-    improved = None
-    if solver.windows is not None and not _whole_graph_fits(graph, solver.windows, whole):
-        chosen, improved = _by_windows(
-            work, found, graph, solver, summary.ceiling, seed, wall, executor, progress
-        )
-    else:
-        chosen = _independent_set(
-            work, found, graph, solver, mis, summary.ceiling, time_limit, seed, whole
-        )
+    limits = (time_limit, whole, wall)
+    chosen, improved = _choose(
+        work, found, graph, solver, mis, summary, limits, seed, executor, progress
+    )
     timings["mis"] = time.perf_counter() - clock
 
     quads = caller_rows(points, found.quads[chosen.vertices])
@@ -304,9 +311,13 @@ def untiled_quadrangulate(
     # solver's smaller bound only for the sets of these candidates.
     scope = "points" if chosen.bound == summary.ceiling else "candidates"
     proven_by = None
+    claim = chosen.log.get("claim")  # a plugin's optimal or bound (exactquads.plugins)
     if solver.proves and chosen.status == "optimal":  # see exactquads.mis.lns
         basis = (chosen.log.get("lns") or {}).get("proof") or "exact-dual-bound"
         proven_by = "counting-bound" if scope == "points" else basis
+    elif claim is not None:
+        checked = chosen.status == "optimal"  # it reached floor(q)
+        proven_by = "counting-bound" if checked else f"claim of solver {claim['solver']!r}"
     result = Quadrangulation(
         points=points,
         quads=quads,

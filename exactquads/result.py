@@ -134,6 +134,14 @@ class Quadrangulation:
                 f" quads in {len(stage.passes)} passes of {stage.windows} windows"
                 f" ({stage.seconds:.1f}s, stopped: {stage.stopped})"
             )
+        claim = (self.stats.mis_detail or {}).get("claim")
+        if claim and not claim["checked"]:  # exactquads.plugins: never called proven
+            said = (
+                claim["status"]
+                if claim["bound"] is None
+                else f"{claim['status']}, bound {claim['bound']}"
+            )
+            lines.append(f"solver {claim['solver']!r} claims {said}: its claim, not checked")
         timings = self.stats.timings
         if timings:
             lines.append("timings: " + ", ".join(f"{k} {v:.3f}s" for k, v in timings.items()))

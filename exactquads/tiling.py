@@ -67,6 +67,7 @@ from exactquads.geometry.points import PointSet, as_point_set
 from exactquads.geometry.predicates import caller_rows
 from exactquads.mis import solver_record
 from exactquads.mis.greedy import greedy_vertices
+from exactquads.plugins import as_executor
 from exactquads.quads.budget import within_edge_budget
 from exactquads.quads.candidates import SOURCES, candidate_quads, candidate_source
 from exactquads.quads.graph import intersection_graph
@@ -406,17 +407,6 @@ def _same_rows(ours: np.ndarray, theirs: np.ndarray) -> np.ndarray:
     return np.isin(inverse[: len(a)], inverse[len(a) :])
 
 
-def _as_executor(executor: Any) -> Executor | None:
-    """A dask ``distributed.Client`` becomes its executor; Executors pass as they are."""
-    if executor is None or isinstance(executor, Executor):
-        return executor
-    if hasattr(executor, "get_executor"):
-        return executor.get_executor()
-    raise InputError(
-        f"executor must be a concurrent.futures.Executor or a dask Client, got {executor!r}"
-    )
-
-
 def tiled_quadrangulate(
     points: Any,
     *,
@@ -458,7 +448,7 @@ def tiled_quadrangulate(
     seed = integer_seed(seed)
     time_limit = check.seconds(time_limit)
     deadline = None if time_limit is None else time.time() + time_limit
-    pool = _as_executor(executor)
+    pool = as_executor(executor)
     timings: dict[str, float] = {}
     ps = as_point_set(points, duplicates=duplicates).require(4)
     summary = hull_summary(ps)
@@ -490,20 +480,7 @@ def tiled_quadrangulate(
     shifted = _shifted(progress, len(tiles), tasks_total)
     per_window = improved = None
     if windows:  # the seams first: the improvement then never returns fewer than the default
-        budget = improvement.Budget("local", rounds=SEAM_ITERATIONS, deadline=deadline)
-        passes = [np.array([w.rect for w in one], dtype=np.int64).reshape(-1, 4) for one in windows]
-        quads, _, figures = improvement.improve(
-            ps,
-            quads,
-            store,
-            budget=budget,
-            seed=seed,
-            passes=passes,
-            mapper=mapper,
-            progress=shifted,
-            tag=1,
-        )
-        per_window = [_window_stats(f) for f in figures]
+        quads, per_window = _seams(ps, quads, store, windows, deadline, seed, mapper, shifted)
         timings["seams"] = time.perf_counter() - clock
     if solver.windows is not None:
         clock = time.perf_counter()
@@ -559,6 +536,25 @@ def _shifted(progress, offset: int, total: int):
         improvement.report(progress, offset + done, max(total, offset + windows), gained)
 
     return step
+
+
+def _seams(ps, quads, store, windows, deadline, seed, mapper, progress):
+    """The chosen quads after the seam windows (local search, the tiles' candidates),
+    and each window's :class:`WindowStats`."""
+    budget = improvement.Budget("local", rounds=SEAM_ITERATIONS, deadline=deadline)
+    passes = [np.array([w.rect for w in one], dtype=np.int64).reshape(-1, 4) for one in windows]
+    quads, _, figures = improvement.improve(
+        ps,
+        quads,
+        store,
+        budget=budget,
+        seed=seed,
+        passes=passes,
+        mapper=mapper,
+        progress=progress,
+        tag=1,
+    )
+    return quads, [_window_stats(f) for f in figures]
 
 
 def _window_stats(figures: dict[str, Any]) -> WindowStats:
