@@ -172,8 +172,7 @@ class Plugin:
         naming a plugin passes as it is)."""
         if getattr(error, "plugin", None):
             return error
-        hint = "" if show_traceback() else f" (set {TRACEBACK_VARIABLE}=1 for its traceback)"
-        failure = InputError(f"{self.kind} {self.name!r} raised {_one_line(error)}{hint}")
+        failure = InputError(f"{self.kind} {self.name!r} raised {_one_line(error)}")
         failure.plugin = self.name
         failure.plugin_traceback = "".join(traceback.format_exception(error))
         return failure

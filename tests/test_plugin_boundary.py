@@ -76,7 +76,7 @@ def test_every_hostile_plugin_is_a_named_input_error(option, name, says):
         exactquads.quadrangulate(POINTS, iterations=3, seed=1, **{option: plugin})
     message = str(caught.value)
     assert message.startswith(f"{KIND[option]} 'hostile_plugins:{name}' ")
-    assert says in message and "\n" not in message
+    assert says in message and "\n" not in message and "EXACTQUADS_TRACEBACK" not in message
 
 
 @pytest.mark.parametrize("option, name, says", CASES)
@@ -88,7 +88,7 @@ def test_every_hostile_plugin_is_one_line_on_the_command_line(
     )
     out, err = capsys.readouterr()
     one_line(status, err, f"exactquads: error: {KIND[option]} 'hostile_plugins:{name}'", says)
-    assert out == ""
+    assert out == "" and ("EXACTQUADS_TRACEBACK=1 for its traceback" in err) == ("raised" in says)
 
 
 @pytest.mark.parametrize("name, says", [("law_raises", "raised Boom"), ("law_nan", "nan at row 0")])

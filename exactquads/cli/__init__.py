@@ -48,8 +48,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             say("", end="")  # stdout's last buffered text fails here, not at exit
             return status
     except ExactQuadsError as error:
-        _plugin_traceback(error)
-        return _fail(_one_line(error), EXIT_BAD_INPUT)
+        return _fail(_one_line(error) + _plugin_traceback(error), EXIT_BAD_INPUT)
     except OSError as error:
         if error.filename == STDOUT or (
             error.filename is None and isinstance(error, BrokenPipeError)
@@ -74,14 +73,19 @@ def _fail(message: str, status: int) -> int:
     return status
 
 
-def _plugin_traceback(error: Exception) -> None:
-    """A plugin's traceback on stderr, when EXACTQUADS_TRACEBACK asks for it."""
-    from exactquads.plugins import show_traceback
+def _plugin_traceback(error: Exception) -> str:
+    """A plugin's traceback on stderr when EXACTQUADS_TRACEBACK asks for it;
+    else the hint that it can, to add to the error's line."""
+    from exactquads.plugins import TRACEBACK_VARIABLE, show_traceback
 
     text = getattr(error, "plugin_traceback", None)
-    if text and show_traceback():
-        with contextlib.suppress(OSError, ValueError):
-            print(text, end="", file=sys.stderr)
+    if not text:
+        return ""
+    if not show_traceback():
+        return f" (set {TRACEBACK_VARIABLE}=1 for its traceback)"
+    with contextlib.suppress(OSError, ValueError):
+        print(text, end="", file=sys.stderr)
+    return ""
 
 
 def _one_line(error: Exception) -> str:
