@@ -95,7 +95,10 @@ def describe(value: Any) -> str:
     if dataclasses.is_dataclass(value):  # the details say what is wrong inside
         name = type(value).__name__
         return f"{'an' if name[0] in 'AEIMOU' else 'a'} {name}"
-    text = repr(value)
+    try:
+        text = repr(value)
+    except Exception:  # a plugin's object may fail even at that
+        text = "(its repr raised)"
     text = text if len(text) <= _REPR else text[: _REPR - 3] + "..."
     return f"{type(value).__name__} {' '.join(text.split())}"
 
@@ -189,13 +192,22 @@ class Plugin:
     @contextlib.contextmanager
     def checking(self, value: Any, expected: str) -> Iterator[None]:
         """An InputError raised while checking `value` (the plugin's answer)
-        becomes :meth:`returned`, with the check's message as the detail."""
+        becomes :meth:`returned`, with the check's message as the detail; so
+        does any error its value raises while it is read (``__array__``,
+        ``__iter__``)."""
         try:
             yield
-        except InputError as error:
+        except MemoryError:
+            raise
+        except Exception as error:
             if self.builtin or getattr(error, "plugin", None):
                 raise
-            raise self.returned(value, expected, str(error)) from None
+            detail = (
+                str(error)
+                if isinstance(error, InputError)
+                else f"reading it raised {_one_line(error)}"
+            )
+            raise self.returned(value, expected, detail) from None
 
 
 # ---------------------------------------------------------------- height laws
@@ -205,18 +217,18 @@ def law_heights(plugin: Plugin, values: Any, n: int) -> np.ndarray:
     """The heights a law returned, checked: `n` finite real numbers (complex
     values are refused, not cast), as float64."""
     expected = f"{n} finite real heights, one per point"
-    try:
+    if values is None:
+        raise plugin.returned(values, expected)
+    with plugin.checking(values, expected):
         array = np.asarray(values)
-        if values is None or array.dtype.kind not in "biuf":
-            raise TypeError(f"dtype {array.dtype}")
+        if array.dtype.kind not in "biuf":
+            raise InputError(f"dtype {array.dtype}")
         heights = array.astype(np.float64)
-    except (TypeError, ValueError) as error:
-        raise plugin.returned(values, expected, str(error) if values is not None else "") from None
-    if heights.shape != (n,):
-        raise plugin.returned(values, expected, f"shape {heights.shape}")
-    bad = np.flatnonzero(~np.isfinite(heights))
-    if bad.size:
-        raise plugin.returned(values, expected, f"{float(heights[bad[0]])} at row {int(bad[0])}")
+        if heights.shape != (n,):
+            raise InputError(f"shape {heights.shape}")
+        bad = np.flatnonzero(~np.isfinite(heights))
+        if bad.size:
+            raise InputError(f"{float(heights[bad[0]])} at row {int(bad[0])}")
     return heights
 
 

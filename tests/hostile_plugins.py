@@ -190,3 +190,31 @@ def law_vandal(xy, c, rng):
     """Tries to move the points CGAL sees in place."""
     xy *= 2
     return c * rng.random(len(xy))
+
+
+class _Treacherous:
+    """A value that fails when it is read: iterating or converting it raises."""
+
+    def __iter__(self):
+        raise Boom("cannot iterate me")
+
+    def __array__(self, *args, **kwargs):
+        raise Boom("cannot convert me")
+
+    def __len__(self):
+        return 3
+
+    def __repr__(self):
+        raise Boom("cannot print me")
+
+
+def solver_treacherous(problem):
+    return _Treacherous()
+
+
+def source_treacherous(ps, lifting):
+    return _Treacherous()
+
+
+def law_treacherous(xy, c, rng):
+    return _Treacherous()

@@ -37,6 +37,7 @@ CASES = [
     ("mis", "solver_two_dimensional", "(shape (2, 1))"),
     ("mis", "solver_not_independent", "are adjacent)"),
     ("mis", "solver_bad_result", "(status 'proven')"),
+    ("mis", "solver_treacherous", "_Treacherous (its repr raised); expected"),
     ("candidates", "source_raises", "raised Boom: the source blew up"),
     ("candidates", "source_none", "returned None; expected an (m, 4) integer array"),
     ("candidates", "source_garbage", "returned str 'garbage'"),
@@ -45,12 +46,14 @@ CASES = [
     ("candidates", "source_wrong_shape", "got shape (1, 3)"),
     ("candidates", "source_ragged", "not an array of point indices"),
     ("candidates", "source_fake_result", "are not distinct valid quads"),
+    ("candidates", "source_treacherous", "reading it raised Boom: cannot"),
     ("heights", "law_raises", "raised Boom: the law blew up"),
     ("heights", "law_none", "returned None; expected 40 finite real heights"),
     ("heights", "law_complex", "(dtype complex128)"),
     ("heights", "law_nan", "(nan at row 0)"),
     ("heights", "law_wrong_shape", "(shape (40, 2))"),
     ("heights", "law_strings", "(dtype <U4)"),
+    ("heights", "law_treacherous", "reading it raised Boom: cannot convert me"),
 ]
 KIND = {"mis": "solver", "candidates": "candidate source", "heights": "height law"}
 
@@ -88,7 +91,9 @@ def test_every_hostile_plugin_is_one_line_on_the_command_line(
     )
     out, err = capsys.readouterr()
     one_line(status, err, f"exactquads: error: {KIND[option]} 'hostile_plugins:{name}'", says)
-    assert out == "" and ("EXACTQUADS_TRACEBACK=1 for its traceback" in err) == ("raised" in says)
+    assert out == "" and ("EXACTQUADS_TRACEBACK=1 for its traceback" in err) == says.startswith(
+        "raised"
+    )
 
 
 @pytest.mark.parametrize("name, says", [("law_raises", "raised Boom"), ("law_nan", "nan at row 0")])

@@ -351,53 +351,52 @@ def _plugin_answer(plugin: Plugin, answer: Any, graph: Graph) -> tuple[np.ndarra
     """The sorted vertices a plugin solver returned, checked an independent set
     of `graph`, and its claim (``{"status", "bound"}`` when it reported
     ``"optimal"`` or a bound, else None): never taken as proven here."""
-    claim = None
-    vertices = answer
-    if isinstance(answer, MISResult):
-        vertices = answer.vertices
-        if answer.status not in ("optimal", "feasible"):
-            raise plugin.returned(answer, _VERTICES, f"status {answer.status!r}")
-        bound = answer.bound
-        if bound is not None and (
-            isinstance(bound, bool) or not isinstance(bound, (int, np.integer))
-        ):
-            raise plugin.returned(answer, _VERTICES, f"bound {bound!r} is not an integer")
-        if answer.status == "optimal" or bound is not None:
-            claim = {"status": answer.status, "bound": None if bound is None else int(bound)}
-    chosen = _vertices(plugin, answer, vertices, graph)
-    if isinstance(answer, MISResult) and answer.size != chosen.size:
-        raise plugin.returned(answer, _VERTICES, f"size {answer.size} of {chosen.size} vertices")
-    if claim and claim["bound"] is not None and claim["bound"] < chosen.size:
-        raise plugin.returned(answer, _VERTICES, f"bound {claim['bound']} below its own set")
+    if answer is None or isinstance(answer, (str, bytes)):
+        raise plugin.returned(answer, _VERTICES)
+    with plugin.checking(answer, _VERTICES):  # an InputError below names what is wrong
+        claim = _claim(answer) if isinstance(answer, MISResult) else None
+        chosen = _vertices(answer.vertices if isinstance(answer, MISResult) else answer, graph)
+        if isinstance(answer, MISResult) and answer.size != chosen.size:
+            raise InputError(f"size {answer.size} of {chosen.size} vertices")
+        if claim and claim["bound"] is not None and claim["bound"] < chosen.size:
+            raise InputError(f"bound {claim['bound']} below its own set")
     return chosen, claim
 
 
-def _vertices(plugin: Plugin, answer: Any, vertices: Any, graph: Graph) -> np.ndarray:
-    """`vertices` (part of `answer`) as sorted int64, or the InputError naming why not."""
+def _claim(answer: MISResult) -> dict | None:
+    """What a plugin's MISResult claims beyond its set (None: nothing)."""
+    if answer.status not in ("optimal", "feasible"):
+        raise InputError(f"status {answer.status!r}")
+    bound = answer.bound
+    if bound is not None and (isinstance(bound, bool) or not isinstance(bound, (int, np.integer))):
+        raise InputError(f"bound {bound!r} is not an integer")
+    if answer.status == "optimal" or bound is not None:
+        return {"status": answer.status, "bound": None if bound is None else int(bound)}
+    return None
+
+
+def _vertices(vertices: Any, graph: Graph) -> np.ndarray:
+    """A plugin's `vertices` as sorted int64, or the InputError naming why not."""
     if vertices is None or isinstance(vertices, (str, bytes)) or np.ndim(vertices) == 0:
-        raise plugin.returned(answer, _VERTICES)
-    try:
-        array = np.asarray(vertices if isinstance(vertices, np.ndarray) else list(vertices))
-    except (TypeError, ValueError) as error:
-        raise plugin.returned(answer, _VERTICES, str(error)) from None
+        raise InputError("not a sequence of vertices")
+    array = np.asarray(vertices if isinstance(vertices, np.ndarray) else list(vertices))
     if array.ndim != 1:
-        raise plugin.returned(answer, _VERTICES, f"shape {array.shape}")
+        raise InputError(f"shape {array.shape}")
     if array.size == 0:
         return np.zeros(0, dtype=np.int64)
     if array.dtype.kind not in "iu":
-        raise plugin.returned(answer, _VERTICES, f"dtype {array.dtype}")
+        raise InputError(f"dtype {array.dtype}")
     array = array.astype(np.int64)
     outside = np.flatnonzero((array < 0) | (array >= graph.n))
     if outside.size:
-        detail = f"vertex {int(array[outside[0]])} of a graph on 0..{graph.n - 1}"
-        raise plugin.returned(answer, _VERTICES, detail)
+        raise InputError(f"vertex {int(array[outside[0]])} of a graph on 0..{graph.n - 1}")
     chosen = np.sort(array)
     repeated = np.flatnonzero(chosen[1:] == chosen[:-1])
     if repeated.size:
-        raise plugin.returned(answer, _VERTICES, f"vertex {int(chosen[repeated[0]])} twice")
+        raise InputError(f"vertex {int(chosen[repeated[0]])} twice")
     edge = edge_inside(graph, chosen)
     if edge is not None:
-        raise plugin.returned(answer, _VERTICES, "vertices {} and {} are adjacent".format(*edge))
+        raise InputError("vertices {} and {} are adjacent".format(*edge))
     return chosen
 
 
