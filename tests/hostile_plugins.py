@@ -218,3 +218,20 @@ def source_treacherous(ps, lifting):
 
 def law_treacherous(xy, c, rng):
     return _Treacherous()
+
+
+# ---------------------------------------------------------------- honest delegates
+
+
+def source_delegate(ps, lifting):
+    """The library's "both" source, through the plugin door (a re-checked CandidateResult)."""
+    from exactquads.quads.candidates import candidate_quads
+
+    return candidate_quads(ps, candidates="both", lifting=lifting)
+
+
+def law_delegate(xy, c, rng):
+    """The library's uniform law, through the plugin door."""
+    from exactquads.quads.lifting import uniform_heights
+
+    return uniform_heights(xy, c, rng)

@@ -235,3 +235,14 @@ def test_a_plugin_cannot_change_the_librarys_data(option, name):
         InputError, match=f"'hostile_plugins:{name}' raised ValueError: .*read-only"
     ):
         exactquads.quadrangulate(POINTS, iterations=3, **{option: getattr(hostile, name)})
+
+
+def test_plugins_that_call_the_library_on_read_only_data_give_its_answer():
+    points = pointsets.random_uniform(200, seed=5)
+    base = exactquads.quadrangulate(points, iterations=4, seed=2, candidates="both")
+    for options in (
+        {"candidates": hostile.source_delegate},
+        {"candidates": "both", "heights": hostile.law_delegate},
+    ):
+        result = exactquads.quadrangulate(points, iterations=4, seed=2, **options)
+        assert np.array_equal(result.quads, base.quads) and result.certified
