@@ -182,8 +182,12 @@ def register_solver(
 ) -> None:
     """Make ``function`` available as ``solve(graph, name)`` (and ``quadrangulate(mis=name)``).
 
-    ``function(problem)`` gets a :class:`Problem` and returns an :class:`MISResult`
-    or the vertices of an independent set; either is checked independent. The
+    ``function(problem)`` gets a :class:`Problem` (read-only) and returns an
+    :class:`MISResult` or the vertices of an independent set, checked at the
+    plugin boundary (:mod:`exactquads.plugins`: anything else, or an exception,
+    is an InputError naming it); its ``"optimal"`` or bound is its claim
+    (``log["claim"]``), the result optimal only when the set reaches the
+    caller's ``upper_bound``, whatever ``proves`` says. The
     keywords are the fields of its :class:`SolverRecord` (see :func:`solver_record`); with
     ``warm_start=False`` it gets no start (and no early stop at ``upper_bound``).
     Registering an existing name replaces it.
