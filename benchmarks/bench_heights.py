@@ -1,0 +1,217 @@
+"""Benchmark: the rate against the number of liftings, for each height law.
+
+For every point set, law and seed one run of K liftings draws the candidates
+(``tetra_candidates(points, iterations=K, seed=seed, heights=law)``); the
+first k liftings of that run are the run of k liftings (each lifting draws
+from its own seed child, an adaptive law's rounds read only earlier rounds),
+so the rate after k liftings is that of the default untiled method (greedy
+independent set) on the quads first found by a lifting below k.  The rate at
+K equals ``untiled_quadrangulate(points, iterations=K, seed=seed,
+heights=law).rate``.
+
+Point sets: ``--random N`` uniform points (``random_uniform(N, seed=s)`` for
+each seed), ``--families`` of :data:`exactquads.paper.pointsets.PAPER_FAMILIES`
+(each with every seed: the seed of the liftings), and point files given as
+arguments.  ``--local SECONDS`` adds the rate of the local-search solver at
+each checkpoint of the uniform law (whether the candidates, not the greedy,
+limit the rate).  ``--plot FILE.png`` draws the mean rate of every law
+against the liftings, one panel per point set; ``--from-json`` redraws it
+from an earlier ``--json`` without measuring.
+
+Run: ``python3 benchmarks/bench_heights.py [--random 700] [--seeds 1 2 3]
+[--families Blocks Graph] [--laws uniform scarce uncovered] [--iterations 100]
+[--checkpoints 1 10 30 100] [--local 5] [--json out.json] [--plot out.png]
+[POINTS_FILE ...]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import sys
+import time
+from dataclasses import replace
+from pathlib import Path
+
+CHECKPOINTS = (1, 2, 3, 5, 7, 10, 15, 20, 25, 30, 40, 50, 70, 100)
+#: Checkpoints where --local runs the local-search solver too.
+LOCAL_AT = (10, 30, 100)
+
+
+def point_sets(args: argparse.Namespace) -> list[tuple[str, int | None, object]]:
+    """(name, seed of the points or None, points) for every set to measure."""
+    from exactquads.geometry.points import load_points
+    from exactquads.paper.pointsets import PAPER_FAMILIES, random_uniform
+
+    sets = []
+    if args.random:
+        sets += [
+            (f"Random {args.random}", s, random_uniform(args.random, seed=s)) for s in args.seeds
+        ]
+    for name in args.families:
+        family = PAPER_FAMILIES[name][0]
+        sets += [(name, s, family.generate(seed=s)) for s in args.seeds]
+    for path in args.files:
+        sets.append((Path(path).stem, None, load_points(path)))
+    return sets
+
+
+def prefix_source(found, k: int):
+    """A candidate source giving the quads the first k liftings of `found` found."""
+    keep = found.first_iteration < k
+    part = replace(found, quads=found.quads[keep], first_iteration=found.first_iteration[keep])
+    return lambda ps, lifting: part
+
+
+def curve(points, law: str, seed: int, iterations: int, checkpoints, local: float | None) -> dict:
+    """Rate and candidates after each checkpoint's liftings, for one run."""
+    from exactquads.pipeline import untiled_quadrangulate
+    from exactquads.quads.candidates import tetra_candidates
+
+    clock = time.perf_counter()
+    found = tetra_candidates(points, iterations=iterations, seed=seed, heights=law)
+    seconds = time.perf_counter() - clock
+    rows = {}
+    for k in [k for k in checkpoints if k <= iterations]:
+        source = prefix_source(found, k)
+        result = untiled_quadrangulate(points, iterations=k, seed=seed, candidates=source)
+        row = {
+            "valid": int((found.first_iteration < k).sum()),
+            "quads": len(result.quads),
+            "rate": result.rate,
+        }
+        if local is not None and law == "uniform" and k in LOCAL_AT:
+            best = untiled_quadrangulate(
+                points, iterations=k, seed=seed, candidates=source, mis="local", time_limit=local
+            )
+            row["local_rate"] = best.rate
+        rows[k] = row
+    return {"seconds_candidates": seconds, "checkpoints": rows}
+
+
+def measure(args: argparse.Namespace) -> dict:
+    """{set name: {law: [one run per seed]}}, printed as it goes."""
+    report: dict = {}
+    for name, point_seed, points in point_sets(args):
+        seeds = args.seeds if point_seed is None else [point_seed]
+        for law in args.laws:
+            for seed in seeds:
+                run = {
+                    "seed": seed,
+                    **curve(points, law, seed, args.iterations, args.checkpoints, args.local),
+                }
+                report.setdefault(name, {}).setdefault(law, []).append(run)
+                rates = " ".join(f"{k}:{row['rate']:.2f}" for k, row in run["checkpoints"].items())
+                print(
+                    f"{name} {law} seed {seed} ({run['seconds_candidates']:.1f} s) {rates}",
+                    flush=True,
+                )
+    return report
+
+
+def mean_curve(runs: list[dict], field: str = "rate") -> dict[int, float]:
+    """Mean of `field` over the runs at each checkpoint where all of them have it."""
+    ks = set.intersection(
+        *({k for k, row in run["checkpoints"].items() if field in row} for run in runs)
+    )
+    return {k: statistics.fmean(run["checkpoints"][k][field] for run in runs) for k in sorted(ks)}
+
+
+def load(path: Path) -> dict:
+    """A report written by --json, checkpoints keyed by int again."""
+    report = json.loads(path.read_text())
+    for laws in report.values():
+        for runs in laws.values():
+            for run in runs:
+                run["checkpoints"] = {int(k): row for k, row in run["checkpoints"].items()}
+    return report
+
+
+def summarize(report: dict) -> None:
+    """Per set and law: mean rate after 10, 30 and all liftings, and the fewest
+    liftings whose mean rate reaches the uniform law's final one."""
+    for name, laws in report.items():
+        base = mean_curve(laws["uniform"]) if "uniform" in laws else None
+        target = base[max(base)] if base else None
+        print(
+            f"{name}: uniform after {max(base) if base else '-'} liftings "
+            f"{target if target is None else round(target, 2)}"
+        )
+        for law, runs in laws.items():
+            mean = mean_curve(runs)
+            reach = next((k for k, r in mean.items() if target is not None and r >= target), None)
+            shown = "  ".join(f"{k}: {mean[k]:.2f}" for k in (10, 30, max(mean)) if k in mean)
+            print(f"  {law:10s} ({len(runs)} runs) {shown}  reaches it after {reach}")
+
+
+def plot(report: dict, path: Path) -> None:
+    """Mean rate against liftings, one panel per point set, one line per law."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    names = list(report)
+    columns = min(3, len(names))
+    rows = -(-len(names) // columns)
+    figure, axes = plt.subplots(rows, columns, figsize=(4.6 * columns, 3.6 * rows), squeeze=False)
+    for axis, name in zip(axes.ravel(), names, strict=False):
+        for law, runs in report[name].items():
+            mean = mean_curve(runs)
+            axis.plot(list(mean), list(mean.values()), marker=".", label=law)
+            if law == "uniform" and mean_curve(runs, "local_rate"):
+                best = mean_curve(runs, "local_rate")
+                axis.plot(
+                    list(best),
+                    list(best.values()),
+                    ls=":",
+                    color="grey",
+                    label="uniform, local search",
+                )
+        if "uniform" in report[name]:
+            base = mean_curve(report[name]["uniform"])
+            axis.axhline(base[max(base)], color="black", lw=0.6, ls="--")
+        axis.axvline(30, color="black", lw=0.6, ls=":")
+        axis.set_xscale("log")
+        axis.set_title(f"{name} ({len(next(iter(report[name].values())))} runs)", fontsize=9)
+        axis.set_xlabel("liftings", fontsize=8)
+        axis.set_ylabel("mean rate (%)", fontsize=8)
+        low = min(
+            min(mean_curve(r).get(10, 100), mean_curve(r)[max(mean_curve(r))] - 3)
+            for r in report[name].values()
+        )
+        axis.set_ylim(bottom=low)
+        axis.tick_params(labelsize=7)
+        axis.legend(fontsize=7)
+    for axis in axes.ravel()[len(names) :]:
+        axis.set_visible(False)
+    figure.tight_layout()
+    figure.savefig(path, dpi=110)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("files", nargs="*", help="point files (one set each, every seed)")
+    parser.add_argument("--random", type=int, default=700, help="uniform points (0: none)")
+    parser.add_argument("--families", nargs="*", default=[], help="PAPER_FAMILIES names")
+    parser.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3])
+    parser.add_argument("--laws", nargs="+", default=["uniform", "scarce", "uncovered"])
+    parser.add_argument("--iterations", type=int, default=100)
+    parser.add_argument("--checkpoints", type=int, nargs="+", default=list(CHECKPOINTS))
+    parser.add_argument("--local", type=float, default=None, help="local-search seconds")
+    parser.add_argument("--json", type=Path, default=None)
+    parser.add_argument("--plot", type=Path, default=None)
+    parser.add_argument("--from-json", type=Path, default=None)
+    args = parser.parse_args(argv)
+    report = load(args.from_json) if args.from_json else measure(args)
+    if args.json and not args.from_json:
+        args.json.write_text(json.dumps(report, indent=1))
+    summarize(report)
+    if args.plot:
+        plot(report, args.plot)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
