@@ -230,6 +230,22 @@ ADAPTIVE_LAWS: dict[str, AdaptiveLaw] = {
 }
 
 
+
+#: Orders of magnitude (natural log) the heights of the "multiscale" law span.
+SPREAD = 40.0
+
+
+def multiscale_heights(
+    xy: np.ndarray, c: float, rng: np.random.Generator, spread: float = SPREAD
+) -> np.ndarray:
+    """The ``"multiscale"`` law: log-uniform heights ``c * exp(-spread * u)``,
+    u uniform in (0, 1) (the paper's draw), so (0, c) is covered on a log scale;
+    where rounding leaves the open interval, ``c * u``."""
+    u = lifting_module.random_heights(len(xy), 1.0, rng)
+    h = c * np.exp(-spread * u)
+    return np.where((h > 0.0) & (h < c), h, c * u)
+
+
 def focus_law(fresh, background, xy, c, rng):
     h = lifting_module.random_heights(len(xy), c, rng)
     return np.where(fresh, h, background)
@@ -251,4 +267,24 @@ def focus_plan(found):
     return partial(focus_law, ring, background)
 
 
+def ms_ends_law(chosen, xy, c, rng):
+    h = multiscale_heights(xy, c, rng, 20.0)
+    return h if chosen is None else extreme_heights(h, c, chosen)
+
+
+def uncovered_ms_plan(found):
+    if found.points is None or len(found.quads) == 0:
+        return partial(ends_law, None)
+    chosen = greedy(intersection_graph(found.points, found.quads)).vertices
+    return partial(ms_ends_law, hole_points(found.points, found.quads, chosen))
+
+
+def after_plan(found):
+    if found.points is None or len(found.quads) == 0:
+        return partial(ends_law, None)
+    return partial(multiscale_heights, spread=20.0)
+
+
+ADAPTIVE_LAWS["uncovered_ms"] = AdaptiveLaw("uncovered_ms", uncovered_ms_plan)
+ADAPTIVE_LAWS["after"] = AdaptiveLaw("after", after_plan)
 ADAPTIVE_LAWS["focus"] = AdaptiveLaw("focus", focus_plan)
