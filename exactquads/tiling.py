@@ -62,7 +62,7 @@ from exactquads.mis import solver_record
 from exactquads.mis.greedy import greedy_vertices
 from exactquads.mis.local import local_search
 from exactquads.quads.budget import within_edge_budget
-from exactquads.quads.candidates import candidate_quads, candidate_source
+from exactquads.quads.candidates import SOURCES, candidate_quads, candidate_source
 from exactquads.quads.graph import intersection_graph
 from exactquads.quads.lifting import HeightLaw, height_law
 from exactquads.quads.metrics import HullSummary, hull_summary
@@ -95,8 +95,6 @@ SEAM_LENGTH = 20.0
 SEAM_WIDTH = 6.0
 SEAM_ITERATIONS = 5
 SEAM_PASSES = 2
-#: Candidate sources a tile can compute on its own points.
-TILED_SOURCES = ("tetra", "pairing", "both")
 
 
 @dataclass(frozen=True)
@@ -132,7 +130,13 @@ def auto_tile_size(
     named source, the default height law); 0 never tiles; any other value tiles.
     """
     if tile_size is None:
-        plain = solver_record(mis).tiles and candidates in TILED_SOURCES and heights == "uniform"
+        plain = (
+            solver_record(mis).tiles
+            and isinstance(candidates, str)
+            and candidates in SOURCES
+            and SOURCES[candidates].tiled
+            and heights == "uniform"
+        )
         return DEFAULT_TILE_SIZE if plain and n > AUTO_TILE_POINTS else None
     if not isinstance(tile_size, (int, np.integer)) or tile_size < 0:
         raise InputError(f"tile_size must be a non-negative integer or None, got {tile_size!r}")
@@ -517,10 +521,9 @@ def _check_tiled(mis: Any, candidates: Any, heights: Any, iterations: int):
         raise InputError(
             f"tiled QUADs need candidates from a named source that lifts, got {candidates!r}"
         )
-    if candidates not in TILED_SOURCES:
-        raise InputError(
-            f"tiled candidates must be one of {', '.join(TILED_SOURCES)}; got {candidates!r}"
-        )
+    if not candidate_source(candidates).tiled:
+        tiled = ", ".join(name for name, source in SOURCES.items() if source.tiled)
+        raise InputError(f"tiled candidates must be one of {tiled}; got {candidates!r}")
     if iterations < 1 and candidates != "pairing":
         raise InputError(f"iterations must be at least 1, got {iterations}")
     return solver
