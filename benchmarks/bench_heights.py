@@ -9,7 +9,9 @@ independent set) on the quads first found by a lifting below k.  The rate at
 K equals ``untiled_quadrangulate(points, iterations=K, seed=seed,
 heights=law).rate``.
 
-Point sets: ``--random N`` uniform points (``random_uniform(N, seed=s)`` for
+Laws: the names of ``lifting.HEIGHT_LAWS`` (``uniform``, ``multiscale``,
+``scarce``, ``uncovered``, ...) and ``multiscale:S``, the multiscale law with
+spread S.  Point sets: ``--random N`` uniform points (``random_uniform(N, seed=s)`` for
 each seed), ``--families`` of :data:`exactquads.paper.pointsets.PAPER_FAMILIES`
 (each with every seed: the seed of the liftings), and point files given as
 arguments.  ``--local SECONDS`` adds the rate of the local-search solver at
@@ -32,6 +34,7 @@ import statistics
 import sys
 import time
 from dataclasses import replace
+from functools import partial
 from pathlib import Path
 
 CHECKPOINTS = (1, 2, 3, 5, 7, 10, 15, 20, 25, 30, 40, 50, 70, 100)
@@ -64,13 +67,24 @@ def prefix_source(found, k: int):
     return lambda ps, lifting: part
 
 
+def law_of(name: str):
+    """A registered law's name, or ``multiscale:S`` for the multiscale law with
+    spread S (registered under that name for the run)."""
+    from exactquads.quads import lifting
+
+    if name.startswith("multiscale:") and name not in lifting.HEIGHT_LAWS:
+        spread = float(name.partition(":")[2])
+        lifting.register_height_law(name, partial(lifting.multiscale_heights, spread=spread))
+    return name
+
+
 def curve(points, law: str, seed: int, iterations: int, checkpoints, local: float | None) -> dict:
     """Rate and candidates after each checkpoint's liftings, for one run."""
     from exactquads.pipeline import untiled_quadrangulate
     from exactquads.quads.candidates import tetra_candidates
 
     clock = time.perf_counter()
-    found = tetra_candidates(points, iterations=iterations, seed=seed, heights=law)
+    found = tetra_candidates(points, iterations=iterations, seed=seed, heights=law_of(law))
     seconds = time.perf_counter() - clock
     rows = {}
     for k in [k for k in checkpoints if k <= iterations]:

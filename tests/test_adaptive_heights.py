@@ -3,7 +3,9 @@ case computed by hand, heights strictly inside (0, c) at any magnitude, the
 rounds deterministic for a seed (serially, with threads and with processes, and
 for every prefix of the liftings), and the quads they give certified."""
 
+import math
 from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
+from fractions import Fraction
 
 import numpy as np
 import pytest
@@ -98,16 +100,20 @@ def test_a_first_round_is_the_uniform_law():
 
 @settings(max_examples=60)
 @given(
-    exponent=st.integers(-300, 300),
-    mantissa=st.floats(1.0, 10.0),
+    exponent=st.integers(-1070, 1020),
+    mantissa=st.floats(1.0, 2.0, exclude_max=True),
     seed=st.integers(0, 2**32),
     chosen=st.lists(st.booleans(), min_size=1, max_size=40),
 )
 def test_moved_heights_stay_inside_the_interval(exponent, mantissa, seed, chosen):
-    """At any magnitude of c the moved heights are finite, positive, below c and
-    in the ends when moved (or kept when the ends round out of the interval)."""
-    c = mantissa * 10.0**exponent
+    """At any magnitude of c (subnormal to near the largest double) the moved
+    and the multiscale heights are finite, positive and below c, moved ones in
+    the ends (or kept when the ends round out of the interval)."""
+    c = math.ldexp(mantissa, exponent)
     mask = np.array(chosen)
+    xy = np.zeros((len(mask), 2))
+    multi = lifting.multiscale_heights(xy, c, np.random.default_rng(seed))
+    assert np.isfinite(multi).all() and (multi > 0).all() and (multi < c).all()
     h = lifting.random_heights(len(mask), c, np.random.default_rng(seed))
     moved = adaptive.extreme_heights(h, c, mask)
     assert np.isfinite(moved).all() and (moved > 0).all() and (moved < c).all()
@@ -119,26 +125,35 @@ def test_moved_heights_stay_inside_the_interval(exponent, mantissa, seed, chosen
     assert at_ends[changed].all()
 
 
-@pytest.mark.parametrize("scale", [1, 2**40, 2**-30])
-def test_heights_inside_the_interval_in_a_run(scale):
-    """Points scaled by 2**40 or 2**-30 (Fractions): every lifting's heights of an
-    adaptive run lie in (0, c), c the exact closest-pair distance of the image."""
-    from fractions import Fraction
-
+@pytest.mark.parametrize("scale", [1, 2**40, 2**-30, 2**-1000])
+@pytest.mark.parametrize("name", ["scarce", "uncovered", "multiscale"])
+def test_heights_inside_the_interval_in_a_run(scale, name):
+    """Points scaled by 2**40, 2**-30 or 2**-1000 (exact Fractions): every height
+    of every lifting of a run (recorded as drawn) is finite and inside (0, c)
+    for the c the loop passes, and the quadrangulation is certified."""
     base = random_uniform(60, seed=4)
     points = [(Fraction(int(x)) * scale, Fraction(int(y)) * scale) for x, y in base]
-    seen = []
+    drawn = []
 
-    def recording_plan(found):
-        law = adaptive.uncovered_plan(found)
-        seen.append(law)
-        return law
+    def recorded(law):
+        def draw(xy, c, rng):
+            h = law(xy, c, rng)
+            drawn.append((h, c))
+            return h
 
-    found = candidates.tetra_candidates(
-        points, iterations=12, seed=3, heights=AdaptiveLaw("recorded", recording_plan, round=4)
-    )
-    assert len(seen) == 3 and len(found.quads) > 0
-    assert certify(points, found.quads[:1]).valid
+        return draw
+
+    law = lifting.HEIGHT_LAWS[name]
+    if isinstance(law, AdaptiveLaw):
+        tracked = AdaptiveLaw(name, lambda found: recorded(law.plan(found)), round=4)
+    else:
+        tracked = recorded(law)
+    result = quadrangulate(points, iterations=12, seed=3, heights=tracked)
+    assert len(drawn) == 12 and len(result.quads) > 0
+    for h, c in drawn:
+        assert 0 < c < math.inf
+        assert np.isfinite(h).all() and (h > 0).all() and (h < c).all()
+    assert certify(points, result.quads).valid
 
 
 def _record_plan(found):
@@ -165,6 +180,12 @@ def test_each_round_sees_the_quads_of_the_earlier_rounds():
     assert found.stats["heights"] == "recorded"
 
 
+def _counts(found):
+    """The per-lifting counts of a CandidateResult or a Stats record (not seconds)."""
+    rows = found.per_iteration if hasattr(found, "per_iteration") else found["per_iteration"]
+    return [{k: v for k, v in row.items() if not k.startswith("seconds")} for row in rows]
+
+
 @pytest.mark.parametrize("name", sorted(adaptive.ADAPTIVE_LAWS))
 def test_adaptive_runs_are_deterministic(name):
     """Same seed, same quads: twice serially, with threads, with two processes;
@@ -183,7 +204,7 @@ def test_adaptive_runs_are_deterministic(name):
     for other in (again, threaded, pooled):
         assert other.quads.tolist() == serial.quads.tolist()
         assert other.first_iteration.tolist() == serial.first_iteration.tolist()
-        assert other.per_iteration == serial.per_iteration
+        assert _counts(other) == _counts(serial)
     short = candidates.tetra_candidates(points, iterations=13, seed=5, heights=name)
     early = serial.first_iteration < 13
     assert short.quads.tolist() == serial.quads[early].tolist()
@@ -205,7 +226,7 @@ def test_adaptive_quadrangulations_are_certified(name):
     with ProcessPoolExecutor(2) as processes:
         pooled = quadrangulate(points, iterations=20, seed=2, heights=name, executor=processes)
     assert pooled.quads.tolist() == result.quads.tolist()
-    assert result.stats["per_iteration"] == pooled.stats["per_iteration"]
+    assert _counts(result.stats) == _counts(pooled.stats)
 
 
 def test_a_bad_round_is_refused():

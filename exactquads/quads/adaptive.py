@@ -1,37 +1,38 @@
 """Adaptive height laws: heights chosen from what earlier liftings found.
 
 The paper leaves open whether heights chosen from earlier iterations beat
-random ones.  An :class:`AdaptiveLaw` is a height law that also reads the
-candidates found so far: the lifting loop draws its liftings in *rounds* of
-``law.round`` liftings; before round r it calls ``law.plan(found)``, where
-``found`` (a :class:`Found`) holds the distinct valid quads of rounds
-0 .. r-1, and the round's liftings draw from the plain height law it returns.  Lifting i still draws from its
-own seed child, so the heights depend on the seed and the round size only,
-never on the executor or the order in which liftings finish: a run with an
-executor (the liftings of one round in parallel) equals the serial one, and
-the first k liftings of a longer run are the run of k liftings.
+random ones.  An :class:`AdaptiveLaw` is a height law that reads the
+candidates found so far.  The lifting loop (:mod:`exactquads.quads.tetra`)
+draws its liftings in *rounds* of ``law.round`` liftings (:func:`rounds`):
+before round r it calls ``law.plan(found)`` once, ``found`` (a
+:class:`Found`) holding the distinct valid quads of rounds 0 .. r-1, and the
+round's liftings draw their heights from the plain height law the plan
+returns, each from its own seed child as usual.  So the heights depend on the
+seed and the round size only, never on the executor or the order in which
+liftings finish: with an executor the liftings of a round run in parallel
+and the output equals the serial one; the first k liftings of a longer run
+are the run of k liftings.  Called as a plain
+:data:`~exactquads.quads.lifting.HeightLaw` (``law(xy, c, rng)``), an
+adaptive law draws as in its first round, with nothing found.
 
-Called as a plain :data:`~exactquads.quads.lifting.HeightLaw` (``law(xy, c,
-rng)``), an adaptive law draws as in its first round, with nothing found.
+The laws, registered by name (docs/heights.md measures them):
 
-The laws (docs/heights.md measures them against uniform heights):
+- ``"scarce"``: the points on fewer distinct valid candidates than the point
+  at a quarter of the ranking (:func:`scarce_points`) get heights near the
+  ends of (0, c), where a lifting puts a point on the most valid quads;
+- ``"uncovered"``: the same for the points at the holes (uncovered
+  triangles) of the min-degree greedy independent set of the candidates so
+  far (:func:`hole_points`).
 
-- ``"scarce"``: points lying on fewer distinct valid candidates than a quarter
-  of the points get heights near the ends of the interval, where a lifting
-  puts a point on the most valid quads;
-- ``"uncovered"``: the same, for the points at the holes that the greedy
-  independent set of the candidates so far leaves (triangles no chosen quad
-  covers).
-
-Both draw the uniform heights of the paper first and only move the chosen
-points' heights within (0, c), so every height stays strictly inside the
-interval.
+Both draw the paper's uniform heights and only move the chosen points'
+heights within (0, c) (:func:`extreme_heights`), so every height stays
+strictly inside the interval; the first round is the uniform law's.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from functools import partial
 from typing import NamedTuple
@@ -138,6 +139,24 @@ class AdaptiveLaw:
         return self.plan(nothing_found())(xy, c, rng)
 
 
+def rounds(
+    law: tuple[str, HeightLaw] | None, count: int, found: Callable[[int], Found]
+) -> Iterator[tuple[range, tuple[str, HeightLaw] | None]]:
+    """The lifting loop's rounds: the liftings of each and the ``(name, law)`` they
+    draw from.  A plain law (or explicit heights, ``law`` None) is one round of
+    all ``count`` liftings; an :class:`AdaptiveLaw` gives rounds of ``law.round``
+    liftings, each planned from ``found(liftings made so far)``."""
+    adaptive = None if law is None else law[1]
+    if not isinstance(adaptive, AdaptiveLaw):
+        yield range(count), law
+        return
+    for start in range(0, count, adaptive.round):
+        yield (
+            range(start, min(count, start + adaptive.round)),
+            (law[0], adaptive.plan(found(start))),
+        )
+
+
 def extreme_heights(h: np.ndarray, c: float, chosen: np.ndarray) -> np.ndarray:
     """``h`` (heights in (0, c)) with the ``chosen`` rows moved near the ends.
 
@@ -223,68 +242,10 @@ def uncovered_plan(found: Found) -> HeightLaw:
     return partial(ends_law, hole_points(found.points, found.quads, chosen))
 
 
-#: The adaptive laws by name; :func:`~exactquads.quads.lifting.register_height_law` adds them.
+#: The adaptive laws by name, registered as height laws (``heights="scarce"``).
 ADAPTIVE_LAWS: dict[str, AdaptiveLaw] = {
     "scarce": AdaptiveLaw("scarce", scarce_plan),
     "uncovered": AdaptiveLaw("uncovered", uncovered_plan),
 }
-
-
-
-#: Orders of magnitude (natural log) the heights of the "multiscale" law span.
-SPREAD = 40.0
-
-
-def multiscale_heights(
-    xy: np.ndarray, c: float, rng: np.random.Generator, spread: float = SPREAD
-) -> np.ndarray:
-    """The ``"multiscale"`` law: log-uniform heights ``c * exp(-spread * u)``,
-    u uniform in (0, 1) (the paper's draw), so (0, c) is covered on a log scale;
-    where rounding leaves the open interval, ``c * u``."""
-    u = lifting_module.random_heights(len(xy), 1.0, rng)
-    h = c * np.exp(-spread * u)
-    return np.where((h > 0.0) & (h < c), h, c * u)
-
-
-def focus_law(fresh, background, xy, c, rng):
-    h = lifting_module.random_heights(len(xy), c, rng)
-    return np.where(fresh, h, background)
-
-
-def focus_plan(found):
-    if found.points is None or len(found.quads) == 0:
-        return partial(ends_law, None)
-    chosen = greedy(intersection_graph(found.points, found.quads)).vertices
-    holes = hole_points(found.points, found.quads, chosen)
-    tris = lifting_module.delaunay_triangles_2d(found.points.floats)
-    ring = holes.copy()
-    near = holes[tris].any(axis=1)
-    ring[tris[near].ravel()] = True
-    xy = found.points.floats
-    from exactquads.quads.candidates import _closest_distance
-    c = _closest_distance(found.points, xy)
-    background = lifting_module.random_heights(len(xy), c, np.random.default_rng(found.liftings))
-    return partial(focus_law, ring, background)
-
-
-def ms_ends_law(chosen, xy, c, rng):
-    h = multiscale_heights(xy, c, rng, 20.0)
-    return h if chosen is None else extreme_heights(h, c, chosen)
-
-
-def uncovered_ms_plan(found):
-    if found.points is None or len(found.quads) == 0:
-        return partial(ends_law, None)
-    chosen = greedy(intersection_graph(found.points, found.quads)).vertices
-    return partial(ms_ends_law, hole_points(found.points, found.quads, chosen))
-
-
-def after_plan(found):
-    if found.points is None or len(found.quads) == 0:
-        return partial(ends_law, None)
-    return partial(multiscale_heights, spread=20.0)
-
-
-ADAPTIVE_LAWS["uncovered_ms"] = AdaptiveLaw("uncovered_ms", uncovered_ms_plan)
-ADAPTIVE_LAWS["after"] = AdaptiveLaw("after", after_plan)
-ADAPTIVE_LAWS["focus"] = AdaptiveLaw("focus", focus_plan)
+for _law in ADAPTIVE_LAWS.values():
+    lifting_module.register_height_law(_law.name, _law)

@@ -6,8 +6,9 @@ plain ``(m, k)`` integer arrays of row indices and never imports CGAL.
 Sections:
 
 1. exact closest pair (the scale ``c`` of the heights) and the height laws
-   (``uniform``, the paper's, and any registered with
-   :func:`register_height_law`);
+   (``uniform``, the paper's, ``multiscale``, and any registered with
+   :func:`register_height_law`; the adaptive ones are in
+   :mod:`exactquads.quads.adaptive`);
 2. reading a triangulation back from CGAL (``write_to_file`` into a RAM-backed
    temporary file, in processes that allow it capped just past the part that
    is read (:func:`allow_capped_writes`), a vectorized parser, an exact
@@ -61,6 +62,7 @@ __all__ = [
     "delaunay_tetrahedra",
     "delaunay_triangles_2d",
     "height_law",
+    "multiscale_heights",
     "random_heights",
     "register_height_law",
     "uniform_heights",
@@ -238,8 +240,31 @@ def uniform_heights(xy: np.ndarray, c: float, rng: np.random.Generator) -> np.nd
     return random_heights(len(xy), c, rng)
 
 
+#: Natural logarithm of the ratio of the largest to the smallest height of the
+#: "multiscale" law (docs/heights.md measures 10, 20 and 40).
+MULTISCALE_SPREAD = 20.0
+
+
+def multiscale_heights(
+    xy: np.ndarray, c: float, rng: np.random.Generator, spread: float = MULTISCALE_SPREAD
+) -> np.ndarray:
+    """Log-uniform heights in (0, c): ``c * exp(-spread * u)`` for the
+    paper's uniform draw u in (0, 1), so neighbouring heights differ by orders of
+    magnitude and the liftings differ more from one another (more distinct
+    valid quads per lifting after the first few, docs/heights.md).  Where
+    rounding leaves the open interval (c near the smallest double), a uniform
+    height of :func:`random_heights` drawn next from ``rng``.
+    """
+    u = random_heights(len(xy), 1.0, rng)
+    h = float(c) * np.exp(-float(spread) * u)
+    outside = ~((h > 0.0) & (h < c))
+    if outside.any():
+        h[outside] = random_heights(len(xy), c, rng)[outside]
+    return h
+
+
 #: The height laws by name (``heights="uniform"``); :func:`register_height_law` adds one.
-HEIGHT_LAWS: dict[str, HeightLaw] = {"uniform": uniform_heights}
+HEIGHT_LAWS: dict[str, HeightLaw] = {"uniform": uniform_heights, "multiscale": multiscale_heights}
 
 
 def register_height_law(name: str, law: HeightLaw) -> None:

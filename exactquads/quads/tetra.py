@@ -33,6 +33,7 @@ from collections.abc import Callable, Sequence
 from concurrent.futures import Executor
 from dataclasses import dataclass, replace
 from fractions import Fraction
+from functools import partial
 from typing import Any
 
 import numpy as np
@@ -40,6 +41,7 @@ import numpy as np
 from exactquads.errors import InputError
 from exactquads.geometry.image import float_image
 from exactquads.geometry.points import PointSet, index_rows
+from exactquads.quads import adaptive
 from exactquads.quads import lifting as lifting_module
 from exactquads.quads.candidate_result import CandidateResult, to_caller
 from exactquads.quads.classification import Projection
@@ -304,16 +306,16 @@ def tetra_candidates(
         timings["closest_pair"] = time.perf_counter() - clock
         index = lifting_module.RowIndex(xy)  # CGAL vertex -> row, shared by the liftings
         shipped = None if xy is ps.floats else xy
-        tasks = [
-            (ps, shipped, s, h, law, c * scale, index)
-            for s, h in zip(seeds, height_arrays, strict=True)
-        ]
         mapper = map if executor is None else executor.map
-        for result in mapper(_lift_and_project, tasks):
-            distinct.add(len(results), result.pop("quads_array"))
-            results.append(result)
-            if progress is not None:
-                progress(len(results), count)
+        for span, round_law in adaptive.rounds(law, count, partial(_found, ps, distinct)):
+            tasks = [
+                (ps, shipped, seeds[i], height_arrays[i], round_law, c * scale, index) for i in span
+            ]
+            for result in mapper(_lift_and_project, tasks):
+                distinct.add(len(results), result.pop("quads_array"))
+                results.append(result)
+                if progress is not None:
+                    progress(len(results), count)
     distinct.flush()
     timings["dedup"] = distinct.seconds_dedup
     timings["validity"] = distinct.seconds_validity
@@ -343,6 +345,13 @@ def tetra_candidates(
     }
     found = CandidateResult(quads=valid_quads, first_iteration=valid_first, stats=stats)
     return to_caller(door, found)
+
+
+def _found(ps: PointSet, distinct: Any, liftings: int) -> adaptive.Found:
+    """What an adaptive law reads before a round: the distinct valid quads so far."""
+    distinct.flush()
+    quads, first = distinct.result()
+    return adaptive.Found(ps, quads, first, liftings)
 
 
 def _per_iteration(
