@@ -17,8 +17,8 @@ each seed), ``--families`` of :data:`exactquads.paper.pointsets.PAPER_FAMILIES`
 arguments.  ``--local SECONDS`` adds the rate of the local-search solver at
 each checkpoint of the uniform law (whether the candidates, not the greedy,
 limit the rate).  ``--plot FILE.png`` draws the mean rate of every law
-against the liftings, one panel per point set; ``--from-json`` redraws it
-from an earlier ``--json`` without measuring.
+against the liftings, one panel per point set; ``--from-json A.json [B.json ...]``
+redraws it from earlier ``--json`` reports (merged) without measuring.
 
 Run: ``python3 benchmarks/bench_heights.py [--random 700] [--seeds 1 2 3]
 [--families Blocks Graph] [--laws uniform scarce uncovered] [--iterations 100]
@@ -101,7 +101,11 @@ def curve(points, law: str, seed: int, iterations: int, checkpoints, local: floa
             )
             row["local_rate"] = best.rate
         rows[k] = row
-    return {"seconds_candidates": seconds, "checkpoints": rows}
+    return {
+        "points": found.stats["totals"]["points"],
+        "seconds_candidates": seconds,
+        "checkpoints": rows,
+    }
 
 
 def measure(args: argparse.Namespace) -> dict:
@@ -132,13 +136,16 @@ def mean_curve(runs: list[dict], field: str = "rate") -> dict[int, float]:
     return {k: statistics.fmean(run["checkpoints"][k][field] for run in runs) for k in sorted(ks)}
 
 
-def load(path: Path) -> dict:
-    """A report written by --json, checkpoints keyed by int again."""
-    report = json.loads(path.read_text())
-    for laws in report.values():
-        for runs in laws.values():
-            for run in runs:
-                run["checkpoints"] = {int(k): row for k, row in run["checkpoints"].items()}
+def load(paths: list[Path]) -> dict:
+    """Reports written by --json, merged (runs of a set and law appended),
+    checkpoints keyed by int again."""
+    report: dict = {}
+    for path in paths:
+        for name, laws in json.loads(path.read_text()).items():
+            for law, runs in laws.items():
+                for run in runs:
+                    run["checkpoints"] = {int(k): row for k, row in run["checkpoints"].items()}
+                report.setdefault(name, {}).setdefault(law, []).extend(runs)
     return report
 
 
@@ -159,8 +166,10 @@ def summarize(report: dict) -> None:
             print(f"  {law:10s} ({len(runs)} runs) {shown}  reaches it after {reach}")
 
 
-def plot(report: dict, path: Path) -> None:
-    """Mean rate against liftings, one panel per point set, one line per law."""
+def plot(report: dict, path: Path, against: str = "liftings") -> None:
+    """Mean rate against the liftings (or, ``against="valid"``, against the mean
+    number of distinct valid candidates per point), one panel per point set,
+    one line per law; dashed: the uniform law's final rate; dotted: 30 liftings."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -169,39 +178,59 @@ def plot(report: dict, path: Path) -> None:
     names = list(report)
     columns = min(3, len(names))
     rows = -(-len(names) // columns)
-    figure, axes = plt.subplots(rows, columns, figsize=(4.6 * columns, 3.6 * rows), squeeze=False)
+    figure, axes = plt.subplots(rows, columns, figsize=(4.6 * columns, 3.4 * rows), squeeze=False)
     for axis, name in zip(axes.ravel(), names, strict=False):
-        for law, runs in report[name].items():
-            mean = mean_curve(runs)
-            axis.plot(list(mean), list(mean.values()), marker=".", label=law)
-            if law == "uniform" and mean_curve(runs, "local_rate"):
-                best = mean_curve(runs, "local_rate")
-                axis.plot(
-                    list(best),
-                    list(best.values()),
-                    ls=":",
-                    color="grey",
-                    label="uniform, local search",
-                )
-        if "uniform" in report[name]:
-            base = mean_curve(report[name]["uniform"])
-            axis.axhline(base[max(base)], color="black", lw=0.6, ls="--")
-        axis.axvline(30, color="black", lw=0.6, ls=":")
-        axis.set_xscale("log")
-        axis.set_title(f"{name} ({len(next(iter(report[name].values())))} runs)", fontsize=9)
-        axis.set_xlabel("liftings", fontsize=8)
-        axis.set_ylabel("mean rate (%)", fontsize=8)
-        low = min(
-            min(mean_curve(r).get(10, 100), mean_curve(r)[max(mean_curve(r))] - 3)
-            for r in report[name].values()
-        )
-        axis.set_ylim(bottom=low)
-        axis.tick_params(labelsize=7)
-        axis.legend(fontsize=7)
+        _panel(axis, name, report[name], against)
     for axis in axes.ravel()[len(names) :]:
         axis.set_visible(False)
     figure.tight_layout()
-    figure.savefig(path, dpi=110)
+    figure.savefig(path, dpi=100)
+    plt.close(figure)
+
+
+def _panel(axis, name: str, laws: dict, against: str) -> None:
+    """One point set's curves (see :func:`plot`)."""
+    points = None
+    low = 100.0
+    for law, runs in laws.items():
+        mean = mean_curve(runs)
+        x = list(mean)
+        if against == "valid":
+            points = points or _points_of(runs, name)
+            x = [v / points for v in mean_curve(runs, "valid").values()]
+        axis.plot(x, list(mean.values()), marker=".", label=law)
+        low = min(low, min(r for k, r in mean.items() if k >= min(5, max(mean))))
+        best = mean_curve(runs, "local_rate")
+        if law == "uniform" and best and against == "liftings":
+            axis.plot(list(best), list(best.values()), ls=":", color="grey", label="uniform, local")
+    if "uniform" in laws:
+        base = mean_curve(laws["uniform"])
+        axis.axhline(base[max(base)], color="black", lw=0.6, ls="--")
+    if against == "liftings":
+        axis.axvline(30, color="black", lw=0.6, ls=":")
+        axis.set_xscale("log")
+    runs = len(next(iter(laws.values())))
+    axis.set_title(f"{name} ({runs} run{'s' * (runs > 1)} a law)", fontsize=9)
+    axis.set_xlabel(
+        "liftings" if against == "liftings" else "valid candidates per point", fontsize=8
+    )
+    axis.set_ylabel("mean rate (%)", fontsize=8)
+    axis.set_ylim(bottom=low - 0.3)
+    axis.tick_params(labelsize=7)
+    axis.legend(fontsize=6)
+
+
+def _points_of(runs: list[dict], name: str) -> int:
+    """Points of a set: recorded in its runs, else read from its name (``Random
+    700``, a family of PAPER_FAMILIES, a file stem ending in its size)."""
+    if "points" in runs[0]:
+        return runs[0]["points"]
+    from exactquads.paper.pointsets import PAPER_FAMILIES
+
+    if name in PAPER_FAMILIES:
+        return PAPER_FAMILIES[name][0].n
+    digits = "".join(ch for ch in name.split("-")[-1] if ch.isdigit()) or name.split()[-1]
+    return int(digits)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -216,7 +245,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--local", type=float, default=None, help="local-search seconds")
     parser.add_argument("--json", type=Path, default=None)
     parser.add_argument("--plot", type=Path, default=None)
-    parser.add_argument("--from-json", type=Path, default=None)
+    parser.add_argument("--plot-valid", type=Path, default=None, help="rate against candidates")
+    parser.add_argument("--from-json", type=Path, nargs="+", default=None)
     args = parser.parse_args(argv)
     report = load(args.from_json) if args.from_json else measure(args)
     if args.json and not args.from_json:
@@ -224,6 +254,8 @@ def main(argv: list[str] | None = None) -> int:
     summarize(report)
     if args.plot:
         plot(report, args.plot)
+    if args.plot_valid:
+        plot(report, args.plot_valid, against="valid")
     return 0
 
 

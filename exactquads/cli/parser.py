@@ -126,8 +126,9 @@ def _add_quadrangulate_options(command: argparse.ArgumentParser) -> None:
         type=_plugin,
         default="uniform",
         metavar="LAW",
-        help="height law of the liftings: uniform (default, the paper's) or module:function "
-        "(a law of lifting.register_height_law's form)",
+        help="height law of the liftings: uniform (default, the paper's), multiscale, "
+        "scarce, uncovered (docs/heights.md) or module:function (a law of "
+        "lifting.register_height_law's form)",
     )
     command.add_argument(
         "--time-limit",
