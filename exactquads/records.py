@@ -245,9 +245,12 @@ class Stats(Record):
         window's :class:`WindowStats`.
     shortcut
         Why no search ran ("convex position": the optimal fan).
-    status, bound, gap, start, proof
+    status, bound, gap, full, start, proof, certificate
         The optimum: its status and bound over every valid quad, bound minus
-        quads, the start's quads and the :class:`Proof`.
+        quads, whether a full convex quadrangulation of S "exists", is
+        "impossible" or "unknown", the start's quads, the :class:`Proof` and,
+        when asked for, the bound's certificate (a JSON-able mapping,
+        :mod:`exactquads.bound_certificate`).
     workers
         The command line's worker processes (or the dask scheduler's address).
     mis_detail
@@ -283,8 +286,10 @@ class Stats(Record):
     status: str | None = None
     bound: int | None = None
     gap: int | None = None
+    full: str | None = None
     start: int | None = None
     proof: Proof | None = None
+    certificate: Mapping[str, Any] | None = None
     workers: int | str | None = None
     mis_detail: Mapping[str, Any] | None = None
     per_iteration: tuple[Mapping[str, Any], ...] | None = None

@@ -43,6 +43,7 @@ from exactquads.errors import InputError
 from exactquads.geometry.points import PointSet
 from exactquads.mis.greedy import greedy
 from exactquads.quads import lifting as lifting_module
+from exactquads.quads.cgal import delaunay_triangles_2d
 from exactquads.quads.graph import intersection_graph
 from exactquads.quads.lifting import HeightLaw
 
@@ -213,7 +214,7 @@ def hole_points(points: PointSet, quads: np.ndarray, chosen: np.ndarray) -> np.n
     is at an uncovered triangle.  Floats suffice: this only steers heights.
     """
     xy = points.floats
-    full = _angles_at(xy, lifting_module.delaunay_triangles_2d(xy), len(xy))
+    full = _angles_at(xy, delaunay_triangles_2d(xy), len(xy))
     covered = _angles_at(xy, np.asarray(quads)[chosen], len(xy))
     return full - covered > 2e-6 * math.pi
 
