@@ -169,13 +169,18 @@ def summarize(report: dict) -> None:
 def plot(report: dict, path: Path, against: str = "liftings") -> None:
     """Mean rate against the liftings (or, ``against="valid"``, against the mean
     number of distinct valid candidates per point), one panel per point set,
-    one line per law; dashed: the uniform law's final rate; dotted: 30 liftings."""
+    one line per law; dashed: the uniform law's final rate; dotted: 30 liftings.
+    The frame shows at most 4 points below the dashed line."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    names = list(report)
+    names = [
+        name
+        for name, laws in report.items()
+        if against == "liftings" or all(mean_curve(runs, "valid") for runs in laws.values())
+    ]
     columns = min(3, len(names))
     rows = -(-len(names) // columns)
     figure, axes = plt.subplots(rows, columns, figsize=(4.6 * columns, 3.4 * rows), squeeze=False)
@@ -184,7 +189,7 @@ def plot(report: dict, path: Path, against: str = "liftings") -> None:
     for axis in axes.ravel()[len(names) :]:
         axis.set_visible(False)
     figure.tight_layout()
-    figure.savefig(path, dpi=100)
+    figure.savefig(path, dpi=75)
     plt.close(figure)
 
 
@@ -198,14 +203,15 @@ def _panel(axis, name: str, laws: dict, against: str) -> None:
         if against == "valid":
             points = points or _points_of(runs, name)
             x = [v / points for v in mean_curve(runs, "valid").values()]
-        axis.plot(x, list(mean.values()), marker=".", label=law)
-        low = min(low, min(r for k, r in mean.items() if k >= min(5, max(mean))))
+        axis.plot(x, list(mean.values()), marker=".", label=law, color=_color(law))
+        low = min(low, min(mean.values()))
         best = mean_curve(runs, "local_rate")
         if law == "uniform" and best and against == "liftings":
             axis.plot(list(best), list(best.values()), ls=":", color="grey", label="uniform, local")
     if "uniform" in laws:
         base = mean_curve(laws["uniform"])
         axis.axhline(base[max(base)], color="black", lw=0.6, ls="--")
+        low = max(low, base[max(base)] - 4)  # the first liftings below the frame: see the table
     if against == "liftings":
         axis.axvline(30, color="black", lw=0.6, ls=":")
         axis.set_xscale("log")
@@ -215,9 +221,22 @@ def _panel(axis, name: str, laws: dict, against: str) -> None:
         "liftings" if against == "liftings" else "valid candidates per point", fontsize=8
     )
     axis.set_ylabel("mean rate (%)", fontsize=8)
-    axis.set_ylim(bottom=low - 0.3)
+    axis.set_ylim(bottom=low - 1)
     axis.tick_params(labelsize=7)
     axis.legend(fontsize=6)
+
+
+_COLORS = {
+    "uniform": "tab:blue",
+    "multiscale": "tab:orange",
+    "scarce": "tab:green",
+    "uncovered": "tab:red",
+}
+
+
+def _color(law: str) -> str | None:
+    """The same colour for a law in every panel (matplotlib's cycle for others)."""
+    return _COLORS.get(law)
 
 
 def _points_of(runs: list[dict], name: str) -> int:
