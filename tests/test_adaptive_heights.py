@@ -234,3 +234,14 @@ def test_a_bad_round_is_refused():
         AdaptiveLaw("bad", adaptive.scarce_plan, round=0)
     with pytest.raises(InputError, match="plan"):
         AdaptiveLaw("bad", 3)
+
+
+def test_tiles_draw_adaptive_heights():
+    """Tiled (a lifting loop per tile and seam window): certified, and the same
+    quads twice for a seed."""
+    points = random_uniform(300, seed=12)
+    tiled = quadrangulate(points, iterations=12, seed=4, heights="uncovered", tile_size=100)
+    assert tiled.stats["tiles"] is not None and len(tiled.quads) > 0
+    assert certify(points, tiled.quads).valid
+    again = quadrangulate(points, iterations=12, seed=4, heights="uncovered", tile_size=100)
+    assert again.quads.tolist() == tiled.quads.tolist()
