@@ -245,3 +245,32 @@ def test_tiles_draw_adaptive_heights():
     assert certify(points, tiled.quads).valid
     again = quadrangulate(points, iterations=12, seed=4, heights="uncovered", tile_size=100)
     assert again.quads.tolist() == tiled.quads.tolist()
+
+
+def _failing_plan(found):
+    """A caller's plan that fails once something was found."""
+    if len(found.quads):
+        raise RuntimeError("no plan for this")
+    return lifting.uniform_heights
+
+
+def _vandal_plan(found):
+    """A caller's plan that tries to change the quads the loop keeps."""
+    if len(found.quads):
+        found.quads[:] = 0
+    return lifting.uniform_heights
+
+
+def test_a_callers_plan_is_a_plugin():
+    """A plan that is not the library's own is called at the plugin boundary:
+    what it raises, or writing into the arrays it is shown, is an InputError
+    naming the law; the built-in laws are the library's own."""
+    points = random_uniform(60, seed=3)
+    for plan, message in ((_failing_plan, "no plan for this"), (_vandal_plan, "read-only")):
+        law = AdaptiveLaw("caller", plan, round=3)
+        with pytest.raises(InputError, match=f"height law .*caller.*{message}"):
+            candidates.tetra_candidates(points, iterations=6, seed=1, heights=law)
+    from exactquads.plugins import Plugin
+
+    for name in (*adaptive.ADAPTIVE_LAWS, "multiscale"):
+        assert Plugin.of("height law", lifting.HEIGHT_LAWS[name]).builtin

@@ -42,6 +42,7 @@ import numpy as np
 from exactquads.errors import InputError
 from exactquads.geometry.points import PointSet
 from exactquads.mis.greedy import greedy
+from exactquads.plugins import Plugin, own, read_only
 from exactquads.quads import lifting as lifting_module
 from exactquads.quads.cgal import delaunay_triangles_2d
 from exactquads.quads.graph import intersection_graph
@@ -141,20 +142,26 @@ class AdaptiveLaw:
 
 
 def rounds(
-    law: tuple[str, HeightLaw] | None, count: int, found: Callable[[int], Found]
-) -> Iterator[tuple[range, tuple[str, HeightLaw] | None]]:
-    """The lifting loop's rounds: the liftings of each and the ``(name, law)`` they
-    draw from.  A plain law (or explicit heights, ``law`` None) is one round of
-    all ``count`` liftings; an :class:`AdaptiveLaw` gives rounds of ``law.round``
-    liftings, each planned from ``found(liftings made so far)``."""
+    law: tuple[Plugin, HeightLaw] | None, count: int, found: Callable[[int], Found]
+) -> Iterator[tuple[range, tuple[Plugin, HeightLaw] | None]]:
+    """The lifting loop's rounds: the liftings of each and the ``(plugin, law)``
+    they draw from.  A plain law (or explicit heights, ``law`` None) is one round
+    of all ``count`` liftings; an :class:`AdaptiveLaw` gives rounds of
+    ``law.round`` liftings, each planned from ``found(liftings made so far)``.
+    A plan that is not the library's own is called as the plugin it is (what it
+    raises is an InputError naming it), on read-only arrays."""
     adaptive = None if law is None else law[1]
     if not isinstance(adaptive, AdaptiveLaw):
         yield range(count), law
         return
+    plugin = law[0]
     for start in range(0, count, adaptive.round):
+        seen = found(start)
+        if not plugin.builtin:
+            seen = Found(*(read_only(value) for value in seen))
         yield (
             range(start, min(count, start + adaptive.round)),
-            (law[0], adaptive.plan(found(start))),
+            (plugin, plugin.call(adaptive.plan, seen)),
         )
 
 
@@ -249,4 +256,4 @@ ADAPTIVE_LAWS: dict[str, AdaptiveLaw] = {
     "uncovered": AdaptiveLaw("uncovered", uncovered_plan),
 }
 for _law in ADAPTIVE_LAWS.values():
-    lifting_module.register_height_law(_law.name, _law)
+    lifting_module.register_height_law(_law.name, own(_law))

@@ -15,6 +15,7 @@ from collections.abc import Callable
 import numpy as np
 
 from exactquads.errors import InputError
+from exactquads.plugins import own
 
 __all__ = [
     "HEIGHT_LAWS",
@@ -83,7 +84,10 @@ def multiscale_heights(
 
 
 #: The height laws by name (``heights="uniform"``); :func:`register_height_law` adds one.
-HEIGHT_LAWS: dict[str, HeightLaw] = {"uniform": uniform_heights, "multiscale": multiscale_heights}
+HEIGHT_LAWS: dict[str, HeightLaw] = {
+    "uniform": own(uniform_heights),
+    "multiscale": own(multiscale_heights),
+}
 
 
 def register_height_law(name: str, law: HeightLaw) -> None:
