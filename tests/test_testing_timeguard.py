@@ -3,6 +3,7 @@ becomes a failing example with its input, whatever kind of code hangs."""
 
 from __future__ import annotations
 
+import faulthandler
 import os
 import re
 import signal
@@ -34,6 +35,7 @@ def backtrack(points):
 
 
 def crash(points):
+    faulthandler.disable()  # pytest's handler would print this child's stack into the log
     os.kill(os.getpid(), signal.SIGSEGV)
 
 
