@@ -173,11 +173,13 @@ def test_time_limit_counts_from_the_next_solve():
     model.add_rows(np.full(300, -np.inf), np.full(300, 10.0))
     matrix = sp.random(300, 600, density=0.05, random_state=0, format="csc")
     model.add_columns(rng.random(600), np.zeros(600), np.full(600, np.inf), matrix)
-    clock = time.perf_counter()
-    while model._highs.getRunTime() < 0.5:  # solves from scratch until 0.5 s are summed
+    longest = 0.0
+    # solves from scratch until their summed run time is 0.5 s and 4 of the longest
+    while model._highs.getRunTime() < max(0.5, 4 * longest):
         model._highs.clearSolver()
+        clock = time.perf_counter()
         assert model.solve().status == "optimal"
-    once = (time.perf_counter() - clock) / 2
+        longest = max(longest, time.perf_counter() - clock)
     model._highs.clearSolver()
-    model.set_time_limit(max(once, 0.25))  # less than the sum, more than one solve
+    model.set_time_limit(2 * longest)  # half the sum or less, twice the longest solve
     assert model.solve().status == "optimal"
