@@ -3,7 +3,8 @@
 A lifting puts point i at height h_i; the paper draws h_i uniformly from
 (0, c), c the closest-pair distance (:mod:`~exactquads.quads.closest_pair`).
 A law is any ``law(xy, c, rng)`` (:data:`HeightLaw`); :data:`HEIGHT_LAWS` names
-them for ``heights=``, and :func:`register_height_law` adds one.
+them for ``heights=`` (``uniform``, ``multiscale``, and the adaptive laws of
+:mod:`~exactquads.quads.adaptive`), and :func:`register_height_law` adds one.
 """
 
 from __future__ import annotations
@@ -20,6 +21,7 @@ __all__ = [
     "HEIGHT_LAWS",
     "HeightLaw",
     "height_law",
+    "multiscale_heights",
     "random_heights",
     "register_height_law",
     "uniform_heights",
@@ -58,8 +60,34 @@ def uniform_heights(xy: np.ndarray, c: float, rng: np.random.Generator) -> np.nd
     return random_heights(len(xy), c, rng)
 
 
+#: Natural logarithm of the ratio of the largest to the smallest height of the
+#: "multiscale" law (docs/heights.md measures 10, 20 and 40).
+MULTISCALE_SPREAD = 20.0
+
+
+def multiscale_heights(
+    xy: np.ndarray, c: float, rng: np.random.Generator, spread: float = MULTISCALE_SPREAD
+) -> np.ndarray:
+    """Log-uniform heights in (0, c): ``c * exp(-spread * u)`` for the
+    paper's uniform draw u in (0, 1), so neighbouring heights differ by orders of
+    magnitude and the liftings differ more from one another (more distinct
+    valid quads per lifting after the first few, docs/heights.md).  Where
+    rounding leaves the open interval (c near the smallest double), a uniform
+    height of :func:`random_heights` drawn next from ``rng``.
+    """
+    u = random_heights(len(xy), 1.0, rng)
+    h = float(c) * np.exp(-float(spread) * u)
+    outside = ~((h > 0.0) & (h < c))
+    if outside.any():
+        h[outside] = random_heights(len(xy), c, rng)[outside]
+    return h
+
+
 #: The height laws by name (``heights="uniform"``); :func:`register_height_law` adds one.
-HEIGHT_LAWS: dict[str, HeightLaw] = {"uniform": own(uniform_heights)}
+HEIGHT_LAWS: dict[str, HeightLaw] = {
+    "uniform": own(uniform_heights),
+    "multiscale": own(multiscale_heights),
+}
 
 
 def register_height_law(name: str, law: HeightLaw) -> None:
