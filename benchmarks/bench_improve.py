@@ -12,7 +12,7 @@ rate-vs-time curve), and the gain over the default in rate points. With
 ``--plot out.png`` the curves are drawn, one panel per source.
 
 Run: ``python benchmarks/bench_improve.py 10000 [FILE ...] [--iterations 100]
-[--mode exact] [--candidates both] [--factor 3] [--workers 2] [--json out.json] [--plot out.png]``.
+[--mode local exact] [--candidates both] [--factor 3] [--workers 2] [--json out.json] [--plot out.png]``.
 """
 
 from __future__ import annotations
@@ -68,6 +68,7 @@ def measure(
         "source": source,
         "mis": mis,
         "candidates": candidates,
+        "iterations": iterations,
         "n": result.n,
         "quads": len(result.quads),
         "rate": result.rate,
@@ -101,15 +102,22 @@ def _plot(rows: list[dict], path: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    sources = [r for r in rows if "curve" in r]  # runs that improved by windows
-    figure, axes = plt.subplots(1, len(sources), figsize=(5 * len(sources), 4), squeeze=False)
-    for axis, row in zip(axes[0], sources, strict=True):
-        seconds, rates = zip(*row["curve"], strict=True)
-        axis.plot(seconds, rates, "o-", label=f"mis={row['mis']}")
-        axis.axhline(row["default_rate"], color="grey", ls="--", label="default (greedy)")
-        axis.axvline(row["default_wall"], color="grey", ls=":", label="default's wall")
+    improved = [r for r in rows if "curve" in r]  # runs that improved by windows
+    sources = list(dict.fromkeys(r["source"] for r in improved))
+    figure, axes = plt.subplots(1, len(sources), figsize=(6 * len(sources), 4.5), squeeze=False)
+    for axis, source in zip(axes[0], sources, strict=True):
+        runs = [r for r in improved if r["source"] == source]
+        for row in runs:
+            seconds, rates = zip(*row["curve"], strict=True)
+            label = f"mis={row['mis']}, candidates={row['candidates']}"
+            axis.plot(seconds, rates, "o-", ms=3, label=label)
+        first = runs[0]
+        axis.axhline(first["default_rate"], color="grey", ls="--", label="default (greedy)")
+        wall = first["default_wall"]
+        axis.axvline(wall, color="grey", ls=":", label="default's wall")
+        axis.axvline(3 * wall, color="black", ls=":", lw=0.8, label="3 x default's wall")
         axis.axhline(98.7, color="red", ls="-.", lw=0.8, label="target 98.7 %")
-        axis.set_title(f"{Path(row['source']).name} (n = {row['n']:,})")
+        axis.set_title(f"{Path(source).name} (n = {first['n']:,}, {first['iterations']} liftings)")
         axis.set_xlabel("seconds since the call began")
         axis.set_ylabel("rate (%)")
         axis.legend(fontsize=8)
@@ -121,7 +129,7 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("sources", nargs="*", default=["10000"])
     parser.add_argument("--iterations", type=int, default=100)
-    parser.add_argument("--mode", default="exact", choices=["local", "exact"])
+    parser.add_argument("--mode", nargs="+", default=["exact"], choices=["local", "exact"])
     parser.add_argument("--candidates", default="both", choices=["tetra", "pairing", "both"])
     parser.add_argument("--factor", type=float, default=3.0)
     parser.add_argument("--workers", type=int, default=1)
@@ -138,26 +146,31 @@ def main() -> int:
     rows = []
     for source in args.sources:
         default = _run(source, "greedy", args, None)
-        improved = _run(source, args.mode, args, args.factor * default["wall"])
-        improved |= {"default_rate": default["rate"], "default_wall": default["wall"]}
-        improved["gain_points"] = improved["rate"] - default["rate"]
-        for row in (default, improved):
-            print(
-                f"{Path(source).name} mis={row['mis']} n={row['n']} quads={row['quads']} "
-                f"rate={row['rate']:.3f} wall={row['wall']:.1f}s "
-                f"peak={row['peak'] / 2**30:.2f}GiB "
-                f"worker_peak={row['worker_peak'] / 2**30:.2f}GiB "
-                f"certified={row['certified']}",
-                flush=True,
-            )
-        curve = " ".join(f"{s:.0f}s:{r:.3f}" for s, r in improved.get("curve", []))
-        print(f"  curve {curve}  gain={improved['gain_points']:+.3f} points", flush=True)
-        rows += [default, improved]
+        _say(default)
+        rows.append(default)
+        for mode in args.mode:
+            improved = _run(source, mode, args, args.factor * default["wall"])
+            improved |= {"default_rate": default["rate"], "default_wall": default["wall"]}
+            improved["gain_points"] = improved["rate"] - default["rate"]
+            _say(improved)
+            curve = " ".join(f"{s:.0f}s:{r:.3f}" for s, r in improved.get("curve", []))
+            print(f"  curve {curve}  gain={improved['gain_points']:+.3f} points", flush=True)
+            rows.append(improved)
     if args.json:
         args.json.write_text(json.dumps(rows, indent=1) + "\n")
     if args.plot:
         _plot(rows, args.plot)
     return 0
+
+
+def _say(row: dict) -> None:
+    print(
+        f"{Path(row['source']).name} mis={row['mis']} candidates={row['candidates']} "
+        f"n={row['n']} quads={row['quads']} rate={row['rate']:.3f} wall={row['wall']:.1f}s "
+        f"limit={row['time_limit']} peak={row['peak'] / 2**30:.2f}GiB "
+        f"worker_peak={row['worker_peak'] / 2**30:.2f}GiB certified={row['certified']}",
+        flush=True,
+    )
 
 
 if __name__ == "__main__":

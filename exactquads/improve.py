@@ -20,8 +20,8 @@ window starts from the quads it released and returns at least as many:
   (its exact LP bound, then region MILPs) within :data:`WINDOW_SECONDS`
   (100 random points a window, 20 liftings: 753 released quads became 777).
 
-An untiled run's windows see the candidates of the first
-:data:`WINDOW_LIFTINGS` liftings and the pairing's (the chosen quads always):
+The windows see the candidates of the first :data:`WINDOW_LIFTINGS` liftings
+and the pairing's (the chosen quads always; tiles keep only those for them):
 the later liftings add few quads worth choosing and make each window's
 search slower.
 
@@ -96,7 +96,7 @@ MAX_TIMED_PASSES = 12
 #: 2 s a window gained as much as 5 s per second spent: 99.27 % against 99.22 %).
 LOCAL_ROUNDS = 2
 WINDOW_SECONDS = 2.0
-#: An untiled run's windows choose among the candidates of the first this many
+#: The windows choose among the candidates of the first this many
 #: liftings and the pairing's (and the chosen quads; None: all). 2,000 random
 #: points, 100 liftings, "exact", one shared core: all 60,559 candidates 98.77 %
 #: after 293 s, the first 20 liftings' 28,469 99.27 % after 68 s

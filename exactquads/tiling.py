@@ -27,8 +27,9 @@ quads along the seams. So the seams are then re-solved (:func:`seam_windows`):
 windows straddling each k-d split line release the chosen quads lying in them
 and improve them by local search (:mod:`exactquads.improve`, the same exact
 rules as a tile) over the candidates the tiles kept: each tile hands back
-its kept candidates lying in a seam window meeting it (all of them when the
-whole plane is improved after, ``mis="local"`` or ``"exact"``), so no window
+its kept candidates lying in a seam window meeting it (and, when the whole
+plane is improved after, ``mis="local"`` or ``"exact"``, those of the first
+:data:`exactquads.improve.WINDOW_LIFTINGS` liftings and the pairing's), so no window
 lifts its points again; a candidate whose box lies in a tile's rectangle was
 tested against every point that could lie in it. A window never returns
 fewer quads than it released. The union is certified by tiles on the same
@@ -310,12 +311,15 @@ def colour_classes(tiles: list[Tile]) -> list[list[int]]:
 
 @dataclass(frozen=True)
 class _Lifts:
-    """How every tile and window makes its candidates: liftings, source, height law."""
+    """How every tile makes its candidates (liftings, source, height law) and which
+    it keeps for the improvement stage: those of the first `stage` liftings and
+    the pairing's (None: no stage, only those lying in seam windows)."""
 
     iterations: int
     candidates: str
     height_scale: float
     heights: str | HeightLaw
+    stage: int | None = None
 
 
 @dataclass(frozen=True)
@@ -352,15 +356,17 @@ def solve_tile(task: TileTask) -> dict[str, Any]:
     )
     quads = found.quads  # rows of ints (the caller's rows of `local`), counter-clockwise
     inside = _in_box(ints, quads, task.box)
-    quads = quads[inside]
-    rows, capped = within_edge_budget(local, quads, found.first_iteration[inside], task.seed)
+    quads, first = quads[inside], found.first_iteration[inside]
+    rows, capped = within_edge_budget(local, quads, first, task.seed)
     if rows is not None:  # a dense tile keeps its first candidates
-        quads = quads[rows]
+        quads, first = quads[rows], first[rows]
         stats["edge_budget"] = capped
     stats |= {"valid": len(found.quads), "kept": len(quads)}
     wanted = np.zeros(len(quads), dtype=bool)
-    for box in task.keep:
+    for box in task.keep:  # the seam windows see what they see in the default run
         wanted |= _in_box(ints, quads, box)
+    if task.lifts.stage is not None:
+        wanted |= first < task.lifts.stage
     # The exact graph over the kept quads and the neighbours' quads, on one point set.
     combined = as_point_set(np.concatenate([ints, task.fixed.reshape(-1, 2)]).astype(ints.dtype))
     rows = combined.inverse
@@ -454,7 +460,11 @@ def tiled_quadrangulate(
     summary = hull_summary(ps)
     timings["input"] = time.perf_counter() - clock
     solver = _check_tiled(mis, candidates, heights, iterations)
-    lifts = _Lifts(iterations, candidates, height_scale, heights)
+    stage = None
+    if solver.windows is not None:
+        layer = improvement.WINDOW_LIFTINGS
+        stage = iterations if layer is None else layer
+    lifts = _Lifts(iterations, candidates, height_scale, heights, stage)
     clock = time.perf_counter()
     ranks = _Ranks(ps)
     leaves, lines = ranks.split(tile_size)
@@ -468,7 +478,7 @@ def tiled_quadrangulate(
     mapper = map if pool is None else pool.map
     tasks_total = len(tiles) + sum(len(w) for w in windows)
     tick = None if progress is None else (lambda k: progress(k, tasks_total))
-    keep = _keep_boxes(ranks, tiles, windows, whole=solver.windows is not None)
+    keep = _keep_boxes(ranks, tiles, windows)
     chosen, per_tile, kept = _solve_tiles(
         ps, tiles, classes, ranks, seeds, mapper, lifts, keep, tick
     )
@@ -570,13 +580,13 @@ def _window_stats(figures: dict[str, Any]) -> WindowStats:
     )
 
 
-def _keep_boxes(ranks: _Ranks, tiles: list[Tile], windows: list[list[Tile]], *, whole: bool):
-    """Per tile, the coordinate boxes whose candidates it hands back: its own
-    rectangle (`whole`, for the improvement stage), or the seam windows meeting it."""
+def _keep_boxes(ranks: _Ranks, tiles: list[Tile], windows: list[list[Tile]]):
+    """Per tile, the coordinate boxes whose candidates it hands back: the seam
+    windows meeting it."""
     rects = np.array([w.rect for one in windows for w in one], dtype=np.int64).reshape(-1, 4)
     boxes = []
     for tile in tiles:
-        chosen = [tile.rect] if whole else rects[_meet(np.array(tile.rect), rects)]
+        chosen = rects[_meet(np.array(tile.rect), rects)]
         boxes.append(np.array([ranks.box(r) for r in chosen]).reshape(-1, 4))
     return boxes
 
