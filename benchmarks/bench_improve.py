@@ -2,17 +2,19 @@
 
 For each point source (a count of uniform integer points in [0, 2**24)^2, or
 a point file such as a CG:SHOP instance) it runs, each in a fresh subprocess
-(so peaks are one run's): the default ``quadrangulate`` (greedy), then
-``quadrangulate(mis=MODE, candidates=CANDIDATES, time_limit=FACTOR x the
-default's wall)``. Printed
-per run: quads, rate, wall, peak RSS of the process and of its largest
-worker, and whether the answer was certified; for the improved run, its rate
-after each pass of windows against the seconds since the call began (the
-rate-vs-time curve), and the gain over the default in rate points. With
-``--plot out.png`` the curves are drawn, one panel per source.
+(so peaks are one run's): the default ``quadrangulate`` (greedy over the
+tetrahedra's quads), then for each MODE ``quadrangulate(mis=MODE,
+candidates=CANDIDATES, time_limit=FACTOR x the default's wall)``. Printed per
+run: quads, rate, wall, limit, peak RSS of the process and of its largest
+worker, and whether the answer was certified; for an improved run, its rate
+after each class of windows (``stats.improve.trace``) against the seconds
+since the call began (the rate-vs-time curve), and the gain over the default
+in rate points. With ``--plot out.png`` the curves are drawn, one panel per
+source, one curve per mode.
 
 Run: ``python benchmarks/bench_improve.py 10000 [FILE ...] [--iterations 100]
-[--mode local exact] [--candidates both] [--factor 3] [--workers 2] [--json out.json] [--plot out.png]``.
+[--mode local exact] [--candidates both] [--factor 3] [--workers 2]
+[--json out.json] [--plot out.png]``.
 """
 
 from __future__ import annotations

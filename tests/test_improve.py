@@ -117,6 +117,18 @@ def test_same_quads_serial_process_pool_and_dask():
     assert not np.array_equal(serial.quads, other.quads)
 
 
+def test_untiled_windows_give_the_same_quads_serial_and_on_a_pool(monkeypatch):
+    monkeypatch.setattr(improvement, "WHOLE_GRAPH_MAX", 0)  # read in this process only
+    points = pointsets.random_uniform(700, seed=7)
+    options = {"iterations": 6, "seed": 2, "mis": "local", "candidates": "both", "tile_size": 0}
+    serial = quadrangulate(points, **options)
+    assert serial.stats.improve is not None and serial.stats.improve.solved > 0
+    with ProcessPoolExecutor(2) as pool:
+        pooled = quadrangulate(points, executor=pool, **options)
+    assert np.array_equal(serial.quads, pooled.quads)
+    assert serial.certificate().valid
+
+
 def _within(wall: float, limit: float) -> bool:
     """The call's wall against its limit: the stage aims at +-5 %; one more second
     absorbs a loaded machine's scheduling (the issue saw 168 s for 120)."""
