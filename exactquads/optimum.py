@@ -38,13 +38,12 @@ below is exactly q.
 
 How it is solved (HiGHS through ``highspy``): the faces are enumerated in
 time proportional to their number (:mod:`exactquads.quads.allquads`); the LP
-relaxation over every face by column generation -- a restricted master from
-the start's tiling (every face when there are few), interior point, and the
-faces of positive exact reduced cost priced in, largest first, until none is
-left or the LP's share of the time ends.  Every round's duals y give, for
-*any* y, the bound B = y.b + sum_F max(0, c_F - y.A_F) (the count row's dual
-chosen best for the others), evaluated exactly in integers (y rounded to
-multiples of 2**-k); the smallest B so far is kept, so the bound is anytime;
+relaxation over every face is solved by interior point (up to 150,000
+faces) or by PDLP, HiGHS's first-order method (above; see :func:`_lp_bound`
+for why not column generation).  Its duals y give, for *any* y, the bound
+B = y.b + sum_F max(0, c_F - y.A_F) (the count row's dual chosen best for
+the others), evaluated exactly in integers (y rounded to multiples of
+2**-k), so a time-limited LP still proves a bound, never worse than floor(q);
 U = min(floor(B), floor(q)).  The search then tries the targets T = U, U - 1,
 ... down to the start + 1: a solution with T quads uses only faces whose
 reduced cost loss fits in B - T (and keeps every face whose positive reduced
@@ -136,12 +135,10 @@ _RESERVE = 0.03
 _START_SHARE = 0.2
 #: Share of the time left that listing the faces may take (else: the counting bound).
 _ENUMERATE_SHARE = 0.5
-#: Share of the time left that column generation gets (the bound's LP).
+#: Share of the time left that the bound's LP gets.
 _LP_SHARE = 0.6
-#: Faces of the first restricted master: every face when there are at most this many.
+#: Faces up to which the LP is solved by interior point, beyond by PDLP.
 _MASTER_COLUMNS = 150_000
-#: Faces priced into the master per round (at least; or the rows' count).
-_PRICED = 5_000
 #: Kept faces beyond which the targets are not searched (their MILP is hopeless).
 _SEARCH_COLUMNS = 400_000
 #: Share of the remaining time a target stage gets before maximising instead.
@@ -200,7 +197,7 @@ def maximum_quadrangulation(
         at most floor(q)), ``gap`` (bound - quads), ``full`` ("exists",
         "impossible" or "unknown": whether S has a full convex
         quadrangulation), ``start`` (quads of the start) and ``proof``
-        (formulation size, LP rounds and bound, stages, nodes, seconds).
+        (formulation size, LP solver and bound, stages, nodes, seconds).
 
     Raises
     ------
@@ -437,51 +434,45 @@ def _model(
     return model
 
 
-def _column_generation(faces: _Faces, columns: np.ndarray, deadline: float, proof: dict):
-    """The best exact bound of the tiling LP's duals, by column generation.
+def _lp_bound(faces: _Faces, columns: np.ndarray, deadline: float, proof: dict):
+    """The exact bound of the tiling LP's duals over every face, until `deadline`.
 
-    The restricted master starts from `columns` (the start's tiling; every
-    face if there are few) and solves by interior point without crossover
-    (near-optimal, well-centred duals are enough).  Each round's duals, with
-    the count row's dual chosen best for them, give a bound B valid over
-    *every* face (weak duality holds for any duals), evaluated exactly; the
-    smallest is kept, so the bound is anytime: on time-out the best so far
-    stands.  The faces of positive exact reduced cost enter the master,
-    largest first; when none is left the LP is solved over every face.
-    Returns the best :class:`~exactquads.mis.bound.DualBound` and the
-    master's columns.
+    Up to :data:`_MASTER_COLUMNS` faces, interior point without crossover
+    (near-optimal, well-centred duals are enough); above, PDLP (HiGHS's
+    first-order primal-dual method, its presolve off: with it on, a
+    time-limited run's duals were far off).  Column generation from the
+    start's tiling did not get below the counting bound there: its
+    restricted masters are degenerate (their duals are unbounded, the priced
+    bound was 10^3 to 10^6 on a Blocks 255 set), and with the duals boxed
+    each interior-point or simplex master took 40 s to minutes, where PDLP's
+    iterates on all 500,000 faces give a bound within 0.3 of the LP optimum in
+    60 s.  The duals, whatever their accuracy, give the bound with the count
+    row's dual chosen best for them (weak duality holds for any duals),
+    never worse than the counting bound.  Returns the
+    :class:`~exactquads.mis.bound.DualBound` and the master for the search:
+    every face, or the start's tiling (`columns`) and the faces PDLP's
+    solution uses (value above 1e-3).
     """
-    inside = np.zeros(faces.count, dtype=bool)
-    inside[columns] = True
-    if faces.count <= _MASTER_COLUMNS:
-        inside[:] = True
+    large = faces.count > _MASTER_COLUMNS
+    options = {"solver": "pdlp", "presolve": "off"} if large else {"solver": "ipm"}
+    model = _model(faces, deadline, np.arange(faces.count), run_crossover="off", **options)
+    solution = model.solve()
     best = _counting(faces)
-    model = Model(maximize=True, solver="ipm", run_crossover="off")
-    rhs = faces.b.astype(np.float64)
-    model.add_rows(rhs, rhs)
-    added = np.flatnonzero(inside)
-    lp = proof["lp"] = {"rounds": 0, "value": None, "priced": 0}
-    while len(added) and deadline > time.perf_counter():
-        count = len(added)
-        model.add_columns(faces.gain[added], np.zeros(count), np.ones(count), faces.A[:, added])
-        model.set_time_limit(deadline - time.perf_counter())
-        solution = model.solve()
-        lp["rounds"] += 1
-        if solution.duals is None:
-            break
+    if solution.duals is not None:
         dual = _bound(faces, solution.duals)
         if dual.total * best.scale < best.total * dual.scale:
             best = dual
-        if solution.status != "optimal":
-            break
-        lp["value"] = solution.objective
-        added = np.flatnonzero((dual.reduced > 0) & ~inside)  # exact reduced costs
-        if len(added) > max(_PRICED, len(faces.b)):
-            wanted = max(_PRICED, len(faces.b))
-            added = added[np.argpartition(-dual.reduced[added], wanted)[:wanted]]
-        inside[added] = True
-        lp["priced"] += len(added)
-    lp.update(columns=int(inside.sum()), bound=best.total / best.scale, converged=not len(added))
+    inside = np.ones(faces.count, dtype=bool)
+    if large:
+        inside[:] = False
+        inside[columns] = True
+        if solution.values is not None and len(solution.values) == faces.count:
+            inside |= solution.values > 1e-3
+    proof["lp"] = {
+        "solver": options["solver"], "status": solution.status,
+        "value": solution.objective if math.isfinite(solution.objective) else None,
+        "columns": int(inside.sum()), "bound": best.total / best.scale,
+    }  # fmt: skip
     return best, np.flatnonzero(inside)
 
 
@@ -523,11 +514,11 @@ def _prove(ps, boundary, best, ceiling, deadline, proof):
     seconds["enumerate"] = time.perf_counter() - clock
     clock = time.perf_counter()
     lp_deadline = clock + _LP_SHARE * (deadline - clock)
-    dual, master = _column_generation(faces, _tiling(ps, faces, best), lp_deadline, proof)
+    dual, master = _lp_bound(faces, _tiling(ps, faces, best), lp_deadline, proof)
     seconds["lp"] = time.perf_counter() - clock
     bound = min(ceiling, dual.value)
     basis = "counting-bound" if bound == ceiling else "exact-dual-bound"
-    proof["method"] = "LP bound by column generation, then restricted MILPs by reduced cost"
+    proof["method"] = "LP bound over every face, then restricted MILPs by reduced cost"
     clock = time.perf_counter()
     best, bound, tiling, basis = _search(faces, dual, master, best, bound, basis, deadline, proof)
     seconds["search"] = time.perf_counter() - clock

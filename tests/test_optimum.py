@@ -213,11 +213,10 @@ def test_too_few_or_collinear_points_have_no_quads():
 
 @settings(max_examples=15)
 @given(small_sets())
-def test_column_generation_from_the_start_alone_equals_brute_force(points):
-    # the master starts from the start's tiling only: faces enter by their reduced cost
+def test_the_first_order_lp_equals_brute_force(points):
+    # PDLP's duals (the path of large formulations) and a master of the faces it uses
     with pytest.MonkeyPatch.context() as patch:
         patch.setattr(optimum, "_MASTER_COLUMNS", 0)
-        patch.setattr(optimum, "_PRICED", 1)
         _check_against_brute_force(points, start=np.zeros((0, 4), dtype=np.int64))
 
 
