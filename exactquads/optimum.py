@@ -422,7 +422,14 @@ def _model(
     **options: Any,
 ) -> Model:
     """The tiling rows ``A x = b`` over the faces `columns` (their lower bounds
-    `lower`, else 0), maximising quads, until `deadline`; `options` go to HiGHS."""
+    `lower`, else 0), maximising quads, until `deadline`; `options` go to HiGHS.
+
+    An `integer` model runs without HiGHS's feasibility jump heuristic: on the
+    40-point double circle (87,000 faces) it took 10 s of a 2 s limit before
+    the root LP, and with it off the whole proof (18 quads) takes 13 s of 20.
+    """
+    if integer:
+        options = {"mip_heuristic_run_feasibility_jump": False, **options}
     model = Model(maximize=True, time_limit=deadline - time.perf_counter(), **options)
     rhs = faces.b.astype(np.float64)
     model.add_rows(rhs, rhs)
