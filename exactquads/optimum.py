@@ -356,6 +356,7 @@ class _Faces:
     def __init__(self, ps: PointSet, boundary: np.ndarray, deadline: float) -> None:
         view = ps.distinct_view  # distinct-point indices
         self.n = ps.n
+        self.floats = np.asarray(view.floats, dtype=np.float64)  # to choose regions only
         self.triangles, self.quads = empty_faces(view, max_points=ps.n, deadline=deadline)
         if time.perf_counter() > deadline:
             raise TimeoutError("out of time listing the empty faces")
@@ -521,13 +522,15 @@ def _prove(ps, boundary, best, ceiling, deadline, proof):
     seconds["enumerate"] = time.perf_counter() - clock
     clock = time.perf_counter()
     lp_deadline = clock + _LP_SHARE * (deadline - clock)
-    dual, master = _lp_bound(faces, _tiling(ps, faces, best), lp_deadline, proof)
+    start = _tiling(ps, faces, best)
+    dual, master = _lp_bound(faces, start, lp_deadline, proof)
     seconds["lp"] = time.perf_counter() - clock
     bound = min(ceiling, dual.value)
     basis = "counting-bound" if bound == ceiling else "exact-dual-bound"
     proof["method"] = "LP bound over every face, then restricted MILPs by reduced cost"
     clock = time.perf_counter()
-    best, bound, tiling, basis = _search(faces, dual, master, best, bound, basis, deadline, proof)
+    answer = (best, start)
+    best, bound, tiling, basis = _search(faces, dual, master, answer, bound, basis, deadline, proof)
     seconds["search"] = time.perf_counter() - clock
     return best, bound, tiling, basis, (faces, dual)
 
@@ -541,11 +544,12 @@ def _tiling(ps: PointSet, faces: _Faces, quads: np.ndarray) -> np.ndarray:
     return faces.columns_of(ps.inverse[mesh.quads], ps.inverse[mesh.triangles])
 
 
-def _search(faces, dual, master, best, bound, basis, deadline, proof):
+def _search(faces, dual, master, answer, bound, basis, deadline, proof):
     """Targets T = bound, bound - 1, ... over the faces whose reduced-cost loss
     fits in B - T (a larger target infeasible: the bound drops, by HiGHS's
-    verdict); when those are too many, the master's faces as a MILP instead
-    (a better answer, no bound)."""
+    verdict); when those are too many, region searches from the `answer`
+    (its quads and tiling columns) instead (a better answer, no bound)."""
+    best, start = answer
     total, scale, reduced = dual.total, dual.scale, dual.reduced
     stages = proof["stages"] = []
     target, tiling = bound, None
@@ -554,12 +558,12 @@ def _search(faces, dual, master, best, bound, basis, deadline, proof):
         keep = np.flatnonzero(reduced >= -slack)
         forced = reduced[keep] > slack
         if len(keep) > _SEARCH_COLUMNS:
-            goal = len(best) + 1
-            stage = {"target": f">={goal}", "columns": len(master), "over": "master"}
+            stage = {"target": f">={len(best) + 1}", "over": "regions"}
             stages.append(stage)
-            found, _, nodes = _best_milp(faces, master, np.zeros(len(master), bool), goal, deadline)
-            stage.update(outcome="found" if found is not None else "time", nodes=nodes)
-            outcome = "master"
+            found = _regions(faces, start, bound, deadline, stage)
+            if faces.gain[found].sum() <= len(best):
+                found = None
+            outcome = "regions"
         else:
             stage = {"target": target, "columns": len(keep), "forced": int(forced.sum())}
             stages.append(stage)
@@ -582,8 +586,6 @@ def _search(faces, dual, master, best, bound, basis, deadline, proof):
         if found is not None:
             best = faces.quads[found[found >= len(faces.triangles)] - len(faces.triangles)]
             tiling = faces.triangles[found[found < len(faces.triangles)]]
-            if outcome == "master":
-                continue  # better, not yet proven: try the next goal
             break
         if outcome != "infeasible":
             break
@@ -591,6 +593,77 @@ def _search(faces, dual, master, best, bound, basis, deadline, proof):
         bound, basis = target, "milp"
     proof["nodes"] = sum(s["nodes"] for s in stages)
     return best, bound, tiling, basis
+
+
+def _regions(faces: _Faces, tiling: np.ndarray, bound: int, deadline: float, stage: dict):
+    """Region searches (large neighbourhoods) from a tiling (face columns):
+    the faces of the tiling with a vertex among the k points nearest a random
+    point are freed, and a MILP over every face on the freed faces' vertices
+    (the others fixed: their rows' right-hand sides drop) retiles the hole
+    with the most quads, from the hole's own tiling; k grows by a quarter
+    after a MILP proven within its few seconds and shrinks after one that was
+    not.  Until `deadline`, or the tiling has `bound` quads.  Returns the best
+    tiling's columns (each accepted one checked in integers); `stage` gets
+    the regions tried and the quads gained."""
+    rng = np.random.default_rng(0)
+    n = faces.n
+    corners = np.full((faces.count, 4), n, dtype=np.int64)  # n pads a triangle
+    corners[: len(faces.triangles), :3] = faces.triangles
+    corners[len(faces.triangles) :] = faces.quads
+    floats = faces.floats
+    tiling = np.asarray(tiling, dtype=np.int64)
+    k, tried, gained = 12, 0, 0
+    while time.perf_counter() < deadline - 0.5 and faces.gain[tiling].sum() < bound:
+        centre = floats[rng.integers(n)]
+        near = np.argsort(((floats - centre) ** 2).sum(axis=1))[: min(k, n)]
+        marked = np.zeros(n + 1, dtype=bool)
+        marked[near] = True
+        freed = marked[corners[tiling]].any(axis=1)
+        hole = np.zeros(n + 1, dtype=bool)
+        hole[corners[tiling[freed]].ravel()] = True
+        hole[n] = True
+        columns = np.flatnonzero(hole[corners].all(axis=1))
+        seconds = min(2.0, deadline - time.perf_counter())
+        found, proven = _retile(faces, tiling[~freed], tiling[freed], columns, seconds)
+        tried += 1
+        if found is not None:
+            gained += int(faces.gain[found].sum() - faces.gain[tiling[freed]].sum())
+            tiling = np.concatenate([tiling[~freed], found])
+        k = min(int(k * 1.25) + 1, n) if proven else max(int(k / 1.25), 8)
+    stage.update(regions=tried, gained=gained, outcome="found" if gained else "time", nodes=0)
+    return tiling
+
+
+def _retile(faces: _Faces, fixed: np.ndarray, hole: np.ndarray, columns: np.ndarray, seconds):
+    """The most quads tiling the `hole` (face columns) with the faces `columns`,
+    the `fixed` faces kept, within `seconds`: (the new hole faces or None if
+    not better, whether HiGHS proved its answer optimal)."""
+    kept = np.zeros(faces.count, dtype=np.int64)
+    kept[fixed] = 1
+    rhs = faces.b - faces.A @ kept  # what the hole's faces must meet, exactly
+    matrix = faces.A[:, columns]
+    rows = np.flatnonzero(np.diff(matrix.tocsr().indptr))
+    if np.any(np.delete(rhs, rows)):
+        raise CertificationError("internal error: the fixed faces do not tile the rest")
+    # presolve off: 0.05 s instead of 1.7 s on a 1,300-face hole of 60 points
+    options = {"mip_heuristic_run_feasibility_jump": False, "presolve": "off"}
+    model = Model(maximize=True, time_limit=seconds, **options)
+    model.add_rows(rhs[rows].astype(np.float64), rhs[rows].astype(np.float64))
+    count = len(columns)
+    model.add_columns(
+        faces.gain[columns], np.zeros(count), np.ones(count), matrix[rows], integer=True
+    )
+    model.set_start(np.isin(columns, hole).astype(np.float64))
+    solution = model.solve()
+    proven = solution.status == "optimal"
+    if not solution.feasible or solution.objective < faces.gain[hole].sum() + 0.5:
+        return None, proven
+    chosen = columns[solution.values > 0.5]
+    picked = np.zeros(faces.count, dtype=np.int64)
+    picked[chosen] = 1
+    if not np.array_equal(faces.A @ picked, rhs):  # integral rows met exactly
+        return None, proven
+    return chosen, proven
 
 
 def _sorted_keys(rows: np.ndarray, n: int) -> np.ndarray:

@@ -220,6 +220,26 @@ def test_the_first_order_lp_equals_brute_force(points):
         _check_against_brute_force(points, start=np.zeros((0, 4), dtype=np.int64))
 
 
+@settings(max_examples=15)
+@given(small_sets())
+def test_region_searches_from_a_bare_triangulation_equal_brute_force(points):
+    # no target MILPs: the answer comes from retiling regions of the start's tiling alone
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(optimum, "_SEARCH_COLUMNS", 0)
+        _check_against_brute_force(points, start=np.zeros((0, 4), dtype=np.int64))
+
+
+def test_region_searches_reach_the_proven_optimum_of_60_points():
+    points = pointsets.random_uniform(60, seed=1)
+    proven = maximum_quadrangulation(points, time_limit=60)
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(optimum, "_SEARCH_COLUMNS", 0)
+        found = maximum_quadrangulation(points, start=np.zeros((0, 4)), time_limit=60)
+    assert proven.stats["status"] == "optimal"
+    assert len(found.quads) == len(proven.quads) and certify(points, found.quads).valid
+    assert found.stats["proof"]["stages"][0]["over"] == "regions"
+
+
 def _certificate(points):
     result = maximum_quadrangulation(points, start=[], time_limit=60, certificate=True)
     return json.loads(json.dumps(result.stats["certificate"]))
