@@ -86,7 +86,11 @@ in 0.3-0.6 s (the default pipeline: 32, 33, 35, 31); extreme(40) 29 in 0.4 s
 grid, a 30-gon plus centre and 40 cocircular points reach floor(q) at once
 (start or closed form).  At 100 points: extreme 77 in 2.0 s (default 72);
 cross 97 in 5.8 s, the exact start reaching floor(q); uniform 90 in 9.1 s,
-closed by the LP bound 90.5 (323 s before the exact start was added).
+closed by the LP bound 90.5 (323 s before the exact start was added).  At
+the paper's sizes (``bench_proofs.py --table1``, 600 s a set, 2 cores shared
+with other jobs): Blocks 255 (500,000 faces) 246 proven, PDLP's bound
+246.0000015 after 195 s, 268 s in all; BlocksFilled 280 271 proven (bound
+271.5003, 388 s).
 
 Examples
 --------
