@@ -121,6 +121,7 @@ from exactquads.geometry.predicates import caller_rows
 from exactquads.highs import Model
 from exactquads.mis.bound import DualBound, weak_duality_bound
 from exactquads.pipeline import untiled_quadrangulate
+from exactquads.plugins import as_executor
 from exactquads.quads.allquads import MAX_POINTS, empty_faces
 from exactquads.quads.metrics import hull_summary
 from exactquads.records import Proof, Stats
@@ -171,7 +172,8 @@ def maximum_quadrangulation(
         Anything :func:`exactquads.geometry.points.as_point_set` accepts.
     time_limit
         Wall-clock seconds for the whole call (start, enumeration, solve,
-        certification): a positive finite number; None: :data:`TIME_LIMIT`.
+        certification): a finite number at least 0 (0: the start and its
+        bound, no search); None: :data:`TIME_LIMIT`.
     start
         (m, 4) caller point indices of a partial convex quadrangulation to
         start from (never returns fewer quads); by default the best of
@@ -206,13 +208,14 @@ def maximum_quadrangulation(
     Raises
     ------
     InputError
-        Bad points or start, a time limit that is not positive and finite, or
-        more than `max_points` distinct points.
+        Bad points (fewer than 4 distinct, as :func:`exactquads.quadrangulate`)
+        or start, a time limit that is not finite and at least 0, or more than
+        `max_points` distinct points.
     """
     limit, deadline = _deadline(TIME_LIMIT if time_limit is None else time_limit)
     clock = time.perf_counter()
     seed = integer_seed(seed)
-    ps = as_point_set(points)
+    ps = as_point_set(points).require(4)  # quadrangulate's rule
     summary = hull_summary(ps)
     vertices, boundary, collinear = summary.vertices, summary.boundary, summary.collinear
     ceiling = summary.ceiling
@@ -223,7 +226,7 @@ def maximum_quadrangulation(
     extras = clock + _START_SHARE * limit
     lifting = {"iterations": iterations, "seed": seed, "height_scale": height_scale}
     lifting["heights"] = heights
-    run = {"executor": executor, "progress": progress}  # the default pipeline's own
+    run = {"executor": as_executor(executor), "progress": progress}  # the default pipeline's
     best = _start(
         ps, start, collinear, ceiling, heuristic=not convex, lifting=lifting, run=run, until=extras
     )
@@ -258,8 +261,8 @@ def _deadline(time_limit: Any) -> tuple[float, float]:
         limit = float(time_limit)
     except (TypeError, ValueError):
         raise InputError(f"time_limit must be a number of seconds, got {time_limit!r}") from None
-    if not math.isfinite(limit) or limit <= 0:
-        raise InputError(f"time_limit must be positive and finite, got {time_limit!r}")
+    if not math.isfinite(limit) or limit < 0:
+        raise InputError(f"time_limit must be finite and at least 0, got {time_limit!r}")
     return limit, time.perf_counter() + limit * (1 - _RESERVE)
 
 
@@ -301,20 +304,28 @@ def _start(
     return quads
 
 
+#: The richer starts, each with its share of the time left when it begins
+#: (None: it has no time limit): greedy, local search a third, exact the rest.
+_RICHER_STARTS = (
+    ({"candidates": "both", "mis": "greedy"}, None),
+    ({"candidates": "both", "mis": "local"}, 1 / 3),
+    ({"candidates": "both", "mis": "exact"}, 1.0),
+)
+
+
 def _heuristic_start(ps: PointSet, lifting: dict, run: dict, until: float) -> np.ndarray:
     """The default pipeline's quads (caller rows), or a better answer of the
     richer runs -- tetra + pairing candidates, greedy, local search, then exact over their
     graph (which often reaches the optimum: 90 and 97 quads, the bounds, on
     100 uniform and cross points) -- that a child process finds by `until`."""
     best = untiled_quadrangulate(ps, **lifting, **run).quads
-    runs = [{"candidates": "both", "mis": mis} for mis in ("greedy", "local", "exact")]
-    for quads in _forked(ps, lifting, runs, until):
+    for quads in _forked(ps, lifting, _RICHER_STARTS, until):
         if len(quads) > len(best):
             best = quads
     return best
 
 
-def _forked(ps: PointSet, lifting: dict, runs: list[dict], until: float) -> list[np.ndarray]:
+def _forked(ps: PointSet, lifting: dict, runs: tuple, until: float) -> list[np.ndarray]:
     """The quads of the `runs` of quadrangulate that a forked child finishes by
     `until` (the child is stopped then: a run that ignores its time limit
     cannot eat the proof's time).  Without fork (not POSIX): none."""
@@ -340,17 +351,18 @@ def _forked(ps: PointSet, lifting: dict, runs: list[dict], until: float) -> list
     return found
 
 
-def _run_starts(ps: PointSet, lifting: dict, runs: list[dict], until: float, send) -> None:
-    """The child of :func:`_forked`: sends each run's quads; a stop ends it quietly."""
+def _run_starts(ps: PointSet, lifting: dict, runs: tuple, until: float, send) -> None:
+    """The child of :func:`_forked`: sends each run's quads (a run is its options
+    and its share of the time left); a stop ends it quietly."""
     import signal
 
     signal.signal(signal.SIGTERM, signal.SIG_DFL)  # not the parent's handler (the CLI's)
-    for run in runs:
+    for run, share in runs:
         left = until - time.perf_counter()
         if left <= 0:
             break
-        if run["mis"] != "greedy":  # local a third of what is left, exact the rest
-            run = {**run, "time_limit": left / 3 if run["mis"] == "local" else left}
+        if share is not None:
+            run = {**run, "time_limit": left * share}
         send.send(untiled_quadrangulate(ps, **lifting, **run).quads)
 
 

@@ -45,6 +45,7 @@ from exactquads.geometry.predicates import caller_rows
 from exactquads.mis import solver_record
 from exactquads.optimum import maximum_quadrangulation
 from exactquads.pipeline import check_methods, untiled_quadrangulate
+from exactquads.plugins import as_executor
 from exactquads.quads.candidates import SourceFunction, candidate_source
 from exactquads.quads.lifting import HeightLaw
 from exactquads.quads.metrics import hull_summary
@@ -108,7 +109,11 @@ def quadrangulate(
     mis
         A name of :data:`exactquads.mis.SOLVERS`: "greedy" (the paper's
         min-degree heuristic), "local" (iterated local search) or "exact"
-        (HiGHS, optimal within `time_limit`); or a solver function.
+        (HiGHS, optimal within `time_limit`); or a solver function. Where the
+        whole graph does not fit ("local"/"exact" tiled, or on more than
+        :data:`exactquads.improve.WHOLE_GRAPH_MAX` candidates) the greedy
+        answer is improved window by window instead (:mod:`exactquads.improve`,
+        ``stats.improve``).
     candidates
         A name of :data:`exactquads.quads.candidates.SOURCES`: "tetra"
         (projected tetrahedra), "pairing" (unions of adjacent Delaunay
@@ -131,8 +136,9 @@ def quadrangulate(
     time_limit
         Wall-clock seconds for the whole call; None: the method's default
         budget (its solver record's: none for "greedy", 10 s for "local",
-        60 s for "exact" and the optimum). A tiled run stops improving its
-        seams at the limit (the tiles themselves always run).
+        60 s for "exact" and the optimum; by windows: their passes, no wall
+        limit). A tiled run stops improving its seams and windows at the
+        limit (the tiles themselves always run).
     duplicates
         "merge" (equal points count once) or "error" (they raise InputError).
     progress
@@ -162,7 +168,7 @@ def quadrangulate(
     lifting = {
         "iterations": iterations,
         "seed": seed,
-        "executor": executor,
+        "executor": as_executor(executor),  # a bad one is refused before any work
         "height_scale": height_scale,
         "heights": heights,
         "progress": progress,

@@ -52,6 +52,8 @@ def _quadrangulate(args: argparse.Namespace) -> int:
     outputs = _outputs(args)
     if args.scheduler is not None and args.workers is not None:
         raise InputError("--scheduler and --workers exclude each other")
+    if args.scheduler is not None:
+        executors.scheduler_address(args.scheduler)  # a bad address is refused before any work
     duplicates = "error" if args.strict_duplicates else "merge"
     clock = time.perf_counter()
     points = as_point_set(args.points, duplicates=duplicates)
@@ -253,13 +255,16 @@ def _tiled(points, args: argparse.Namespace) -> bool:
 
 
 def _progress_bar(word: str = "liftings"):
-    """A minimal stderr progress bar of liftings or tiles (only used on a terminal)."""
+    """A minimal stderr progress bar of liftings or tiles, then of the improvement
+    stage's windows with the quads gained (only used on a terminal)."""
 
-    def show(done: int, total: int) -> None:
+    def show(done: int, total: int, gained: int | None = None) -> None:
         width = 30
         filled = width * done // max(total, 1)
         end = "\n" if done >= total else ""
-        sys.stderr.write(f"\r{word} [{'#' * filled}{'.' * (width - filled)}] {done}/{total}{end}")
+        label, tail = (word, "") if gained is None else ("windows", f" +{gained} quads")
+        bar = f"[{'#' * filled}{'.' * (width - filled)}]"
+        sys.stderr.write(f"\r{label} {bar} {done}/{total}{tail}{end}")
         sys.stderr.flush()
 
     return show

@@ -55,12 +55,13 @@ import numpy as np
 
 from exactquads import _validate as check
 from exactquads.errors import InputError
-from exactquads.mis.graph import Graph, as_graph, check_independent, checked_start
+from exactquads.mis.graph import Graph, as_graph, check_independent, checked_start, edge_inside
 from exactquads.mis.greedy import greedy, greedy_vertices
 from exactquads.mis.lns import lns
 from exactquads.mis.local import local_search
 from exactquads.mis.milp import _cliques_to_csr, milp
 from exactquads.mis.result import MISResult, make_result
+from exactquads.plugins import Plugin, own
 
 __all__ = [
     "SOLVERS",
@@ -104,6 +105,9 @@ class Problem:
     started
         ``time.perf_counter()`` when :func:`solve` was called: a solver whose time
         limit is wall-clock for the whole call (``"exact"``) counts from here.
+    deadline
+        A ``time.perf_counter()`` by which the call returns, setup included (the
+        caller's whole-call limit), or None: the budgets alone.
     """
 
     graph: Graph
@@ -116,6 +120,11 @@ class Problem:
     _cliques: Any = field(default=None, repr=False)
     started: float = field(default_factory=time.perf_counter)
     _resolved: list = field(default_factory=list, repr=False)
+    deadline: float | None = None
+
+    def ends(self, deadline: float) -> float:
+        """`deadline`, or the caller's when that is earlier."""
+        return deadline if self.deadline is None else min(deadline, self.deadline)
 
     def cliques(self) -> Any:
         """The caller's cliques (computed on the first call if given as a function)."""
@@ -154,6 +163,12 @@ class SolverRecord:
     clique_share
         Share of its time limit the caller may spend building the clique rows it
         asks for (None: they are setup, not counted in its time).
+    windows
+        The mode of the improvement stage (:mod:`exactquads.improve`: "local" or
+        "exact") that stands for it where the whole graph does not fit its budget:
+        in tiled runs and on graphs above :data:`exactquads.improve.WHOLE_GRAPH_MAX`
+        vertices, the greedy answer improved window by window (None: it runs on
+        the whole graph only).
     """
 
     name: str
@@ -163,6 +178,7 @@ class SolverRecord:
     proves: bool = False
     tiles: bool = False
     clique_share: float | None = None
+    windows: str | None = None
 
 
 #: Registered solvers by name (a live registry: the CLI and the pipeline read it).
@@ -178,11 +194,16 @@ def register_solver(
     proves: bool = False,
     tiles: bool = False,
     clique_share: float | None = None,
+    windows: str | None = None,
 ) -> None:
     """Make ``function`` available as ``solve(graph, name)`` (and ``quadrangulate(mis=name)``).
 
-    ``function(problem)`` gets a :class:`Problem` and returns an :class:`MISResult`
-    or the vertices of an independent set; either is checked independent. The
+    ``function(problem)`` gets a :class:`Problem` (read-only) and returns an
+    :class:`MISResult` or the vertices of an independent set, checked at the
+    plugin boundary (:mod:`exactquads.plugins`: anything else, or an exception,
+    is an InputError naming it); its ``"optimal"`` or bound is its claim
+    (``log["claim"]``), the result optimal only when the set reaches the
+    caller's ``upper_bound``, whatever ``proves`` says. The
     keywords are the fields of its :class:`SolverRecord` (see :func:`solver_record`); with
     ``warm_start=False`` it gets no start (and no early stop at ``upper_bound``).
     Registering an existing name replaces it.
@@ -201,7 +222,14 @@ def register_solver(
         proves=bool(proves),
         tiles=bool(tiles),
         clique_share=clique_share,
+        windows=_window_mode(windows),
     )
+
+
+def _window_mode(windows: Any) -> str | None:
+    if windows not in (None, "local", "exact"):
+        raise InputError(f"windows must be None, 'local' or 'exact', got {windows!r}")
+    return windows
 
 
 def solver_record(solver: str | Solver | SolverRecord) -> SolverRecord:
@@ -245,6 +273,7 @@ def solve(
     time_limit: float | None = None,
     upper_bound: int | None = None,
     seed: int | None = None,
+    deadline: float | None = None,
 ) -> MISResult:
     """A large independent set of ``graph`` by the named solver, warm-started.
 
@@ -274,6 +303,9 @@ def solve(
         it caps the reported bound, and a set of that size is ``"optimal"``.
     seed
         Seed of the solver's random choices (the greedy start breaks ties by index).
+    deadline
+        A ``time.perf_counter()`` by which the search ends, setup (cliques, layers)
+        included: a limit for the whole call, which the budgets then never pass.
 
     Returns
     -------
@@ -319,18 +351,84 @@ def solve(
         clock = time.perf_counter()
     budget = time_budget(record, time_limit)
     problem = Problem(
-        graph, start, subsets, budget, upper_bound, seed, log, cliques, started=started
+        graph, start, subsets, budget, upper_bound, seed, log, cliques, started, deadline=deadline
     )
-    answer = record.function(problem)
-    if not isinstance(answer, MISResult):
-        vertices = np.asarray(answer if isinstance(answer, np.ndarray) else list(answer))
-        if vertices.size and not np.issubdtype(vertices.dtype, np.integer):
-            raise InputError(f"solver {name!r} returned non-integer vertices ({vertices.dtype})")
+    plugin = _plugin(record)
+    answer = plugin.call(record.function, problem)
+    if not plugin.builtin:  # a plugin's set is checked, its optimal or bound is its claim
+        vertices, claim = _plugin_answer(plugin, answer, graph)
+        if claim is not None:
+            log["claim"] = {"solver": plugin.name, **claim, "checked": False}
         seconds = time.perf_counter() - clock
         answer = make_result(
             graph, vertices, solver=name, status="feasible", bound=None, seconds=seconds
         )
-    return _finish(graph, answer, upper_bound, log)
+    result = _finish(graph, answer, upper_bound, log)
+    if "claim" in log:  # checked only where the set reaches the caller's proven bound
+        log["claim"]["checked"] = result.status == "optimal"
+    return result
+
+
+def _plugin(record: SolverRecord) -> Plugin:
+    """The record's solver at the plugin boundary (by its registered name, if any)."""
+    registered = SOLVERS.get(record.name) is record
+    return Plugin.of("solver", record.function, record.name if registered else None)
+
+
+_VERTICES = "an MISResult or the vertices of an independent set (integers 0..n-1, each once)"
+
+
+def _plugin_answer(plugin: Plugin, answer: Any, graph: Graph) -> tuple[np.ndarray, dict | None]:
+    """The sorted vertices a plugin solver returned, checked an independent set
+    of `graph`, and its claim (``{"status", "bound"}`` when it reported
+    ``"optimal"`` or a bound, else None): never taken as proven here."""
+    if answer is None or isinstance(answer, (str, bytes)):
+        raise plugin.returned(answer, _VERTICES)
+    with plugin.checking(answer, _VERTICES):  # an InputError below names what is wrong
+        claim = _claim(answer) if isinstance(answer, MISResult) else None
+        chosen = _vertices(answer.vertices if isinstance(answer, MISResult) else answer, graph)
+        if isinstance(answer, MISResult) and answer.size != chosen.size:
+            raise InputError(f"size {answer.size} of {chosen.size} vertices")
+        if claim and claim["bound"] is not None and claim["bound"] < chosen.size:
+            raise InputError(f"bound {claim['bound']} below its own set")
+    return chosen, claim
+
+
+def _claim(answer: MISResult) -> dict | None:
+    """What a plugin's MISResult claims beyond its set (None: nothing)."""
+    if answer.status not in ("optimal", "feasible"):
+        raise InputError(f"status {answer.status!r}")
+    bound = answer.bound
+    if bound is not None and (isinstance(bound, bool) or not isinstance(bound, (int, np.integer))):
+        raise InputError(f"bound {bound!r} is not an integer")
+    if answer.status == "optimal" or bound is not None:
+        return {"status": answer.status, "bound": None if bound is None else int(bound)}
+    return None
+
+
+def _vertices(vertices: Any, graph: Graph) -> np.ndarray:
+    """A plugin's `vertices` as sorted int64, or the InputError naming why not."""
+    if vertices is None or isinstance(vertices, (str, bytes)) or np.ndim(vertices) == 0:
+        raise InputError("not a sequence of vertices")
+    array = np.asarray(vertices if isinstance(vertices, np.ndarray) else list(vertices))
+    if array.ndim != 1:
+        raise InputError(f"shape {array.shape}")
+    if array.size == 0:
+        return np.zeros(0, dtype=np.int64)
+    if array.dtype.kind not in "iu":
+        raise InputError(f"dtype {array.dtype}")
+    array = array.astype(np.int64)
+    outside = np.flatnonzero((array < 0) | (array >= graph.n))
+    if outside.size:
+        raise InputError(f"vertex {int(array[outside[0]])} of a graph on 0..{graph.n - 1}")
+    chosen = np.sort(array)
+    repeated = np.flatnonzero(chosen[1:] == chosen[:-1])
+    if repeated.size:
+        raise InputError(f"vertex {int(chosen[repeated[0]])} twice")
+    edge = edge_inside(graph, chosen)
+    if edge is not None:
+        raise InputError("vertices {} and {} are adjacent".format(*edge))
+    return chosen
 
 
 def _finish(graph: Graph, result: MISResult, upper_bound: int | None, log: dict) -> MISResult:
@@ -364,9 +462,9 @@ def _local(problem: Problem) -> MISResult:
     if problem.layers and 0 < graph.n <= _LOCAL_EXACT_MAX:
         cliques = problem.cliques()
         deadline += time.perf_counter() - clock  # building cliques is setup, not search
-        sub_deadline = time.perf_counter() + _LOCAL_EXACT_SHARE * budget
+        sub_deadline = problem.ends(time.perf_counter() + _LOCAL_EXACT_SHARE * budget)
         start = _layered(problem, cliques, sub_deadline)
-    remaining = max(deadline - time.perf_counter(), 0.0)
+    remaining = max(problem.ends(deadline) - time.perf_counter(), 0.0)
     result = local_search(
         graph, start=start, time_limit=remaining, seed=problem.seed, upper_bound=problem.upper_bound
     )
@@ -381,7 +479,7 @@ def _exact(problem: Problem) -> MISResult:
     random points the 20-lifting layer took 15 s and, on half of the sets, ended
     unproven below its start; the region search does more with that time."""
     graph = problem.graph
-    deadline = problem.started + problem.time_limit
+    deadline = problem.ends(problem.started + problem.time_limit)
     cliques = problem.cliques()
 
     def refine(start: np.ndarray, bound: int, until: float) -> np.ndarray:
@@ -484,8 +582,10 @@ def _layered(problem: Problem, cliques: Any, deadline: float) -> np.ndarray | No
     return best
 
 
-register_solver("greedy", _greedy, warm_start=False, tiles=True)
-register_solver("local", _local, time_limit=10.0)
+register_solver("greedy", own(_greedy), warm_start=False, tiles=True)
+register_solver("local", own(_local), time_limit=10.0, windows="local")
 # "exact"'s limit is wall clock for the whole call of solve, so the cliques it asks
-# for get a share of it; "local" counts building them as setup
-register_solver("exact", _exact, time_limit=60.0, proves=True, clique_share=0.25)
+# for get a share of it; "local" counts building them as setup (but for a caller's deadline)
+register_solver(
+    "exact", own(_exact), time_limit=60.0, proves=True, clique_share=0.25, windows="exact"
+)
