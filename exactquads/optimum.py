@@ -38,13 +38,12 @@ below is exactly q.
 
 How it is solved (HiGHS through ``highspy``): the faces are enumerated in
 time proportional to their number (:mod:`exactquads.quads.allquads`); the LP
-relaxation over every face by column generation -- a restricted master from
-the start's tiling (every face when there are few), interior point, and the
-faces of positive exact reduced cost priced in, largest first, until none is
-left or the LP's share of the time ends.  Every round's duals y give, for
-*any* y, the bound B = y.b + sum_F max(0, c_F - y.A_F) (the count row's dual
-chosen best for the others), evaluated exactly in integers (y rounded to
-multiples of 2**-k); the smallest B so far is kept, so the bound is anytime;
+relaxation over every face is solved by interior point (up to 150,000
+faces) or by PDLP, HiGHS's first-order method (above; see :func:`_lp_bound`
+for why not column generation).  Its duals y give, for *any* y, the bound
+B = y.b + sum_F max(0, c_F - y.A_F) (the count row's dual chosen best for
+the others), evaluated exactly in integers (y rounded to multiples of
+2**-k), so a time-limited LP still proves a bound, never worse than floor(q);
 U = min(floor(B), floor(q)).  The search then tries the targets T = U, U - 1,
 ... down to the start + 1: a solution with T quads uses only faces whose
 reduced cost loss fits in B - T (and keeps every face whose positive reduced
@@ -87,7 +86,11 @@ in 0.3-0.6 s (the default pipeline: 32, 33, 35, 31); extreme(40) 29 in 0.4 s
 grid, a 30-gon plus centre and 40 cocircular points reach floor(q) at once
 (start or closed form).  At 100 points: extreme 77 in 2.0 s (default 72);
 cross 97 in 5.8 s, the exact start reaching floor(q); uniform 90 in 9.1 s,
-closed by the LP bound 90.5 (323 s before the exact start was added).
+closed by the LP bound 90.5 (323 s before the exact start was added).  At
+the paper's sizes (``bench_proofs.py --table1``, 600 s a set, 2 cores shared
+with other jobs): Blocks 255 (500,000 faces) 246 proven, PDLP's bound
+246.0000015 after 195 s, 268 s in all; BlocksFilled 280 271 proven (bound
+271.5003, 388 s).
 
 Examples
 --------
@@ -137,12 +140,10 @@ _RESERVE = 0.03
 _START_SHARE = 0.2
 #: Share of the time left that listing the faces may take (else: the counting bound).
 _ENUMERATE_SHARE = 0.5
-#: Share of the time left that column generation gets (the bound's LP).
+#: Share of the time left that the bound's LP gets.
 _LP_SHARE = 0.6
-#: Faces of the first restricted master: every face when there are at most this many.
+#: Faces up to which the LP is solved by interior point, beyond by PDLP.
 _MASTER_COLUMNS = 150_000
-#: Faces priced into the master per round (at least; or the rows' count).
-_PRICED = 5_000
 #: Kept faces beyond which the targets are not searched (their MILP is hopeless).
 _SEARCH_COLUMNS = 400_000
 #: Share of the remaining time a target stage gets before maximising instead.
@@ -202,7 +203,7 @@ def maximum_quadrangulation(
         at most floor(q)), ``gap`` (bound - quads), ``full`` ("exists",
         "impossible" or "unknown": whether S has a full convex
         quadrangulation), ``start`` (quads of the start) and ``proof``
-        (formulation size, LP rounds and bound, stages, nodes, seconds).
+        (formulation size, LP solver and bound, stages, nodes, seconds).
 
     Raises
     ------
@@ -371,6 +372,7 @@ class _Faces:
     def __init__(self, ps: PointSet, boundary: np.ndarray, deadline: float) -> None:
         view = ps.distinct_view  # distinct-point indices
         self.n = ps.n
+        self.floats = np.asarray(view.floats, dtype=np.float64)  # to choose regions only
         self.triangles, self.quads = empty_faces(view, max_points=ps.n, deadline=deadline)
         if time.perf_counter() > deadline:
             raise TimeoutError("out of time listing the empty faces")
@@ -437,7 +439,14 @@ def _model(
     **options: Any,
 ) -> Model:
     """The tiling rows ``A x = b`` over the faces `columns` (their lower bounds
-    `lower`, else 0), maximising quads, until `deadline`; `options` go to HiGHS."""
+    `lower`, else 0), maximising quads, until `deadline`; `options` go to HiGHS.
+
+    An `integer` model runs without HiGHS's feasibility jump heuristic: on the
+    40-point double circle (87,000 faces) it took 10 s of a 2 s limit before
+    the root LP, and with it off the whole proof (18 quads) takes 13 s of 20.
+    """
+    if integer:
+        options = {"mip_heuristic_run_feasibility_jump": False, **options}
     model = Model(maximize=True, time_limit=deadline - time.perf_counter(), **options)
     rhs = faces.b.astype(np.float64)
     model.add_rows(rhs, rhs)
@@ -449,51 +458,45 @@ def _model(
     return model
 
 
-def _column_generation(faces: _Faces, columns: np.ndarray, deadline: float, proof: dict):
-    """The best exact bound of the tiling LP's duals, by column generation.
+def _lp_bound(faces: _Faces, columns: np.ndarray, deadline: float, proof: dict):
+    """The exact bound of the tiling LP's duals over every face, until `deadline`.
 
-    The restricted master starts from `columns` (the start's tiling; every
-    face if there are few) and solves by interior point without crossover
-    (near-optimal, well-centred duals are enough).  Each round's duals, with
-    the count row's dual chosen best for them, give a bound B valid over
-    *every* face (weak duality holds for any duals), evaluated exactly; the
-    smallest is kept, so the bound is anytime: on time-out the best so far
-    stands.  The faces of positive exact reduced cost enter the master,
-    largest first; when none is left the LP is solved over every face.
-    Returns the best :class:`~exactquads.mis.bound.DualBound` and the
-    master's columns.
+    Up to :data:`_MASTER_COLUMNS` faces, interior point without crossover
+    (near-optimal, well-centred duals are enough); above, PDLP (HiGHS's
+    first-order primal-dual method, its presolve off: with it on, a
+    time-limited run's duals were far off).  Column generation from the
+    start's tiling did not get below the counting bound there: its
+    restricted masters are degenerate (their duals are unbounded, the priced
+    bound was 10^3 to 10^6 on a Blocks 255 set), and with the duals boxed
+    each interior-point or simplex master took 40 s to minutes, where PDLP's
+    iterates on all 500,000 faces give a bound within 0.3 of the LP optimum in
+    60 s.  The duals, whatever their accuracy, give the bound with the count
+    row's dual chosen best for them (weak duality holds for any duals),
+    never worse than the counting bound.  Returns the
+    :class:`~exactquads.mis.bound.DualBound` and the master for the search:
+    every face, or the start's tiling (`columns`) and the faces PDLP's
+    solution uses (value above 1e-3).
     """
-    inside = np.zeros(faces.count, dtype=bool)
-    inside[columns] = True
-    if faces.count <= _MASTER_COLUMNS:
-        inside[:] = True
+    large = faces.count > _MASTER_COLUMNS
+    options = {"solver": "pdlp", "presolve": "off"} if large else {"solver": "ipm"}
+    model = _model(faces, deadline, np.arange(faces.count), run_crossover="off", **options)
+    solution = model.solve()
     best = _counting(faces)
-    model = Model(maximize=True, solver="ipm", run_crossover="off")
-    rhs = faces.b.astype(np.float64)
-    model.add_rows(rhs, rhs)
-    added = np.flatnonzero(inside)
-    lp = proof["lp"] = {"rounds": 0, "value": None, "priced": 0}
-    while len(added) and deadline > time.perf_counter():
-        count = len(added)
-        model.add_columns(faces.gain[added], np.zeros(count), np.ones(count), faces.A[:, added])
-        model.set_time_limit(deadline - time.perf_counter())
-        solution = model.solve()
-        lp["rounds"] += 1
-        if solution.duals is None:
-            break
+    if solution.duals is not None:
         dual = _bound(faces, solution.duals)
         if dual.total * best.scale < best.total * dual.scale:
             best = dual
-        if solution.status != "optimal":
-            break
-        lp["value"] = solution.objective
-        added = np.flatnonzero((dual.reduced > 0) & ~inside)  # exact reduced costs
-        if len(added) > max(_PRICED, len(faces.b)):
-            wanted = max(_PRICED, len(faces.b))
-            added = added[np.argpartition(-dual.reduced[added], wanted)[:wanted]]
-        inside[added] = True
-        lp["priced"] += len(added)
-    lp.update(columns=int(inside.sum()), bound=best.total / best.scale, converged=not len(added))
+    inside = np.ones(faces.count, dtype=bool)
+    if large:
+        inside[:] = False
+        inside[columns] = True
+        if solution.values is not None and len(solution.values) == faces.count:
+            inside |= solution.values > 1e-3
+    proof["lp"] = {
+        "solver": options["solver"], "status": solution.status,
+        "value": solution.objective if math.isfinite(solution.objective) else None,
+        "columns": int(inside.sum()), "bound": best.total / best.scale,
+    }  # fmt: skip
     return best, np.flatnonzero(inside)
 
 
@@ -535,13 +538,15 @@ def _prove(ps, boundary, best, ceiling, deadline, proof):
     seconds["enumerate"] = time.perf_counter() - clock
     clock = time.perf_counter()
     lp_deadline = clock + _LP_SHARE * (deadline - clock)
-    dual, master = _column_generation(faces, _tiling(ps, faces, best), lp_deadline, proof)
+    start = _tiling(ps, faces, best)
+    dual, master = _lp_bound(faces, start, lp_deadline, proof)
     seconds["lp"] = time.perf_counter() - clock
     bound = min(ceiling, dual.value)
     basis = "counting-bound" if bound == ceiling else "exact-dual-bound"
-    proof["method"] = "LP bound by column generation, then restricted MILPs by reduced cost"
+    proof["method"] = "LP bound over every face, then restricted MILPs by reduced cost"
     clock = time.perf_counter()
-    best, bound, tiling, basis = _search(faces, dual, master, best, bound, basis, deadline, proof)
+    answer = (best, start)
+    best, bound, tiling, basis = _search(faces, dual, master, answer, bound, basis, deadline, proof)
     seconds["search"] = time.perf_counter() - clock
     return best, bound, tiling, basis, (faces, dual)
 
@@ -555,11 +560,12 @@ def _tiling(ps: PointSet, faces: _Faces, quads: np.ndarray) -> np.ndarray:
     return faces.columns_of(ps.inverse[mesh.quads], ps.inverse[mesh.triangles])
 
 
-def _search(faces, dual, master, best, bound, basis, deadline, proof):
+def _search(faces, dual, master, answer, bound, basis, deadline, proof):
     """Targets T = bound, bound - 1, ... over the faces whose reduced-cost loss
     fits in B - T (a larger target infeasible: the bound drops, by HiGHS's
-    verdict); when those are too many, the master's faces as a MILP instead
-    (a better answer, no bound)."""
+    verdict); when those are too many, region searches from the `answer`
+    (its quads and tiling columns) instead (a better answer, no bound)."""
+    best, start = answer
     total, scale, reduced = dual.total, dual.scale, dual.reduced
     stages = proof["stages"] = []
     target, tiling = bound, None
@@ -568,12 +574,12 @@ def _search(faces, dual, master, best, bound, basis, deadline, proof):
         keep = np.flatnonzero(reduced >= -slack)
         forced = reduced[keep] > slack
         if len(keep) > _SEARCH_COLUMNS:
-            goal = len(best) + 1
-            stage = {"target": f">={goal}", "columns": len(master), "over": "master"}
+            stage = {"target": f">={len(best) + 1}", "over": "regions"}
             stages.append(stage)
-            found, _, nodes = _best_milp(faces, master, np.zeros(len(master), bool), goal, deadline)
-            stage.update(outcome="found" if found is not None else "time", nodes=nodes)
-            outcome = "master"
+            found = _regions(faces, start, bound, deadline, stage)
+            if faces.gain[found].sum() <= len(best):
+                found = None
+            outcome = "regions"
         else:
             stage = {"target": target, "columns": len(keep), "forced": int(forced.sum())}
             stages.append(stage)
@@ -596,8 +602,6 @@ def _search(faces, dual, master, best, bound, basis, deadline, proof):
         if found is not None:
             best = faces.quads[found[found >= len(faces.triangles)] - len(faces.triangles)]
             tiling = faces.triangles[found[found < len(faces.triangles)]]
-            if outcome == "master":
-                continue  # better, not yet proven: try the next goal
             break
         if outcome != "infeasible":
             break
@@ -605,6 +609,77 @@ def _search(faces, dual, master, best, bound, basis, deadline, proof):
         bound, basis = target, "milp"
     proof["nodes"] = sum(s["nodes"] for s in stages)
     return best, bound, tiling, basis
+
+
+def _regions(faces: _Faces, tiling: np.ndarray, bound: int, deadline: float, stage: dict):
+    """Region searches (large neighbourhoods) from a tiling (face columns):
+    the faces of the tiling with a vertex among the k points nearest a random
+    point are freed, and a MILP over every face on the freed faces' vertices
+    (the others fixed: their rows' right-hand sides drop) retiles the hole
+    with the most quads, from the hole's own tiling; k grows by a quarter
+    after a MILP proven within its few seconds and shrinks after one that was
+    not.  Until `deadline`, or the tiling has `bound` quads.  Returns the best
+    tiling's columns (each accepted one checked in integers); `stage` gets
+    the regions tried and the quads gained."""
+    rng = np.random.default_rng(0)
+    n = faces.n
+    corners = np.full((faces.count, 4), n, dtype=np.int64)  # n pads a triangle
+    corners[: len(faces.triangles), :3] = faces.triangles
+    corners[len(faces.triangles) :] = faces.quads
+    floats = faces.floats
+    tiling = np.asarray(tiling, dtype=np.int64)
+    k, tried, gained = 12, 0, 0
+    while time.perf_counter() < deadline - 0.5 and faces.gain[tiling].sum() < bound:
+        centre = floats[rng.integers(n)]
+        near = np.argsort(((floats - centre) ** 2).sum(axis=1))[: min(k, n)]
+        marked = np.zeros(n + 1, dtype=bool)
+        marked[near] = True
+        freed = marked[corners[tiling]].any(axis=1)
+        hole = np.zeros(n + 1, dtype=bool)
+        hole[corners[tiling[freed]].ravel()] = True
+        hole[n] = True
+        columns = np.flatnonzero(hole[corners].all(axis=1))
+        seconds = min(2.0, deadline - time.perf_counter())
+        found, proven = _retile(faces, tiling[~freed], tiling[freed], columns, seconds)
+        tried += 1
+        if found is not None:
+            gained += int(faces.gain[found].sum() - faces.gain[tiling[freed]].sum())
+            tiling = np.concatenate([tiling[~freed], found])
+        k = min(int(k * 1.25) + 1, n) if proven else max(int(k / 1.25), 8)
+    stage.update(regions=tried, gained=gained, outcome="found" if gained else "time", nodes=0)
+    return tiling
+
+
+def _retile(faces: _Faces, fixed: np.ndarray, hole: np.ndarray, columns: np.ndarray, seconds):
+    """The most quads tiling the `hole` (face columns) with the faces `columns`,
+    the `fixed` faces kept, within `seconds`: (the new hole faces or None if
+    not better, whether HiGHS proved its answer optimal)."""
+    kept = np.zeros(faces.count, dtype=np.int64)
+    kept[fixed] = 1
+    rhs = faces.b - faces.A @ kept  # what the hole's faces must meet, exactly
+    matrix = faces.A[:, columns]
+    rows = np.flatnonzero(np.diff(matrix.tocsr().indptr))
+    if np.any(np.delete(rhs, rows)):
+        raise CertificationError("internal error: the fixed faces do not tile the rest")
+    # presolve off: 0.05 s instead of 1.7 s on a 1,300-face hole of 60 points
+    options = {"mip_heuristic_run_feasibility_jump": False, "presolve": "off"}
+    model = Model(maximize=True, time_limit=seconds, **options)
+    model.add_rows(rhs[rows].astype(np.float64), rhs[rows].astype(np.float64))
+    count = len(columns)
+    model.add_columns(
+        faces.gain[columns], np.zeros(count), np.ones(count), matrix[rows], integer=True
+    )
+    model.set_start(np.isin(columns, hole).astype(np.float64))
+    solution = model.solve()
+    proven = solution.status == "optimal"
+    if not solution.feasible or solution.objective < faces.gain[hole].sum() + 0.5:
+        return None, proven
+    chosen = columns[solution.values > 0.5]
+    picked = np.zeros(faces.count, dtype=np.int64)
+    picked[chosen] = 1
+    if not np.array_equal(faces.A @ picked, rhs):  # integral rows met exactly
+        return None, proven
+    return chosen, proven
 
 
 def _sorted_keys(rows: np.ndarray, n: int) -> np.ndarray:
