@@ -203,7 +203,8 @@ def _by_windows(work, found, graph, solver, ceiling, seed, deadline, executor, p
     chosen = make_result(
         graph, vertices, solver=solver.name, status=status, bound=ceiling, seconds=seconds
     )
-    return chosen, stats
+    sizes = {k: None if v is None else int(v.size) for k, v in starts.items()}
+    return replace(chosen, log={"start": sizes, "windows": solver.windows}), stats
 
 
 def _choose(work, found, graph, solver, mis, summary, limits, seed, executor, progress):

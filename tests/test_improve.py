@@ -48,6 +48,10 @@ def test_never_fewer_than_the_default_run(family, n, seed, mis):
     assert [q for _, q in stage.trace] == sorted(q for _, q in stage.trace)
 
 
+def stage_start(result) -> int:
+    return result.stats.improve.start
+
+
 def test_untiled_graphs_above_the_whole_graph_limit_improve_by_windows(monkeypatch):
     points = pointsets.random_uniform(300, seed=2)
     default = quadrangulate(points, iterations=4, seed=3)
@@ -58,7 +62,9 @@ def test_untiled_graphs_above_the_whole_graph_limit_improve_by_windows(monkeypat
     assert better.stats.improve.start >= len(default.quads)  # the largest start
     assert better.stats.improve.gained == len(better.quads) - better.stats.improve.start
     assert better.certificate().valid
-    assert "improve" in better.stats.to_json()
+    assert "improve" in better.stats.to_json()  # --json says what ran: stage and starts
+    assert better.stats.mis_detail["windows"] == "exact"
+    assert max(v or 0 for v in better.stats.mis_detail["start"].values()) == stage_start(better)
     monkeypatch.setattr(improvement, "WHOLE_GRAPH_MAX", 10**9)
     whole = quadrangulate(points, iterations=4, seed=3, mis="exact", time_limit=5)
     assert whole.stats.improve is None  # the whole-graph solver fits
