@@ -49,7 +49,7 @@ U = min(floor(B), floor(q)).  The search then tries the targets T = U, U - 1,
 reduced cost loss fits in B - T (and keeps every face whose positive reduced
 cost exceeds it), so a small restricted MILP either finds one (optimal: no
 larger target was feasible) or proves none exists; when those faces are too
-many, the master's faces as a MILP look for better answers instead.  The
+many, region searches (:func:`_regions`) look for better answers instead.  The
 answer is never smaller than the start (the default pipeline's answer or a
 better heuristic one, completed to a mesh whose leftover triangles are
 paired), and every answer is certified with :func:`exactquads.certify` and,
@@ -90,7 +90,9 @@ closed by the LP bound 90.5 (323 s before the exact start was added).  At
 the paper's sizes (``bench_proofs.py --table1``, 600 s a set, 2 cores shared
 with other jobs): Blocks 255 (500,000 faces) 246 proven, PDLP's bound
 246.0000015 after 195 s, 268 s in all; BlocksFilled 280 271 proven (bound
-271.5003, 388 s).
+271.5003, 388 s); Graph 380 365 of at most 367 (bound 367.7; region searches
+357 -> 365); Random 700 seed 0 681 of at most 687 (PDLP not converged on
+2.6 million faces in 294 s; region searches 674 -> 681).
 
 Examples
 --------
@@ -143,7 +145,7 @@ _ENUMERATE_SHARE = 0.5
 #: Share of the time left that the bound's LP gets.
 _LP_SHARE = 0.6
 #: Faces up to which the LP is solved by interior point, beyond by PDLP.
-_MASTER_COLUMNS = 150_000
+_IPM_FACES = 150_000
 #: Seconds of one region search's MILP.
 _REGION_SECONDS = 1.0
 #: Kept faces beyond which the targets are not searched (their MILP is hopeless).
@@ -460,10 +462,10 @@ def _model(
     return model
 
 
-def _lp_bound(faces: _Faces, columns: np.ndarray, deadline: float, proof: dict):
+def _lp_bound(faces: _Faces, deadline: float, proof: dict) -> DualBound:
     """The exact bound of the tiling LP's duals over every face, until `deadline`.
 
-    Up to :data:`_MASTER_COLUMNS` faces, interior point without crossover
+    Up to :data:`_IPM_FACES` faces, interior point without crossover
     (near-optimal, well-centred duals are enough); above, PDLP (HiGHS's
     first-order primal-dual method, its presolve off: with it on, a
     time-limited run's duals were far off).  Column generation from the
@@ -474,12 +476,9 @@ def _lp_bound(faces: _Faces, columns: np.ndarray, deadline: float, proof: dict):
     iterates on all 500,000 faces give a bound within 0.3 of the LP optimum in
     60 s.  The duals, whatever their accuracy, give the bound with the count
     row's dual chosen best for them (weak duality holds for any duals),
-    never worse than the counting bound.  Returns the
-    :class:`~exactquads.mis.bound.DualBound` and the master for the search:
-    every face, or the start's tiling (`columns`) and the faces PDLP's
-    solution uses (value above 1e-3).
+    never worse than the counting bound.
     """
-    large = faces.count > _MASTER_COLUMNS
+    large = faces.count > _IPM_FACES
     options = {"solver": "pdlp", "presolve": "off"} if large else {"solver": "ipm"}
     model = _model(faces, deadline, np.arange(faces.count), run_crossover="off", **options)
     solution = model.solve()
@@ -488,18 +487,12 @@ def _lp_bound(faces: _Faces, columns: np.ndarray, deadline: float, proof: dict):
         dual = _bound(faces, solution.duals)
         if dual.total * best.scale < best.total * dual.scale:
             best = dual
-    inside = np.ones(faces.count, dtype=bool)
-    if large:
-        inside[:] = False
-        inside[columns] = True
-        if solution.values is not None and len(solution.values) == faces.count:
-            inside |= solution.values > 1e-3
     proof["lp"] = {
         "solver": options["solver"], "status": solution.status,
         "value": solution.objective if math.isfinite(solution.objective) else None,
-        "columns": int(inside.sum()), "bound": best.total / best.scale,
+        "bound": best.total / best.scale,
     }  # fmt: skip
-    return best, np.flatnonzero(inside)
+    return best
 
 
 def _counting(faces: _Faces) -> DualBound:
@@ -541,14 +534,14 @@ def _prove(ps, boundary, best, ceiling, deadline, proof):
     clock = time.perf_counter()
     lp_deadline = clock + _LP_SHARE * (deadline - clock)
     start = _tiling(ps, faces, best)
-    dual, master = _lp_bound(faces, start, lp_deadline, proof)
+    dual = _lp_bound(faces, lp_deadline, proof)
     seconds["lp"] = time.perf_counter() - clock
     bound = min(ceiling, dual.value)
     basis = "counting-bound" if bound == ceiling else "exact-dual-bound"
     proof["method"] = "LP bound over every face, then restricted MILPs by reduced cost"
     clock = time.perf_counter()
     answer = (best, start)
-    best, bound, tiling, basis = _search(faces, dual, master, answer, bound, basis, deadline, proof)
+    best, bound, tiling, basis = _search(faces, dual, answer, bound, basis, deadline, proof)
     seconds["search"] = time.perf_counter() - clock
     return best, bound, tiling, basis, (faces, dual)
 
@@ -562,7 +555,7 @@ def _tiling(ps: PointSet, faces: _Faces, quads: np.ndarray) -> np.ndarray:
     return faces.columns_of(ps.inverse[mesh.quads], ps.inverse[mesh.triangles])
 
 
-def _search(faces, dual, master, answer, bound, basis, deadline, proof):
+def _search(faces, dual, answer, bound, basis, deadline, proof):
     """Targets T = bound, bound - 1, ... over the faces whose reduced-cost loss
     fits in B - T (a larger target infeasible: the bound drops, by HiGHS's
     verdict); when those are too many, region searches from the `answer`

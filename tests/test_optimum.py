@@ -225,7 +225,7 @@ def test_fewer_than_four_distinct_points_are_refused_as_by_quadrangulate(points)
 def test_the_first_order_lp_equals_brute_force(points):
     # PDLP's duals (the path of large formulations) and a master of the faces it uses
     with pytest.MonkeyPatch.context() as patch:
-        patch.setattr(optimum, "_MASTER_COLUMNS", 0)
+        patch.setattr(optimum, "_IPM_FACES", 0)
         _check_against_brute_force(points, start=np.zeros((0, 4), dtype=np.int64))
 
 
