@@ -11,6 +11,7 @@ Examples
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Callable
 from concurrent.futures import Executor, ThreadPoolExecutor
@@ -20,10 +21,12 @@ from typing import Any
 import numpy as np
 
 from exactquads import _validate as check
+from exactquads import improve as improvement
 from exactquads import mis as mis_solvers
 from exactquads.geometry.points import as_point_set
 from exactquads.geometry.predicates import caller_rows
 from exactquads.mis import solver_record, time_budget
+from exactquads.mis.result import make_result
 from exactquads.pairing import maximum_matching
 from exactquads.quads.budget import within_edge_budget
 from exactquads.quads.candidates import (
@@ -44,6 +47,18 @@ from exactquads.seeds import Seed, integer_seed
 __all__ = ["check_methods", "untiled_quadrangulate"]
 
 _MATCHING_MAX_TRIANGLES = 6000  # networkx matching above this is slow (minutes at 2e4)
+#: networkx's matching takes about this many seconds per squared triangle (4,000
+#: triangles: 22 s on one shared core); under a deadline it runs only if it fits
+#: a quarter of the time left, else the greedy matching stands in
+_MATCHING_SECONDS = 1.5e-6
+#: Seconds per graph vertex a whole-graph solver needs before it gains anything:
+#: "local" its setup (starts, cliques: 28,680 vertices 6.5 s on one shared core),
+#: "exact" also its LP bound (the same graph: not solved in 14 s). Under a
+#: whole-call limit a graph that would need over half the time left improves by
+#: windows instead
+_SETUP_SECONDS_PER_VERTEX = {"local": 2e-4, "exact": 1e-3}
+#: Seconds per point kept back from a whole-call limit for the certificate
+_CERTIFY_SECONDS_PER_POINT = 5e-5
 _LAYERS = (5, 20, 40)  # liftings per exact subproblem, before the full graph
 
 
@@ -65,22 +80,35 @@ def _rows_in(quads: np.ndarray, targets: np.ndarray, n: int) -> np.ndarray:
     return rows
 
 
-def _pairing_start(found, n: int, graph: mis_solvers.Graph, seed: int | None):
+def _pairing_start(
+    found, n: int, graph: mis_solvers.Graph, seed: int | None, matching: bool = True
+):
     """The pairing baseline's quads as graph vertices: an independent set (or None).
 
-    A maximum matching of the Delaunay pairs (networkx) when the triangulation is
-    small enough, else the min-degree greedy set of the pairs' subgraph (a greedy
-    matching: 97.2-97.4% of the maximum at 1e4 points, in well under a second).
+    A maximum matching of the Delaunay pairs (networkx) when asked (`matching`)
+    and the triangulation is small enough, else the min-degree greedy set of the
+    pairs' subgraph (a greedy matching: 97.2-97.4% of the maximum at 1e4 points,
+    in well under a second).
     """
     pairing = getattr(found, "pairing", None)
     if pairing is None or len(pairing.pairs) == 0:
         return None
     rows = _rows_in(found.quads, pairing.quads, n)
-    if len(pairing.triangles) <= _MATCHING_MAX_TRIANGLES:
+    if matching and len(pairing.triangles) <= _MATCHING_MAX_TRIANGLES:
         chosen = rows[maximum_matching(pairing.pairs, len(pairing.triangles), seed)]
         return np.unique(chosen[chosen >= 0])
     members = np.unique(rows[rows >= 0])
     return members[mis_solvers.greedy(graph.subgraph(members)).vertices]
+
+
+def _matching_fits(found, deadline: float | None) -> bool:
+    """Does the maximum matching fit a quarter of the time left before a
+    ``time.perf_counter()`` `deadline` (None: always)?"""
+    pairing = getattr(found, "pairing", None)
+    if deadline is None or pairing is None:
+        return True
+    seconds = _MATCHING_SECONDS * len(pairing.triangles) ** 2
+    return seconds <= 0.25 * (deadline - time.perf_counter())
 
 
 def _tetra_start(found, graph: mis_solvers.Graph):
@@ -115,24 +143,29 @@ def _graph(work, quads: np.ndarray, *, threaded: bool) -> mis_solvers.Graph:
         return intersection_graph(work, quads, executor=threads)
 
 
-def _independent_set(work, found, graph, solver, mis, ceiling, time_limit, seed):
+def _independent_set(work, found, graph, solver, mis, ceiling, time_limit, seed, deadline):
     """mis.solve over the candidates' graph, with the pipeline's starts, cliques and layers.
 
     A solver whose limit is wall clock for the whole call gets its cliques within
     a share of it (its record's ``clique_share``); the others count building them
-    as setup (:mod:`exactquads.mis.portfolio`).
+    as setup (:mod:`exactquads.mis.portfolio`), except before a whole-call
+    `deadline` (``time.perf_counter()``), which everything meets.
     """
     clique_deadline = None
     if solver.clique_share is not None:
         clique_deadline = time.perf_counter() + solver.clique_share * time_budget(
             solver, time_limit
         )
+    if deadline is not None:
+        share = 0.25 if solver.clique_share is None else solver.clique_share
+        now = time.perf_counter()
+        clique_deadline = min(clique_deadline or math.inf, now + share * (deadline - now))
     n = work.n
     return mis_solvers.solve(
         graph,
         mis,
         starts=lambda: {
-            "pairing": _pairing_start(found, n, graph, seed),
+            "pairing": _pairing_start(found, n, graph, seed, _matching_fits(found, deadline)),
             "tetra": _tetra_start(found, graph),
         },
         cliques=lambda: diagonal_cliques(work, found.quads, graph, deadline=clique_deadline),
@@ -140,7 +173,62 @@ def _independent_set(work, found, graph, solver, mis, ceiling, time_limit, seed)
         time_limit=time_limit,
         upper_bound=ceiling,
         seed=seed,
+        deadline=deadline,
     )
+
+
+def _by_windows(work, found, graph, solver, ceiling, seed, deadline, executor, progress):
+    """The largest start (greedy, the pairing's, the default's) improved window by
+    window (:mod:`exactquads.improve`), for a graph too large for the whole-graph
+    solver: (MISResult, ImproveStats)."""
+    clock = time.perf_counter()
+    starts = {
+        "greedy": mis_solvers.greedy(graph).vertices,
+        "pairing": _pairing_start(found, work.n, graph, seed, matching=False),
+        "tetra": _tetra_start(found, graph),
+    }
+    start = max((v for v in starts.values() if v is not None), key=len)
+    layer = improvement.WINDOW_LIFTINGS
+    first = found.first_iteration
+    kept = found.quads if layer is None else found.quads[first < layer]
+    store = improvement.CandidateStore(work, [kept])
+    budget = improvement.Budget(solver.windows, deadline=deadline)
+    mapper = map if executor is None else executor.map
+    quads, stats, _ = improvement.improve(
+        work, found.quads[start], store, budget=budget, seed=seed, mapper=mapper, progress=progress
+    )
+    vertices = _rows_in(found.quads, quads, work.n)
+    status = "optimal" if vertices.size >= ceiling else "feasible"
+    seconds = time.perf_counter() - clock
+    chosen = make_result(
+        graph, vertices, solver=solver.name, status=status, bound=ceiling, seconds=seconds
+    )
+    sizes = {k: None if v is None else int(v.size) for k, v in starts.items()}
+    return replace(chosen, log={"start": sizes, "windows": solver.windows}), stats
+
+
+def _choose(work, found, graph, solver, mis, summary, limits, seed, executor, progress):
+    """The independent set, on the whole graph or by windows where that does not fit:
+    (MISResult, ImproveStats or None); `limits` are the caller's time limit and the
+    whole call's deadline on the perf_counter and time.time clocks."""
+    time_limit, whole, wall = limits
+    ceiling = summary.ceiling
+    if solver.windows is not None and not _whole_graph_fits(graph, solver.windows, whole):
+        return _by_windows(work, found, graph, solver, ceiling, seed, wall, executor, progress)
+    chosen = _independent_set(work, found, graph, solver, mis, ceiling, time_limit, seed, whole)
+    return chosen, None
+
+
+def _whole_graph_fits(graph: mis_solvers.Graph, mode: str, deadline: float | None) -> bool:
+    """Does the whole-graph solver of a window `mode` fit: at most
+    :data:`exactquads.improve.WHOLE_GRAPH_MAX` vertices and, before a
+    ``time.perf_counter()`` `deadline`, its setup estimated within half the time left?"""
+    if graph.n > improvement.WHOLE_GRAPH_MAX:
+        return False
+    if deadline is None:
+        return True
+    needed = _SETUP_SECONDS_PER_VERTEX[mode] * graph.n
+    return needed <= 0.5 * (deadline - time.perf_counter())
 
 
 def check_methods(*, mis: Any, candidates: Any, heights: Any = "uniform") -> CandidateSource:
@@ -171,6 +259,10 @@ def untiled_quadrangulate(
     The method behind :func:`exactquads.quadrangulate` when it neither tiles nor
     takes a shortcut (:mod:`exactquads.routes`, whose docstring describes the
     parameters); ``time_limit`` is the solver's (None: its record's default budget).
+    A solver whose record names a window mode ("local", "exact") on a graph of
+    more than :data:`exactquads.improve.WHOLE_GRAPH_MAX` vertices improves the
+    greedy set window by window instead (``stats.improve``); its `time_limit`
+    then holds for the whole call (None: the stage's passes, no wall limit).
     """
     iterations = check.integer(iterations, "iterations", low=0, high=check.MAX_ITERATIONS)
     time_limit = check.seconds(time_limit)  # seeds are checked by exactquads.seeds
@@ -178,8 +270,14 @@ def untiled_quadrangulate(
     source = check_methods(mis=mis, candidates=candidates, heights=heights)
     seed = integer_seed(seed)
     timings: dict[str, float] = {}
-    clock = time.perf_counter()
+    clock, started = time.perf_counter(), time.time()
     points = as_point_set(points, duplicates=duplicates).require(4)
+    # a caller's limit holds for the whole call of a solver that can improve by
+    # windows (the certificate's time kept back): on both clocks
+    whole = wall = None
+    if time_limit is not None and solver.windows is not None:
+        wall = started + time_limit - _CERTIFY_SECONDS_PER_POINT * points.n
+        whole = clock + (wall - started)
     summary = hull_summary(points)
     timings["input"] = time.perf_counter() - clock
 
@@ -203,7 +301,10 @@ def untiled_quadrangulate(
     timings["graph"] = time.perf_counter() - clock
 
     clock = time.perf_counter()
-    chosen = _independent_set(work, found, graph, solver, mis, summary.ceiling, time_limit, seed)
+    limits = (time_limit, whole, wall)
+    chosen, improved = _choose(
+        work, found, graph, solver, mis, summary, limits, seed, executor, progress
+    )
     timings["mis"] = time.perf_counter() - clock
 
     quads = caller_rows(points, found.quads[chosen.vertices])
@@ -240,6 +341,7 @@ def untiled_quadrangulate(
             graph_edges=graph.m,
             edge_budget=capped or None,
             mis_detail=chosen.log,
+            improve=improved,
             per_iteration=found.per_iteration,
             timings=timings,
         ),

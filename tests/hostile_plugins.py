@@ -190,3 +190,48 @@ def law_vandal(xy, c, rng):
     """Tries to move the points CGAL sees in place."""
     xy *= 2
     return c * rng.random(len(xy))
+
+
+class _Treacherous:
+    """A value that fails when it is read: iterating or converting it raises."""
+
+    def __iter__(self):
+        raise Boom("cannot iterate me")
+
+    def __array__(self, *args, **kwargs):
+        raise Boom("cannot convert me")
+
+    def __len__(self):
+        return 3
+
+    def __repr__(self):
+        raise Boom("cannot print me")
+
+
+def solver_treacherous(problem):
+    return _Treacherous()
+
+
+def source_treacherous(ps, lifting):
+    return _Treacherous()
+
+
+def law_treacherous(xy, c, rng):
+    return _Treacherous()
+
+
+# ---------------------------------------------------------------- honest delegates
+
+
+def source_delegate(ps, lifting):
+    """The library's "both" source, through the plugin door (a re-checked CandidateResult)."""
+    from exactquads.quads.candidates import candidate_quads
+
+    return candidate_quads(ps, candidates="both", lifting=lifting)
+
+
+def law_delegate(xy, c, rng):
+    """The library's uniform law, through the plugin door."""
+    from exactquads.quads.lifting import uniform_heights
+
+    return uniform_heights(xy, c, rng)

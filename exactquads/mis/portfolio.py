@@ -105,6 +105,9 @@ class Problem:
     started
         ``time.perf_counter()`` when :func:`solve` was called: a solver whose time
         limit is wall-clock for the whole call (``"exact"``) counts from here.
+    deadline
+        A ``time.perf_counter()`` by which the call returns, setup included (the
+        caller's whole-call limit), or None: the budgets alone.
     """
 
     graph: Graph
@@ -117,6 +120,11 @@ class Problem:
     _cliques: Any = field(default=None, repr=False)
     started: float = field(default_factory=time.perf_counter)
     _resolved: list = field(default_factory=list, repr=False)
+    deadline: float | None = None
+
+    def ends(self, deadline: float) -> float:
+        """`deadline`, or the caller's when that is earlier."""
+        return deadline if self.deadline is None else min(deadline, self.deadline)
 
     def cliques(self) -> Any:
         """The caller's cliques (computed on the first call if given as a function)."""
@@ -155,6 +163,12 @@ class SolverRecord:
     clique_share
         Share of its time limit the caller may spend building the clique rows it
         asks for (None: they are setup, not counted in its time).
+    windows
+        The mode of the improvement stage (:mod:`exactquads.improve`: "local" or
+        "exact") that stands for it where the whole graph does not fit its budget:
+        in tiled runs and on graphs above :data:`exactquads.improve.WHOLE_GRAPH_MAX`
+        vertices, the greedy answer improved window by window (None: it runs on
+        the whole graph only).
     """
 
     name: str
@@ -164,6 +178,7 @@ class SolverRecord:
     proves: bool = False
     tiles: bool = False
     clique_share: float | None = None
+    windows: str | None = None
 
 
 #: Registered solvers by name (a live registry: the CLI and the pipeline read it).
@@ -179,11 +194,16 @@ def register_solver(
     proves: bool = False,
     tiles: bool = False,
     clique_share: float | None = None,
+    windows: str | None = None,
 ) -> None:
     """Make ``function`` available as ``solve(graph, name)`` (and ``quadrangulate(mis=name)``).
 
-    ``function(problem)`` gets a :class:`Problem` and returns an :class:`MISResult`
-    or the vertices of an independent set; either is checked independent. The
+    ``function(problem)`` gets a :class:`Problem` (read-only) and returns an
+    :class:`MISResult` or the vertices of an independent set, checked at the
+    plugin boundary (:mod:`exactquads.plugins`: anything else, or an exception,
+    is an InputError naming it); its ``"optimal"`` or bound is its claim
+    (``log["claim"]``), the result optimal only when the set reaches the
+    caller's ``upper_bound``, whatever ``proves`` says. The
     keywords are the fields of its :class:`SolverRecord` (see :func:`solver_record`); with
     ``warm_start=False`` it gets no start (and no early stop at ``upper_bound``).
     Registering an existing name replaces it.
@@ -202,7 +222,14 @@ def register_solver(
         proves=bool(proves),
         tiles=bool(tiles),
         clique_share=clique_share,
+        windows=_window_mode(windows),
     )
+
+
+def _window_mode(windows: Any) -> str | None:
+    if windows not in (None, "local", "exact"):
+        raise InputError(f"windows must be None, 'local' or 'exact', got {windows!r}")
+    return windows
 
 
 def solver_record(solver: str | Solver | SolverRecord) -> SolverRecord:
@@ -246,6 +273,7 @@ def solve(
     time_limit: float | None = None,
     upper_bound: int | None = None,
     seed: int | None = None,
+    deadline: float | None = None,
 ) -> MISResult:
     """A large independent set of ``graph`` by the named solver, warm-started.
 
@@ -275,6 +303,9 @@ def solve(
         it caps the reported bound, and a set of that size is ``"optimal"``.
     seed
         Seed of the solver's random choices (the greedy start breaks ties by index).
+    deadline
+        A ``time.perf_counter()`` by which the search ends, setup (cliques, layers)
+        included: a limit for the whole call, which the budgets then never pass.
 
     Returns
     -------
@@ -320,7 +351,7 @@ def solve(
         clock = time.perf_counter()
     budget = time_budget(record, time_limit)
     problem = Problem(
-        graph, start, subsets, budget, upper_bound, seed, log, cliques, started=started
+        graph, start, subsets, budget, upper_bound, seed, log, cliques, started, deadline=deadline
     )
     plugin = _plugin(record)
     answer = plugin.call(record.function, problem)
@@ -351,53 +382,52 @@ def _plugin_answer(plugin: Plugin, answer: Any, graph: Graph) -> tuple[np.ndarra
     """The sorted vertices a plugin solver returned, checked an independent set
     of `graph`, and its claim (``{"status", "bound"}`` when it reported
     ``"optimal"`` or a bound, else None): never taken as proven here."""
-    claim = None
-    vertices = answer
-    if isinstance(answer, MISResult):
-        vertices = answer.vertices
-        if answer.status not in ("optimal", "feasible"):
-            raise plugin.returned(answer, _VERTICES, f"status {answer.status!r}")
-        bound = answer.bound
-        if bound is not None and (
-            isinstance(bound, bool) or not isinstance(bound, (int, np.integer))
-        ):
-            raise plugin.returned(answer, _VERTICES, f"bound {bound!r} is not an integer")
-        if answer.status == "optimal" or bound is not None:
-            claim = {"status": answer.status, "bound": None if bound is None else int(bound)}
-    chosen = _vertices(plugin, answer, vertices, graph)
-    if isinstance(answer, MISResult) and answer.size != chosen.size:
-        raise plugin.returned(answer, _VERTICES, f"size {answer.size} of {chosen.size} vertices")
-    if claim and claim["bound"] is not None and claim["bound"] < chosen.size:
-        raise plugin.returned(answer, _VERTICES, f"bound {claim['bound']} below its own set")
+    if answer is None or isinstance(answer, (str, bytes)):
+        raise plugin.returned(answer, _VERTICES)
+    with plugin.checking(answer, _VERTICES):  # an InputError below names what is wrong
+        claim = _claim(answer) if isinstance(answer, MISResult) else None
+        chosen = _vertices(answer.vertices if isinstance(answer, MISResult) else answer, graph)
+        if isinstance(answer, MISResult) and answer.size != chosen.size:
+            raise InputError(f"size {answer.size} of {chosen.size} vertices")
+        if claim and claim["bound"] is not None and claim["bound"] < chosen.size:
+            raise InputError(f"bound {claim['bound']} below its own set")
     return chosen, claim
 
 
-def _vertices(plugin: Plugin, answer: Any, vertices: Any, graph: Graph) -> np.ndarray:
-    """`vertices` (part of `answer`) as sorted int64, or the InputError naming why not."""
+def _claim(answer: MISResult) -> dict | None:
+    """What a plugin's MISResult claims beyond its set (None: nothing)."""
+    if answer.status not in ("optimal", "feasible"):
+        raise InputError(f"status {answer.status!r}")
+    bound = answer.bound
+    if bound is not None and (isinstance(bound, bool) or not isinstance(bound, (int, np.integer))):
+        raise InputError(f"bound {bound!r} is not an integer")
+    if answer.status == "optimal" or bound is not None:
+        return {"status": answer.status, "bound": None if bound is None else int(bound)}
+    return None
+
+
+def _vertices(vertices: Any, graph: Graph) -> np.ndarray:
+    """A plugin's `vertices` as sorted int64, or the InputError naming why not."""
     if vertices is None or isinstance(vertices, (str, bytes)) or np.ndim(vertices) == 0:
-        raise plugin.returned(answer, _VERTICES)
-    try:
-        array = np.asarray(vertices if isinstance(vertices, np.ndarray) else list(vertices))
-    except (TypeError, ValueError) as error:
-        raise plugin.returned(answer, _VERTICES, str(error)) from None
+        raise InputError("not a sequence of vertices")
+    array = np.asarray(vertices if isinstance(vertices, np.ndarray) else list(vertices))
     if array.ndim != 1:
-        raise plugin.returned(answer, _VERTICES, f"shape {array.shape}")
+        raise InputError(f"shape {array.shape}")
     if array.size == 0:
         return np.zeros(0, dtype=np.int64)
     if array.dtype.kind not in "iu":
-        raise plugin.returned(answer, _VERTICES, f"dtype {array.dtype}")
+        raise InputError(f"dtype {array.dtype}")
     array = array.astype(np.int64)
     outside = np.flatnonzero((array < 0) | (array >= graph.n))
     if outside.size:
-        detail = f"vertex {int(array[outside[0]])} of a graph on 0..{graph.n - 1}"
-        raise plugin.returned(answer, _VERTICES, detail)
+        raise InputError(f"vertex {int(array[outside[0]])} of a graph on 0..{graph.n - 1}")
     chosen = np.sort(array)
     repeated = np.flatnonzero(chosen[1:] == chosen[:-1])
     if repeated.size:
-        raise plugin.returned(answer, _VERTICES, f"vertex {int(chosen[repeated[0]])} twice")
+        raise InputError(f"vertex {int(chosen[repeated[0]])} twice")
     edge = edge_inside(graph, chosen)
     if edge is not None:
-        raise plugin.returned(answer, _VERTICES, "vertices {} and {} are adjacent".format(*edge))
+        raise InputError("vertices {} and {} are adjacent".format(*edge))
     return chosen
 
 
@@ -432,9 +462,9 @@ def _local(problem: Problem) -> MISResult:
     if problem.layers and 0 < graph.n <= _LOCAL_EXACT_MAX:
         cliques = problem.cliques()
         deadline += time.perf_counter() - clock  # building cliques is setup, not search
-        sub_deadline = time.perf_counter() + _LOCAL_EXACT_SHARE * budget
+        sub_deadline = problem.ends(time.perf_counter() + _LOCAL_EXACT_SHARE * budget)
         start = _layered(problem, cliques, sub_deadline)
-    remaining = max(deadline - time.perf_counter(), 0.0)
+    remaining = max(problem.ends(deadline) - time.perf_counter(), 0.0)
     result = local_search(
         graph, start=start, time_limit=remaining, seed=problem.seed, upper_bound=problem.upper_bound
     )
@@ -449,7 +479,7 @@ def _exact(problem: Problem) -> MISResult:
     random points the 20-lifting layer took 15 s and, on half of the sets, ended
     unproven below its start; the region search does more with that time."""
     graph = problem.graph
-    deadline = problem.started + problem.time_limit
+    deadline = problem.ends(problem.started + problem.time_limit)
     cliques = problem.cliques()
 
     def refine(start: np.ndarray, bound: int, until: float) -> np.ndarray:
@@ -553,7 +583,9 @@ def _layered(problem: Problem, cliques: Any, deadline: float) -> np.ndarray | No
 
 
 register_solver("greedy", own(_greedy), warm_start=False, tiles=True)
-register_solver("local", own(_local), time_limit=10.0)
+register_solver("local", own(_local), time_limit=10.0, windows="local")
 # "exact"'s limit is wall clock for the whole call of solve, so the cliques it asks
-# for get a share of it; "local" counts building them as setup
-register_solver("exact", own(_exact), time_limit=60.0, proves=True, clique_share=0.25)
+# for get a share of it; "local" counts building them as setup (but for a caller's deadline)
+register_solver(
+    "exact", own(_exact), time_limit=60.0, proves=True, clique_share=0.25, windows="exact"
+)
