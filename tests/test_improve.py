@@ -48,6 +48,10 @@ def test_never_fewer_than_the_default_run(family, n, seed, mis):
     assert [q for _, q in stage.trace] == sorted(q for _, q in stage.trace)
 
 
+def stage_start(result) -> int:
+    return result.stats.improve.start
+
+
 def test_untiled_graphs_above_the_whole_graph_limit_improve_by_windows(monkeypatch):
     points = pointsets.random_uniform(300, seed=2)
     default = quadrangulate(points, iterations=4, seed=3)
@@ -58,7 +62,9 @@ def test_untiled_graphs_above_the_whole_graph_limit_improve_by_windows(monkeypat
     assert better.stats.improve.start >= len(default.quads)  # the largest start
     assert better.stats.improve.gained == len(better.quads) - better.stats.improve.start
     assert better.certificate().valid
-    assert "improve" in better.stats.to_json()
+    assert "improve" in better.stats.to_json()  # --json says what ran: stage and starts
+    assert better.stats.mis_detail["windows"] == "exact"
+    assert max(v or 0 for v in better.stats.mis_detail["start"].values()) == stage_start(better)
     monkeypatch.setattr(improvement, "WHOLE_GRAPH_MAX", 10**9)
     whole = quadrangulate(points, iterations=4, seed=3, mis="exact", time_limit=5)
     assert whole.stats.improve is None  # the whole-graph solver fits
@@ -115,6 +121,18 @@ def test_same_quads_serial_process_pool_and_dask():
     assert np.array_equal(serial.quads, on_dask.quads)
     other = tiled_quadrangulate(points, **(options | {"seed": 6}))
     assert not np.array_equal(serial.quads, other.quads)
+
+
+def test_untiled_windows_give_the_same_quads_serial_and_on_a_pool(monkeypatch):
+    monkeypatch.setattr(improvement, "WHOLE_GRAPH_MAX", 0)  # read in this process only
+    points = pointsets.random_uniform(700, seed=7)
+    options = {"iterations": 6, "seed": 2, "mis": "local", "candidates": "both", "tile_size": 0}
+    serial = quadrangulate(points, **options)
+    assert serial.stats.improve is not None and serial.stats.improve.solved > 0
+    with ProcessPoolExecutor(2) as pool:
+        pooled = quadrangulate(points, executor=pool, **options)
+    assert np.array_equal(serial.quads, pooled.quads)
+    assert serial.certificate().valid
 
 
 def _within(wall: float, limit: float) -> bool:
