@@ -146,6 +146,11 @@ _ENUMERATE_SHARE = 0.5
 _LP_SHARE = 0.6
 #: Faces up to which the LP is solved by interior point, beyond by PDLP.
 _IPM_FACES = 150_000
+#: Seconds per nonzero of PDLP's set-up and the bound's evaluation, which
+#: its time limit does not stop: a 10 s limit took 19 s and the bound 2.3 s
+#: more on 700 uniform points (12 million nonzeros); the LP is not started
+#: when its share is below three times this.
+_PDLP_SETUP = 1.5e-6
 #: Seconds of one region search's MILP.
 _REGION_SECONDS = 1.0
 #: Kept faces beyond which the targets are not searched (their MILP is hopeless).
@@ -480,9 +485,15 @@ def _lp_bound(faces: _Faces, deadline: float, proof: dict) -> DualBound:
     """
     large = faces.count > _IPM_FACES
     options = {"solver": "pdlp", "presolve": "off"} if large else {"solver": "ipm"}
-    model = _model(faces, deadline, np.arange(faces.count), run_crossover="off", **options)
-    solution = model.solve()
     best = _counting(faces)
+    overhead = _PDLP_SETUP * faces.A.nnz if large else 0.0
+    if deadline - time.perf_counter() < 3 * overhead:  # too short to help: not started
+        proof["lp"] = {"solver": options["solver"], "status": "skipped", "value": None}
+        proof["lp"]["bound"] = best.total / best.scale
+        return best
+    columns = np.arange(faces.count)
+    model = _model(faces, deadline - overhead, columns, run_crossover="off", **options)
+    solution = model.solve()
     if solution.duals is not None:
         dual = _bound(faces, solution.duals)
         if dual.total * best.scale < best.total * dual.scale:
