@@ -191,6 +191,16 @@ def plot(report: dict, path: Path, against: str = "liftings") -> None:
     figure.tight_layout()
     figure.savefig(path, dpi=75)
     plt.close(figure)
+    _to_palette(path)
+
+
+def _to_palette(path: Path) -> None:
+    """Rewrite a PNG with a 256-colour palette (a third of the bytes; docs/ stays small)."""
+    from PIL import Image
+
+    with Image.open(path) as image:
+        small = image.convert("RGB").quantize(256)
+    small.save(path, optimize=True)
 
 
 def _panel(axis, name: str, laws: dict, against: str) -> None:
