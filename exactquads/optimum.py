@@ -153,8 +153,9 @@ _IPM_FACES = 150_000
 _PDLP_SETUP = 1.5e-6
 #: Seconds of one region search's MILP.
 _REGION_SECONDS = 1.0
-#: Kept faces beyond which the targets are not searched (their MILP is hopeless).
-_SEARCH_COLUMNS = 400_000
+#: Kept faces beyond which the targets are not searched but regions (their MILP is
+#: hopeless: 0 nodes in 48 s with 268,000 faces on Blocks 255).
+_SEARCH_COLUMNS = 100_000
 #: Share of the remaining time a target stage gets before maximising instead.
 _TARGET_SHARE = 0.4
 
