@@ -244,7 +244,7 @@ def test_region_searches_from_a_bare_triangulation_of_60_points():
     proven = maximum_quadrangulation(points, time_limit=60)
     with pytest.MonkeyPatch.context() as patch:
         patch.setattr(optimum, "_SEARCH_COLUMNS", 0)
-        found = maximum_quadrangulation(points, start=np.zeros((0, 4)), time_limit=30)
+        found = maximum_quadrangulation(points, start=np.zeros((0, 4)), time_limit=10)
     assert proven.stats["status"] == "optimal" and certify(points, found.quads).valid
     stage = found.stats["proof"]["stages"][0]
     assert stage["over"] == "regions" and stage["regions"] > 0

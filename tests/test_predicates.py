@@ -37,7 +37,9 @@ from exactquads.testing.strategies import (
 )
 from tests import oracles
 
-EXAMPLES = int(__import__("os").environ.get("EQ_EXAMPLES", 2000))
+# 500 examples a property in the default run (under 10 minutes for the suite on 2
+# cores); EQ_EXAMPLES=5000 for a deeper search
+EXAMPLES = int(__import__("os").environ.get("EQ_EXAMPLES", 500))
 routes = st.sampled_from([1, 2, 3])
 seeds = st.integers(0, 2**32 - 1)
 
