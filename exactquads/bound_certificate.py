@@ -129,22 +129,18 @@ def bound_certificate(result: Any, duals: Any = None) -> dict[str, Any]:
         faces, dual = duals
         sides = np.flatnonzero(dual.duals[:-1])
         a, b = np.divmod(faces.sides[sides], faces.n)
-        positive = np.flatnonzero(dual.reduced > 0)
-        rows = [faces.triangles[k].tolist() for k in positive[positive < len(faces.triangles)]]
-        rows += [
-            faces.quads[k - len(faces.triangles)].tolist()
-            for k in positive[positive >= len(faces.triangles)]
-        ]
+        positive = np.flatnonzero(dual.reduced > 0)  # triangles' columns first, then quads'
+        t = len(faces.triangles)
+        rows = ps.original[faces.triangles[positive[positive < t]]].tolist()
+        rows += ps.original[faces.quads[positive[positive >= t] - t]].tolist()
         data.update(
             scale=int(dual.scale),
             count_dual=int(dual.duals[-1]),
-            side_duals=[
-                [int(ps.original[u]), int(ps.original[v]), int(y)]
-                for u, v, y in zip(a.tolist(), b.tolist(), dual.duals[sides].tolist(), strict=True)
-            ],
+            side_duals=np.column_stack(
+                [ps.original[a], ps.original[b], dual.duals[sides]]
+            ).tolist(),
             positive_faces=[
-                [*(int(ps.original[v]) for v in row), int(r)]
-                for row, r in zip(rows, dual.reduced[positive].tolist(), strict=True)
+                [*row, r] for row, r in zip(rows, dual.reduced[positive].tolist(), strict=True)
             ],
             total=int(dual.total),
         )

@@ -842,26 +842,36 @@ def certify(
         position[vertices] = np.arange(ps.n)
     _check_overlaps(ps, grid, qrows, qids, trows, tids, problems, position)
 
-    h = len(boundary)
-    collinear = len(vertices) < 3
-    q = None if collinear else ps.n - h / 2 - 1
-    rate = None if (q is None or q <= 0) else 100.0 * m / q
     mesh_valid = None
     if mesh:
-        _check_mesh(ps, vertices, qrows, trows, problems, collinear)
+        _check_mesh(ps, vertices, qrows, trows, problems, len(vertices) < 3)
         mesh_valid = not problems.any()
+    return _report(ps, vertices, boundary, m, problems, triangles=t, mesh_valid=mesh_valid)
+
+
+def _report(
+    ps: PointSet,
+    vertices: np.ndarray,
+    boundary: np.ndarray,
+    m: int,
+    problems: _Problems,
+    **mesh: Any,
+) -> CertificateReport:
+    """The report of `m` quad rows on S (its hull `vertices` and `boundary`) with
+    the `problems` found; `mesh`: the mesh mode's fields."""
+    h = len(boundary)
+    q = None if len(vertices) < 3 else ps.n - h / 2 - 1
     return CertificateReport(
         n=ps.n,
         n_input=ps.n_input,
         h=h,
         q=q,
         quads=m,
-        rate=rate,
+        rate=None if (q is None or q <= 0) else 100.0 * m / q,
         valid=not problems.quads_invalid,
         problems=problems.listed,
         counts=dict(problems.counts),
-        triangles=t,
-        mesh_valid=mesh_valid,
+        **mesh,
     )
 
 

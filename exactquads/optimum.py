@@ -690,7 +690,11 @@ def _retile(faces: _Faces, fixed: np.ndarray, hole: np.ndarray, columns: np.ndar
     chosen = columns[solution.values > 0.5]
     picked = np.zeros(faces.count, dtype=np.int64)
     picked[chosen] = 1
-    if not np.array_equal(faces.A @ picked, rhs):  # integral rows met exactly
+    # integral rows met exactly, and more quads than the hole had (counted, not the objective)
+    if (
+        not np.array_equal(faces.A @ picked, rhs)
+        or faces.gain[chosen].sum() <= faces.gain[hole].sum()
+    ):
         return None, proven
     return chosen, proven
 

@@ -62,6 +62,7 @@ from exactquads.certificate import (
     Problem,
     _check_elements,
     _Problems,
+    _report,
     certify,
     hull,
 )
@@ -111,19 +112,7 @@ def certify_tiled(
     # a point on the hull boundary of S is on the hull boundary of its cell
     candidates = np.unique(np.concatenate([answer["hull"] for answer in answers]))
     vertices, boundary = hull(ps.ints[candidates])
-    h = len(boundary)
-    q = None if len(vertices) < 3 else ps.n - h / 2 - 1
-    return CertificateReport(
-        n=ps.n,
-        n_input=ps.n_input,
-        h=h,
-        q=q,
-        quads=m,
-        rate=None if (q is None or q <= 0) else 100.0 * m / q,
-        valid=not problems.quads_invalid,
-        problems=problems.listed,
-        counts=dict(problems.counts),
-    )
+    return _report(ps, vertices, boundary, m, problems)
 
 
 def _bounded_map(pool: Executor, function, tasks, window: int = IN_FLIGHT):

@@ -132,17 +132,15 @@ def test_hull_boundary_count_matches_brute_force(points, scale):
 def valid_quads(points):
     found = []
     for quad in combinations(range(len(points)), 4):
-        for order in permutations(quad):
-            p = [points[k] for k in order]
-            if all(cross(p[k], p[(k + 1) % 4], p[(k + 2) % 4]) > 0 for k in range(4)):
-                poly = p
-                if not any(
-                    all(cross(poly[k], poly[(k + 1) % 4], points[t]) >= 0 for k in range(4))
-                    for t in range(len(points))
-                    if t not in quad
-                ):
-                    found.append(list(order))
-                break
+        order = ccw(points, quad)
+        if order is not None:
+            poly = [points[k] for k in order]
+            if not any(
+                all(cross(poly[k], poly[(k + 1) % 4], points[t]) >= 0 for k in range(4))
+                for t in range(len(points))
+                if t not in quad
+            ):
+                found.append(order)
     return found
 
 

@@ -220,21 +220,20 @@ def test_fewer_than_four_distinct_points_are_refused_as_by_quadrangulate(points)
         maximum_quadrangulation(points)
 
 
+@pytest.mark.parametrize(
+    "knob",
+    [
+        # PDLP's duals (the path of large formulations) and a master of the faces it uses
+        pytest.param("_IPM_FACES", id="the_first_order_lp"),
+        # no target MILPs: the answer comes from retiling regions of the start's tiling alone
+        pytest.param("_SEARCH_COLUMNS", id="region_searches_from_a_bare_triangulation"),
+    ],
+)
 @settings(max_examples=15)
-@given(small_sets())
-def test_the_first_order_lp_equals_brute_force(points):
-    # PDLP's duals (the path of large formulations) and a master of the faces it uses
+@given(points=small_sets())
+def test_a_path_of_large_formulations_equals_brute_force(knob, points):
     with pytest.MonkeyPatch.context() as patch:
-        patch.setattr(optimum, "_IPM_FACES", 0)
-        _check_against_brute_force(points, start=np.zeros((0, 4), dtype=np.int64))
-
-
-@settings(max_examples=15)
-@given(small_sets())
-def test_region_searches_from_a_bare_triangulation_equal_brute_force(points):
-    # no target MILPs: the answer comes from retiling regions of the start's tiling alone
-    with pytest.MonkeyPatch.context() as patch:
-        patch.setattr(optimum, "_SEARCH_COLUMNS", 0)
+        patch.setattr(optimum, knob, 0)
         _check_against_brute_force(points, start=np.zeros((0, 4), dtype=np.int64))
 
 

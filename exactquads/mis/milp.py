@@ -288,7 +288,7 @@ def _run_scip(
 
 @dataclass(frozen=True)
 class Backend:
-    """A MILP solver :func:`exact` can use: ``run(matrix, seconds, start)`` returns
+    """A MILP solver :func:`milp` can use: ``run(matrix, seconds, start)`` returns
     ``(x, upper bound or None, proven)``; `module` is what it imports beyond the
     dependencies (None: nothing), installed by the pip extra `extra`."""
 
@@ -466,7 +466,7 @@ def _reduced_and_solved(
     backend: str,
     stats: dict[str, Any],
 ) -> tuple[np.ndarray, int]:
-    """:func:`exact` after its checks: the reductions (the independence number is
+    """:func:`milp` after its checks: the reductions (the independence number is
     kept), the clique cover and the kernel's programs; (the set, its bound), with
     what happened in `stats`; `time_limit` counts from `clock`, the call's start."""
     deadline = math.inf if time_limit is None else clock + time_limit
@@ -524,7 +524,7 @@ def _never_below(
 
 
 def _arguments(time_limit: Any, upper_bound: Any, backend: Any) -> tuple[float | None, int | None]:
-    """:func:`exact`'s time limit and caller bound, checked (and its backend usable)."""
+    """:func:`milp`'s time limit and caller bound, checked (and its backend usable)."""
     time_limit = check.seconds(time_limit)
     if backend not in BACKENDS:
         raise InputError(f"backend must be one of {', '.join(BACKENDS)}; got {backend!r}")
@@ -551,7 +551,7 @@ def _answer(
     bound: int,
     proof: str | None,
 ) -> MISResult:
-    """:func:`exact`'s result: the bound capped by the caller's, and what a proof rests on."""
+    """:func:`milp`'s result: the bound capped by the caller's, and what a proof rests on."""
     if upper_bound is not None:
         if vertices.size > upper_bound:
             raise InputError(

@@ -289,7 +289,7 @@ def solve(
         are skipped; their sizes are logged), or a function returning them, called
         only for a solver that takes a start.
     cliques
-        Cliques of the graph for the exact solves (as :func:`exact` takes them), or
+        Cliques of the graph for the exact solves (as :func:`milp` takes them), or
         a function returning them, called only if a solver asks.
     layers
         Growing vertex subsets to solve exactly first, ``{label: vertices}`` or
