@@ -72,6 +72,7 @@ from exactquads.quads.graph import diagonal_cliques, intersection_graph
 from exactquads.records import ImproveStats, PassStats
 
 __all__ = [
+    "CERTIFY_SECONDS_PER_POINT",
     "LOCAL_ROUNDS",
     "MARGIN",
     "WINDOW_SECONDS",
@@ -83,6 +84,7 @@ __all__ = [
     "improve",
     "report",
     "plane_windows",
+    "same_rows",
 ]
 
 #: Points per window (k-d leaf) and its growth, in mean spacings of the leaf.
@@ -103,6 +105,9 @@ WINDOW_SECONDS = 2.0
 WINDOW_LIFTINGS: int | None = 20
 #: An untiled run whose graph has more vertices than this improves by windows.
 WHOLE_GRAPH_MAX = 60_000
+#: Seconds per point kept back from a whole-call time limit, before the stage's
+#: deadline, for the final certificate (10^4 points certify in 0.4 s on one shared core).
+CERTIFY_SECONDS_PER_POINT = 5e-5
 MODES = ("local", "exact")
 
 
@@ -131,9 +136,9 @@ class CandidateStore:
         dtype = np.int32 if ps.n < 2**31 else np.int64
         rows = rows.astype(dtype, copy=False)
         if len(parts) > 1:  # the same quad from two tiles, as one canonical row
-            order = np.argsort(np.sort(rows, axis=1).view([("", dtype)] * 4).ravel())
-            rows = rows[order]
             key = np.sort(rows, axis=1)
+            order = np.argsort(key.view([("", dtype)] * 4).ravel())
+            rows, key = rows[order], key[order]
             keep = np.ones(len(rows), dtype=bool)
             keep[1:] = (key[1:] != key[:-1]).any(1)
             rows = rows[keep]
@@ -306,7 +311,7 @@ def _task(ps: PointSet, store: CandidateStore, chosen, held: _Chosen, rect, seed
     start = chosen[released]
     found = store.inside(rect)
     if len(start):  # the released quads first, once each (not only from the store)
-        found = np.concatenate([start, found[~_same_rows(found, start)]])
+        found = np.concatenate([start, found[~same_rows(found, start)]])
     fixed_rows = chosen[fixed]
     vertices, inverse = np.unique(np.concatenate([found, fixed_rows]), return_inverse=True)
     inverse = inverse.reshape(-1, 4)
@@ -321,7 +326,7 @@ def _task(ps: PointSet, store: CandidateStore, chosen, held: _Chosen, rect, seed
     return task, released, found
 
 
-def _same_rows(ours: np.ndarray, theirs: np.ndarray) -> np.ndarray:
+def same_rows(ours: np.ndarray, theirs: np.ndarray) -> np.ndarray:
     """Which rows of `ours` are, as vertex sets, rows of `theirs`."""
     if not len(ours) or not len(theirs):
         return np.zeros(len(ours), dtype=bool)
@@ -342,7 +347,6 @@ def improve(
     mapper: Callable = map,
     progress: Callable[..., None] | None = None,
     tag: int = 0,
-    window_size: int | None = None,
 ) -> tuple[np.ndarray, ImproveStats, list[dict[str, Any]]]:
     """The chosen quads (distinct-point rows) after the windows' passes, with stats.
 
@@ -356,7 +360,6 @@ def improve(
     if budget.mode not in MODES:
         raise InputError(f"improvement mode must be one of {', '.join(MODES)}, got {budget.mode!r}")
     clock = time.perf_counter()
-    window_size = WINDOW_SIZE if window_size is None else window_size
     timed = budget.deadline is not None
     count = len(passes) if passes is not None else (MAX_TIMED_PASSES if timed else PASSES)
     quads = np.asarray(quads, dtype=np.int64).reshape(-1, 4)
@@ -367,7 +370,7 @@ def improve(
         if _past(budget.deadline):
             stopped = "time_limit"
             break
-        rects = passes[number] if passes is not None else _phase_windows(ps, window_size, number)
+        rects = passes[number] if passes is not None else _phase_windows(ps, WINDOW_SIZE, number)
         total += len(rects)
         reported = (progress, done, total, sum(r.gained for r in records), trace, clock)
         quads, record, windows = _one_pass(

@@ -57,8 +57,6 @@ _MATCHING_SECONDS = 1.5e-6
 #: whole-call limit a graph that would need over half the time left improves by
 #: windows instead
 _SETUP_SECONDS_PER_VERTEX = {"local": 2e-4, "exact": 1e-3}
-#: Seconds per point kept back from a whole-call limit for the certificate
-_CERTIFY_SECONDS_PER_POINT = 5e-5
 _LAYERS = (5, 20, 40)  # liftings per exact subproblem, before the full graph
 
 
@@ -276,7 +274,7 @@ def untiled_quadrangulate(
     # windows (the certificate's time kept back): on both clocks
     whole = wall = None
     if time_limit is not None and solver.windows is not None:
-        wall = started + time_limit - _CERTIFY_SECONDS_PER_POINT * points.n
+        wall = started + time_limit - improvement.CERTIFY_SECONDS_PER_POINT * points.n
         whole = clock + (wall - started)
     summary = hull_summary(points)
     timings["input"] = time.perf_counter() - clock

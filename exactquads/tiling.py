@@ -379,7 +379,7 @@ def solve_tile(task: TileTask) -> dict[str, Any]:
     touched = csr.indices[csr.indptr[k] :]
     blocked = np.zeros(k, dtype=bool)
     blocked[touched[touched < k]] = True
-    blocked |= _same_rows(ours, theirs)
+    blocked |= improvement.same_rows(ours, theirs)
     stats["edges"] = int(csr.indices.size // 2)
     # The greedy runs over every quad in the rectangle, so the degrees of quads
     # near the own points are those of the whole set; only quads with an own
@@ -400,17 +400,6 @@ def _in_box(ints: np.ndarray, quads: np.ndarray, box) -> np.ndarray:
     x0, x1, y0, y1 = box
     xs, ys = ints[:, 0][quads], ints[:, 1][quads]
     return (xs.min(1) >= x0) & (xs.max(1) <= x1) & (ys.min(1) >= y0) & (ys.max(1) <= y1)
-
-
-def _same_rows(ours: np.ndarray, theirs: np.ndarray) -> np.ndarray:
-    """Which rows of `ours` are, as vertex sets, rows of `theirs`."""
-    if not len(ours) or not len(theirs):
-        return np.zeros(len(ours), dtype=bool)
-    a, b = np.sort(ours, axis=1), np.sort(theirs, axis=1)
-    joined = np.concatenate([a, b])
-    _, inverse = np.unique(joined, axis=0, return_inverse=True)
-    inverse = inverse.ravel()
-    return np.isin(inverse[: len(a)], inverse[len(a) :])
 
 
 def tiled_quadrangulate(
@@ -527,14 +516,9 @@ def tiled_quadrangulate(
     return _finish(ps, quads, summary, stats, pool)
 
 
-#: Seconds per point kept back from a time limit for the final certificate
-#: (10^4 points certify in 0.4 s on one shared core).
-_CERTIFY_SECONDS_PER_POINT = 5e-5
-
-
 def _stage_deadline(deadline: float | None, n: int) -> float | None:
     """The improvement stage's ``time.time()`` deadline: the call's, less the certificate's time."""
-    return None if deadline is None else deadline - _CERTIFY_SECONDS_PER_POINT * n
+    return None if deadline is None else deadline - improvement.CERTIFY_SECONDS_PER_POINT * n
 
 
 def _shifted(progress, offset: int, total: int):

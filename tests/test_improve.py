@@ -16,7 +16,7 @@ from exactquads.geometry.points import as_point_set
 from exactquads.paper import pointsets
 from exactquads.records import ImproveStats
 from exactquads.tiling import tiled_quadrangulate
-from tests.test_tiling import _brute_valid, _exact_xy
+from tests.test_tiling import _check_a_sample
 
 FAMILIES = {
     "grid": lambda n, seed: pointsets.grid(round(n**0.5) ** 2),
@@ -75,10 +75,7 @@ def test_every_improved_quad_is_valid_against_every_point():
     result = tiled_quadrangulate(points, tile_size=120, iterations=3, seed=4, mis="exact")
     assert result.stats.improve.gained > 0
     assert certify(points, result.quads).valid
-    xy, ps = _exact_xy(points)
-    rows = ps.inverse[result.quads]
-    for quad in rows[:: max(1, len(rows) // 25)].tolist():
-        assert _brute_valid(xy, quad)
+    _check_a_sample(points, result.quads)
 
 
 def test_a_window_returns_at_least_what_it_released():

@@ -42,6 +42,14 @@ def _exact_xy(points):
     return [ps.to_exact(k) for k in range(ps.n)], ps
 
 
+def _check_a_sample(points, quads):
+    """An independent check on a sample of the quads, against every point of S."""
+    xy, ps = _exact_xy(points)
+    rows = ps.inverse[quads]
+    for quad in rows[:: max(1, len(rows) // 25)].tolist():
+        assert _brute_valid(xy, quad)
+
+
 @pytest.mark.parametrize("name", sorted(INPUTS))
 @pytest.mark.parametrize("halo", [0.0, 4.0])
 def test_tiled_results_are_certified(name, halo):
@@ -49,11 +57,7 @@ def test_tiled_results_are_certified(name, halo):
     result = tiled_quadrangulate(points, tile_size=60, iterations=4, seed=7, halo=halo)
     assert result.stats["tiles"] >= 4
     assert certify(points, result.quads).valid
-    # An independent check on a sample of the quads, against every point of S.
-    xy, ps = _exact_xy(points)
-    rows = ps.inverse[result.quads]
-    for quad in rows[:: max(1, len(rows) // 25)].tolist():
-        assert _brute_valid(xy, quad)
+    _check_a_sample(points, result.quads)
 
 
 def test_a_point_just_outside_the_tile_inside_a_would_be_quad_is_seen():
