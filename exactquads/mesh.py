@@ -33,7 +33,7 @@ import numpy as np
 
 from exactquads.errors import CertificationError, InputError
 from exactquads.geometry.points import PointSet, as_point_set
-from exactquads.geometry.predicates import canonical_rotation, convex_quads, orient2d
+from exactquads.geometry.predicates import convex_quads, orient2d, sorted_rows
 from exactquads.geometry.triangulation import constrained_triangulation
 
 __all__ = ["Mesh", "complete_mesh"]
@@ -152,8 +152,8 @@ def complete_mesh(
     paired = time.perf_counter()
 
     original = ps.original
-    quads_out = np.vstack([_sorted_rows(original[given]), _sorted_rows(original[added])])
-    triangles_out = _sorted_rows(original[leftover])
+    quads_out = np.vstack([sorted_rows(original[given]), sorted_rows(original[added])])
+    triangles_out = sorted_rows(original[leftover])
     mesh = Mesh(
         points=ps,
         quads=quads_out,
@@ -300,12 +300,3 @@ def _maximum_matching(n: int, a: np.ndarray, b: np.ndarray) -> np.ndarray:
             matching = nx.max_weight_matching(sub, maxcardinality=True)
             chosen.extend(edge_of[pair] for pair in matching)
     return np.array(sorted(chosen), dtype=np.int64)
-
-
-def _sorted_rows(rows: np.ndarray) -> np.ndarray:
-    """Rows rotated to start at their smallest index, then sorted."""
-    rows = np.asarray(rows, dtype=np.int64)
-    if not len(rows):
-        return rows.reshape(0, rows.shape[1] if rows.ndim == 2 else 0)
-    rows = canonical_rotation(rows)
-    return rows[np.lexsort(rows.T[::-1])]

@@ -28,6 +28,7 @@ from weakref import WeakKeyDictionary
 import numpy as np
 
 from exactquads.geometry.kernel import (
+    SCALED_LIMIT,
     Route,
     orient2d_filtered,
     orient2d_int64,
@@ -175,8 +176,12 @@ def float_copy(points: PointSet) -> np.ndarray:
         return points.floats
     copy = _FLOAT_COPIES.get(points)
     if copy is None:
-        copy = _FLOAT_COPIES[points] = scaled_floats(points.ints)
-        copy.setflags(write=False)
+        if points.floats.max(initial=0.0) < float(SCALED_LIMIT):
+            copy = points.floats  # the nearest doubles: what scaled_floats would copy
+        else:
+            copy = scaled_floats(points.ints)
+            copy.setflags(write=False)
+        _FLOAT_COPIES[points] = copy
     return copy
 
 
