@@ -9,6 +9,7 @@ import dataclasses
 import json
 import sys
 import time
+from pathlib import Path
 
 from exactquads.cli import executors
 from exactquads.cli.stdout import say
@@ -18,8 +19,9 @@ from exactquads.io.files import Outputs
 __all__ = ["COMMANDS"]
 
 
-def _outputs(args: argparse.Namespace) -> Outputs:
-    """The outputs of a result command, checked (formats, paths) before any work."""
+def _outputs(args: argparse.Namespace, *extra: Path | None) -> Outputs:
+    """The outputs of a result command (and `extra` files of its own), checked
+    (formats, paths) before any work."""
     if args.plot is not None:
         from exactquads.io.plot import _picture_format
 
@@ -28,7 +30,7 @@ def _outputs(args: argparse.Namespace) -> Outputs:
         from exactquads.io.meshfile import mesh_format
 
         mesh_format(args.mesh)
-    return Outputs([args.output, args.plot, args.mesh], inputs=[args.points])
+    return Outputs([args.output, args.plot, args.mesh, *extra], inputs=[args.points])
 
 
 def _run_quadrangulate(args: argparse.Namespace) -> int:
@@ -93,8 +95,7 @@ def _run_optimum(args: argparse.Namespace) -> int:
     from exactquads.geometry.points import as_point_set
     from exactquads.optimum import maximum_quadrangulation
 
-    _outputs(args)  # formats and paths checked before any work, the certificate's too
-    outputs = Outputs([args.output, args.plot, args.mesh, args.certificate], inputs=[args.points])
+    outputs = _outputs(args, args.certificate)
     duplicates = "error" if args.strict_duplicates else "merge"
     points = as_point_set(args.points, duplicates=duplicates)
     wanted = args.certificate is not None

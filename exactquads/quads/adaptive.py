@@ -95,10 +95,10 @@ class Found(NamedTuple):
 Plan = Callable[["Found"], HeightLaw]
 
 
-def nothing_found(points: PointSet | None = None) -> Found:
-    """What the first round sees: no liftings, no quads."""
+def nothing_found() -> Found:
+    """What the first round sees: no points, no liftings, no quads."""
     empty = np.zeros((0, 4), dtype=np.int64)
-    return Found(points, empty, np.zeros(0, dtype=np.int64), 0)
+    return Found(None, empty, np.zeros(0, dtype=np.int64), 0)
 
 
 @dataclass(frozen=True)
