@@ -38,7 +38,7 @@ import numpy as np
 
 from exactquads.errors import InputError
 from exactquads.geometry.points import PointSet
-from exactquads.geometry.predicates import canonical_rotation
+from exactquads.geometry.predicates import sorted_rows
 
 __all__ = ["constrained_triangulation"]
 
@@ -165,5 +165,4 @@ def constrained_triangulation(ps: PointSet, edges: Any) -> np.ndarray:
     for a, b in np.asarray(edges, dtype=np.int64).reshape(-1, 2).tolist():
         _insert(tri, a, b)
     kept = np.array([t for t in tri.triangles if t is not None], dtype=np.int64).reshape(-1, 3)
-    rotated = canonical_rotation(kept)
-    return rotated[np.lexsort(rotated.T[::-1])]
+    return sorted_rows(kept)
