@@ -209,3 +209,32 @@ def test_exit_statuses_are_documented():
     for name, status in statuses.items():
         shown = "128 + N" if name == "EXIT_SIGNAL_BASE" else str(status)
         assert shown in documented, name
+
+
+@pytest.mark.parametrize(
+    ("blocked", "command"),
+    [
+        ("CGAL", ["quadrangulate", "P"]),
+        ("CGAL", ["quadrangulate", "P", "--mis", "exact", "--candidates", "both"]),
+        ("CGAL", ["optimum", "P"]),
+        ("CGAL", ["pair", "P"]),
+        ("highspy", ["quadrangulate", "P", "--mis", "local", "--candidates", "all"]),
+    ],
+)
+def test_a_missing_dependency_is_one_line_naming_the_install(tmp_path, blocked, command):
+    # a Python that cannot import a required package (an install without its
+    # dependencies, another interpreter): one line and status 3, not a traceback
+    points = tmp_path / "points.txt"  # 16 points whose local search over all quads asks HiGHS
+    points.write_text(
+        "0 0\n4 0\n4 4\n0 4\n1 2\n3 1\n2 3\n1 1\n3 3\n2 1\n5 2\n2 5\n-1 2\n2 -1\n6 6\n-2 -2\n"
+    )
+    code = (
+        f"import sys; sys.modules[{blocked!r}] = None\n"
+        "from exactquads.cli import main\n"
+        f"sys.exit(main({[str(points) if a == 'P' else a for a in command]!r}))\n"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert done.returncode == 3 and "Traceback" not in done.stderr
+    lines = done.stderr.splitlines()
+    assert len(lines) == 1 and f"module {blocked!r}" in lines[0]
+    assert sys.executable in lines[0] and "pip install" in lines[0]

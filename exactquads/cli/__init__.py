@@ -19,6 +19,7 @@ with their parent.
 from __future__ import annotations
 
 import contextlib
+import re
 import signal
 import sys
 from collections.abc import Sequence
@@ -37,9 +38,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Run the CLI and return its exit status (the ``EXIT_*`` constants).
 
     The one error boundary: bad input is :data:`EXIT_BAD_INPUT`, an OS error
-    (disk full, read-only, permission, a closed pipe) :data:`EXIT_SYSTEM`, each
-    as one line on stderr and never a traceback; a closed stdout ends quietly
-    (:data:`EXIT_STDOUT_CLOSED`), a signal with 128 + its number.
+    (disk full, read-only, permission, a closed pipe) or a package this Python
+    cannot import (an install without dependencies, another interpreter)
+    :data:`EXIT_SYSTEM`, each as one line on stderr and never a traceback; a
+    closed stdout ends quietly (:data:`EXIT_STDOUT_CLOSED`), a signal with 128 +
+    its number.
     """
     try:
         with signals.signals_raise():
@@ -49,6 +52,10 @@ def main(argv: Sequence[str] | None = None) -> int:
             return status
     except ExactQuadsError as error:
         return _fail(_one_line(error) + _plugin_traceback(error), EXIT_BAD_INPUT)
+    except ModuleNotFoundError as error:
+        if (error.name or "exactquads").partition(".")[0] == "exactquads":
+            raise  # a module of the package itself: a bug, with its traceback
+        return _fail(_missing_package(error.name), EXIT_SYSTEM)
     except OSError as error:
         if error.filename == STDOUT or (
             error.filename is None and isinstance(error, BrokenPipeError)
@@ -86,6 +93,28 @@ def _plugin_traceback(error: Exception) -> str:
     with contextlib.suppress(OSError, ValueError):
         print(text, end="", file=sys.stderr)
     return ""
+
+
+def _missing_package(module: str) -> str:
+    """The line for a module this Python cannot import, with the install that
+    brings it: exactquads' own requirement (or extra) when the installed
+    metadata names it, else exactquads with its dependencies."""
+    from importlib import metadata
+
+    top = module.partition(".")[0]
+    try:
+        requirements = metadata.requires("exactquads") or []
+    except metadata.PackageNotFoundError:  # run from a source tree, not installed
+        requirements = []
+    fix = "python3 -m pip install exactquads (with its dependencies)"
+    for requirement in requirements:
+        name = re.split(r"[\s<>=!~;\[(]", requirement, maxsplit=1)[0]
+        if name.lower().replace("-", "_") == top.lower():
+            extra = re.search(r"extra\s*==\s*['\"]([^'\"]+)['\"]", requirement)
+            wanted = f"exactquads[{extra.group(1)}]" if extra else requirement.split(";")[0]
+            fix = f"python3 -m pip install '{wanted.strip()}'"
+            break
+    return f"the Python package of module {top!r} is not installed for {sys.executable}: {fix}"
 
 
 def _one_line(error: Exception) -> str:

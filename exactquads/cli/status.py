@@ -16,7 +16,7 @@ EXIT_INVALID = 1
 #: Bad input or usage: arguments, input files, output paths (before any work).
 EXIT_BAD_INPUT = 2
 #: The system refused a read or write (disk full, read-only, permission, I/O
-#: error) or memory ran out.
+#: error), memory ran out, or a package exactquads needs cannot be imported.
 EXIT_SYSTEM = 3
 #: Ended by signal N: status 128 + N (SIGHUP 129, SIGINT 130, SIGTERM 143).
 EXIT_SIGNAL_BASE = 128
