@@ -206,6 +206,9 @@ def _load(certificate: Any) -> dict[str, Any]:
         raise InputError(
             f"bound certificate: scale must be a positive integer, got {data['scale']!r}"
         )
+    claim = data["claim"]
+    if not isinstance(claim, dict) or not isinstance(claim.get("bound"), int):
+        raise InputError(f"bound certificate: claim must hold an integer bound, got {claim!r}")
     return data
 
 

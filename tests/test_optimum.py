@@ -272,6 +272,14 @@ def test_a_tampered_certificate_is_rejected():
     assert not check_bound_certificate(other, data).valid
 
 
+@pytest.mark.parametrize("claim", [{"bound": "12"}, {"bound": 1.5}, {}, [3], None])
+def test_a_malformed_claim_is_an_input_error(claim):
+    points = pointsets.random_uniform(12, seed=7)
+    data = {**_certificate(points), "claim": claim}
+    with pytest.raises(InputError, match="claim must hold an integer bound"):
+        check_bound_certificate(points, data)
+
+
 def test_a_face_left_out_is_rejected():
     # y = 0, mu = 0: every valid quad has reduced cost 1, so all must be listed
     points = pointsets.random_uniform(10, seed=1)
