@@ -138,10 +138,18 @@ def _within(wall: float, limit: float) -> bool:
     return 0.95 * limit - 1.0 <= wall <= 1.05 * limit + 1.0
 
 
+def _default_seconds(points, **options) -> float:
+    """Seconds of the default run here and now: the limits below leave the windows
+    a few seconds beyond it, so a loaded machine cannot leave them none."""
+    clock = time.perf_counter()
+    quadrangulate(points, seed=1, **options)
+    return time.perf_counter() - clock
+
+
 @pytest.mark.parametrize("mis", ["local", "exact"])
 def test_the_time_limit_holds_for_the_whole_tiled_call(mis):
     points = pointsets.random_uniform(2000, seed=4)
-    limit = 8.0
+    limit = _default_seconds(points, iterations=3, tile_size=700) + 5.0
     clock = time.perf_counter()
     result = quadrangulate(
         points, iterations=3, seed=1, mis=mis, candidates="both", tile_size=700, time_limit=limit
@@ -159,15 +167,17 @@ def test_the_time_limit_holds_for_the_whole_tiled_call(mis):
 @pytest.mark.parametrize("mis", ["local", "exact"])
 def test_the_time_limit_holds_for_the_whole_untiled_call(mis):
     # 1,500 points, 12 liftings, both sources: ~16,000 candidates, whose
-    # whole-graph setup (starts, cliques, the LP) would not fit 6 s: by windows
+    # whole-graph setup (starts, cliques, the LP) would not fit the 4 s left
+    # after the default run's work: by windows
     points = pointsets.random_uniform(1500, seed=5)
-    limit = 6.0
+    clock = time.perf_counter()
+    default = quadrangulate(points, iterations=12, seed=1, tile_size=0)
+    limit = time.perf_counter() - clock + 4.0
     clock = time.perf_counter()
     result = quadrangulate(
         points, iterations=12, seed=1, mis=mis, candidates="both", time_limit=limit, tile_size=0
     )
     wall = time.perf_counter() - clock
-    default = quadrangulate(points, iterations=12, seed=1, tile_size=0)
     assert wall <= 1.05 * limit + 1.0, wall
     stage = result.stats.improve
     assert stage is not None and stage.solved > 0  # no iterations: 0
