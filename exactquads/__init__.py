@@ -10,7 +10,8 @@ The layers, each using only the ones below it (docs/architecture.md):
 - :mod:`exactquads.io`, :mod:`exactquads.paper`, :mod:`exactquads.cli`: the edge.
 
 The public surface is imported lazily (PEP 562), so ``import exactquads``
-stays cheap and CGAL is loaded only when a triangulation is needed.
+imports no third-party package (the command line can name a missing one in
+one line) and CGAL is loaded only when a triangulation is needed.
 ``exactquads.sweep`` and ``exactquads.pointsets`` are short names of
 :mod:`exactquads.geometry.sweep` and :mod:`exactquads.paper.pointsets`.
 
@@ -25,12 +26,12 @@ True
 from importlib import import_module
 from typing import Any
 
-from exactquads.certificate import certify
 from exactquads.errors import CertificationError, ExactQuadsError, InputError
 
 __version__ = "0.1.0"
 
 _LAZY = {
+    "certify": ("exactquads.certificate", "certify"),
     "quadrangulate": ("exactquads.routes", "quadrangulate"),
     "pair_triangles": ("exactquads.pairing", "pair_triangles"),
     "as_point_set": ("exactquads.geometry.points", "as_point_set"),
@@ -67,7 +68,6 @@ __all__ = [
     "ExactQuadsError",
     "InputError",
     "__version__",
-    "certify",
     *sorted(_LAZY),
 ]
 

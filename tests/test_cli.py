@@ -219,6 +219,7 @@ def test_exit_statuses_are_documented():
         ("CGAL", ["optimum", "P"]),
         ("CGAL", ["pair", "P"]),
         ("highspy", ["quadrangulate", "P", "--mis", "local", "--candidates", "all"]),
+        ("numpy", ["pair", "P"]),  # imported by the commands, inside the boundary
     ],
 )
 def test_a_missing_dependency_is_one_line_naming_the_install(tmp_path, blocked, command):

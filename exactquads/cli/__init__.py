@@ -25,8 +25,6 @@ import sys
 from collections.abc import Sequence
 
 from exactquads.cli import signals
-from exactquads.cli.commands import COMMANDS
-from exactquads.cli.parser import build_parser
 from exactquads.cli.status import EXIT_BAD_INPUT, EXIT_SIGNAL_BASE, EXIT_STDOUT_CLOSED, EXIT_SYSTEM
 from exactquads.cli.stdout import STDOUT, say, silence_stdout
 from exactquads.errors import ExactQuadsError
@@ -46,6 +44,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     """
     try:
         with signals.signals_raise():
+            # imported inside the boundary: a missing numpy is one line too
+            from exactquads.cli.commands import COMMANDS
+            from exactquads.cli.parser import build_parser
+
             args = build_parser().parse_args(argv)
             status = COMMANDS[args.command](args)
             say("", end="")  # stdout's last buffered text fails here, not at exit
@@ -106,7 +108,7 @@ def _missing_package(module: str) -> str:
         requirements = metadata.requires("exactquads") or []
     except metadata.PackageNotFoundError:  # run from a source tree, not installed
         requirements = []
-    fix = "python3 -m pip install exactquads (with its dependencies)"
+    fix = "install exactquads with its dependencies (from a clone: python3 -m pip install .)"
     for requirement in requirements:
         name = re.split(r"[\s<>=!~;\[(]", requirement, maxsplit=1)[0]
         if name.lower().replace("-", "_") == top.lower():
